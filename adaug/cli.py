@@ -1,0 +1,132 @@
+"""The ``adaug`` command.
+
+Each verb is a function ``(args) -> (data, text)``: ``--json`` prints ``data`` as one JSON
+object, otherwise ``text`` is printed. Errors raised on purpose (:class:`AdaugError`) become
+one line on stderr and exit status 2; ``--debug`` shows the traceback instead.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import traceback
+from collections.abc import Callable
+from pathlib import Path
+
+from adaug import __version__
+from adaug.errors import AdaugError
+
+Handler = Callable[[argparse.Namespace], tuple[object, str]]
+
+
+def write_atomic(path: Path, data: str | bytes) -> None:
+    """Write a file through a temporary file in the same folder and rename it.
+
+    Nothing is left half-written when the process dies mid-way.
+    """
+    path = Path(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        mode = "wb" if isinstance(data, bytes) else "w"
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+        with os.fdopen(fd, mode) as fh:
+            fh.write(data)
+        os.replace(tmp, path)
+    except OSError as exc:
+        raise AdaugError(
+            f"cannot write {path}: {exc.strerror or exc}; choose a writable output directory"
+        ) from exc
+
+
+# ----------------------------------------------------------------------------- verbs
+def _cases(args: argparse.Namespace) -> tuple[object, str]:
+    from adaug.modeling.cases import CASE_NAMES, get_case
+
+    rows = [{"name": n, "title": get_case(n).title, "section": get_case(n).section}
+            for n in CASE_NAMES]
+    text = "\n".join(f"{r['name']:18s} {r['title']}" for r in rows)
+    return {"cases": rows}, text
+
+
+def _derive(args: argparse.Namespace) -> tuple[object, str]:
+    from adaug.modeling.cases.report import derive, derive_text
+
+    d = derive(args.case)
+    return d, derive_text(d)
+
+
+def _reproduce(args: argparse.Namespace) -> tuple[object, str]:
+    from adaug.reproduce import reproduce
+
+    return reproduce(Path(args.out), progress=not args.json)
+
+
+# ----------------------------------------------------------------------------- parser
+def _add(sub, name: str, handler: Handler, help: str, *, json_flag: bool = True):
+    p = sub.add_parser(name, help=help, description=help)
+    if json_flag:
+        p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    p.set_defaults(handler=handler)
+    return p
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from adaug.modeling.cases.registry import CASE_NAMES
+
+    parser = argparse.ArgumentParser(
+        prog="adaug",
+        description="Adaptive output-feedback augmentation of linear controllers: derive, "
+                    "design, verify, simulate and export the paper's cases or your own plant.",
+    )
+    parser.add_argument("--version", action="version", version=f"adaug {__version__}")
+    parser.add_argument("--debug", action="store_true",
+                        help="show the full traceback of an error instead of one line")
+    sub = parser.add_subparsers(dest="verb", metavar="VERB")
+    sub.required = True
+    _add(sub, "cases", _cases, "list the built-in cases")
+    p = _add(sub, "derive", _derive,
+             "derive a case: relative degree, normal form, zero dynamics, Delta1, Delta2, "
+             "transfer functions")
+    p.add_argument("case", choices=CASE_NAMES, metavar="CASE",
+                   help=f"one of {', '.join(CASE_NAMES)}")
+    p = _add(sub, "reproduce", _reproduce,
+             "the main job: reproduce the paper's cases and write a report")
+    p.add_argument("--out", default="results", help="output directory (default: results)")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        data, text = args.handler(args)
+    except AdaugError as exc:
+        if args.debug:
+            traceback.print_exc()
+        else:
+            print(f"adaug {args.verb}: error: {exc}", file=sys.stderr)
+        return 2
+    if getattr(args, "json", False):
+        print(json.dumps(data, indent=2, default=_json_default))
+    else:
+        print(text)
+    return int(getattr(args, "exit_status", 0))
+
+
+def _json_default(o):
+    import numpy as np
+
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, complex):
+        return [o.real, o.imag]
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,61 @@
+"""The exceptions adaug raises.
+
+Every message names what was expected, what was found and what to do about it. The classes
+subclass the builtin that fits (``ValueError`` for bad input) so that callers who do not know
+adaug can still catch them, and all of them subclass :class:`AdaugError` so that the command
+line can turn them into one readable line.
+"""
+
+from __future__ import annotations
+
+
+class AdaugError(Exception):
+    """Base class of every error adaug raises on purpose."""
+
+
+class DimensionError(AdaugError, ValueError):
+    """An array or list has the wrong shape or length."""
+
+
+class ParameterError(AdaugError, ValueError):
+    """A physical parameter is missing, not finite, of the wrong sign or unknown."""
+
+
+class ModelError(AdaugError, ValueError):
+    """A plant description is inconsistent (unknown symbols, equations not solvable)."""
+
+
+class RelativeDegreeError(AdaugError, ValueError):
+    """The relative degree is not defined, or not defined on the requested region."""
+
+
+class NormalFormError(AdaugError, ValueError):
+    """The coordinates offered for a normal form are not a valid change of coordinates."""
+
+
+class NotHurwitzError(AdaugError, ValueError):
+    """A matrix that must be Hurwitz has eigenvalues with non-negative real part."""
+
+
+class UnobservableError(AdaugError, ValueError):
+    """A pair (A, C) that must be observable is not."""
+
+
+class AssumptionViolated(AdaugError):
+    """A standing assumption of the paper (Assumptions 1-3) does not hold."""
+
+
+class SimulationDiverged(AdaugError):
+    """A simulation left its stated bounds; carries the time and the signal."""
+
+    def __init__(self, message: str, *, time: float, signal: str):
+        super().__init__(message)
+        self.time = time
+        self.signal = signal
+
+
+class UnknownNameError(AdaugError, KeyError):
+    """An unknown case, scenario or option name."""
+
+    def __str__(self) -> str:  # KeyError would repr() the message
+        return str(self.args[0]) if self.args else ""

@@ -1,0 +1,325 @@
+"""The one place for the numbers of the paper's three cases.
+
+``STATED`` holds every number the paper prints for the plants, as printed, with where it is
+printed. The values the toolkit *uses* are derived from them below, and every choice the paper
+leaves open is made here once, with its reason (``DECISIONS``). Nothing else in adaug types a
+physical number of the paper's plants.
+
+Torsional pendulum
+------------------
+The stated physical parameters (``J_i = 0.103 kg m^2``, ``B = 0.0018``, ``K = 2.2625``,
+``K_vt = 0.42``, text after eq. (27)) do not reproduce the experimentally identified transfer
+function (28): with them ``K_vt/J_3 = 4.08`` (eq. (28): ``K_a = 40.46``), ``B/J = 0.0175``
+(``c = 0.1786``) and ``sqrt(K/J) = 4.69 rad/s`` (``omega_p1 = 16``). The three ratios that a
+three-equal-disk chain can show, ``K/J``, ``B/J`` and ``K_vt/J``, are instead fitted to all ten
+numbers of (28) by least squares in logarithms (:func:`identify_torsional`), and the absolute
+scale is fixed by the stated ``K_vt = 0.42 N m/V``. This gives ``J ~ 0.0104`` (so the printed
+0.103 is a misplaced decimal point), ``B ~ 0.00185`` (stated 0.0018 agrees) and ``K ~ 2.66``
+(stated 2.2625 does not). The same values reproduce the middle-disk transfer function (36) from
+the stated inertias of that section and the model (38)/(39), which is the independent evidence
+that the identification is right (see ``adaug paper-check``).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Stated:
+    """A number as the paper prints it."""
+
+    value: float
+    unit: str
+    where: str
+
+
+# --------------------------------------------------------------------- as printed in the paper
+STATED: dict[str, dict[str, Stated]] = {
+    "torsional": {
+        "J": Stated(0.103, "kg*m^2", "text after eq. (27), J_i, i = 1, 2, 3"),
+        "B": Stated(0.0018, "N*m*s/rad", "text after eq. (27)"),
+        "K": Stated(2.2625, "N*m/rad", "text after eq. (27)"),
+        "K_d": Stated(0.05, "N*m/V", "text after eq. (27)"),
+        "K_vt": Stated(0.42, "N*m/V", "text after eq. (27)"),
+    },
+    "tf28": {  # theta3/u, bottom disk, experimentally determined
+        "K_a": Stated(40.46, "rad/(V*s^2)", "eq. (28)"),
+        "zeta_z1": Stated(0.009, "1", "eq. (28)"), "omega_z1": Stated(9.87, "rad/s", "eq. (28)"),
+        "zeta_z2": Stated(0.0035, "1", "eq. (28)"), "omega_z2": Stated(25.8, "rad/s", "eq. (28)"),
+        "c": Stated(0.1786, "1/s", "eq. (28)"),
+        "zeta_p1": Stated(0.00559, "1", "eq. (28)"), "omega_p1": Stated(16.0, "rad/s", "eq. (28)"),
+        "zeta_p2": Stated(0.00323, "1", "eq. (28)"), "omega_p2": Stated(27.7, "rad/s", "eq. (28)"),
+    },
+    "zeros29": {"eigenvalues": Stated(float("nan"), "1/s",
+                                      "text after eq. (29): -0.089 +- 15.97i, -0.893 +- 27.66i")},
+    "tf30": {"K": Stated(13.49, "rad/(V*s^2)", "eq. (30)"), "c": Stated(0.18, "1/s", "eq. (30)")},
+    "lead32": {"K1": Stated(0.67, "V/rad", "eq. (32)"), "a1": Stated(4.8, "1/s", "eq. (32)"),
+               "b1": Stated(0.1786, "1/s", "eq. (32)")},
+    "middle_inertias": {
+        "J1": Stated(0.0078, "kg*m^2", "text before eq. (36)"),
+        "J2": Stated(0.0078, "kg*m^2", "text before eq. (36)"),
+        "J3": Stated(0.0138, "kg*m^2", "text before eq. (36)"),
+    },
+    "tf36": {  # theta2/u, middle disk
+        "K_a": Stated(10170.0, "rad/(V*s^4)", "eq. (36)"),
+        "zeta_z1": Stated(0.0064, "1", "eq. (36)"), "omega_z1": Stated(18.4, "rad/s", "eq. (36)"),
+        "c": Stated(0.1877, "1/s", "eq. (36)"),
+        "zeta_p1": Stated(0.0059, "1", "eq. (36)"), "omega_p1": Stated(16.0, "rad/s", "eq. (36)"),
+        "zeta_p2": Stated(0.0037, "1", "eq. (36)"), "omega_p2": Stated(30.7, "rad/s", "eq. (36)"),
+    },
+    "tf38": {
+        "K": Stated(5159.0, "rad/(V*s^4)", "eq. (38)"), "c": Stated(0.18, "1/s", "eq. (38)"),
+        "zeta_n": Stated(0.0046, "1", "eq. (38)"), "omega_n": Stated(19.6, "rad/s", "eq. (38)"),
+    },
+    "cart": {
+        "M": Stated(0.815, "kg", "text after eq. (42)"),
+        "m": Stated(0.21, "kg", "text after eq. (42)"),
+        "l_p": Stated(0.305, "m", "text after eq. (42)"),
+        "g": Stated(9.8, "m/s^2", "text after eq. (42)"),
+        "a1": Stated(2.33, "N/V", "eq. (42) and text after it"),
+        "a2": Stated(10.42, "N*s/m", "eq. (42) and text after it"),
+    },
+}
+
+# matrices printed in the paper (kept as printed, for the audit)
+STATED_MATRICES: dict[str, tuple[np.ndarray, str]] = {
+    "A_m39": (np.array([[0, 1, 0, 0], [-127.5, -0.1786, 127.5, 0], [0, 0, 0, 1],
+                        [255, 0, -255, -0.1786]]), "eq. (39)"),
+    "b_m39": (np.array([0, 0, 0, 40.47]), "eq. (39)"),
+}
+
+
+def stated(group: str, name: str) -> float:
+    """A stated value (raises ``KeyError`` with the known names when absent)."""
+    return STATED[group][name].value
+
+
+# --------------------------------------------------------------------- torsional identification
+def _tf28_vector() -> np.ndarray:
+    s = STATED["tf28"]
+    keys = ["K_a", "c", "zeta_z1", "omega_z1", "zeta_z2", "omega_z2", "zeta_p1", "omega_p1",
+            "zeta_p2", "omega_p2"]
+    return np.array([s[k].value for k in keys])
+
+
+def chain_tf_coefficients(J: tuple[float, float, float], B: float, K: float, K_vt: float,
+                          output: int) -> dict[str, float]:
+    """Factored transfer function ``theta_output/u`` of the linear, friction-free disk chain (27).
+
+    A purely numerical evaluation (NumPy eigenvalues), independent of the SymPy pipeline, so
+    that the identification does not depend on the code it is used to test.
+    ``output`` is 1, 2 or 3 (disk index). Returns gain, real pole ``c`` and the (zeta, omega)
+    of each complex zero and pole pair, sorted by omega.
+    """
+    Jd = np.asarray(J, dtype=float)
+    Kmat = K * np.array([[1.0, -1, 0], [-1, 2, -1], [0, -1, 1]])
+    A = np.zeros((6, 6))
+    A[:3, 3:] = np.eye(3)
+    A[3:, :3] = -Kmat / Jd[:, None]
+    A[3:, 3:] = -np.diag(B / Jd)
+    b = np.zeros(6)
+    b[5] = K_vt / Jd[2]
+    c = np.zeros(6)
+    c[output - 1] = 1.0
+    # zeros: generalized eigenvalues of the Rosenbrock pencil
+    import scipy.linalg as sla
+
+    big = np.block([[A, b[:, None]], [c[None, :], np.zeros((1, 1))]])
+    E = np.zeros((7, 7))
+    E[:6, :6] = np.eye(6)
+    z = sla.eigvals(big, E)
+    z = z[np.isfinite(z) & (np.abs(z) < 1e9)]
+    p = np.linalg.eigvals(A)
+    v = b.copy()
+    r = 0
+    for r in range(1, 7):
+        if abs(c @ v) > 1e-12 * np.abs(v).max():
+            break
+        v = A @ v
+    gain = float(c @ v)
+
+    def pairs(roots):
+        cpx = sorted((r for r in roots if r.imag > 1e-9), key=abs)
+        return [(float(-r.real / abs(r)), float(abs(r))) for r in cpx]
+
+    reals = sorted(float(-x.real) for x in p if abs(x.imag) < 1e-9 and abs(x) > 1e-9)
+    out = {"K_a": gain, "c": reals[0] if reals else float("nan"), "relative_degree": r}
+    for i, (zeta, w) in enumerate(pairs(z), 1):
+        out[f"zeta_z{i}"], out[f"omega_z{i}"] = zeta, w
+    for i, (zeta, w) in enumerate(pairs(p), 1):
+        out[f"zeta_p{i}"], out[f"omega_p{i}"] = zeta, w
+    return out
+
+
+@dataclass(frozen=True)
+class TorsionalIdentification:
+    """Result of fitting the equal-disk chain (27) to the identified transfer function (28)."""
+
+    J: float
+    B: float
+    K: float
+    K_vt: float
+    relative_residuals: dict[str, float]
+
+
+@functools.cache
+def identify_torsional() -> TorsionalIdentification:
+    """Fit ``K/J``, ``B/J``, ``K_vt/J`` to all ten numbers of eq. (28); scale by ``K_vt``.
+
+    Least squares on the logarithms of ``(K_a, c, zeta_z1, omega_z1, ..., omega_p2)``; the
+    model is :func:`chain_tf_coefficients` with three equal inertias (the configuration the
+    paper gives for the bottom-disk experiments). ``K_vt`` keeps its stated value.
+    """
+    from scipy.optimize import least_squares
+
+    keys = ["K_a", "c", "zeta_z1", "omega_z1", "zeta_z2", "omega_z2", "zeta_p1", "omega_p1",
+            "zeta_p2", "omega_p2"]
+    target = np.log(_tf28_vector())
+    K_vt = stated("torsional", "K_vt")
+
+    def coeffs(theta):
+        k_j, b_j, kvt_j = np.exp(theta)
+        J = K_vt / kvt_j
+        return chain_tf_coefficients((J, J, J), b_j * J, k_j * J, K_vt, output=3)
+
+    def resid(theta):
+        c = coeffs(theta)
+        return np.log([c[k] for k in keys]) - target
+
+    s = STATED["tf28"]
+    theta0 = np.log([s["omega_p1"].value ** 2, s["c"].value, s["K_a"].value])
+    sol = least_squares(resid, theta0, xtol=1e-14, ftol=1e-14, gtol=1e-14)
+    k_j, b_j, kvt_j = np.exp(sol.x)
+    J = K_vt / kvt_j
+    fitted = coeffs(sol.x)
+    rel = {k: float(fitted[k] / s[k].value - 1.0) for k in keys}
+    return TorsionalIdentification(J=float(J), B=float(b_j * J), K=float(k_j * J), K_vt=K_vt,
+                                   relative_residuals=rel)
+
+
+# ------------------------------------------------------------ choices the paper leaves open
+@dataclass(frozen=True)
+class Choice:
+    """A value the paper does not give, chosen once for all scenarios of a plant."""
+
+    value: float
+    unit: str
+    reason: str
+
+
+CHOICES: dict[str, dict[str, Choice]] = {
+    "torsional": {
+        # Friction of eq. (27) (f_ci): the paper names Coulomb friction and stiction, no values.
+        "f_c3": Choice(1.0e-3, "N*m", "assumed kinetic friction of the driven (bottom) disk: "
+                       "motor bearings; 0.24% of the stall torque of 0.42 N*m at 1 V"),
+        "f_s3": Choice(1.5e-3, "N*m", "assumed breakaway (static) friction, 1.5 x kinetic"),
+        "f_c12": Choice(0.5e-3, "N*m", "assumed kinetic friction of disks 1 and 2 (bearings only,"
+                        " no motor), half that of the driven disk"),
+        "f_s12": Choice(0.75e-3, "N*m", "assumed static friction of disks 1 and 2, 1.5 x kinetic"),
+        "v_s": Choice(0.05, "rad/s", "assumed Stribeck velocity (3 deg/s)"),
+        "v_eps": Choice(2.0e-3, "rad/s", "smoothing velocity of tanh(v/v_eps); far below the "
+                        "velocities of the experiments (> 0.1 rad/s), and the friction slope "
+                        "f_s/v_eps/J ~ 70 1/s stays far inside RK4's stability at 1 kHz"),
+    },
+    "cart": {
+        "c_M": Choice(4.3, "N*s/m", "assumed cart viscous damping, the order of the equivalent "
+                      "viscous damping quoted for Quanser IP02-class carts; the paper gives none"),
+        "c_m": Choice(0.0024, "N*m*s/rad", "assumed pendulum pivot damping, the order quoted for "
+                      "Quanser pendulum pivots; the paper gives none"),
+        "f_c": Choice(0.5, "N", "assumed Coulomb friction of the cart (Psi of eq. (41))"),
+        "f_s": Choice(0.8, "N", "assumed breakaway friction of the cart (stiction in Psi)"),
+        "v_s": Choice(0.01, "m/s", "assumed Stribeck velocity of the cart"),
+        "v_eps": Choice(1.0e-3, "m/s", "smoothing velocity of tanh(v/v_eps); friction slope "
+                        "f_s/v_eps/(M+m) ~ 780 1/s, inside RK4's stability at 0.25 ms sub-steps"),
+        "f_r": Choice(0.05, "N", "assumed amplitude of the rack-and-pinion mesh ripple "
+                      "(position dependence of Psi)"),
+        "pitch": Choice(3.0e-3, "m", "assumed rack tooth pitch of the ripple"),
+    },
+}
+
+
+DECISIONS: tuple[dict[str, str], ...] = (
+    {
+        "id": "torsional-physics",
+        "stated": "J_i = 0.103 kg m^2, B = 0.0018 N m s/rad, K = 2.2625 N m/rad, K_vt = 0.42 N m/V",
+        "used": "J, B, K identified from eq. (28) (identify_torsional), K_vt = 0.42 as stated",
+        "why": "the stated values give K_vt/J = 4.08, B/J = 0.0175, sqrt(K/J) = 4.69 against "
+               "40.46, 0.1786, 16 in the identified eq. (28); the identified values reproduce "
+               "(28), (36) and (38)/(39) to about 2 %",
+    },
+    {
+        "id": "torsional-models",
+        "stated": "eq. (30) K = 13.49, c = 0.18; eq. (38) K = 5159, c = 0.18, zeta = 0.0046, "
+                  "omega = 19.6; eq. (39) matrices",
+        "used": "derived from the physics: (30) as the rigid-body chain (all shafts rigid), (38) "
+                "with the top-middle shaft rigid and equal inertias J",
+        "why": "never copy a number that can be derived; the derived models agree with the "
+               "stated ones within the printed precision or 2 % (adaug paper-check)",
+    },
+    {
+        "id": "cart-typos",
+        "stated": "eq. (43): -c_m/(m l_p) thetadot and (3/4) c_m thetadot cos(theta); eq. (44): "
+                  "3 c_m/(4 m l_p)",
+        "used": "the normal form derived from (41) by SymPy: c_m/(m l_p^2) and "
+                "3 c_m cos(theta)/(4 l_p)",
+        "why": "dimensional analysis: c_m thetadot is a torque (N m), so dividing by m l_p "
+               "gives m/s^2 where eq. (43) needs 1/s^2 and N where it needs N/l_p",
+    },
+    {
+        "id": "friction",
+        "stated": "f_ci (eq. (27)) and Psi, c_M, c_m (eq. (41)) are named but not quantified",
+        "used": "smooth Stribeck friction and a mesh ripple with the values of CHOICES",
+        "why": "the experiments' friction is the point of Figs. 4 and 7; chosen once per plant "
+               "and never per scenario",
+    },
+)
+
+
+def torsional_values(config: str) -> dict[str, tuple[float, str, str]]:
+    """``{name: (value, unit, source)}`` of the torsional truth model for a configuration.
+
+    ``config`` is ``"bottom"`` (three equal inertias) or ``"middle"`` (the inertias with the
+    added masses, text before eq. (36)).
+    """
+    ident = identify_torsional()
+    src = "identified from eq. (28) (parameters.identify_torsional)"
+    if config == "bottom":
+        Js = {f"J{i}": (ident.J, "kg*m^2", src) for i in (1, 2, 3)}
+    elif config == "middle":
+        mi = STATED["middle_inertias"]
+        Js = {k: (v.value, v.unit, v.where) for k, v in mi.items()}
+    else:
+        raise ValueError(f"unknown torsional configuration {config!r}; use 'bottom' or 'middle'")
+    tc = CHOICES["torsional"]
+    ch = {k: (c.value, c.unit, "assumed: " + c.reason) for k, c in tc.items()}
+    vals = {
+        **Js,
+        "B": (ident.B, "N*m*s/rad", src),
+        "K": (ident.K, "N*m/rad", src),
+        "K_vt": (ident.K_vt, "N*m/V", STATED["torsional"]["K_vt"].where),
+        "K_d": (stated("torsional", "K_d"), "N*m/V", STATED["torsional"]["K_d"].where),
+        "f_c1": ch["f_c12"], "f_c2": ch["f_c12"], "f_c3": ch["f_c3"],
+        "f_s1": ch["f_s12"], "f_s2": ch["f_s12"], "f_s3": ch["f_s3"],
+        "v_s": ch["v_s"], "v_eps": ch["v_eps"],
+    }
+    return vals
+
+
+def cart_values() -> dict[str, tuple[float, str, str]]:
+    """``{name: (value, unit, source)}`` of the cart-pendulum truth model."""
+    st = {k: (v.value, v.unit, v.where) for k, v in STATED["cart"].items()}
+    ch = {k: (c.value, c.unit, "assumed: " + c.reason) for k, c in CHOICES["cart"].items()}
+    return {**st, **ch}
+
+
+def check_identification(tol: float = 0.02) -> None:
+    """Raise ``AssertionError`` if the identified parameters miss eq. (28) by more than ``tol``."""
+    res = identify_torsional().relative_residuals
+    worst = max(res, key=lambda k: abs(res[k]))
+    if not math.isfinite(res[worst]) or abs(res[worst]) > tol:
+        raise AssertionError(f"identification misses eq. (28) at {worst}: {res[worst]:+.2%}")

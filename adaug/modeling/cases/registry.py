@@ -1,0 +1,183 @@
+"""The paper's three cases as named built-ins: plant, model, normal forms, uncertainties."""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import control
+import sympy as sp
+
+from adaug.errors import UnknownNameError
+from adaug.modeling.cases import cart_pendulum as cp
+from adaug.modeling.cases import torsional as tor
+from adaug.modeling.cases.parameters import STATED
+from adaug.modeling.linear import LinearSystem, linearize, symbolic_linearization
+from adaug.modeling.linear_normal_form import LinearNormalForm
+from adaug.modeling.normal_form import NormalForm, normal_form
+from adaug.modeling.plant import SymbolicPlant
+from adaug.modeling.transfer import from_factors
+from adaug.modeling.uncertainty import Uncertainties, uncertainties
+
+
+@dataclass(frozen=True)
+class ModelingCase:
+    """One of the paper's plants with its linear plant model.
+
+    Attributes
+    ----------
+    name, title, section : str
+    truth : SymbolicPlant
+        The nonlinear truth model (friction, damping, mechanism).
+    linear_overrides : dict
+        Parameter values that turn the truth into the paper's linear physics (e.g. ``f_ci = 0``).
+    model_plant : SymbolicPlant
+        The linear plant model (eq. (3)), symbolic in its parameters.
+    truth_z, model_z : internal coordinates (None: constructed).
+    modelled : indices of the truth's internal coordinates that the model represents.
+    region : dict
+        ``Omega`` of the assumption checks: ``{variable: (lo, hi)}``.
+    paper_tf, paper_model_tf : control.TransferFunction or None
+        The transfer functions as the paper states them (eqs. (28)/(36) and (30)/(38));
+        None where the paper states none (the pendulum).
+    """
+
+    name: str
+    title: str
+    section: str
+    truth: SymbolicPlant
+    linear_overrides: dict[str, float]
+    model_plant: SymbolicPlant
+    truth_z: tuple[sp.Expr, ...] | None
+    truth_z_names: tuple[str, ...] | None
+    model_z: tuple[sp.Expr, ...] | None
+    modelled: tuple[int, ...]
+    region: dict[str, tuple[float, float]]
+    paper_tf: control.TransferFunction | None
+    paper_model_tf: control.TransferFunction | None
+    notes: tuple[str, ...] = field(default=())
+
+    @cached_property
+    def linear_truth(self) -> SymbolicPlant:
+        """The truth with the nonlinear terms removed (the paper's ``f_ci = 0``)."""
+        return self.truth.with_values(source="set to zero: the paper's linear physics",
+                                      **self.linear_overrides)
+
+    @cached_property
+    def truth_nf(self) -> NormalForm:
+        return normal_form(self.truth, self.truth_z, z_names=self.truth_z_names)
+
+    @cached_property
+    def linear_truth_nf(self) -> NormalForm:
+        return normal_form(self.linear_truth, self.truth_z, z_names=self.truth_z_names)
+
+    @cached_property
+    def model_linearization(self) -> SymbolicPlant:
+        return symbolic_linearization(self.model_plant, name=self.model_plant.name)
+
+    @cached_property
+    def model_nf(self) -> NormalForm:
+        return normal_form(self.model_linearization, self.model_z,
+                           z_names=[f"zl{i + 1}" for i in range(len(self.model_z))]
+                           if self.model_z else None)
+
+    @cached_property
+    def model(self) -> LinearNormalForm:
+        """The numeric plant model in normal form (3)."""
+        return LinearNormalForm.from_normal_form(self.model_nf)
+
+    @cached_property
+    def uncertainties(self) -> Uncertainties:
+        return uncertainties(self.truth_nf, self.model_nf, self.modelled)
+
+    @cached_property
+    def physics_linear(self) -> LinearSystem:
+        """Linearisation of the truth with the nonlinear terms removed."""
+        return linearize(self.linear_truth)
+
+    def physics_tf(self) -> control.TransferFunction:
+        """Transfer function u -> y of the linear physics (what eqs. (28), (36) state)."""
+        return self.physics_linear.transfer_function(0, self.truth.regulated)
+
+    def model_tf(self) -> control.TransferFunction:
+        return linearize(self.model_plant).transfer_function(0, self.model_plant.regulated)
+
+
+def _tf_from_stated(group: str, zeros: int, poles: int) -> control.TransferFunction:
+    s = {k: v.value for k, v in STATED[group].items()}
+    return from_factors(
+        s["K_a"], integrators=1, pole_reals=[s["c"]],
+        zero_pairs=[(s[f"zeta_z{i}"], s[f"omega_z{i}"]) for i in range(1, zeros + 1)],
+        pole_pairs=[(s[f"zeta_p{i}"], s[f"omega_p{i}"]) for i in range(1, poles + 1)])
+
+
+TORSIONAL_LINEAR = {k: 0.0 for k in tor.FRICTION}
+TORSIONAL_REGION = {"theta1": (-1.0, 1.0), "theta2": (-1.0, 1.0), "theta3": (-1.0, 1.0),
+                    "omega1": (-10.0, 10.0), "omega2": (-10.0, 10.0), "omega3": (-10.0, 10.0),
+                    "u": (-5.0, 5.0)}
+
+
+def _torsional_bottom() -> ModelingCase:
+    s30 = STATED["tf30"]
+    return ModelingCase(
+        name="torsional-bottom", title="3-disk torsional pendulum, bottom disk (collocated)",
+        section="Bottom Disk Control - a Collocated Control Problem",
+        truth=tor.torsional_plant("bottom", 3), linear_overrides=TORSIONAL_LINEAR,
+        model_plant=tor.rigid_model(), truth_z=None, truth_z_names=None, model_z=None,
+        modelled=(), region=TORSIONAL_REGION, paper_tf=_tf_from_stated("tf28", 2, 2),
+        paper_model_tf=control.tf([s30["K"].value], [1.0, s30["c"].value, 0.0]),
+    )
+
+
+def _torsional_middle() -> ModelingCase:
+    s38 = {k: v.value for k, v in STATED["tf38"].items()}
+    return ModelingCase(
+        name="torsional-middle", title="3-disk torsional pendulum, middle disk (non-collocated)",
+        section="Middle Disk Control - a Non-collocated Control Problem",
+        truth=tor.torsional_plant("middle", 2), linear_overrides=TORSIONAL_LINEAR,
+        model_plant=tor.two_disk_model(), truth_z=None, truth_z_names=None, model_z=None,
+        modelled=(), region=TORSIONAL_REGION, paper_tf=_tf_from_stated("tf36", 1, 2),
+        paper_model_tf=from_factors(s38["K"], integrators=1, pole_reals=[s38["c"]],
+                                    pole_pairs=[(s38["zeta_n"], s38["omega_n"])]),
+    )
+
+
+def _cart_pendulum() -> ModelingCase:
+    truth = cp.cart_plant()
+    model = cp.cart_plant(rod_inertia=False, damping=False, mechanism=False,
+                          name="cart-pendulum-model")
+    return ModelingCase(
+        name="cart-pendulum", title="Cart inverted pendulum (non-minimum phase)",
+        section="Experimental Results with an Inverted Pendulum",
+        truth=truth,
+        linear_overrides={"c_M": 0.0, "c_m": 0.0, "f_c": 0.0, "f_s": 0.0, "f_r": 0.0},
+        model_plant=model, truth_z=cp.paper_truth_z(), truth_z_names=("z1", "z2"),
+        model_z=cp.paper_model_z(), modelled=(0, 1),
+        region={"x": (-0.4, 0.4), "theta": (-0.5, 0.5), "xdot": (-1.0, 1.0),
+                "thetadot": (-3.0, 3.0), "u": (-6.0, 6.0)},
+        paper_tf=None, paper_model_tf=None,
+        notes=("the paper states no transfer function for the pendulum; the model's follows "
+               "from eq. (45) as derived above",),
+    )
+
+
+_BUILDERS: dict[str, Callable[[], ModelingCase]] = {
+    "torsional-bottom": _torsional_bottom,
+    "torsional-middle": _torsional_middle,
+    "cart-pendulum": _cart_pendulum,
+}
+
+CASE_NAMES: tuple[str, ...] = tuple(_BUILDERS)
+
+
+@functools.cache
+def get_case(name: str) -> ModelingCase:
+    """The built-in case ``name`` (one of :data:`CASE_NAMES`)."""
+    if name not in _BUILDERS:
+        raise UnknownNameError(
+            f"unknown case {name!r}; the built-in cases are {', '.join(CASE_NAMES)} "
+            "(adaug cases lists them)"
+        )
+    return _BUILDERS[name]()

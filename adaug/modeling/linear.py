@@ -1,0 +1,217 @@
+"""Linear systems: linearisation of a symbolic plant, python-control interop, transfer functions."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control
+import numpy as np
+import scipy.linalg as sla
+import sympy as sp
+
+from adaug.errors import DimensionError, ModelError
+from adaug.modeling.plant import SymbolicPlant
+from adaug.modeling.symbolic import tidy
+
+
+def _as_matrix(name: str, a, shape: tuple[int, int]) -> np.ndarray:
+    arr = np.asarray(a, dtype=float)
+    if arr.ndim == 1 and 1 in shape:
+        arr = arr.reshape(shape)
+    if arr.shape != shape:
+        raise DimensionError(f"{name}: expected shape {shape} but found {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise DimensionError(f"{name} has non-finite entries")
+    arr = arr.copy()
+    arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True)
+class LinearSystem:
+    """A continuous-time state-space system ``dx = A x + B w``, ``y = C x + D w``.
+
+    Attributes
+    ----------
+    A : ndarray, shape (n, n)
+    B : ndarray, shape (n, k)
+        Columns: the control input first, then disturbances (as in :class:`SymbolicPlant`).
+    C : ndarray, shape (p, n)
+    D : ndarray, shape (p, k)
+    state_names, input_names, output_names : tuple of str
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    state_names: tuple[str, ...]
+    input_names: tuple[str, ...]
+    output_names: tuple[str, ...]
+
+    def __post_init__(self) -> None:
+        n = np.asarray(self.A).shape[0] if np.ndim(self.A) == 2 else -1
+        k = len(self.input_names)
+        p = len(self.output_names)
+        if len(self.state_names) != n:
+            raise DimensionError(
+                f"{len(self.state_names)} state names for an A of shape {np.shape(self.A)}"
+            )
+        object.__setattr__(self, "A", _as_matrix("A", self.A, (n, n)))
+        object.__setattr__(self, "B", _as_matrix("B", self.B, (n, k)))
+        object.__setattr__(self, "C", _as_matrix("C", self.C, (p, n)))
+        object.__setattr__(self, "D", _as_matrix("D", self.D, (p, k)))
+
+    @property
+    def n(self) -> int:
+        return self.A.shape[0]
+
+    def poles(self) -> np.ndarray:
+        """Eigenvalues of ``A``, sorted by real part then imaginary part."""
+        return _sorted(np.linalg.eigvals(self.A))
+
+    def _index(self, names: tuple[str, ...], key: int | str, what: str) -> int:
+        if isinstance(key, str):
+            if key not in names:
+                raise ModelError(f"no {what} named {key!r}; the {what}s are {names}")
+            return names.index(key)
+        if not 0 <= key < len(names):
+            raise DimensionError(f"{what} index {key} out of range 0..{len(names) - 1}")
+        return key
+
+    def siso(self, input: int | str = 0, output: int | str = 0) -> LinearSystem:
+        """The single-input single-output subsystem from ``input`` to ``output``."""
+        i = self._index(self.input_names, input, "input")
+        o = self._index(self.output_names, output, "output")
+        return LinearSystem(self.A, self.B[:, [i]], self.C[[o], :], self.D[[o]][:, [i]],
+                            self.state_names, (self.input_names[i],), (self.output_names[o],))
+
+    def to_control(self) -> control.StateSpace:
+        """As a ``control.StateSpace`` with the signal names."""
+        return control.ss(self.A, self.B, self.C, self.D, states=list(self.state_names),
+                          inputs=list(self.input_names), outputs=list(self.output_names))
+
+    def zeros(self, input: int | str = 0, output: int | str = 0) -> np.ndarray:
+        """Finite invariant zeros of the SISO channel (generalized eigenvalues of the pencil)."""
+        s = self.siso(input, output)
+        n = s.n
+        big = np.block([[s.A, s.B], [s.C, s.D]])
+        e = np.zeros((n + 1, n + 1))
+        e[:n, :n] = np.eye(n)
+        w = sla.eigvals(big, e)
+        w = w[np.isfinite(w) & (np.abs(w) < 1e12)]
+        return _sorted(w)
+
+    def markov_gain(self, input: int | str = 0, output: int | str = 0) -> tuple[int, float]:
+        """Relative degree ``r`` and the first non-zero Markov parameter ``C A^(r-1) B``."""
+        s = self.siso(input, output)
+        if s.D[0, 0] != 0:
+            return 0, float(s.D[0, 0])
+        scale = np.linalg.norm(s.C) * np.linalg.norm(s.B)
+        growth = max(1.0, np.linalg.norm(s.A, 2))
+        v = s.B[:, 0]
+        for r in range(1, s.n + 1):
+            g = float(s.C[0] @ v)
+            if abs(g) > 1e-12 * scale * growth ** (r - 1):
+                return r, g
+            v = s.A @ v
+        raise ModelError(
+            f"the output {s.output_names[0]!r} does not depend on input {s.input_names[0]!r} "
+            "(all Markov parameters vanish): the transfer function is zero"
+        )
+
+    def transfer_function(self, input: int | str = 0, output: int | str = 0
+                          ) -> control.TransferFunction:
+        """SISO transfer function, built from gain, zeros and poles.
+
+        ``G(s) = C A^(r-1) B * prod(s - z_i) / prod(s - p_i)``; this avoids the spurious tiny
+        leading numerator coefficients of a direct ``ss2tf``.
+        """
+        r, g = self.markov_gain(input, output)
+        z = self.zeros(input, output)
+        p = self.poles()
+        num = g * np.real(np.poly(z)) if len(z) else np.array([g])
+        den = np.real(np.poly(p))
+        return control.tf(num, den)
+
+
+def _sorted(w: np.ndarray) -> np.ndarray:
+    w = np.asarray(w, dtype=complex)
+    return w[np.lexsort((w.imag, np.round(w.real, 12)))]
+
+
+def linearize(plant: SymbolicPlant, x0=None, u0: float = 0.0, d0=None, *,
+              check_equilibrium: bool = True) -> LinearSystem:
+    """Jacobian linearisation of a plant about an equilibrium.
+
+    Parameters
+    ----------
+    plant : SymbolicPlant
+    x0 : array_like, shape (n,), optional
+        Equilibrium state (default: the origin).
+    u0 : float
+        Equilibrium input.
+    d0 : array_like, shape (n_d,), optional
+        Disturbance value (default zero).
+
+    Returns
+    -------
+    LinearSystem
+        Inputs ``(u, d...)``, outputs the plant's measured outputs.
+    """
+    x0 = np.zeros(plant.n) if x0 is None else np.asarray(x0, dtype=float)
+    if x0.shape != (plant.n,):
+        raise DimensionError(f"x0 must have shape ({plant.n},), got {x0.shape}")
+    nd = len(plant.disturbances)
+    d0 = np.zeros(nd) if d0 is None else np.asarray(d0, dtype=float)
+    if check_equilibrium:
+        plant.check_equilibrium(x0, u0)
+    f = plant.subs_values(plant.dynamics)
+    ins = [plant.input, *plant.disturbances]
+    point = dict(zip(plant.states, x0, strict=True))
+    point.update({plant.input: u0, **dict(zip(plant.disturbances, d0, strict=True))})
+    point = {k: sp.Float(v) for k, v in point.items()}
+    X = sp.Matrix(plant.states)
+    ys = sp.Matrix([plant.subs_values(e) for _, e in plant.outputs])
+
+    def ev(m):
+        return np.array(m.xreplace(point).evalf(), dtype=float)
+
+    return LinearSystem(
+        A=ev(f.jacobian(X)), B=ev(f.jacobian(sp.Matrix(ins))), C=ev(ys.jacobian(X)),
+        D=np.zeros((len(plant.outputs), len(ins))),
+        state_names=tuple(map(str, plant.states)), input_names=tuple(map(str, ins)),
+        output_names=plant.output_names,
+    )
+
+
+def symbolic_linearization(plant: SymbolicPlant, x0=None, u0: float = 0.0, *,
+                           name: str | None = None) -> SymbolicPlant:
+    """The Jacobian linearisation as a :class:`SymbolicPlant`, parameters kept symbolic.
+
+    ``dx = A(p) (x - x0) + B(p) (w - w0)`` with the same states, input, disturbances and
+    outputs (outputs linearised too). Use it to derive a linear plant model (eq. (3)) from the
+    physics, so that its coefficients stay expressions of the parameters.
+    """
+    x0 = np.zeros(plant.n) if x0 is None else np.asarray(x0, dtype=float)
+    X = sp.Matrix(plant.states)
+    ins = sp.Matrix([plant.input, *plant.disturbances])
+    point = {**{s: sp.nsimplify(v) for s, v in zip(plant.states, x0, strict=True)},
+             plant.input: sp.nsimplify(u0), **{d: 0 for d in plant.disturbances}}
+    f = plant.dynamics
+    A = f.jacobian(X).xreplace(point).applyfunc(tidy)
+    B = f.jacobian(ins).xreplace(point).applyfunc(tidy)
+    dx = X - sp.Matrix([point[s] for s in plant.states])
+    dw = ins - sp.Matrix([point[s] for s in ins])
+    dyn = (A * dx + B * dw).applyfunc(sp.expand)
+    outs = []
+    for k, e in plant.outputs:
+        c = sp.Matrix([e]).jacobian(X).xreplace(point)
+        outs.append((k, sp.expand((c * dx)[0] + sp.sympify(e).xreplace(point))))
+    return SymbolicPlant(
+        name=name or f"{plant.name}-linear", states=plant.states, state_units=plant.state_units,
+        input=plant.input, input_unit=plant.input_unit, dynamics=dyn, outputs=tuple(outs),
+        regulated=plant.regulated, parameters=plant.parameters,
+        disturbances=plant.disturbances, disturbance_units=plant.disturbance_units,
+        description=f"linearisation of {plant.name} about x0={x0.tolist()}, u0={u0}",
+    )

@@ -1,0 +1,275 @@
+"""The linear plant model in normal form (eq. (3)) and its matrices (eq. (10))."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control
+import numpy as np
+import scipy.linalg as sla
+import sympy as sp
+
+from adaug.errors import DimensionError, NormalFormError, RelativeDegreeError
+from adaug.modeling.linear import LinearSystem, _as_matrix
+from adaug.modeling.normal_form import NormalForm
+from adaug.modeling.symbolic import is_identically_zero, tidy
+
+
+@dataclass(frozen=True)
+class LinearNormalForm:
+    """A linear SISO plant model in the normal form (3).
+
+    ``xi' = A_m xi + B_z z + b_m u``, ``z' = F0 z + G0 xi``, ``y = c_m^T xi``, with
+    ``A_m`` the companion matrix of ``a`` (eq. (10)) and ``B_z`` zero but for the last row
+    ``h0^T``. The paper writes ``G0 = g0 c_m^T`` (internal dynamics driven by ``y`` only);
+    :meth:`canonical` brings any model to that form.
+
+    Attributes
+    ----------
+    a : ndarray, shape (r,)
+        ``a_1 ... a_r`` of the last line of eq. (3) (1/s^(r-i+1) in the units of ``y``).
+    b : float
+        High-frequency gain ``b`` (units of ``y^(r)`` per unit input).
+    F0 : ndarray, shape (m - r, m - r)
+    G0 : ndarray, shape (m - r, r)
+    h0 : ndarray, shape (m - r,)
+    T : ndarray, shape (m, m) or None
+        ``(xi, z) = T x`` from the coordinates the model was given in, if any.
+    """
+
+    a: np.ndarray
+    b: float
+    F0: np.ndarray
+    G0: np.ndarray
+    h0: np.ndarray
+    T: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        a = np.asarray(self.a, dtype=float).reshape(-1)
+        r = a.size
+        if r < 1:
+            raise DimensionError("a needs at least one coefficient (r >= 1)")
+        F0 = np.asarray(self.F0, dtype=float)
+        q = F0.shape[0] if F0.ndim == 2 else (0 if F0.size == 0 else -1)
+        F0 = _as_matrix("F0", F0.reshape(q, q) if F0.size == 0 else F0, (q, q))
+        G0 = _as_matrix("G0", np.asarray(self.G0, dtype=float).reshape(q, r), (q, r))
+        h0 = _as_matrix("h0", np.asarray(self.h0, dtype=float).reshape(q, 1), (q, 1)).reshape(q)
+        b = float(self.b)
+        if not np.isfinite(b) or b == 0.0:
+            raise RelativeDegreeError(
+                f"the high-frequency gain b = {b} must be finite and non-zero (it is "
+                "C A^(r-1) B of the model); a zero b means the model's relative degree is not r"
+            )
+        a.setflags(write=False)
+        object.__setattr__(self, "a", a)
+        object.__setattr__(self, "b", b)
+        object.__setattr__(self, "F0", F0)
+        object.__setattr__(self, "G0", G0)
+        object.__setattr__(self, "h0", h0)
+        if self.T is not None:
+            m = r + q
+            object.__setattr__(self, "T", _as_matrix("T", self.T, (m, m)))
+
+    # dimensions ---------------------------------------------------------------------------
+    @property
+    def r(self) -> int:
+        """Relative degree."""
+        return self.a.size
+
+    @property
+    def m(self) -> int:
+        """Model order."""
+        return self.r + self.F0.shape[0]
+
+    # eq. (10) -----------------------------------------------------------------------------
+    @property
+    def A_m(self) -> np.ndarray:
+        """Companion matrix (r, r): ones on the superdiagonal, ``a`` in the last row."""
+        A = np.eye(self.r, k=1)
+        A[-1, :] = self.a
+        return A
+
+    @property
+    def b_m(self) -> np.ndarray:
+        """``(0, ..., 0, b)``, shape (r,)."""
+        v = np.zeros(self.r)
+        v[-1] = self.b
+        return v
+
+    @property
+    def c_m(self) -> np.ndarray:
+        """``(1, 0, ..., 0)``, shape (r,)."""
+        v = np.zeros(self.r)
+        v[0] = 1.0
+        return v
+
+    @property
+    def B_z(self) -> np.ndarray:
+        """Shape (r, m - r), zero but the last row ``h0^T``."""
+        Bz = np.zeros((self.r, self.m - self.r))
+        Bz[-1, :] = self.h0
+        return Bz
+
+    @property
+    def A(self) -> np.ndarray:
+        """The model matrix in coordinates ``(xi, z)``, shape (m, m)."""
+        return np.block([[self.A_m, self.B_z], [self.G0, self.F0]])
+
+    @property
+    def B(self) -> np.ndarray:
+        return np.concatenate([self.b_m, np.zeros(self.m - self.r)]).reshape(-1, 1)
+
+    @property
+    def C(self) -> np.ndarray:
+        return np.concatenate([self.c_m, np.zeros(self.m - self.r)]).reshape(1, -1)
+
+    def to_linear_system(self) -> LinearSystem:
+        names = tuple(f"xi{i + 1}" for i in range(self.r)) + tuple(
+            f"z{j + 1}" for j in range(self.m - self.r))
+        return LinearSystem(self.A, self.B, self.C, np.zeros((1, 1)), names, ("u",), ("y",))
+
+    def to_control(self) -> control.StateSpace:
+        """As a ``control.StateSpace`` in normal coordinates."""
+        return self.to_linear_system().to_control()
+
+    def transfer_function(self) -> control.TransferFunction:
+        return self.to_linear_system().transfer_function()
+
+    def zero_dynamics_eigenvalues(self) -> np.ndarray:
+        """Eigenvalues of ``F0`` (the model's zeros)."""
+        return np.linalg.eigvals(self.F0) if self.F0.size else np.zeros(0, dtype=complex)
+
+    # conversions --------------------------------------------------------------------------
+    def canonical(self) -> LinearNormalForm:
+        """Same model with internal coordinates ``z~ = z + S xi`` such that ``G0 = g0 c_m^T``.
+
+        With ``S = [S_1 ... S_r]``, ``S_r = 0`` and ``S_(j-1) = F0 S_j - G0_j`` for
+        ``j = r .. 2``, ``z~' = F0 z~ + (G0_1 - F0 S_1) xi_1`` (the form the paper writes).
+        """
+        q, r = self.F0.shape[0], self.r
+        if q == 0:
+            return self
+        S = np.zeros((q, r))
+        for j in range(r - 1, 0, -1):
+            S[:, j - 1] = self.F0 @ S[:, j] - self.G0[:, j]
+        m = self.m
+        Tn = np.eye(m)
+        Tn[r:, :r] = S
+        Ad = Tn @ self.A @ np.linalg.inv(Tn)
+        new = _from_normal_matrices(Ad, Tn @ self.B[:, 0], r)
+        T = Tn if self.T is None else Tn @ self.T
+        return LinearNormalForm(new.a, new.b, new.F0, new.G0, new.h0, T)
+
+    @classmethod
+    def from_statespace(cls, A, b, c, *, z_rows=None, canonical: bool = True
+                        ) -> LinearNormalForm:
+        """Normal form of ``x' = A x + b u``, ``y = c x``.
+
+        Parameters
+        ----------
+        A : (m, m); b : (m,) ; c : (m,)
+        z_rows : (m - r, m), optional
+            Internal coordinates ``z = N x`` (must satisfy ``N b = 0``); constructed when
+            omitted as an orthonormal basis orthogonal to ``b`` and to ``c A^i``, i < r - 1.
+        canonical : bool
+            Apply :meth:`canonical` (only when ``z_rows`` is not given).
+        """
+        A = np.asarray(A, dtype=float)
+        m = A.shape[0]
+        A = _as_matrix("A", A, (m, m))
+        b = _as_matrix("b", np.asarray(b, dtype=float).reshape(-1, 1), (m, 1))[:, 0]
+        c = _as_matrix("c", np.asarray(c, dtype=float).reshape(1, -1), (1, m))[0]
+        sys = LinearSystem(A, b.reshape(-1, 1), c.reshape(1, -1), np.zeros((1, 1)),
+                           tuple(f"x{i}" for i in range(m)), ("u",), ("y",))
+        r, _ = sys.markov_gain()
+        rows = [c]
+        for _ in range(r - 1):
+            rows.append(rows[-1] @ A)
+        T1 = np.array(rows)
+        if z_rows is None:
+            N = sla.null_space(np.vstack([b, T1[: r - 1]])).T if r < m else np.zeros((0, m))
+        else:
+            N = _as_matrix("z_rows", z_rows, (m - r, m))
+            if np.linalg.norm(N @ b) > 1e-10 * (1 + np.linalg.norm(N) * np.linalg.norm(b)):
+                raise NormalFormError(
+                    f"z_rows @ b = {N @ b} is not zero: those internal coordinates would see the "
+                    "input directly; choose rows orthogonal to b"
+                )
+        T = np.vstack([T1, N])
+        if np.linalg.matrix_rank(T) < m:
+            raise NormalFormError(
+                "the rows (c, cA, ..., cA^(r-1), z_rows) are not independent; the internal "
+                "coordinates do not complete the output derivatives to a change of coordinates"
+            )
+        Ti = np.linalg.inv(T)
+        new = _from_normal_matrices(T @ A @ Ti, T @ b, r)
+        out = cls(new.a, new.b, new.F0, new.G0, new.h0, T)
+        return out.canonical() if (canonical and z_rows is None) else out
+
+    @classmethod
+    def from_transfer_function(cls, tf: control.TransferFunction) -> LinearNormalForm:
+        """Normal form of a strictly proper SISO ``control.TransferFunction``."""
+        if tf.ninputs != 1 or tf.noutputs != 1:
+            raise DimensionError(f"need a SISO transfer function, got {tf.noutputs}x{tf.ninputs}")
+        ss = control.tf2ss(tf)
+        return cls.from_statespace(ss.A, ss.B[:, 0], ss.C[0])
+
+    @classmethod
+    def from_normal_form(cls, nf: NormalForm) -> LinearNormalForm:
+        """Coefficients of a symbolic normal form that is linear (parameter values used)."""
+        coeffs = linear_coefficients(nf)
+        num = {k: np.array(nf.plant.subs_values(sp.Matrix(v)).evalf(), dtype=float)
+               for k, v in coeffs.items()}
+        r = nf.r
+        q = len(nf.z_symbols)
+        return cls(num["a"].reshape(r), float(num["b"].reshape(())), num["F0"].reshape(q, q),
+                   num["G0"].reshape(q, r), num["h0"].reshape(q))
+
+
+def _from_normal_matrices(A: np.ndarray, bvec: np.ndarray, r: int) -> LinearNormalForm:
+    m = A.shape[0]
+    scale = max(1.0, np.abs(A).max())
+    shift = np.eye(r, k=1)
+    if r > 1 and not np.allclose(A[: r - 1, :r], shift[: r - 1], atol=1e-9 * scale):
+        raise NormalFormError("internal error: the transformed model is not in normal form")
+    if np.abs(bvec[: r - 1]).max(initial=0) > 1e-9 * abs(bvec[r - 1]) or (
+            m > r and np.abs(bvec[r:]).max() > 1e-9 * abs(bvec[r - 1])):
+        raise NormalFormError("internal error: the input enters outside the last row of xi")
+    return LinearNormalForm(a=A[r - 1, :r], b=bvec[r - 1], F0=A[r:, r:], G0=A[r:, :r],
+                            h0=A[r - 1, r:])
+
+
+def linear_coefficients(nf: NormalForm) -> dict[str, sp.Matrix]:
+    """Symbolic ``a, b, h0, F0, G0`` of a normal form that is linear in ``(xi, z, u)``.
+
+    Raises
+    ------
+    NormalFormError
+        When the normal form is not linear (a second derivative does not vanish).
+    """
+    xi = sp.Matrix(nf.xi_symbols)
+    z = sp.Matrix(nf.z_symbols)
+    u = nf.plant.input
+    allv = list(nf.xi_symbols) + list(nf.z_symbols) + [u]
+    exprs = [nf.h, *nf.internal]
+    for e in exprs:
+        for v in allv:
+            for w in allv:
+                if not is_identically_zero(sp.diff(e, v, w)):
+                    raise NormalFormError(
+                        f"the normal form of {nf.plant.name!r} is not linear ({e} is nonlinear "
+                        f"in {v}, {w}); a linear plant model (eq. (3)) must be linear"
+                    )
+    h = sp.Matrix([nf.h])
+    f0 = sp.Matrix(nf.internal)
+    zero = {v: 0 for v in allv}
+
+    def jac(m, v):
+        return m.jacobian(v).xreplace(zero).applyfunc(tidy) if len(v) else sp.zeros(
+            m.shape[0], 0)
+
+    return {
+        "a": jac(h, xi).T, "b": h.jacobian(sp.Matrix([u])).applyfunc(tidy),
+        "h0": jac(h, z).T, "F0": jac(f0, z) if len(z) else sp.zeros(0, 0),
+        "G0": jac(f0, xi) if len(z) else sp.zeros(0, len(xi)),
+    }

@@ -1,0 +1,305 @@
+"""Normal form (eq. (1)): the coordinates ``(xi, z)``, internal and zero dynamics.
+
+``xi = (y, y', ..., y^(r-1))`` follows from the Lie derivatives. The internal coordinates ``z``
+must complete ``xi`` to a change of coordinates and make ``z'`` independent of ``u``
+(``L_g z = 0``). They are constructed where a construction exists:
+
+* state variables whose derivative does not involve ``u``;
+* linear functions ``w^T x`` with ``w`` orthogonal to a constant input direction ``df/du``;
+* for mechanical plants ``M(q) q'' = rhs``, the momenta ``b_perp^T M(q) q'`` conjugate to the
+  unactuated directions (``b_perp^T B = 0``): ``L_g`` of those is ``b_perp^T M M^-1 B = 0``.
+
+Otherwise the user passes ``z`` (as the paper does for the pendulum, eq. (43)), and it is
+verified: ``z'`` must not depend on ``u`` and the Jacobian of ``(xi, z)`` must be non-singular.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import sympy as sp
+
+from adaug.errors import DimensionError, NormalFormError
+from adaug.modeling.plant import SymbolicPlant
+from adaug.modeling.relative_degree import RelativeDegree, relative_degree, time_derivative
+from adaug.modeling.symbolic import MAX_OPS, is_identically_zero, tidy
+
+
+def _numeric_jacobian(plant: SymbolicPlant, maps: Sequence[sp.Expr]):
+    X = sp.Matrix(plant.states)
+    J = sp.Matrix([plant.subs_values(m) for m in maps]).jacobian(X)
+    return sp.lambdify(list(plant.states), J, modules="numpy")
+
+
+def _probe_points(plant: SymbolicPlant, x0: np.ndarray, count: int = 3, seed: int = 1):
+    rng = np.random.default_rng(seed)
+    return [x0] + [x0 + rng.uniform(-0.5, 0.5, plant.n) for _ in range(count)]
+
+
+def _rank(mat: np.ndarray) -> int:
+    s = np.linalg.svd(np.asarray(mat, dtype=float), compute_uv=False)
+    return int(np.sum(s > 1e-9 * max(1.0, s[0])))
+
+
+def _lg_free(plant: SymbolicPlant, phi: sp.Expr) -> bool:
+    return is_identically_zero(sp.diff(time_derivative(plant, phi), plant.input))
+
+
+def construct_internal_coordinates(plant: SymbolicPlant, rd: RelativeDegree | None = None,
+                                   x0=None) -> tuple[sp.Expr, ...]:
+    """Construct ``n - r`` internal coordinates with ``L_g z = 0`` (see module docstring).
+
+    Raises
+    ------
+    NormalFormError
+        When the constructions above do not give ``n - r`` independent coordinates; pass
+        ``z=...`` to :func:`normal_form` then.
+    """
+    rd = relative_degree(plant) if rd is None else rd
+    x0 = np.zeros(plant.n) if x0 is None else np.asarray(x0, dtype=float)
+    need = plant.n - rd.r
+    if need == 0:
+        return ()
+    candidates: list[sp.Expr] = [s for s in plant.states]
+    g = plant.dynamics.diff(plant.input)
+    gnum = plant.subs_values(g)
+    if not (gnum.free_symbols - {plant.input}):  # constant input direction
+        w = sp.Matrix(gnum.T).nullspace()
+        candidates += [sp.nsimplify((v.T * sp.Matrix(plant.states))[0]) for v in w]
+    mech = plant.mechanical
+    if mech is not None:
+        B = mech.input_vector
+        if not (plant.subs_values(B).free_symbols - {plant.input}):
+            for v in sp.Matrix(B.T).nullspace():
+                candidates.append(sp.expand((v.T * mech.mass_matrix * sp.Matrix(mech.qd))[0]))
+    chosen: list[sp.Expr] = []
+    points = _probe_points(plant, x0)
+    base = list(rd.derivatives)
+    for c in candidates:
+        trial = base + chosen + [c]
+        jac = _numeric_jacobian(plant, trial)
+        if all(_rank(jac(*p)) == len(trial) for p in points) and _lg_free(plant, c):
+            chosen.append(c)
+            if len(chosen) == need:
+                return tuple(chosen)
+    raise NormalFormError(
+        f"plant {plant.name!r}: could construct only {len(chosen)} of the {need} internal "
+        f"coordinates with L_g z = 0 ({chosen}); the input direction is not constant. Pass "
+        "z=[...] to normal_form (functions of the states whose derivatives do not involve u)"
+    )
+
+
+def _solve_inverse(plant: SymbolicPlant, new_syms: Sequence[sp.Symbol],
+                   maps: Sequence[sp.Expr]) -> tuple[sp.Expr, ...] | None:
+    """Solve ``new = maps(x)`` for ``x``: first by a triangular sweep of equations linear in
+    one remaining unknown, then by ``sympy.solve`` on whatever is left."""
+    eqs = [sp.sympify(m) - s for m, s in zip(maps, new_syms, strict=True)]
+    known: dict[sp.Symbol, sp.Expr] = {}
+    unknown = set(plant.states)
+    progress = True
+    while unknown and progress:
+        progress = False
+        for i, e in enumerate(eqs):
+            if e is None:
+                continue
+            e2 = e.xreplace(known) if known else e
+            todo = e2.free_symbols & unknown
+            if len(todo) != 1:
+                continue
+            (v,) = todo
+            if sp.diff(e2, v, 2) != 0:
+                continue
+            a = sp.diff(e2, v)
+            sol = tidy(-(e2 - a * v).subs(v, 0) / a)
+            known = {k: val.xreplace({v: sol}) for k, val in known.items()}
+            known[v] = sol
+            unknown.discard(v)
+            eqs[i] = None
+            progress = True
+    if unknown:
+        rest = [e.xreplace(known) for e in eqs if e is not None]
+        try:
+            sols = sp.solve(rest, sorted(unknown, key=str), dict=True)
+        except (NotImplementedError, ValueError):
+            return None
+        if len(sols) != 1:
+            return None
+        known = {k: v.xreplace(sols[0]) for k, v in known.items()} | sols[0]
+    if set(known) != set(plant.states):
+        return None
+    return tuple(tidy(known[s]) for s in plant.states)
+
+
+@dataclass(frozen=True)
+class NormalForm:
+    """The normal form (1) of a plant about an operating point.
+
+    Attributes
+    ----------
+    plant : SymbolicPlant
+    rd : RelativeDegree
+    xi_symbols : tuple of sympy.Symbol, length r
+        New coordinates ``xi`` (``xi_1 = y``).
+    z_symbols : tuple of sympy.Symbol, length n - r
+        Internal coordinates ``z``.
+    xi_map, z_map : tuple of sympy.Expr
+        ``xi(x)`` and ``z(x)``.
+    inverse : tuple of sympy.Expr, length n
+        ``x(xi, z)``.
+    internal : sympy.ImmutableMatrix, shape (n - r, 1)
+        ``z' = f_o(z, xi)`` (first line of eq. (1)); free of ``u``.
+    h : sympy.Expr
+        ``xi_r' = h_o(z, xi, u)``.
+    jacobian_det : sympy.Expr
+        ``det d(xi, z)/dx``; the map is a local diffeomorphism where it is non-zero.
+    """
+
+    plant: SymbolicPlant
+    rd: RelativeDegree
+    xi_symbols: tuple[sp.Symbol, ...]
+    z_symbols: tuple[sp.Symbol, ...]
+    xi_map: tuple[sp.Expr, ...]
+    z_map: tuple[sp.Expr, ...]
+    inverse: tuple[sp.Expr, ...]
+    internal: sp.ImmutableMatrix
+    h: sp.Expr
+    jacobian_det: sp.Expr
+
+    @property
+    def r(self) -> int:
+        return self.rd.r
+
+    @property
+    def coordinates(self) -> tuple[sp.Symbol, ...]:
+        """``(xi..., z...)``."""
+        return self.xi_symbols + self.z_symbols
+
+    @property
+    def zero_dynamics(self) -> sp.ImmutableMatrix:
+        """``z' = f_o(z, 0)``: the internal dynamics with the output held at zero."""
+        return sp.ImmutableMatrix(self.internal.xreplace({s: 0 for s in self.xi_symbols}))
+
+    def zero_dynamics_jacobian(self, z0=None) -> np.ndarray:
+        """Jacobian of the zero dynamics at ``z0`` (default 0), with parameter values."""
+        if not self.z_symbols:
+            return np.zeros((0, 0))
+        z0 = np.zeros(len(self.z_symbols)) if z0 is None else np.asarray(z0, dtype=float)
+        J = self.plant.subs_values(self.zero_dynamics.jacobian(sp.Matrix(self.z_symbols)))
+        pt = {s: sp.Float(v) for s, v in zip(self.z_symbols, z0, strict=True)}
+        return np.array(J.xreplace(pt).evalf(), dtype=float)
+
+    def zero_dynamics_eigenvalues(self, z0=None) -> np.ndarray:
+        """Eigenvalues of the linearised zero dynamics, sorted."""
+        J = self.zero_dynamics_jacobian(z0)
+        w = np.linalg.eigvals(J) if J.size else np.zeros(0, dtype=complex)
+        return w[np.lexsort((w.imag, np.round(w.real, 12)))]
+
+    def is_minimum_phase(self, z0=None, *, margin: float = 0.0) -> bool:
+        """True when every zero-dynamics eigenvalue has real part < ``-margin``."""
+        w = self.zero_dynamics_eigenvalues(z0)
+        return bool(np.all(w.real < -margin))
+
+    # numeric maps -------------------------------------------------------------------------
+    def to_normal(self, x) -> np.ndarray:
+        """``x -> (xi, z)``; shape (n,) -> (n,)."""
+        fn = sp.lambdify(list(self.plant.states),
+                         [self.plant.subs_values(m) for m in self.xi_map + self.z_map], "numpy")
+        return np.array(fn(*np.asarray(x, dtype=float)), dtype=float)
+
+    def from_normal(self, coords) -> np.ndarray:
+        """``(xi, z) -> x``; shape (n,) -> (n,)."""
+        fn = sp.lambdify(list(self.coordinates), [self.plant.subs_values(e) for e in self.inverse],
+                         "numpy")
+        return np.array(fn(*np.asarray(coords, dtype=float)), dtype=float)
+
+
+def normal_form(plant: SymbolicPlant, z: Sequence[sp.Expr] | None = None, *,
+                z_names: Sequence[str] | None = None, inverse: Sequence[sp.Expr] | None = None,
+                output: str | None = None, x0=None, simplify: bool = True) -> NormalForm:
+    """Transform a plant to the normal form (1).
+
+    Parameters
+    ----------
+    plant : SymbolicPlant
+    z : sequence of sympy.Expr, length n - r, optional
+        Internal coordinates as functions of the states; constructed when omitted.
+    z_names : names of the internal coordinate symbols (default ``z1, z2, ...``).
+    inverse : sequence of sympy.Expr, length n, optional
+        ``x(xi, z)`` when SymPy cannot invert the map; it is verified by composition.
+    output : str, optional
+        The output (default: the regulated one).
+    x0 : the operating point (default: origin).
+
+    Raises
+    ------
+    NormalFormError
+        When ``z`` has the wrong length, ``z'`` depends on ``u``, the Jacobian is singular, or
+        the inverse cannot be found or does not invert the map.
+    """
+    x0 = np.zeros(plant.n) if x0 is None else np.asarray(x0, dtype=float)
+    rd = relative_degree(plant, output, x0=x0)
+    need = plant.n - rd.r
+    if z is None:
+        z = construct_internal_coordinates(plant, rd, x0)
+    z = tuple(sp.sympify(e) for e in z)
+    if len(z) != need:
+        raise NormalFormError(
+            f"plant {plant.name!r} has n = {plant.n} states and relative degree r = {rd.r}, so "
+            f"the normal form needs n - r = {need} internal coordinates; got {len(z)}"
+        )
+    for j, zj in enumerate(z):
+        if not _lg_free(plant, zj):
+            raise NormalFormError(
+                f"internal coordinate z{j + 1} = {zj} has a derivative that depends on the input "
+                f"{plant.input} (L_g z != 0), so z' would not be free of u as eq. (1) requires; "
+                "choose coordinates whose derivatives do not involve u"
+            )
+    names = [f"z{j + 1}" for j in range(need)] if z_names is None else list(z_names)
+    if len(names) != need:
+        raise DimensionError(f"z_names has {len(names)} names for {need} internal coordinates")
+    xi_syms = tuple(sp.Symbol(f"xi{i + 1}", real=True) for i in range(rd.r))
+    z_syms = tuple(sp.Symbol(nm, real=True) for nm in names)
+    maps = list(rd.derivatives) + list(z)
+    Jsym = sp.Matrix(maps).jacobian(sp.Matrix(plant.states))
+    jac = _numeric_jacobian(plant, maps)
+    for p in _probe_points(plant, x0):
+        if _rank(jac(*p)) < plant.n:
+            raise NormalFormError(
+                f"plant {plant.name!r}: the map x -> (xi, z) with z = {list(z)} has a singular "
+                f"Jacobian at x = {np.round(p, 4).tolist()}; it is not a change of coordinates "
+                "there. Choose internal coordinates independent of y, y', ..., y^(r-1)"
+            )
+    new = xi_syms + z_syms
+    if inverse is None:
+        inv = _solve_inverse(plant, new, maps)
+        if inv is None:
+            raise NormalFormError(
+                f"plant {plant.name!r}: SymPy could not invert the coordinate map; pass "
+                "inverse=[x_1(xi, z), ..., x_n(xi, z)]"
+            )
+    else:
+        inv = tuple(sp.sympify(e) for e in inverse)
+        if len(inv) != plant.n:
+            raise NormalFormError(f"inverse must have {plant.n} entries, got {len(inv)}")
+    _check_inverse(plant, maps, new, inv, x0)
+    sub = dict(zip(plant.states, inv, strict=True))
+    post = (lambda e: tidy(e, max_ops=MAX_OPS)) if simplify else (lambda e: e)
+    internal = sp.ImmutableMatrix([post(time_derivative(plant, zj).xreplace(sub)) for zj in z])
+    h = post(rd.h.xreplace(sub))
+    return NormalForm(plant=plant, rd=rd, xi_symbols=xi_syms, z_symbols=z_syms,
+                      xi_map=tuple(rd.derivatives), z_map=z, inverse=inv, internal=internal,
+                      h=h, jacobian_det=post(Jsym.det()))
+
+
+def _check_inverse(plant, maps, new, inv, x0) -> None:
+    fwd = sp.lambdify(list(plant.states), [plant.subs_values(m) for m in maps], "numpy")
+    bwd = sp.lambdify(list(new), [plant.subs_values(e) for e in inv], "numpy")
+    for p in _probe_points(plant, x0, seed=7):
+        back = np.array(bwd(*np.array(fwd(*p), dtype=float)), dtype=float)
+        if not np.allclose(back, p, rtol=1e-9, atol=1e-9):
+            raise NormalFormError(
+                f"plant {plant.name!r}: the inverse map does not invert x -> (xi, z) at "
+                f"x = {np.round(p, 4).tolist()} (got {np.round(back, 4).tolist()})"
+            )
