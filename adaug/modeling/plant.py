@@ -157,8 +157,10 @@ class SymbolicPlant:
 
     def subs_values(self, expr):
         """Substitute the numeric parameter values into ``expr``."""
-        values = self.parameters.values()
-        return sp.sympify(expr).xreplace({s: sp.Float(v) for s, v in values.items()})
+        sub = {s: sp.Float(v) for s, v in self.parameters.values().items()}
+        if isinstance(expr, list | tuple):
+            return [sp.sympify(e).xreplace(sub) for e in expr]
+        return sp.sympify(expr).xreplace(sub)
 
     def with_values(self, source: str = "override", **overrides: float) -> SymbolicPlant:
         """A copy with some parameter values replaced (e.g. friction set to zero)."""

@@ -24,7 +24,14 @@ def tidy(expr, *, max_ops: int | None = None) -> sp.Expr:
     expr = sp.sympify(expr)
     if expr.is_number or (max_ops is not None and sp.count_ops(expr) > max_ops):
         return expr
-    return sp.cancel(sp.together(expr))
+    # function applications (exp, tanh, sin, ...) become opaque symbols first: otherwise
+    # cancel rewrites exp(-v^2) as 1/exp(v^2), which overflows in floating point
+    opaque = {f: sp.Dummy(f"f{i}") for i, f in enumerate(
+        sorted(expr.atoms(sp.Function), key=sp.default_sort_key))}
+    if not opaque:
+        return sp.cancel(sp.together(expr))
+    back = {d: f for f, d in opaque.items()}
+    return sp.cancel(sp.together(expr.xreplace(opaque))).xreplace(back)
 
 
 def is_identically_zero(expr, *, trials: int = 3, seed: int = 12345) -> bool:

@@ -1,0 +1,71 @@
+"""The adaug command: verbs, --json, errors as one line with exit status 2."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from adaug.cli import main
+from adaug.modeling.cases import CASE_NAMES
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "adaug.cli", *args], capture_output=True,
+                          text=True)
+
+
+def test_cases_json(capsys):
+    assert main(["cases", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert [c["name"] for c in data["cases"]] == list(CASE_NAMES)
+
+
+@pytest.mark.parametrize("case", CASE_NAMES)
+def test_derive_json(case, capsys):
+    assert main(["derive", case, "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    for key in ("relative_degree", "normal_form", "zero_dynamics", "uncertainties",
+                "transfer_functions", "model"):
+        assert key in d
+    expected_r = {"torsional-bottom": 2, "torsional-middle": 4, "cart-pendulum": 2}[case]
+    assert d["relative_degree"]["r"] == expected_r
+    assert d["zero_dynamics"]["minimum_phase"] is (case != "cart-pendulum")
+
+
+def test_derive_text(capsys):
+    assert main(["derive", "torsional-bottom"]) == 0
+    out = capsys.readouterr().out
+    assert "relative degree r = 2" in out and "Delta1" in out
+
+
+def test_unknown_case_is_usage_error():
+    res = run("derive", "nope")
+    assert res.returncode == 2
+    assert "invalid choice: 'nope'" in res.stderr
+    assert "Traceback" not in res.stderr
+
+
+def test_every_verb_has_help():
+    for verb in ("cases", "derive", "reproduce"):
+        res = run(verb, "--help")
+        assert res.returncode == 0 and "usage" in res.stdout
+
+
+def test_reproduce_writes_report(tmp_path, capsys):
+    assert main(["reproduce", "--out", str(tmp_path / "r"), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    report = (tmp_path / "r" / "report.md").read_text()
+    assert "Not yet reproduced" in report and "torsional-identification" not in report
+    assert "cart-typos" in report
+    assert set(json.loads((tmp_path / "r" / "derivations.json").read_text())) == set(CASE_NAMES)
+    assert summary["not_yet_reproduced"]
+
+
+def test_unwritable_output_dir_is_one_line(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    res = run("reproduce", "--out", str(blocker / "sub"))
+    assert res.returncode == 2
+    assert "cannot write" in res.stderr and "writable output directory" in res.stderr
+    assert "Traceback" not in res.stderr
