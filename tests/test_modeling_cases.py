@@ -286,3 +286,20 @@ def test_cart_relative_degree_strong_on_region(cart):
     s = {k: v.value for k, v in STATED["cart"].items()}
     # a1/(M + m) <= dh/du <= a1/(M + m/4)
     assert s["a1"] / (s["M"] + s["m"]) - 1e-12 <= lo <= hi <= s["a1"] / (s["M"] + s["m"] / 4)
+
+
+def test_coordinate_maps_are_diffeomorphisms_on_the_region(bottom, middle, cart):
+    for case in (bottom, middle, cart):
+        box = {k: v for k, v in case.region.items() if k in map(str, case.truth.states)}
+        lo, hi = case.truth_nf.check_region(box)
+        assert lo * hi > 0
+
+
+def test_singular_coordinates_on_region_are_rejected(cart):
+    import adaug.errors as E
+
+    th = cart.truth.states[1]
+    # z2 = thetadot * cos(theta) is singular at theta = +-pi/2
+    nf = normal_form(cart.truth, [th, cart.truth_z[1] * sp.cos(th)], z_names=("z1", "z2"))
+    with pytest.raises(E.NormalFormError, match="not a diffeomorphism"):
+        nf.check_region({"theta": (-2.0, 2.0), "xdot": (-1.0, 1.0), "thetadot": (-1.0, 1.0)})

@@ -201,6 +201,37 @@ class NormalForm:
         w = self.zero_dynamics_eigenvalues(z0)
         return bool(np.all(w.real < -margin))
 
+    def check_region(self, bounds: dict[str, tuple[float, float]], *, samples: int = 2000,
+                     seed: int = 0) -> tuple[float, float]:
+        """Sampled range of ``det d(xi, z)/dx`` over a box of states; raise if it can vanish.
+
+        ``bounds`` maps state names to ``(lo, hi)`` (unnamed states are held at 0). A sign
+        change or a zero means the map is not a diffeomorphism on the region.
+
+        Raises
+        ------
+        NormalFormError
+            When the sampled determinant takes both signs or (numerically) zero.
+        """
+        names = [str(s) for s in self.plant.states]
+        unknown = sorted(set(bounds) - set(names))
+        if unknown:
+            raise NormalFormError(f"bounds name unknown states {unknown}; states are {names}")
+        fn = sp.lambdify(list(self.plant.states), self.plant.subs_values(self.jacobian_det),
+                         "numpy")
+        rng = np.random.default_rng(seed)
+        cols = [rng.uniform(*bounds.get(nm, (0.0, 0.0)), samples) for nm in names]
+        det = np.broadcast_to(np.asarray(fn(*cols), dtype=float), (samples,))
+        lo, hi = float(det.min()), float(det.max())
+        scale = max(abs(lo), abs(hi))
+        if not (lo > 1e-12 * scale or hi < -1e-12 * scale) or scale == 0:
+            raise NormalFormError(
+                f"the coordinate map of {self.plant.name!r} is not a diffeomorphism on "
+                f"{dict(bounds)}: det d(xi, z)/dx = {self.jacobian_det} ranges over "
+                f"[{lo:.3g}, {hi:.3g}]; shrink the region or choose other internal coordinates"
+            )
+        return lo, hi
+
     # numeric maps -------------------------------------------------------------------------
     def to_normal(self, x) -> np.ndarray:
         """``x -> (xi, z)``; shape (n,) -> (n,)."""

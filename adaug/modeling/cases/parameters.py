@@ -262,6 +262,14 @@ DECISIONS: tuple[dict[str, str], ...] = (
                "stated ones within the printed precision or 2 % (adaug paper-check)",
     },
     {
+        "id": "torsional-zero-dynamics",
+        "stated": "zero dynamics (29): eigenvalues -0.089 +- 15.97i and -0.893 +- 27.66i",
+        "used": "the zeros of the derived (28): about -0.089 +- 9.87i and -0.089 +- 25.84i",
+        "why": "the stated values are the flexible poles of (28) (-zeta w +- i w sqrt(1 - zeta^2) "
+               "= -0.0894 +- 15.997i, -0.0895 +- 27.70i), with -0.893 a misplaced decimal "
+               "point; the zeros of (28) are at 9.87 and 25.8 rad/s as (28) itself states",
+    },
+    {
         "id": "cart-typos",
         "stated": "eq. (43): -c_m/(m l_p) thetadot and (3/4) c_m thetadot cos(theta); eq. (44): "
                   "3 c_m/(4 m l_p)",
