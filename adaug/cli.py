@@ -58,6 +58,13 @@ def _derive(args: argparse.Namespace) -> tuple[object, str]:
     return d, derive_text(d)
 
 
+def _paper_check(args: argparse.Namespace) -> tuple[object, str]:
+    from adaug.verify.paper_check import paper_check, paper_check_text
+
+    claims = paper_check()
+    return [c.as_dict() for c in claims], paper_check_text(claims)
+
+
 def _reproduce(args: argparse.Namespace) -> tuple[object, str]:
     from adaug.reproduce import reproduce
 
@@ -92,6 +99,8 @@ def build_parser() -> argparse.ArgumentParser:
              "transfer functions")
     p.add_argument("case", choices=CASE_NAMES, metavar="CASE",
                    help=f"one of {', '.join(CASE_NAMES)}")
+    _add(sub, "paper-check", _paper_check,
+         "audit the paper: derive every stated number again and say where it disagrees")
     p = _add(sub, "reproduce", _reproduce,
              "the main job: reproduce the paper's cases and write a report")
     p.add_argument("--out", default="results", help="output directory (default: results)")

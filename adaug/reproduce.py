@@ -15,9 +15,10 @@ from pathlib import Path
 from adaug.cli import write_atomic
 from adaug.modeling.cases import CASE_NAMES, CHOICES, DECISIONS, identify_torsional
 from adaug.modeling.cases.report import derive, derive_text
+from adaug.verify.paper_check import paper_check
 
 NOT_YET = ("simulation of the experiments (Figs. 4-13)", "verification of Assumptions 1-3",
-           "the paper audit (adaug paper-check)", "FMU and C-code export")
+           "FMU and C-code export")
 
 
 def reproduce(out: Path, *, progress: bool = True) -> tuple[dict, str]:
@@ -27,6 +28,9 @@ def reproduce(out: Path, *, progress: bool = True) -> tuple[dict, str]:
         if progress:
             print(f"[{i}/{len(CASE_NAMES)}] deriving {name} ...", file=sys.stderr, flush=True)
         derivations[name] = derive(name)
+    if progress:
+        print("auditing the paper's numbers ...", file=sys.stderr, flush=True)
+    claims = paper_check()
     ident = identify_torsional()
     md = ["# adaug reproduce", "",
           "## Not yet reproduced", "",
@@ -41,13 +45,21 @@ def reproduce(out: Path, *, progress: bool = True) -> tuple[dict, str]:
            f" K_vt = {ident.K_vt} N m/V", "", "Assumed values (the paper gives none):", ""]
     for plant, ch in CHOICES.items():
         md += [f"- {plant}.{k} = {c.value} {c.unit}: {c.reason}" for k, c in ch.items()]
+    md += ["", "## Paper audit (adaug paper-check)", "",
+           f"{sum(c.agrees for c in claims)} of {len(claims)} claims agree.", "",
+           "| id | agrees | claim | evidence |", "|---|---|---|---|"]
+    md += [f"| {c.id} | {'yes' if c.agrees else '**no**'} | {c.claim} | "
+           f"{c.evidence.replace('|', '/')} |" for c in claims]
     for name, d in derivations.items():
         md += ["", f"## {name}", "", "```", derive_text(d), "```"]
     write_atomic(out / "report.md", "\n".join(md) + "\n")
     write_atomic(out / "derivations.json", json.dumps(derivations, indent=2))
+    write_atomic(out / "paper-check.json", json.dumps([c.as_dict() for c in claims], indent=2))
     summary = {"out": str(out), "report": str(out / "report.md"), "cases": list(CASE_NAMES),
+               "paper_check": {"agree": sum(c.agrees for c in claims), "total": len(claims)},
                "not_yet_reproduced": list(NOT_YET)}
     text = (f"wrote {out / 'report.md'} and {out / 'derivations.json'}\n"
-            f"reproduced: modeling of {', '.join(CASE_NAMES)}\n"
+            f"reproduced: modeling of {', '.join(CASE_NAMES)}; paper audit "
+            f"({sum(c.agrees for c in claims)} of {len(claims)} claims agree)\n"
             f"not yet reproduced (not implemented in this version): {'; '.join(NOT_YET)}")
     return summary, text

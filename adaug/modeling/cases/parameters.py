@@ -91,6 +91,32 @@ STATED_MATRICES: dict[str, tuple[np.ndarray, str]] = {
     "A_m39": (np.array([[0, 1, 0, 0], [-127.5, -0.1786, 127.5, 0], [0, 0, 0, 1],
                         [255, 0, -255, -0.1786]]), "eq. (39)"),
     "b_m39": (np.array([0, 0, 0, 40.47]), "eq. (39)"),
+    "A_m31": (np.array([[0, 1], [0, -0.18]]), "eq. (31)"),
+    "b_m31": (np.array([0, 13.49]), "eq. (31)"),
+    "A_c40": (np.array([[-1.5, 1, 0, 0], [-128.7, -0.2, 128.7, 0], [-1.5, 0, 0, 1],
+                        [992.6, -22.8, -1016.9, -133.8]]), "eq. (40)"),
+    "b_c40": (np.array([-1.55, -1.20, -1.54, -1.19]), "eq. (40)"),
+    "c_c40": (np.array([-18.26, 0.56, 18.83, 3.30]), "eq. (40)"),
+    "d_c40": (np.array([0.0]), "eq. (40)"),
+}
+
+# eigenvalue sets printed in the paper (complex numbers as printed)
+STATED_SPECTRA: dict[str, tuple[tuple[complex, ...], str]] = {
+    "zeros29": ((-0.089 + 15.97j, -0.089 - 15.97j, -0.893 + 27.66j, -0.893 - 27.66j),
+                "text after eq. (29)"),
+    "zeros37": ((-0.089 + 15.97j, -0.089 - 15.97j), "text after eq. (37)"),
+    "observer_bottom": ((-46.2 + 46.2j, -46.2 - 46.2j), "text after eq. (33)"),
+    "observer_middle": ((-182.3 + 440.5j, -182.3 - 440.5j, -440.1 + 182.5j, -440.1 - 182.5j),
+                        "text after eq. (40)"),
+    "abar_pendulum": ((-0.3, -4.9 + 1.3j, -4.9 - 1.3j, -8.2 + 5.9j, -8.2 - 5.9j, -10.3 + 2.4j,
+                       -10.3 - 2.4j, -31.6), "text after eq. (46) (printed '-10.3 +- 2.4')"),
+    "observer_pendulum": ((-1.0, -99.9, -26.5 + 24.0j, -26.5 - 24.0j), "text after eq. (46)"),
+}
+
+# other printed design numbers used by the audit
+STATED_DESIGN: dict[str, Stated] = {
+    "lead_omega_n": Stated(3.0, "rad/s", "text before eq. (32)"),
+    "lead_zeta": Stated(0.8, "1", "text before eq. (32)"),
 }
 
 
