@@ -14,6 +14,7 @@ def test_ruff_clean():
     ruff = shutil.which("ruff") or str(Path(sys.executable).with_name("ruff"))
     if not Path(ruff).exists():
         pytest.fail("ruff is not installed; it is part of the [test] extra")
-    res = subprocess.run([ruff, "check", "adaug", "tests", "benchmarks"], cwd=ROOT,
+    targets = [d for d in ("adaug", "tests", "benchmarks", "notebooks") if (ROOT / d).exists()]
+    res = subprocess.run([ruff, "check", *targets], cwd=ROOT,
                          capture_output=True, text=True)
     assert res.returncode == 0, res.stdout + res.stderr

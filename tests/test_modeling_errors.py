@@ -128,3 +128,99 @@ def test_factor_round_trip(gain, zp, pp, c):
     # low-frequency gain: K prod(w_z^2) / (c prod(w_p^2))
     expect = gain * np.prod([w * w for _, w in zp]) / (c * np.prod([w * w for _, w in pp]))
     assert low_frequency_gain(tf) == pytest.approx(expect, rel=1e-6)
+
+
+# ---------------------------------------------------------------- the remaining error paths
+def _lin():
+    from adaug.modeling import LinearSystem
+
+    return LinearSystem(np.diag([-1.0, -2.0]), [[1.0], [1.0]], [[1.0, 0.0]], [[0.0]],
+                        ("a", "b"), ("u",), ("y",))
+
+
+def _cases():
+    import control
+
+    from adaug.errors import (
+        NormalFormError,
+        ParameterError,
+        RelativeDegreeError,
+    )
+    from adaug.modeling import (
+        LinearNormalForm,
+        LinearSystem,
+        construct_internal_coordinates,
+        linear_coefficients,
+        normal_form,
+        relative_degree,
+        uncertainties,
+    )
+
+    w = sp.Symbol("w", real=True)
+    nl = plant(dynamics=sp.Matrix([v, -k * sp.sin(x) + u]))
+    # input direction that rotates with the state: no linear or momentum construction
+    rot = SymbolicPlant(name="rot", states=(x, v, w), state_units=("1",) * 3, input=u,
+                        input_unit="1", dynamics=sp.Matrix([v, sp.cos(w) * u, sp.sin(w) * u]),
+                        outputs=(("y", x),), regulated="y", parameters=P)
+    yield "symbol", ParameterError, "must be a sympy.Symbol", lambda: Parameter("J", 1.0, "kg", "t")
+    yield "unknown-param", ParameterError, "unknown parameter 'c'", lambda: P["c"]
+    yield "no-states", DimensionError, "at least one state", lambda: plant(
+        states=(), state_units=(), dynamics=sp.zeros(0, 1))
+    yield "repeat", ModelError, "repeat", lambda: plant(states=(x, x))
+    yield "dist-units", DimensionError, "disturbance units", lambda: plant(
+        disturbances=(sp.Symbol("d"),))
+    yield "output-name", ModelError, "has no output 'z'", lambda: plant().output("z")
+    yield "nonfinite", DimensionError, "non-finite", lambda: LinearSystem(
+        [[np.nan]], [[1.0]], [[1.0]], [[0.0]], ("a",), ("u",), ("y",))
+    yield "state-names", DimensionError, "state names", lambda: LinearSystem(
+        np.eye(2), [[1.0], [1.0]], [[1.0, 0.0]], [[0.0]], ("a",), ("u",), ("y",))
+    yield "io-name", ModelError, "no output named 'q'", lambda: _lin().siso(0, "q")
+    yield "io-index", DimensionError, "out of range", lambda: _lin().siso(3, 0)
+    yield "zero-tf", ModelError, "Markov parameters vanish", lambda: LinearSystem(
+        np.diag([-1.0, -2.0]), [[1.0], [0.0]], [[0.0, 1.0]], [[0.0]], ("a", "b"), ("u",),
+        ("y",)).transfer_function()
+    yield "x0-shape", DimensionError, "x0 must have shape", lambda: linearize(plant(), [0.0])
+    yield "bounds-name", RelativeDegreeError, "unknown variables", lambda: relative_degree(
+        nl).coefficient_range(nl, {"q": (0, 1)})
+    yield "bounds-order", RelativeDegreeError, "lo > hi", lambda: relative_degree(
+        nl).coefficient_range(nl, {"x": (1, 0)})
+    yield "construct", NormalFormError, "could construct only", lambda: (
+        construct_internal_coordinates(rot))
+    yield "z-names", DimensionError, "z_names has 2 names for 1", lambda: normal_form(
+        plant(dynamics=sp.Matrix([u - x, -v])), z_names=("a", "b"))
+    yield "inverse-len", NormalFormError, "inverse must have 2", lambda: normal_form(
+        SymbolicPlant(name="r1", states=(x, v), state_units=("1", "1"), input=u,
+                      input_unit="1", dynamics=sp.Matrix([u - x, -v]), outputs=(("y", x),),
+                      regulated="y", parameters=P), [v], inverse=[x])
+    yield "no-inverse", NormalFormError, "could not invert", lambda: normal_form(
+        SymbolicPlant(name="r2", states=(x, v), state_units=("1", "1"), input=u,
+                      input_unit="1", dynamics=sp.Matrix([u - x, -v]), outputs=(("y", x),),
+                      regulated="y", parameters=P), [v**3 + v + sp.exp(v)])
+    yield "region-names", NormalFormError, "unknown states", lambda: normal_form(
+        nl).check_region({"q": (0, 1)})
+    yield "rank", NormalFormError, "not independent", lambda: LinearNormalForm.from_statespace(
+        np.diag([-1.0, -2.0, -3.0]), [1.0, 0.0, 0.0], [1.0, 0.0, 0.0],
+        z_rows=[[0.0, 1.0, 0.0], [0.0, 2.0, 0.0]])
+    yield "tf-siso", DimensionError, "SISO", lambda: LinearNormalForm.from_transfer_function(
+        control.tf([[[1.0], [1.0]]], [[[1.0, 1.0], [1.0, 2.0]]]))
+    yield "not-linear", NormalFormError, "not linear", lambda: linear_coefficients(
+        normal_form(nl))
+    yield "model-bigger", DimensionError, "cannot exceed", lambda: uncertainties(
+        normal_form(plant(dynamics=sp.Matrix([u - x, -v]))),
+        LinearNormalForm(a=[-1.0], b=1.0, F0=-np.eye(3), G0=np.zeros((3, 1)), h0=np.zeros(3)))
+    yield "modelled", DimensionError, "distinct indices", lambda: uncertainties(
+        normal_form(plant(dynamics=sp.Matrix([u - x, -v]))),
+        LinearNormalForm(a=[-1.0], b=1.0, F0=-np.eye(1), G0=np.zeros((1, 1)), h0=np.zeros(1)),
+        modelled=[3])
+    yield "factor-siso", DimensionError, "SISO", lambda: factor(
+        control.tf([[[1.0], [1.0]]], [[[1.0, 1.0], [1.0, 2.0]]]))
+    yield "factor-zero", ModelError, "is zero", lambda: factor(control.tf([0.0], [1.0, 1.0]))
+    yield "factor-origin", ModelError, "zero\\(s\\) at the origin", lambda: factor(
+        control.tf([1.0, 0.0], [1.0, 1.0, 1.0]))
+
+
+@pytest.mark.parametrize("label, exc, pattern, call", list(_cases()),
+                         ids=[c[0] for c in _cases()])
+def test_error_path(label, exc, pattern, call):
+    with pytest.raises(exc, match=pattern):
+        call()
