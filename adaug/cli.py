@@ -58,6 +58,13 @@ def _derive(args: argparse.Namespace) -> tuple[object, str]:
     return d, derive_text(d)
 
 
+def _design(args: argparse.Namespace) -> tuple[object, str]:
+    from adaug.synthesis.report import design_report, design_text
+
+    d = design_report(args.case, args.variant)
+    return d, design_text(d)
+
+
 def _paper_check(args: argparse.Namespace) -> tuple[object, str]:
     from adaug.verify.paper_check import paper_check, paper_check_text
 
@@ -99,6 +106,13 @@ def build_parser() -> argparse.ArgumentParser:
              "transfer functions")
     p.add_argument("case", choices=CASE_NAMES, metavar="CASE",
                    help=f"one of {', '.join(CASE_NAMES)}")
+    p = _add(sub, "design", _design,
+             "the augmented design of a case: controller, Abar, P, observer, NN, u_dc")
+    p.add_argument("case", choices=CASE_NAMES, metavar="CASE",
+                   help=f"one of {', '.join(CASE_NAMES)}")
+    p.add_argument("--variant", default=None,
+                   help="'as-printed' (torsional-middle: controller (40) as printed) or "
+                        "'high-bandwidth' (cart-pendulum)")
     _add(sub, "paper-check", _paper_check,
          "audit the paper: derive every stated number again and say where it disagrees")
     p = _add(sub, "reproduce", _reproduce,

@@ -41,6 +41,17 @@ class UnobservableError(AdaugError, ValueError):
     """A pair (A, C) that must be observable is not."""
 
 
+class UnassignableSpectrumError(AdaugError, ValueError):
+    """A requested spectrum cannot be assigned (uncontrollable mode, multiplicity > rank(B),
+    spectrum not closed under conjugation, or an infeasible pole region).
+
+    Defined here because the synthesis subpackage may not edit :mod:`adaug.errors`; it
+    subclasses :class:`adaug.errors.AdaugError` and ``ValueError`` like the others there.
+    """
+
+class CompilationError(AdaugError, RuntimeError):
+    """The C compiler failed on generated code (a bug to report, with the compiler output)."""
+
 class AssumptionViolated(AdaugError):
     """A standing assumption of the paper (Assumptions 1-3) does not hold."""
 

@@ -266,6 +266,26 @@ CHOICES: dict[str, dict[str, Choice]] = {
                       "(position dependence of Psi)"),
         "pitch": Choice(3.0e-3, "m", "assumed rack tooth pitch of the ripple"),
     },
+    "simulation": {
+        "T": Choice(1.0e-3, "s", "controller sample time: 1 kHz, well above 10x the fastest "
+                    "observer pole (about 476 rad/s = 76 Hz, middle disk)"),
+        "substeps": Choice(4, "1", "RK4 steps per sample (0.25 ms): the fastest truth dynamics "
+                           "(friction slope ~780 1/s, flexible modes at 31 rad/s) give "
+                           "h*lambda <= 0.2, far inside RK4's stability region"),
+        "torsional_square_period": Choice(20.0, "s", "the paper's '20 Hz' square wave cannot be "
+                                          "right for a 3 rad/s loop (it would not move); read "
+                                          "as a 20 s period, 10 s per level, several settling "
+                                          "times of the dominant mode (1/(zeta w_n) = 0.42 s)"),
+        "torsional_encoder": Choice(2 * 3.141592653589793 / 16000, "rad",
+                                    "assumed encoder quantum, 16000 counts/rev (ECP-class "
+                                    "torsional plants); the paper gives none"),
+        "cart_encoder": Choice(5.0e-5, "m", "stated: 0.05 mm cart encoder resolution"),
+        "pendulum_encoder": Choice(0.09 * 3.141592653589793 / 180, "rad",
+                                   "stated: 0.09 deg pendulum encoder resolution"),
+        "torsional_u_max": Choice(10.0, "V", "assumed DAC/amplifier limit of the motor voltage"),
+        "cart_u_max": Choice(6.0, "V", "assumed motor voltage limit of the cart amplifier"),
+        "track_half_length": Choice(0.4, "m", "assumed usable half-length of the cart track"),
+    },
 }
 
 

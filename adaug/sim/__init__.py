@@ -1,0 +1,46 @@
+"""Simulation engine: SymPy -> CasADi, RK4 under zero-order hold, chunked sampled-data loops.
+
+Pipeline: a :class:`~adaug.modeling.plant.SymbolicPlant` becomes a CasADi function
+(:func:`plant_function`), a sample of it an RK4 flow (:func:`rk4_step`); with a discrete
+controller (any CasADi function ``ctrl(c, y, y_c) -> (u, c_next, record)``) it forms a
+:class:`ClosedLoop`, run chunk by chunk by a :class:`Simulator` (compiled to C and cached,
+:func:`compile_function`) into a :class:`SimResult`.
+"""
+
+from adaug.sim.compile import (
+    CompilationError,
+    cache_dir,
+    compile_function,
+    find_compiler,
+    generate_c,
+)
+from adaug.sim.integrator import rk4_step
+from adaug.sim.loop import (
+    ClosedLoop,
+    Simulator,
+    closed_loop,
+    input_sequence_controller,
+    plant_loop,
+    simulate,
+)
+from adaug.sim.result import SimResult
+from adaug.sim.sympy_casadi import output_function, plant_function, to_casadi
+
+__all__ = [
+    "ClosedLoop",
+    "CompilationError",
+    "SimResult",
+    "Simulator",
+    "cache_dir",
+    "closed_loop",
+    "compile_function",
+    "find_compiler",
+    "generate_c",
+    "input_sequence_controller",
+    "output_function",
+    "plant_function",
+    "plant_loop",
+    "rk4_step",
+    "simulate",
+    "to_casadi",
+]

@@ -1,0 +1,147 @@
+"""Generate C for a CasADi function, compile it to a shared library, load it; cached on disk.
+
+The cache key is a hash of the generated C source, the compiler's path, the flags and the
+CasADi version, so a function that generates the same C is compiled once per machine and then
+only loaded (no compiler call). The compiler's *version* is not part of the key (asking for it
+would call the compiler on every run); clear the cache after upgrading the compiler.
+
+Without a C compiler, or with ``ADAUG_NO_COMPILE=1``, the plain function (CasADi's virtual
+machine, same results, slower) is returned with a warning.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import logging
+import os
+import shutil
+import subprocess
+import tempfile
+import time
+import warnings
+from collections.abc import Sequence
+from pathlib import Path
+
+import casadi
+
+from adaug.errors import CompilationError
+
+log = logging.getLogger(__name__)
+
+DEFAULT_FLAGS: tuple[str, ...] = ("-O3",)
+"""Optimisation flags; ``-shared -fPIC`` are always added. No ``-march=native``/``-ffast-math``:
+the compiled function must agree with the virtual machine to rounding."""
+
+_REQUIRED_FLAGS: tuple[str, ...] = ("-shared", "-fPIC")
+
+
+
+
+def cache_dir() -> Path:
+    """The compiled-function cache: ``$ADAUG_CACHE`` or ``~/.cache/adaug`` (sub-folder ``sim``)."""
+    root = os.environ.get("ADAUG_CACHE") or os.path.join(os.path.expanduser("~"), ".cache",
+                                                         "adaug")
+    return Path(root) / "sim"
+
+
+def find_compiler(compiler: str | None = None) -> str | None:
+    """Absolute path of the C compiler (``compiler``, else ``$CC``, else gcc, else cc) or None."""
+    candidates = [compiler] if compiler else [os.environ.get("CC"), "gcc", "cc"]
+    for c in candidates:
+        if c:
+            path = shutil.which(c)
+            if path:
+                return os.path.realpath(path)
+    return None
+
+
+def generate_c(f: casadi.Function) -> str:
+    """The C source CasADi generates for ``f`` (no header, no main)."""
+    cg = casadi.CodeGenerator(f"{f.name()}.c", {"with_header": False})
+    cg.add(f)
+    return cg.dump()
+
+
+def _run_compiler(cmd: list[str]) -> subprocess.CompletedProcess:
+    return subprocess.run(cmd, capture_output=True, text=True, check=False)
+
+
+def compile_function(f: casadi.Function, *, cache: str | os.PathLike | None = None,
+                     flags: Sequence[str] = DEFAULT_FLAGS,
+                     compiler: str | None = None) -> casadi.Function:
+    """``f`` compiled to native code and loaded with ``casadi.external`` (disk-cached).
+
+    Parameters
+    ----------
+    f : casadi.Function
+        Any function CasADi can generate C for (SX, MX, map/mapaccum of them).
+    cache : path, optional
+        Cache directory (default :func:`cache_dir`). Holds ``<name>_<hash>.c`` and ``.so``.
+    flags : sequence of str, default ``("-O3",)``
+        Compiler flags; ``-shared -fPIC`` are added.
+    compiler : str, optional
+        Compiler command (default ``$CC``, then ``gcc``, then ``cc``).
+
+    Returns
+    -------
+    casadi.Function
+        The loaded external function, same name and signature as ``f``; or ``f`` itself, with a
+        warning, when no compiler is found or ``ADAUG_NO_COMPILE=1``.
+
+    Raises
+    ------
+    CompilationError
+        The compiler was found but failed; the message carries its output.
+    """
+    if os.environ.get("ADAUG_NO_COMPILE", "") not in ("", "0"):
+        warnings.warn(f"ADAUG_NO_COMPILE is set: {f.name()} runs in the CasADi virtual machine "
+                      "(not compiled; same results, slower)", stacklevel=2)
+        return f
+    cc = find_compiler(compiler)
+    if cc is None:
+        warnings.warn(f"no C compiler found (tried {compiler or '$CC, gcc, cc'}): {f.name()} "
+                      "runs in the CasADi virtual machine (same results, slower); install gcc "
+                      "or set CC to compile it", stacklevel=2)
+        return f
+    all_flags = [*flags, *_REQUIRED_FLAGS]
+    source = generate_c(f)
+    h = hashlib.sha256()
+    for part in (source, cc, "\0".join(all_flags), casadi.__version__):
+        h.update(part.encode())
+        h.update(b"\0")
+    key = h.hexdigest()[:24]
+    folder = Path(cache) if cache is not None else cache_dir()
+    stem = f"{f.name()}_{key}"
+    lib = folder / f"{stem}.so"
+    if not lib.exists():
+        folder.mkdir(parents=True, exist_ok=True)
+        c_file = folder / f"{stem}.c"
+        _atomic_write(c_file, source)
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{stem}.", suffix=".so.tmp")
+        os.close(fd)
+        cmd = [cc, *all_flags, "-o", tmp, str(c_file), "-lm"]
+        t0 = time.perf_counter()
+        proc = _run_compiler(cmd)
+        if proc.returncode != 0:
+            Path(tmp).unlink(missing_ok=True)
+            raise CompilationError(
+                f"compiling {f.name()} failed ({' '.join(cmd)}), exit code {proc.returncode}:\n"
+                f"{proc.stderr.strip()}\nThe generated source is kept in {c_file}; set "
+                "ADAUG_NO_COMPILE=1 to run in the CasADi virtual machine meanwhile"
+            )
+        os.replace(tmp, lib)
+        log.info("compiled %s in %.2f s -> %s", f.name(), time.perf_counter() - t0, lib)
+    else:
+        log.debug("cache hit for %s: %s", f.name(), lib)
+    return casadi.external(f.name(), str(lib))
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise

@@ -1,0 +1,503 @@
+"""Sampled-data closed loops: a continuous plant, a discrete controller, a chunked runner.
+
+Per sample ``k`` (``t_k = t0 + k T``)::
+
+    y_k              = h(x_k)                          measured outputs
+    u_k, c_{k+1}, r_k = ctrl(c_k, y_k, y_c,k)           controller update
+    x_{k+1}          = Phi_T(x_k, u_k, d_k)            RK4 flow, u_k and d_k held (ZOH)
+
+and ``record_k = [x_k; u_k; y_k; y_c,k; r_k]``. One CasADi function ``step(x, c, y_c, d) ->
+(x_next, c_next, record)`` describes the loop; the runner wraps it in ``mapaccum`` over a chunk
+of samples, (optionally) compiles that once, and calls it chunk after chunk, so that compile
+time does not depend on the horizon and only the records are kept. After each chunk the
+records are checked for non-finite values and for the stated bounds.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+
+import casadi
+import numpy as np
+
+from adaug.errors import DimensionError, ModelError, SimulationDiverged
+from adaug.modeling.plant import SymbolicPlant
+from adaug.sim.compile import compile_function
+from adaug.sim.integrator import rk4_step
+from adaug.sim.result import SimResult
+from adaug.sim.sympy_casadi import _c_name, output_function, plant_function
+
+_ON_DIVERGENCE = ("raise", "record")
+
+
+def input_sequence_controller(n_y: int, n_u: int = 1) -> casadi.Function:
+    """A stateless "controller" that applies the command as input: ``u_k = y_c,k``.
+
+    Turns a closed loop into an open-loop run driven by a held input sequence.
+
+    Returns
+    -------
+    casadi.Function
+        ``ctrl(c[0], y[n_y], y_c[n_u]) -> (u = y_c, c_next[0], record[0])``.
+    """
+    c, y, yc = casadi.SX.sym("c", 0), casadi.SX.sym("y", n_y), casadi.SX.sym("y_c", n_u)
+    return casadi.Function("open_loop", [c, y, yc], [yc, c, casadi.SX(0, 1)],
+                           ["c", "y", "y_c"], ["u", "c_next", "record"])
+
+
+@dataclass(frozen=True)
+class ClosedLoop:
+    """A sampled-data closed loop described by one CasADi step function.
+
+    Attributes
+    ----------
+    step : casadi.Function
+        ``step(x[n_x], c[n_c], y_c[n_yc], d[n_d]) -> (x_next, c_next, record[n_r])`` (plus a
+        fifth input ``p[n_p]`` when the plant takes its parameters as input).
+    T : float
+        Sample period, s.
+    substeps : int
+        RK4 steps per sample.
+    state_names, output_names : tuple of str
+        Names of the plant states and measured outputs.
+    record_layout : tuple of (str, int)
+        The record vector split into named signals, in order: ``x``, ``u``, ``y``, ``y_c``,
+        then the controller's recorded outputs.
+    name : str
+    """
+
+    step: casadi.Function
+    T: float
+    substeps: int
+    state_names: tuple[str, ...]
+    output_names: tuple[str, ...]
+    record_layout: tuple[tuple[str, int], ...]
+    name: str = "loop"
+
+    def __post_init__(self) -> None:
+        widths = sum(w for _, w in self.record_layout)
+        if self.step.n_in() not in (4, 5) or self.step.n_out() != 3:
+            raise DimensionError(
+                f"ClosedLoop: step must be (x, c, y_c, d[, p]) -> (x_next, c_next, record), "
+                f"found {self.step.n_in()} inputs and {self.step.n_out()} outputs")
+        if self.step.numel_out(2) != widths:
+            raise DimensionError(f"ClosedLoop: record has {self.step.numel_out(2)} entries but "
+                                 f"record_layout describes {widths}")
+        if len(self.state_names) != self.n_x:
+            raise DimensionError(f"ClosedLoop: {self.n_x} states but {len(self.state_names)} "
+                                 "state names")
+
+    @property
+    def n_x(self) -> int:
+        return self.step.numel_in(0)
+
+    @property
+    def n_c(self) -> int:
+        return self.step.numel_in(1)
+
+    @property
+    def n_yc(self) -> int:
+        return self.step.numel_in(2)
+
+    @property
+    def n_d(self) -> int:
+        return self.step.numel_in(3)
+
+    @property
+    def n_p(self) -> int:
+        return self.step.numel_in(4) if self.step.n_in() == 5 else 0
+
+    def row_labels(self) -> list[str]:
+        """One label per record row: ``x[<state>]``, ``u``, ``y[<output>]``, ``y_c``, ...."""
+        labels = []
+        for name, w in self.record_layout:
+            comps = {"x": self.state_names, "y": self.output_names}.get(name)
+            if comps is not None:
+                labels += [f"{name}[{c}]" for c in comps]
+            else:
+                labels += [name] if w == 1 else [f"{name}[{i}]" for i in range(w)]
+        return labels
+
+
+def closed_loop(f: casadi.Function, h: casadi.Function, ctrl: casadi.Function, T: float, *,
+                substeps: int = 4, state_names: Sequence[str] | None = None,
+                output_names: Sequence[str] | None = None,
+                record: Sequence[str | tuple[str, int]] | None = None,
+                name: str = "loop") -> ClosedLoop:
+    """Assemble a sampled-data closed loop from CasADi functions.
+
+    Parameters
+    ----------
+    f : casadi.Function
+        Continuous plant ``f(x[n_x], u[n_u], d[n_d]) -> xdot`` (optionally a fourth input
+        ``p``), e.g. :func:`adaug.sim.plant_function`.
+    h : casadi.Function
+        Measured outputs ``h(x) -> y[n_y]``, e.g. :func:`adaug.sim.output_function`.
+    ctrl : casadi.Function
+        Discrete controller ``ctrl(c[n_c], y[n_y], y_c[n_yc]) -> (u[n_u], c_next[n_c],
+        rec[n_r])``, evaluated once per sample; ``u`` is held over the sample.
+    T : float
+        Sample period, s.
+    substeps : int, default 4
+        RK4 steps per sample.
+    state_names, output_names : sequence of str, optional
+        Default ``x0, x1, ...`` and ``y0, y1, ...``.
+    record : sequence of str or (str, width), optional
+        Names of the controller's recorded outputs ``rec`` (a bare name has width 1). Default:
+        one signal ``"ctrl"`` of width ``n_r`` (none when ``n_r = 0``).
+    name : str, default "loop"
+        Name of the generated functions (a C identifier is made from it).
+
+    Returns
+    -------
+    ClosedLoop
+
+    Raises
+    ------
+    DimensionError
+        The sizes of ``f``, ``h`` and ``ctrl`` do not fit together (the message says which).
+    """
+    if f.n_in() not in (3, 4) or f.n_out() != 1:
+        raise DimensionError(f"closed_loop: f must be f(x, u, d[, p]) -> xdot; {f.name()} has "
+                             f"{f.n_in()} inputs and {f.n_out()} outputs")
+    if ctrl.n_in() != 3 or ctrl.n_out() != 3:
+        raise DimensionError(f"closed_loop: ctrl must be ctrl(c, y_meas, y_c) -> (u, c_next, "
+                             f"record); {ctrl.name()} has {ctrl.n_in()} inputs and "
+                             f"{ctrl.n_out()} outputs")
+    n_x, n_u, n_d = f.numel_in(0), f.numel_in(1), f.numel_in(2)
+    n_y, n_c, n_yc = h.numel_out(0), ctrl.numel_in(0), ctrl.numel_in(2)
+    n_r = ctrl.numel_out(2)
+    checks = [
+        ("h input (the state)", h.numel_in(0), n_x),
+        ("ctrl input y_meas (the measured outputs)", ctrl.numel_in(1), n_y),
+        ("ctrl output u (the plant input)", ctrl.numel_out(0), n_u),
+        ("ctrl output c_next (the controller state)", ctrl.numel_out(1), n_c),
+    ]
+    for what, found, expected in checks:
+        if found != expected:
+            raise DimensionError(f"closed_loop: {what} has size {found}, expected {expected}")
+    state_names = tuple(state_names) if state_names is not None else tuple(
+        f"x{i}" for i in range(n_x))
+    output_names = tuple(output_names) if output_names is not None else tuple(
+        f"y{i}" for i in range(n_y))
+    if len(output_names) != n_y:
+        raise DimensionError(f"closed_loop: {n_y} outputs but {len(output_names)} output names")
+    layout = [("x", n_x), ("u", n_u), ("y", n_y), ("y_c", n_yc)]
+    if record is None:
+        layout += [("ctrl", n_r)] if n_r else []
+    else:
+        layout += [(r, 1) if isinstance(r, str) else (str(r[0]), int(r[1])) for r in record]
+    names = [k for k, _ in layout]
+    if len(set(names)) != len(names):
+        raise ModelError(f"closed_loop: recorded signal names repeat: {names}")
+    if sum(w for k, w in layout[4:]) != n_r:
+        raise DimensionError(f"closed_loop: the controller records {n_r} values but `record` "
+                             f"describes {sum(w for _, w in layout[4:])}: {record}")
+
+    symbolic = all(g.is_a("SXFunction") for g in (f, h, ctrl))
+    S = casadi.SX if symbolic else casadi.MX
+    x, c, yc, d = S.sym("x", n_x), S.sym("c", n_c), S.sym("y_c", n_yc), S.sym("d", n_d)
+    extra = [S.sym("p", f.numel_in(3))] if f.n_in() == 4 else []
+    phi = rk4_step(f, T, substeps)
+    y = h(x)
+    u, c_next, rec = ctrl(c, y, yc)
+    x_next = phi(x, u, d, *extra)
+    record_vec = casadi.vertcat(x, u, y, yc, rec)
+    ident = _c_name(name)
+    step = casadi.Function(f"{ident}_step", [x, c, yc, d, *extra], [x_next, c_next, record_vec],
+                           ["x", "c", "y_c", "d", *(["p"] if extra else [])],
+                           ["x_next", "c_next", "record"])
+    return ClosedLoop(step=step, T=float(T), substeps=substeps, state_names=state_names,
+                      output_names=output_names, record_layout=tuple(layout), name=ident)
+
+
+def plant_loop(plant: SymbolicPlant, ctrl: casadi.Function, T: float, *, substeps: int = 4,
+               record: Sequence[str | tuple[str, int]] | None = None,
+               parameters_as_input: bool = False) -> ClosedLoop:
+    """:func:`closed_loop` for a :class:`SymbolicPlant` (its dynamics, outputs and names).
+
+    ``parameters_as_input=True`` keeps the plant parameters as a run input ``p`` (order of
+    ``plant.parameters.symbols``); otherwise their values are substituted.
+    """
+    f = plant_function(plant, parameters_as_input=parameters_as_input)
+    return closed_loop(f, output_function(plant), ctrl, T, substeps=substeps,
+                       state_names=[str(s) for s in plant.states],
+                       output_names=list(plant.output_names), record=record, name=plant.name)
+
+
+# ---------------------------------------------------------------------- runner
+Signal = float | Sequence | np.ndarray | Callable[[np.ndarray], np.ndarray] | None
+
+
+def _samples(value: Signal, t: np.ndarray, width: int, what: str) -> np.ndarray:
+    """``value`` at the sample times ``t`` as a C-contiguous array (len(t), width)."""
+    if value is None:
+        return np.zeros((t.size, width))
+    a = value(t) if callable(value) else value
+    a = np.asarray(a, dtype=float)
+    if a.ndim == 0:
+        return np.full((t.size, width), float(a))
+    if a.ndim == 1 and width == 1 and a.size == t.size:
+        return np.ascontiguousarray(a[:, np.newaxis])
+    if a.ndim == 1 and a.size == width:
+        return np.repeat(a[np.newaxis, :], t.size, axis=0)
+    if a.ndim == 2 and a.shape == (t.size, width):
+        return np.ascontiguousarray(a)
+    raise DimensionError(f"{what}: expected a constant, shape ({t.size},) or ({t.size}, "
+                         f"{width}) (one row per sample), found shape {a.shape}")
+
+
+class _Buffers:
+    """NumPy arrays wired to the inputs and outputs of a CasADi function (no copies).
+
+    CasADi stores a (rows, chunk) matrix column-major, i.e. as a row-major (chunk, rows)
+    array: one row per sample, which is the layout of the results.
+    """
+
+    def __init__(self, fn: casadi.Function, chunk: int):
+        self.args = [np.zeros(fn.numel_in(i)) for i in range(fn.n_in())]
+        for i in (2, 3):  # y_c and d: one row per sample
+            self.args[i] = np.zeros((chunk, fn.size1_in(i)))
+        self.res = [np.zeros((fn.size2_out(i), fn.size1_out(i))) for i in range(fn.n_out())]
+        self._buf, self._eval = fn.buffer()
+        for i, a in enumerate(self.args):
+            self._buf.set_arg(i, memoryview(a))
+        for i, a in enumerate(self.res):
+            self._buf.set_res(i, memoryview(a))
+        self.name = fn.name()
+
+    def __call__(self) -> None:
+        self._eval()
+        if self._buf.ret() != 0:
+            raise RuntimeError(f"evaluating {self.name} failed (return code {self._buf.ret()})")
+
+
+class Simulator:
+    """Runs a :class:`ClosedLoop` chunk by chunk with one (compiled) ``mapaccum`` function.
+
+    Parameters
+    ----------
+    loop : ClosedLoop
+    chunk : int, default 2000
+        Samples per call: ``step.mapaccum`` over ``chunk`` samples. CasADi nests the map in
+        base 10, so the generated C grows only with ``log10(chunk)`` (compile time stays
+        well below a second) while the records of one call take ``chunk * n_r`` doubles.
+    compile : bool, default True
+        Compile the chunk function to C (disk-cached, :func:`adaug.sim.compile_function`);
+        False runs it in the CasADi virtual machine.
+    cache : path, optional
+        Cache directory for the compiled function.
+
+    Attributes
+    ----------
+    chunk_function : casadi.Function
+        ``(x0, c0, Y_c[n_yc x chunk], D[n_d x chunk][, p]) -> (X_next[n_x x chunk],
+        C_next[n_c x chunk], R[n_r x chunk])``; column ``j`` holds ``x_{k+1}, c_{k+1}, r_k``.
+    """
+
+    def __init__(self, loop: ClosedLoop, *, chunk: int = 2000, compile: bool = True,
+                 cache=None):
+        if not (isinstance(chunk, int) and chunk >= 1):
+            raise ValueError(f"Simulator: chunk must be a positive integer, got {chunk!r}")
+        self.loop = loop
+        self.chunk = chunk
+        acc = loop.step.mapaccum(f"{loop.name}_acc{chunk}", chunk, [0, 1], [0, 1])
+        if loop.n_p:
+            # p is the same for every sample of a run: one input, repeated over the chunk.
+            args = acc.mx_in()
+            p = casadi.MX.sym("p", loop.n_p)
+            outs = acc(*args[:4], casadi.repmat(p, 1, chunk))
+            fn = casadi.Function(f"{loop.name}_chunk{chunk}", [*args[:4], p], list(outs),
+                                 [*acc.name_in()[:4], "p"], acc.name_out())
+        else:
+            fn = acc
+        self.chunk_function = compile_function(fn, cache=cache) if compile else fn
+
+    def run(self, x0, *, c0=None, n_samples: int | None = None, t_final: float | None = None,
+            y_c: Signal = None, d: Signal = None, p=None, t0: float = 0.0,
+            bounds: Mapping[str, float | tuple[float, float]] | None = None,
+            on_divergence: str = "raise") -> SimResult:
+        """Simulate from ``x0`` over ``n_samples`` samples (or up to ``t_final``).
+
+        Parameters
+        ----------
+        x0 : array_like, shape (n_x,)
+            Initial plant state (units of the states).
+        c0 : array_like, shape (n_c,), optional
+            Initial controller state (default zeros).
+        n_samples : int, optional
+            Number of recorded samples ``N``; the times are ``t0 + k T``, ``k = 0..N-1``.
+        t_final : float, optional
+            Instead of ``n_samples``: ``N = floor((t_final - t0) / T) + 1``, s.
+        y_c, d : constant, array (N,) / (N, k), or callable ``t (N,) -> (N,) / (N, k)``
+            Command and disturbance per sample (held over the sample); default zero.
+        p : array_like, shape (n_p,), optional
+            Plant parameters, when the loop takes them as input (required then).
+        t0 : float, default 0
+            Time of the first sample, s.
+        bounds : mapping, optional
+            ``{label: b}`` (meaning ``|value| <= b``) or ``{label: (lo, hi)}``. A label is a
+            record row (``x[theta3]``, ``u``, ``y[theta3]``, see
+            :meth:`ClosedLoop.row_labels`), a bare state name, or a signal name (``x``: every
+            state).
+        on_divergence : {"raise", "record"}
+            What to do at the first sample with a non-finite value or a value out of bounds:
+            raise :class:`SimulationDiverged`, or return the result up to and including that
+            sample with ``metadata["diverged"] = True`` and the time and signal.
+
+        Returns
+        -------
+        SimResult
+            Signals named after ``loop.record_layout`` (width 1: shape (N,), else (N, k));
+            metadata with ``T``, ``substeps``, ``components``, ``x_final``, ``c_final``
+            (state after the last recorded sample) and the divergence fields.
+
+        Raises
+        ------
+        SimulationDiverged
+            With ``on_divergence="raise"``; ``.time`` is the first sample time (s) at which
+            the value is non-finite or out of bounds, ``.signal`` the record row label.
+        DimensionError
+            A shape of ``x0``, ``c0``, ``y_c``, ``d`` or ``p`` does not fit the loop.
+        """
+        loop = self.loop
+        if on_divergence not in _ON_DIVERGENCE:
+            raise ValueError(f"on_divergence must be one of {_ON_DIVERGENCE}, got "
+                             f"{on_divergence!r}")
+        N = _n_samples(n_samples, t_final, t0, loop.T)
+        x = _vector(x0, loop.n_x, "x0")
+        c = _vector(np.zeros(loop.n_c) if c0 is None else c0, loop.n_c, "c0")
+        extra = []
+        if loop.n_p:
+            if p is None:
+                raise DimensionError(f"this loop takes the {loop.n_p} plant parameters as "
+                                     "input p; pass p=")
+            extra = [_vector(p, loop.n_p, "p")]
+        elif p is not None:
+            raise DimensionError("p given but the loop has its parameter values substituted; "
+                                 "build it with parameters_as_input=True")
+        labels = loop.row_labels()
+        checks = _resolve_bounds(bounds, loop, labels)
+        t_all = t0 + loop.T * np.arange(N)
+        YC = _samples(y_c, t_all, loop.n_yc, "y_c")
+        D = _samples(d, t_all, loop.n_d, "d")
+        buf = _Buffers(self.chunk_function, self.chunk)
+        x_in, c_in, yc_in, d_in = buf.args[:4]
+        if extra:
+            buf.args[4][:] = extra[0]
+        X, C, R_out = buf.res
+        x_in[:], c_in[:] = x, c
+        records, diverged = [], None
+        for k0 in range(0, N, self.chunk):
+            m = min(self.chunk, N - k0)
+            yc_in[:m], d_in[:m] = YC[k0:k0 + m], D[k0:k0 + m]
+            if m < self.chunk:  # pad the last chunk by holding its last values
+                yc_in[m:], d_in[m:] = YC[k0 + m - 1], D[k0 + m - 1]
+            buf()
+            R = R_out[:m].copy()
+            j, row = _first_violation(R, checks)
+            if j is not None:
+                records.append(R[:j + 1])
+                diverged = (k0 + j, row)
+                break
+            records.append(R)
+            x_in[:], c_in[:] = X[m - 1], C[m - 1]
+        x, c = x_in.copy(), c_in.copy()
+        R = np.concatenate(records, axis=0)
+        t = t_all[:R.shape[0]]
+        meta = {"loop": loop.name, "T": loop.T, "substeps": loop.substeps,
+                "components": {"x": list(loop.state_names), "y": list(loop.output_names)},
+                "diverged": diverged is not None}
+        if diverged is None:
+            meta.update(x_final=x.tolist(), c_final=c.tolist())
+        signals, r0 = {}, 0
+        for name, w in loop.record_layout:
+            block = R[:, r0:r0 + w]
+            signals[name] = block[:, 0].copy() if w == 1 else block
+            r0 += w
+        if diverged is not None:
+            k, row = diverged
+            t_div, label = float(t_all[k]), labels[row]
+            value = R[-1, row]
+            lo, hi = checks.get(row, (-math.inf, math.inf))
+            why = ("is not finite" if not np.isfinite(value)
+                   else f"left its bounds [{lo:g}, {hi:g}]")
+            msg = (f"{loop.name}: {label} = {value:.6g} {why} at t = {t_div:.6g} s (sample "
+                   f"{k}); check the gains and initial state, or widen `bounds`; "
+                   "on_divergence='record' returns the run up to that sample")
+            meta.update(divergence_time=t_div, divergence_signal=label, divergence_message=msg)
+            if on_divergence == "raise":
+                raise SimulationDiverged(msg, time=t_div, signal=label)
+        return SimResult(t, signals, meta)
+
+
+def simulate(loop: ClosedLoop, x0, *, chunk: int = 2000, compile: bool = True, cache=None,
+             **run_options) -> SimResult:
+    """Build a :class:`Simulator` for ``loop`` and run it once (see :meth:`Simulator.run`).
+
+    Keep the :class:`Simulator` to run the same loop many times without regenerating code.
+    """
+    return Simulator(loop, chunk=chunk, compile=compile, cache=cache).run(x0, **run_options)
+
+
+def _n_samples(n_samples, t_final, t0, T) -> int:
+    if (n_samples is None) == (t_final is None):
+        raise ValueError("give exactly one of n_samples and t_final")
+    if n_samples is None:
+        n_samples = int(math.floor((t_final - t0) / T + 1e-9)) + 1
+    if not (isinstance(n_samples, int | np.integer) and n_samples >= 1):
+        raise ValueError(f"the number of samples must be a positive integer, got {n_samples!r}")
+    return int(n_samples)
+
+
+def _vector(v, n: int, what: str) -> np.ndarray:
+    a = np.asarray(v, dtype=float).ravel()
+    if a.size != n:
+        raise DimensionError(f"{what} must have {n} entries, found {a.size}")
+    return a
+
+
+_LABEL = re.compile(r"^(\w+)\[(.+)\]$")
+
+
+def _resolve_bounds(bounds, loop: ClosedLoop, labels: list[str]) -> dict[int, tuple]:
+    """Map ``bounds`` onto record rows: ``{row: (lo, hi)}``."""
+    out: dict[int, tuple[float, float]] = {}
+    if not bounds:
+        return out
+    starts, r0 = {}, 0
+    for name, w in loop.record_layout:
+        starts[name] = range(r0, r0 + w)
+        r0 += w
+    for key, b in bounds.items():
+        if key in labels:
+            rows = [labels.index(key)]
+        elif f"x[{key}]" in labels:
+            rows = [labels.index(f"x[{key}]")]
+        elif key in starts:
+            rows = list(starts[key])
+        else:
+            raise ModelError(f"bounds: unknown signal {key!r}; use a state name, a signal "
+                             f"({', '.join(starts)}) or a row label ({', '.join(labels)})")
+        lo, hi = (-abs(float(b)), abs(float(b))) if np.isscalar(b) else map(float, b)
+        if not lo < hi:
+            raise ValueError(f"bounds[{key!r}]: need lo < hi, got ({lo}, {hi})")
+        for r in rows:
+            out[r] = (lo, hi)
+    return out
+
+
+def _first_violation(R: np.ndarray, checks: dict[int, tuple]) -> tuple[int | None, int | None]:
+    """First sample (row of ``R``) and record entry (column) non-finite or out of bounds."""
+    bad = ~np.isfinite(R)
+    for r, (lo, hi) in checks.items():
+        with np.errstate(invalid="ignore"):
+            bad[:, r] |= (R[:, r] < lo) | (R[:, r] > hi)
+    rows = np.flatnonzero(bad.any(axis=1))
+    if rows.size == 0:
+        return None, None
+    j = int(rows[0])
+    return j, int(np.flatnonzero(bad[j])[0])

@@ -1,0 +1,264 @@
+"""The paper's three designs: every design number in ONE table, with its source.
+
+``DESIGN_NUMBERS[case][name]`` is a :class:`DesignNumber` whose ``source`` is the paper
+equation or text, or ``"chosen: reason"`` for what the paper leaves open. The plant numbers
+live in :mod:`adaug.modeling.cases.parameters`; nothing here repeats them (the lead (32) is
+read from ``STATED["lead32"]``).
+
+The middle-disk controller (40)
+-------------------------------
+As printed, (40) satisfies ``A_c = A_m39 - b_m39 c_c^T + b_c c_m39^T`` to the printed
+precision (the last row ``[992.6, -22.8, -1016.9, -133.8]`` is ``A_m39[3] - 40.47 c_c^T``
+within 0.3, and the first column is ``A_m39[:, 0] + b_c`` within 0.05): it is an observer-based
+LQG controller ``x_hat' = A x_hat + B u + L (y - C x_hat)`` with ``L = -b_c`` and
+``u = -c_c^T x_hat``. In the convention (7), ``u_lc = +c_c^T x_c``, so the printed ``c_c`` has
+the wrong sign: with it ``Abar`` has an eigenvalue at about +0.89 (reported for
+``variant="as-printed"``); with ``c_c -> -c_c`` (the default) ``Abar`` is Hurwitz and the
+reference model has unit DC gain. (Entry ``A_c[1, 2] = 128.7`` is, by the same identity,
+127.5 misprinted; it is kept as printed.)
+
+The pendulum controller
+-----------------------
+The paper gives only the eight eigenvalues of ``Abar``. By the separation principle an
+observer-based controller has ``eig(Abar) = eig(A - B K) U eig(A - L C_meas)``. The split into
+four regulator and four observer poles (each set closed under conjugation) must put the two
+real poles -0.3 and -31.6 in the same set. They go to the regulator: -0.3 is the slow cart
+position (integrator) mode that makes the design low-bandwidth, which an observer with ``x``
+measured directly would not have. The regulator's pair is -4.9 +- 1.3i, the pair next to the
+model's pendulum poles (+-5.9, -5.2; LQR's expensive-control limit mirrors the unstable one);
+the two faster pairs -8.2 +- 5.9i, -10.3 +- 2.4i form the observer, about twice the regulator's
+dominant bandwidth, the usual LQG practice. The resulting state feedback is LQR-optimal for some
+weight (its return difference ``|1 + K (jw I - A)^-1 B| >= 1`` at every frequency, Kalman's
+inverse-optimality condition; tested), and of the splits with both real poles in the regulator
+it has the smallest gains (``|K| ~ 44`` against ~78 and ~94), as a low-bandwidth design should.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import sympy as sp
+
+from adaug.errors import ModelError, UnknownNameError
+from adaug.modeling.cases.parameters import CHOICES, STATED, STATED_MATRICES, STATED_SPECTRA
+from adaug.modeling.cases.registry import get_case
+from adaug.synthesis.compensator import LQGWeights
+from adaug.synthesis.controller import LinearController
+from adaug.synthesis.nn import NNSettings
+
+
+@dataclass(frozen=True)
+class DesignNumber:
+    """A design number with its unit and source (paper eq. or ``"chosen: reason"``)."""
+
+    value: Any
+    unit: str
+    source: str
+
+
+_L32 = STATED["lead32"]
+
+
+def _printed(key: str, unit: str, note: str = "") -> DesignNumber:
+    """A matrix printed in the paper, from the one table of printed numbers."""
+    value, where = STATED_MATRICES[key]
+    return DesignNumber(value, unit, where + note)
+
+
+def _spectrum(key: str) -> DesignNumber:
+    value, where = STATED_SPECTRA[key]
+    return DesignNumber(value, "1/s", where)
+
+
+_T = DesignNumber(CHOICES["simulation"]["T"].value, "s",
+                  "chosen: " + CHOICES["simulation"]["T"].reason)
+_U_DC_TORSIONAL = ("chosen: the paper says only 'an LQG controller'; tracking-error weight "
+                   "q_y = 100 against r = 1, the disturbance modelled along bbar (w_b = 1, where "
+                   "u_nn - Delta_1 enters (14)), small regularising q_E, w_E; L of (26) is "
+                   "checked Hurwitz")
+_SPLIT = ("chosen: split of the Abar eigenvalues of the text before eq. (47): both real poles "
+          "and the slowest pair to the regulator, the two faster pairs to the observer (module "
+          "docstring)")
+_Q16 = "chosen: Q = I (eq. (16) allows any Q > 0; the paper gives none)"
+_SLOPE = "chosen: unit slope of the sigmoid (the paper gives no activation parameters)"
+_INIT = ("chosen: M(0) = 0 (u_nn = 0 at start, the linear design acts alone) and N(0) uniform "
+         "in [-0.1, 0.1], seed 0 (the paper gives no initial weights)")
+
+DESIGN_NUMBERS: dict[str, dict[str, DesignNumber]] = {
+    "torsional-bottom": {
+        "K1": DesignNumber(_L32["K1"].value, _L32["K1"].unit, _L32["K1"].where),
+        "a1": DesignNumber(_L32["a1"].value, _L32["a1"].unit, _L32["a1"].where),
+        "b1": DesignNumber(_L32["b1"].value, _L32["b1"].unit, _L32["b1"].where),
+        "observer_poles": _spectrum("observer_bottom"),
+        "Q": DesignNumber("identity", "1", _Q16),
+        "nn_hidden": DesignNumber(5, "1", "text after eq. (34) ('5 hidden layers': neurons)"),
+        "nn_n_y": DesignNumber(5, "1", "text after eq. (34): 5 delayed y; = n1 of (19)"),
+        "nn_n_u": DesignNumber(3, "1", "text after eq. (34): 3 delayed u; = n1 - r of (19)"),
+        "nn_bias": DesignNumber(True, "1", "eq. (19): eta starts with 1"),
+        "gamma_M": DesignNumber(0.5, "1", "text after eq. (34)"),
+        "gamma_N": DesignNumber(0.5, "1", "text after eq. (34)"),
+        "k": DesignNumber(1.3, "1", "text after eq. (34)"),
+        "delay": DesignNumber(0.01, "s", "chosen: not given for the torsional cases; the one "
+                              "delay the paper gives (eq. (47)); 10 samples at T = 1 ms, the "
+                              "4 d = 40 ms window is 1/10 of the first flexible mode's period"),
+        "slope": DesignNumber(1.0, "1", _SLOPE),
+        "init_scale": DesignNumber(0.1, "1", _INIT),
+        "u_dc": DesignNumber(LQGWeights(q_y=100.0, q_E=1e-3, r=1.0, w_b=1.0, w_E=1e-3, v=1e-2),
+                             "-", _U_DC_TORSIONAL),
+        "T": _T,
+    },
+    "torsional-middle": {
+        "A_c": _printed("A_c40", "1/s", ", coordinates s_l = [th2, th2', th3, th3'] of (39)"),
+        "b_c": _printed("b_c40", "1/s"),
+        "c_c": _printed("c_c40", "V/rad", " as printed (sign: see module docstring)"),
+        "d_c": DesignNumber(float(STATED_MATRICES["d_c40"][0][0]), "V/rad",
+                            STATED_MATRICES["d_c40"][1]),
+        "c_c_sign": DesignNumber(-1.0, "1", "chosen: c_c -> -c_c, the sign of (7) (evidence in "
+                                 "the module docstring); variant 'as-printed' uses +1"),
+        "observer_poles": _spectrum("observer_middle"),
+        "Q": DesignNumber("identity", "1", _Q16),
+        "nn_hidden": DesignNumber(5, "1", "chosen: 'in the similar manner as in the bottom "
+                                  "disk' (text after eq. (40)): the same numbers"),
+        "nn_n_y": DesignNumber(5, "1", "chosen: as the bottom disk"),
+        "nn_n_u": DesignNumber(3, "1", "chosen: as the bottom disk"),
+        "nn_bias": DesignNumber(True, "1", "eq. (19)"),
+        "gamma_M": DesignNumber(0.5, "1", "chosen: as the bottom disk"),
+        "gamma_N": DesignNumber(0.5, "1", "chosen: as the bottom disk"),
+        "k": DesignNumber(1.3, "1", "chosen: as the bottom disk"),
+        "delay": DesignNumber(0.01, "s", "chosen: as the bottom disk"),
+        "slope": DesignNumber(1.0, "1", _SLOPE),
+        "init_scale": DesignNumber(0.1, "1", _INIT),
+        "u_dc": DesignNumber(LQGWeights(q_y=100.0, q_E=1e-3, r=1.0, w_b=1.0, w_E=1e-3, v=1e-2),
+                             "-", _U_DC_TORSIONAL + "; the same weights as the bottom disk"),
+        "T": _T,
+    },
+    "cart-pendulum": {
+        "C_meas": DesignNumber(np.array([[1.0, 0, 0, 0], [0, 0, 1.0, 0]]), "1",
+                               "text before eq. (46): measured x = xi_1 and theta = z_l1"),
+        "Abar_eigenvalues": _spectrum("abar_pendulum"),
+        "regulator_poles": DesignNumber(
+            tuple(w for w in STATED_SPECTRA["abar_pendulum"][0] if w.imag == 0 or w.real == -4.9),
+            "1/s", _SPLIT),
+        "controller_observer_poles": DesignNumber(
+            tuple(w for w in STATED_SPECTRA["abar_pendulum"][0]
+                  if w.imag != 0 and w.real != -4.9), "1/s", _SPLIT),
+        "high_bandwidth_regulator_poles": DesignNumber(
+            (-3.0, -8.0 + 3.0j, -8.0 - 3.0j, -31.6), "1/s",
+            "chosen: 'a high bandwidth design is stabilizing' (text before eq. (47)), no "
+            "numbers: cart mode 10x faster, pendulum pair about 1.7x faster"),
+        "high_bandwidth_observer_poles": DesignNumber(
+            (-16.4 + 11.8j, -16.4 - 11.8j, -20.6 + 4.8j, -20.6 - 4.8j), "1/s",
+            "chosen: the low-bandwidth observer poles doubled"),
+        "observer_poles": _spectrum("observer_pendulum"),
+        "Q": DesignNumber("identity", "1", _Q16),
+        "nn_hidden": DesignNumber(6, "1", "text before eq. (47)"),
+        "nn_n_y": DesignNumber(2, "1", "eq. (47) text: x, x(t-d), theta, theta(t-d)"),
+        "nn_n_u": DesignNumber(1, "1", "eq. (47) text: u"),
+        "nn_outputs": DesignNumber((0, 1), "1", "eq. (47) text: both measured outputs"),
+        "nn_bias": DesignNumber(False, "1", "eq. (47) text lists no constant entry"),
+        "gamma_M": DesignNumber(150.0, "1", "eq. (47)"),
+        "gamma_N": DesignNumber(150.0, "1", "eq. (47)"),
+        "k": DesignNumber(1.2, "1", "eq. (47)"),
+        "delay": DesignNumber(0.01, "s", "text before eq. (47)"),
+        "slope": DesignNumber(1.0, "1", _SLOPE),
+        "init_scale": DesignNumber(0.1, "1", _INIT),
+        "u_dc": DesignNumber(None, "-", "text before eq. (47): 'u_dc = 0'"),
+        "T": _T,
+    },
+}
+
+VARIANTS: dict[str, tuple[str | None, ...]] = {
+    "torsional-bottom": (None,),
+    "torsional-middle": (None, "as-printed"),
+    "cart-pendulum": (None, "high-bandwidth"),
+}
+
+
+def numbers(case: str) -> dict[str, DesignNumber]:
+    """The design numbers of ``case``."""
+    if case not in DESIGN_NUMBERS:
+        raise UnknownNameError(f"unknown design case {case!r}; the built-in designs are "
+                               f"{', '.join(DESIGN_NUMBERS)}")
+    return DESIGN_NUMBERS[case]
+
+
+def check_variant(case: str, variant: str | None) -> None:
+    numbers(case)
+    if variant not in VARIANTS[case]:
+        known = ", ".join(repr(v) for v in VARIANTS[case])
+        raise UnknownNameError(f"unknown variant {variant!r} of {case!r}; known: {known}")
+
+
+def nn_settings(case: str) -> NNSettings:
+    """The NN settings of ``case`` from the table."""
+    t = numbers(case)
+    return NNSettings(
+        n_hidden=t["nn_hidden"].value, slope=t["slope"].value, delay=t["delay"].value,
+        n_u=t["nn_n_u"].value, n_y=t["nn_n_y"].value,
+        outputs=t["nn_outputs"].value if "nn_outputs" in t else (0,),
+        bias=t["nn_bias"].value, gamma_M=t["gamma_M"].value, gamma_N=t["gamma_N"].value,
+        k=t["k"].value, init_scale=t["init_scale"].value, seed=0)
+
+
+def middle_coordinates_39() -> np.ndarray:
+    """``T39`` (4, 4) with ``xi = T39 s_l``, ``s_l = [th2, th2', th3, th3']`` of (39).
+
+    Evaluated from the xi maps of ``get_case("torsional-middle").model_nf`` (linear in the
+    states of ``model_plant``), re-ordered from the plant's state order to that of (39).
+
+    Raises
+    ------
+    ModelError
+        When the maps are not linear or the plant's states are not named as expected.
+    """
+    case = get_case("torsional-middle")
+    nf = case.model_nf
+    states = list(nf.plant.states)
+    X = sp.Matrix(states)
+    J = sp.Matrix([nf.plant.subs_values(e) for e in nf.xi_map]).jacobian(X)
+    if J.free_symbols & set(states):
+        raise ModelError("the middle-disk model's xi maps are not linear in the states")
+    J = np.array(J.evalf(), dtype=float)
+    names = [str(s) for s in states]
+    order39 = ["theta2", "omega2", "theta3", "omega3"]
+    if sorted(names) != sorted(order39):
+        raise ModelError(f"expected model_plant states {order39} in some order; found {names}")
+    perm = np.zeros((4, 4))  # x_plant = perm @ s_l
+    for k, nm in enumerate(order39):
+        perm[names.index(nm), k] = 1.0
+    return J @ perm
+
+
+def middle_controller(variant: str | None = None) -> LinearController:
+    """Controller (40) in the model's normal coordinates (``x_c -> T39 x_c``).
+
+    ``variant=None``: ``c_c`` sign corrected (see module docstring); ``"as-printed"``: as
+    printed. The state transformation does not change the transfer function ``e -> u``.
+    """
+    t = numbers("torsional-middle")
+    sign = 1.0 if variant == "as-printed" else t["c_c_sign"].value
+    ctl = LinearController(t["A_c"].value, t["b_c"].value.reshape(-1, 1),
+                           sign * t["c_c"].value, [t["d_c"].value])
+    desc = ("controller (40) as printed" if variant == "as-printed"
+            else "controller (40) with c_c -> -c_c (sign of (7))")
+    return ctl.transformed(middle_coordinates_39()).with_description(
+        desc + ", state in normal coordinates x_c = T39 s_l")
+
+
+def pendulum_controller(variant: str | None = None) -> LinearController:
+    """Observer-based pole-placement controller for model (45), measuring ``x`` and ``theta``."""
+    t = numbers("cart-pendulum")
+    model = get_case("cart-pendulum").model
+    key = "high_bandwidth_" if variant == "high-bandwidth" else ""
+    reg = t[f"{key}regulator_poles"].value
+    obs = t[f"{key}observer_poles" if key else "controller_observer_poles"].value
+    ctl = LinearController.pole_placement(model, t["C_meas"].value, reg, obs)
+    label = "high-bandwidth (chosen)" if key else "low-bandwidth (the paper's Abar spectrum)"
+    return ctl.with_description(f"observer-based controller for model (45), {label}")
+
+
+def bottom_controller() -> LinearController:
+    t = numbers("torsional-bottom")
+    return LinearController.lead(t["K1"].value, t["a1"].value, t["b1"].value)

@@ -1,0 +1,255 @@
+"""The linear controller (7) that the adaptive element augments.
+
+Convention (eq. (7), generalised to ``p`` measured outputs)::
+
+    x_c' = A_c x_c + b_c (r - y_meas),    u_lc = c_c^T x_c + d_c (r - y_meas),
+
+with ``r = [y_c, 0, ..., 0]``: the command enters only the first measured channel, which is the
+regulated output ``y = c_m^T xi``. The controller maps the error ``e = r - y_meas`` (p,) to the
+control ``u_lc`` (scalar, the plant input's units).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import control
+import numpy as np
+
+from adaug.errors import DimensionError, UnknownNameError
+from adaug.modeling.linear_normal_form import LinearNormalForm
+from adaug.synthesis.poles import (
+    as_matrix,
+    as_vector,
+    eigenvalues,
+    place,
+    place_observer,
+)
+
+Sign = Literal["negative-error", "positive-feedback"]
+_SIGNS = ("negative-error", "positive-feedback")
+
+
+@dataclass(frozen=True)
+class LinearController:
+    """A linear output-feedback controller in the form (7).
+
+    Attributes
+    ----------
+    A_c : ndarray, shape (n_c, n_c)
+        Controller dynamics (1/s).
+    b_c : ndarray, shape (n_c, p)
+        Error input matrix; column ``j`` multiplies ``r_j - y_meas_j``.
+    c_c : ndarray, shape (n_c,)
+        Output vector: ``u_lc = c_c^T x_c + ...`` (units of ``u`` per unit of ``x_c``).
+    d_c : ndarray, shape (p,)
+        Feedthrough of the error (units of ``u`` per unit of ``y_meas``).
+    description : str
+        Where the controller comes from (paper equation, design method).
+    """
+
+    A_c: np.ndarray
+    b_c: np.ndarray
+    c_c: np.ndarray
+    d_c: np.ndarray
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        A_c = np.asarray(self.A_c, dtype=float)
+        n_c = A_c.shape[0] if A_c.ndim == 2 else -1
+        A_c = as_matrix("A_c", A_c, (n_c, n_c))
+        d_c = as_vector("d_c", self.d_c, None)
+        p = d_c.size
+        b_raw = np.asarray(self.b_c, dtype=float)
+        if b_raw.ndim == 1 and p == 1:
+            b_raw = b_raw.reshape(-1, 1)
+        b_c = as_matrix("b_c", b_raw, (n_c, p))
+        c_c = as_vector("c_c", self.c_c, n_c)
+        object.__setattr__(self, "A_c", A_c)
+        object.__setattr__(self, "b_c", b_c)
+        object.__setattr__(self, "c_c", c_c)
+        object.__setattr__(self, "d_c", d_c)
+
+    @property
+    def n_c(self) -> int:
+        """Controller order."""
+        return self.A_c.shape[0]
+
+    @property
+    def p(self) -> int:
+        """Number of measured outputs the controller reads."""
+        return self.d_c.size
+
+    def eigenvalues(self) -> np.ndarray:
+        """Sorted eigenvalues of ``A_c``."""
+        return eigenvalues(self.A_c)
+
+    def transformed(self, T) -> LinearController:
+        """The same controller in state coordinates ``x_c_new = T x_c`` (same transfer function).
+
+        ``A_c -> T A_c T^-1``, ``b_c -> T b_c``, ``c_c -> T^-T c_c``.
+        """
+        T = as_matrix("T", T, (self.n_c, self.n_c))
+        Ti = np.linalg.inv(T)
+        return LinearController(T @ self.A_c @ Ti, T @ self.b_c, Ti.T @ self.c_c, self.d_c,
+                                self.description + " (state coordinates transformed)")
+
+    def with_description(self, description: str) -> LinearController:
+        return LinearController(self.A_c, self.b_c, self.c_c, self.d_c, description)
+
+    # python-control -----------------------------------------------------------------------
+    def to_control(self, sign: Sign = "negative-error") -> control.StateSpace:
+        """As a ``control.StateSpace`` with ``p`` inputs and one output.
+
+        ``sign="negative-error"``: the map ``e = r - y_meas -> u`` of eq. (7);
+        ``sign="positive-feedback"``: the map ``y_meas -> u`` with ``u = G y`` (at ``r = 0``),
+        i.e. the negative of the former. :meth:`from_control` with the same ``sign`` inverts it.
+        """
+        s = _sign_factor(sign)
+        return control.ss(self.A_c, self.b_c, s * self.c_c.reshape(1, -1),
+                          s * self.d_c.reshape(1, -1))
+
+    def transfer_function(self, sign: Sign = "negative-error") -> control.TransferFunction:
+        return control.ss2tf(self.to_control(sign))
+
+    # constructors -------------------------------------------------------------------------
+    @classmethod
+    def from_control(cls, sys, *, sign: Sign = "negative-error",
+                     description: str = "user controller") -> LinearController:
+        """A user's ``control.StateSpace`` or ``control.TransferFunction`` as (7).
+
+        Parameters
+        ----------
+        sys : control.StateSpace or control.TransferFunction, continuous time
+            One output (``u``), ``p`` inputs (the measured outputs, regulated output first).
+        sign : ``"negative-error"`` or ``"positive-feedback"``
+            ``"negative-error"``: ``sys`` maps ``e = r - y_meas`` to ``u`` (the convention of
+            (7), e.g. a lead ``K1 (s + b1)/(s + a1)``). ``"positive-feedback"``: ``sys`` maps
+            ``y_meas`` to ``u`` and is applied as ``u = sys y_meas``; a compensator written as
+            ``u = -K y`` is ``sys = -K`` in this convention. It is negated to obtain (7).
+
+        Raises
+        ------
+        DimensionError
+            When ``sys`` has more than one output, is discrete-time or improper.
+        """
+        s = _sign_factor(sign)
+        if isinstance(sys, control.TransferFunction):
+            if sys.dt not in (None, 0):
+                raise DimensionError(f"the controller must be continuous-time; found dt = {sys.dt}")
+            for i in range(sys.noutputs):
+                for j in range(sys.ninputs):
+                    num = np.trim_zeros(np.asarray(sys.num[i][j]), "f")
+                    den = np.trim_zeros(np.asarray(sys.den[i][j]), "f")
+                    if num.size > den.size:
+                        raise DimensionError("the controller transfer function is improper "
+                                             f"(entry ({i}, {j})); add roll-off poles")
+            ss = control.tf2ss(sys)
+        elif isinstance(sys, control.StateSpace):
+            ss = sys
+        else:
+            raise DimensionError(f"expected a control.StateSpace or control.TransferFunction; "
+                                 f"found {type(sys).__name__}")
+        if ss.dt not in (None, 0):
+            raise DimensionError(f"the controller must be continuous-time; found dt = {ss.dt}")
+        if ss.noutputs != 1:
+            raise DimensionError(f"the controller must have one output (u); found "
+                                 f"{ss.noutputs}")
+        A = np.asarray(ss.A, dtype=float)
+        if A.size == 0:
+            A = np.zeros((0, 0))
+        B = np.asarray(ss.B, dtype=float).reshape(A.shape[0], ss.ninputs)
+        C = np.asarray(ss.C, dtype=float).reshape(A.shape[0])
+        D = np.asarray(ss.D, dtype=float).reshape(ss.ninputs)
+        return cls(A, B, s * C, s * D, description)
+
+    @classmethod
+    def lead(cls, K1: float, a1: float, b1: float) -> LinearController:
+        """The lead compensator (32), ``u = K1 (s + b1)/(s + a1) e``.
+
+        ``K1 (s + b1)/(s + a1) = K1 + K1 (b1 - a1)/(s + a1)``: ``A_c = -a1``, ``b_c = 1``,
+        ``c_c = K1 (b1 - a1)``, ``d_c = K1``. ``K1`` in units of ``u`` per unit of ``y``,
+        ``a1``, ``b1`` in 1/s.
+        """
+        K1, a1, b1 = float(K1), float(a1), float(b1)
+        return cls([[-a1]], [[1.0]], [K1 * (b1 - a1)], [K1],
+                   f"lead (32): {K1:g} (s + {b1:g})/(s + {a1:g})")
+
+    @classmethod
+    def observer_based(cls, model: LinearNormalForm, K, L, C_meas, *,
+                       description: str = "observer-based") -> LinearController:
+        """State feedback ``u = -K x_hat`` on a full-order observer of the model.
+
+        ``x_hat' = A x_hat + B u + L (y_meas - C_meas x_hat)``; with ``e = r - y_meas`` and
+        ``r = 0`` this is (7) with ``A_c = A - B K - L C_meas``, ``b_c = -L``, ``c_c = -K``,
+        ``d_c = 0``. Feeding ``e = r - y_meas`` instead of ``-y_meas`` also serves tracking here
+        because the models have an integrator in ``y`` (a constant ``y = y_c`` is an
+        equilibrium of the model with ``u = 0``), so the loop has no steady-state error for a
+        step ``y_c``; without such an integrator the reference would need a feed-forward gain.
+
+        Parameters
+        ----------
+        model : LinearNormalForm (order m)
+        K : array_like, shape (m,) or (1, m)
+        L : array_like, shape (m, p)
+        C_meas : array_like, shape (p, m), measured outputs in the model's normal coordinates
+        """
+        m = model.m
+        C = as_matrix("C_meas", np.atleast_2d(np.asarray(C_meas, dtype=float)), (None, m))
+        p = C.shape[0]
+        K = as_vector("K", np.asarray(K, dtype=float).reshape(-1), m)
+        L = np.asarray(L, dtype=float)
+        L = as_matrix("L", L.reshape(m, p) if (L.ndim == 1 and L.size == m * p) else L, (m, p))
+        A_c = model.A - model.B @ K.reshape(1, -1) - L @ C
+        return cls(A_c, -L, -K, np.zeros(p), description)
+
+    @classmethod
+    def lqg(cls, model: LinearNormalForm, C_meas, Q, R, W, V) -> LinearController:
+        """LQG controller (``control.lqr`` + ``control.lqe``) of the model, as (7).
+
+        Parameters
+        ----------
+        Q : (m, m) state weight; R : (1, 1) input weight;
+        W : (m, m) process-noise intensity (noise enters every state); V : (p, p) measurement
+            noise intensity.
+        """
+        m = model.m
+        C = as_matrix("C_meas", np.atleast_2d(np.asarray(C_meas, dtype=float)), (None, m))
+        p = C.shape[0]
+        Q = as_matrix("Q", Q, (m, m))
+        R = as_matrix("R", np.atleast_2d(R), (1, 1))
+        W = as_matrix("W", W, (m, m))
+        V = as_matrix("V", np.atleast_2d(V), (p, p))
+        K, _, _ = control.lqr(model.A, model.B, Q, R)
+        L, _, _ = control.lqe(model.A, np.eye(m), C, W, V)
+        return cls.observer_based(model, np.asarray(K), np.asarray(L), C,
+                                  description="LQG (control.lqr + control.lqe)")
+
+    @classmethod
+    def pole_placement(cls, model: LinearNormalForm, C_meas, regulator_poles,
+                       observer_poles) -> LinearController:
+        """Observer-based controller with ``eig(A - B K)`` and ``eig(A - L C_meas)`` assigned.
+
+        By the separation principle the reference-model matrix (9) then has exactly the union
+        of the two spectra.
+
+        Raises
+        ------
+        UnassignableSpectrumError
+            Uncontrollable pair, a pole repeated more than rank times, wrong count.
+        UnobservableError
+            ``(A, C_meas)`` not observable.
+        """
+        m = model.m
+        C = as_matrix("C_meas", np.atleast_2d(np.asarray(C_meas, dtype=float)), (None, m))
+        K = place(model.A, model.B, regulator_poles, name="regulator poles")
+        L = place_observer(model.A, C, observer_poles, name="controller observer poles")
+        return cls.observer_based(model, K, L, C, description="observer-based pole placement")
+
+
+def _sign_factor(sign: str) -> float:
+    if sign not in _SIGNS:
+        raise UnknownNameError(f"unknown sign convention {sign!r}; use one of "
+                               f"{', '.join(_SIGNS)}")
+    return 1.0 if sign == "negative-error" else -1.0

@@ -1,0 +1,331 @@
+"""The single-hidden-layer network (18)-(20) and its adaptive laws (22): a NumPy reference.
+
+Network input (19), sampled every ``d`` seconds::
+
+    eta = [1, u(t), u(t - d), ..., u(t - (n_u - 1) d), y(t), ..., y(t - (n_y - 1) d)]
+
+(the bias entry only when ``bias`` is set; with several outputs feeding ``eta`` the samples of
+each output follow one another). Output (20): ``u_nn = M^T sigma(N^T eta)`` with
+``sigma(s) = 1/(1 + exp(-a s))`` element-wise, ``M`` (n_h,), ``N`` (n_eta, n_h).
+
+Adaptive laws, eq. (22) as it must read (``w = E_hat^T P bbar``, a scalar)::
+
+    M' = -Gamma_M [(sigma_hat - sigma_hat' N^T eta) w + k M]
+    N' = -Gamma_N [eta w M^T sigma_hat' + k N]
+
+with ``sigma_hat = sigma(N^T eta)`` and ``sigma_hat' = diag(sigma'(N^T eta))`` the Jacobian.
+Typos of the printed (22) corrected here: (i) the text below (22) defines
+``sigma_hat = sigma(N_hat eta)``, which is dimensionally wrong for ``N`` (n_eta, n_h): it is
+``sigma(N_hat^T eta)`` as in (18) and (20); (ii) the ``N`` law prints ``eta E_hat P bbar``,
+a missing transpose: ``E_hat^T P bbar`` as in the ``M`` law. ``N'`` is then exactly
+``-Gamma_N [d(w u_nn)/dN + k N]``.
+
+With the reduced-order observer (33), ``E_hat = [e_hat; x_cl - x_c]`` (34).
+
+The algebraic loop: ``eta`` contains ``u(t)``, and ``u = u_lc - u_ad`` with ``u_ad`` a function
+of ``eta``. ``u_in_eta = "previous"`` uses the previous sample's ``u`` for ``u(t)``;
+``"fixed-point"`` iterates ``u <- u_lc - u_dc - u_nn(eta(u))``, which converges when the
+map is a contraction (Assumption 2 for the network) and raises otherwise.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from adaug.errors import AssumptionViolated, DimensionError, UnknownNameError
+from adaug.synthesis.poles import as_matrix, as_vector
+
+UInEta = Literal["previous", "fixed-point"]
+_U_IN_ETA = ("previous", "fixed-point")
+
+
+@dataclass(frozen=True)
+class NNSettings:
+    """Settings of the network (18)-(22).
+
+    Attributes
+    ----------
+    n_hidden : int
+        Hidden neurons ``n_h``.
+    slope : float
+        ``a`` of ``sigma(s) = 1/(1 + exp(-a s))`` (1 per unit of ``N^T eta``).
+    delay : float
+        Sample spacing ``d`` of (19) (s).
+    n_u : int
+        Number of samples ``u(t), ..., u(t - (n_u - 1) d)`` in ``eta`` (0: none).
+    n_y : int
+        Number of samples of each output in ``outputs``.
+    outputs : tuple of int
+        Indices of the measured outputs (rows of ``C_meas``) that feed ``eta``.
+    bias : bool
+        Leading ``1`` in ``eta`` (eq. (19)).
+    gamma_M, gamma_N : float
+        Adaptation gains ``Gamma_M = gamma_M I``, ``Gamma_N = gamma_N I`` (> 0).
+    k : float
+        sigma-modification constant (> 0).
+    u_in_eta : ``"previous"`` or ``"fixed-point"``
+        How the algebraic loop through ``u(t)`` is resolved.
+    init_scale : float
+        Initial ``N`` drawn uniformly in ``[-init_scale, init_scale]`` (seeded); ``M`` zero.
+    seed : int
+    M0, N0 : ndarray or None
+        Explicit initial weights (n_h,), (n_eta, n_h); override ``init_scale``.
+    fixed_point_tol : float
+        Convergence tolerance of the fixed-point iteration (units of ``u``).
+    fixed_point_maxiter : int
+    """
+
+    n_hidden: int
+    slope: float = 1.0
+    delay: float = 0.01
+    n_u: int = 1
+    n_y: int = 1
+    outputs: tuple[int, ...] = (0,)
+    bias: bool = True
+    gamma_M: float = 1.0
+    gamma_N: float = 1.0
+    k: float = 1.0
+    u_in_eta: str = "previous"
+    init_scale: float = 0.0
+    seed: int = 0
+    M0: np.ndarray | None = field(default=None, repr=False)
+    N0: np.ndarray | None = field(default=None, repr=False)
+    fixed_point_tol: float = 1e-10
+    fixed_point_maxiter: int = 50
+
+    def __post_init__(self) -> None:
+        ints = {"n_hidden": (self.n_hidden, 1), "n_u": (self.n_u, 0), "n_y": (self.n_y, 0),
+                "fixed_point_maxiter": (self.fixed_point_maxiter, 1)}
+        for name, (v, lo) in ints.items():
+            if not isinstance(v, int | np.integer) or v < lo:
+                raise DimensionError(f"{name} must be an integer >= {lo}; found {v!r}")
+        pos = {"slope": self.slope, "delay": self.delay, "gamma_M": self.gamma_M,
+               "gamma_N": self.gamma_N, "k": self.k, "fixed_point_tol": self.fixed_point_tol}
+        for name, v in pos.items():
+            if not (math.isfinite(float(v)) and float(v) > 0.0):
+                raise DimensionError(f"{name} must be finite and > 0; found {v!r}")
+        if not (math.isfinite(self.init_scale) and self.init_scale >= 0.0):
+            raise DimensionError(f"init_scale must be >= 0; found {self.init_scale}")
+        outs = tuple(int(i) for i in self.outputs)
+        if any(i < 0 for i in outs) or len(set(outs)) != len(outs):
+            raise DimensionError(f"outputs must be distinct indices >= 0; found {self.outputs}")
+        object.__setattr__(self, "outputs", outs)
+        if self.u_in_eta not in _U_IN_ETA:
+            raise UnknownNameError(f"unknown u_in_eta {self.u_in_eta!r}; use one of "
+                                   f"{', '.join(_U_IN_ETA)}")
+        if self.n_eta == 0:
+            raise DimensionError("eta is empty: give bias=True or samples of u or y")
+        if self.M0 is not None:
+            object.__setattr__(self, "M0", as_vector("M0", self.M0, self.n_hidden))
+        if self.N0 is not None:
+            object.__setattr__(self, "N0", as_matrix("N0", self.N0, (self.n_eta, self.n_hidden)))
+
+    @property
+    def n_eta(self) -> int:
+        """Length of ``eta``: ``bias + n_u + n_y * len(outputs)``."""
+        return int(self.bias) + self.n_u + self.n_y * len(self.outputs)
+
+    def initial_weights(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(M0, N0)``: the explicit ones, or ``M = 0`` and seeded uniform ``N``."""
+        M = np.zeros(self.n_hidden) if self.M0 is None else np.array(self.M0)
+        if self.N0 is not None:
+            return M, np.array(self.N0)
+        rng = np.random.default_rng(self.seed)
+        N = rng.uniform(-self.init_scale, self.init_scale, (self.n_eta, self.n_hidden))
+        return M, N
+
+    def delay_steps(self, T: float) -> int:
+        """``d / T`` as an integer number of samples of period ``T`` (s).
+
+        Raises
+        ------
+        DimensionError
+            When ``d`` is not a positive integer multiple of ``T``.
+        """
+        q = self.delay / T
+        if round(q) < 1 or abs(q - round(q)) > 1e-9 * max(1.0, q):
+            raise DimensionError(f"the NN delay d = {self.delay} s must be a positive integer "
+                                 f"multiple of the sample time T = {T} s; found d/T = {q:g}")
+        return int(round(q))
+
+    def as_dict(self) -> dict:
+        """JSON-friendly settings (initial weights summarised)."""
+        return {"n_hidden": self.n_hidden, "slope": self.slope, "delay": self.delay,
+                "n_u": self.n_u, "n_y": self.n_y, "outputs": list(self.outputs),
+                "bias": self.bias, "n_eta": self.n_eta, "gamma_M": self.gamma_M,
+                "gamma_N": self.gamma_N, "k": self.k, "u_in_eta": self.u_in_eta,
+                "init_scale": self.init_scale, "seed": self.seed,
+                "explicit_initial_weights": self.M0 is not None or self.N0 is not None}
+
+
+# ------------------------------------------------------------------------------ (18)-(20)
+def sigmoid(s, slope: float = 1.0) -> np.ndarray:
+    """``1/(1 + exp(-a s))`` element-wise (numerically stable for large ``|s|``)."""
+    s = np.asarray(s, dtype=float)
+    x = slope * s
+    out = np.empty_like(x)
+    pos = x >= 0
+    out[pos] = 1.0 / (1.0 + np.exp(-x[pos]))
+    ex = np.exp(x[~pos])
+    out[~pos] = ex / (1.0 + ex)
+    return out
+
+
+def sigmoid_derivative(s, slope: float = 1.0) -> np.ndarray:
+    """``d sigma/ds = a sigma (1 - sigma)`` element-wise (the diagonal of ``sigma_hat'``)."""
+    sg = sigmoid(s, slope)
+    return slope * sg * (1.0 - sg)
+
+
+def eta(u_samples, y_samples, settings: NNSettings) -> np.ndarray:
+    """The network input (19).
+
+    Parameters
+    ----------
+    u_samples : array_like, shape (n_u,)
+        ``u(t), u(t - d), ...`` (units of ``u``).
+    y_samples : array_like, shape (n_y, len(outputs))
+        Row ``i``: the outputs in ``settings.outputs`` at ``t - i d``.
+
+    Returns
+    -------
+    ndarray, shape (n_eta,)
+        ``[1?, u samples, output 0 samples, output 1 samples, ...]``.
+    """
+    u = as_vector("u_samples", u_samples, settings.n_u) if settings.n_u else np.zeros(0)
+    Y = np.asarray(y_samples, dtype=float)
+    if settings.n_y:
+        Y = as_matrix("y_samples", Y.reshape(settings.n_y, -1) if Y.ndim < 2 else Y,
+                      (settings.n_y, len(settings.outputs)))
+    else:
+        Y = np.zeros((0, len(settings.outputs)))
+    parts = ([np.ones(1)] if settings.bias else []) + [u, Y.T.reshape(-1)]
+    return np.concatenate(parts)
+
+
+def _check_weights(M, N, eta_vec) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    N = np.asarray(N, dtype=float)
+    if N.ndim != 2:
+        raise DimensionError(f"N must be a matrix (n_eta, n_hidden); found shape {N.shape}")
+    n_eta, n_h = N.shape
+    M = as_vector("M", M, n_h)
+    e = as_vector("eta", eta_vec, n_eta)
+    return M, N, e
+
+
+def nn_output(M, N, eta_vec, slope: float = 1.0) -> float:
+    """``u_nn = M^T sigma(N^T eta)`` (eq. (20)); ``M`` (n_h,), ``N`` (n_eta, n_h)."""
+    M, N, e = _check_weights(M, N, eta_vec)
+    return float(M @ sigmoid(N.T @ e, slope))
+
+
+def weight_derivatives(M, N, eta_vec, E_hat, P, bbar, settings: NNSettings
+                       ) -> tuple[np.ndarray, np.ndarray]:
+    """``(M', N')`` of the corrected eq. (22) (see the module docstring).
+
+    Parameters
+    ----------
+    M : (n_h,); N : (n_eta, n_h); eta_vec : (n_eta,)
+    E_hat : (n_E,)
+        Error estimate (21) or (34).
+    P : (n_E, n_E)
+        Lyapunov matrix of (16).
+    bbar : (n_E,)
+        ``[b_m; 0; 0]`` of (12).
+
+    Returns
+    -------
+    Mdot : ndarray, shape (n_h,)
+    Ndot : ndarray, shape (n_eta, n_h)
+    """
+    M, N, e = _check_weights(M, N, eta_vec)
+    nE = np.asarray(E_hat).size
+    E = as_vector("E_hat", E_hat, nE)
+    P = as_matrix("P", P, (nE, nE))
+    b = as_vector("bbar", bbar, nE)
+    s = N.T @ e
+    sig = sigmoid(s, settings.slope)
+    dsig = sigmoid_derivative(s, settings.slope)
+    w = float(E @ P @ b)
+    Mdot = -settings.gamma_M * ((sig - dsig * s) * w + settings.k * M)
+    Ndot = -settings.gamma_N * (np.outer(e, dsig * M) * w + settings.k * N)
+    return Mdot, Ndot
+
+
+# ------------------------------------------------------------------------- algebraic loop
+@dataclass(frozen=True)
+class ControlSolution:
+    """Result of :func:`solve_control`.
+
+    Attributes
+    ----------
+    u : float
+        Plant input ``u = u_lc - u_nn - u_dc`` (eqs. (11), (23)).
+    u_nn : float
+        Network output with ``eta`` built from ``u_eta``.
+    eta : ndarray, shape (n_eta,)
+    u_eta : float
+        The ``u(t)`` entry used in ``eta``.
+    iterations : int
+        Fixed-point iterations (0 for ``"previous"``).
+    """
+
+    u: float
+    u_nn: float
+    eta: np.ndarray
+    u_eta: float
+    iterations: int
+
+
+def solve_control(u_lc: float, u_dc: float, M, N, u_past, y_samples,
+                  settings: NNSettings, *, u_previous: float) -> ControlSolution:
+    """Resolve the algebraic loop ``u = u_lc - u_dc - M^T sigma(N^T eta(u))``.
+
+    Parameters
+    ----------
+    u_lc, u_dc : float
+        Linear control (7) and the optional (24) (units of ``u``).
+    u_past : array_like, shape (n_u - 1,)
+        ``u(t - d), ..., u(t - (n_u - 1) d)``.
+    y_samples : array_like, shape (n_y, len(outputs))
+    u_previous : float
+        ``u`` of the previous sample (used by ``"previous"`` and as the iteration's start).
+
+    Raises
+    ------
+    AssumptionViolated
+        ``"fixed-point"``: the iteration did not converge in ``fixed_point_maxiter`` steps
+        (the map ``u -> u_nn`` is not a contraction here; Assumption 2).
+    """
+    past = np.asarray(u_past, dtype=float).reshape(-1)
+    if settings.n_u and past.size != settings.n_u - 1:
+        raise DimensionError(f"u_past must hold n_u - 1 = {settings.n_u - 1} samples; found "
+                             f"{past.size}")
+
+    def net(u_now: float) -> tuple[float, np.ndarray]:
+        us = np.concatenate([[u_now], past]) if settings.n_u else np.zeros(0)
+        e = eta(us, y_samples, settings)
+        return nn_output(M, N, e, settings.slope), e
+
+    if settings.u_in_eta == "previous" or settings.n_u == 0:
+        unn, e = net(float(u_previous))
+        return ControlSolution(u_lc - u_dc - unn, unn, e, float(u_previous), 0)
+    u, step = float(u_previous), float("inf")
+    for it in range(1, settings.fixed_point_maxiter + 1):
+        unn, e = net(u)
+        u_new = u_lc - u_dc - unn
+        step = abs(u_new - u)
+        if step <= settings.fixed_point_tol * max(1.0, abs(u_new)):
+            unn, e = net(u_new)
+            return ControlSolution(u_lc - u_dc - unn, unn, e, u_new, it)
+        u = u_new
+    raise AssumptionViolated(
+        f"the fixed-point iteration for u(t) in eta did not converge in "
+        f"{settings.fixed_point_maxiter} iterations (last step {step:.3g}, tolerance "
+        f"{settings.fixed_point_tol:g}): u -> u_lc - u_nn(eta(u)) is not a contraction "
+        "(Assumption 2 fails for the network); reduce the weights' gain on u(t) or use "
+        "u_in_eta='previous'")

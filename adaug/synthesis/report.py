@@ -1,0 +1,125 @@
+"""``adaug design CASE [--json]``: the design of a built-in case as a dict and as text."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from adaug.synthesis import cases
+from adaug.synthesis.design import AugmentedDesign, design_for_case
+from adaug.synthesis.poles import as_pairs, fmt_eigs
+
+
+def _num(x: Any) -> Any:
+    """JSON-friendly copy of a table value."""
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if isinstance(x, complex):
+        return [x.real, x.imag]
+    if isinstance(x, tuple | list):
+        return [_num(v) for v in x]
+    if hasattr(x, "as_dict"):
+        return x.as_dict()
+    return x
+
+
+def design_dict(d: AugmentedDesign) -> dict:
+    """A JSON-serialisable summary of a design (lists of ``[re, im]`` for eigenvalues)."""
+    ctl, ref, obs, ly = d.controller, d.reference, d.observer, d.lyapunov
+    out: dict[str, Any] = {
+        "name": d.name,
+        "model": {"r": d.model.r, "m": d.model.m, "A": d.model.A.tolist(),
+                  "B": d.model.B[:, 0].tolist()},
+        "C_meas": d.C_meas.tolist(),
+        "controller": {"description": ctl.description, "A_c": ctl.A_c.tolist(),
+                       "b_c": ctl.b_c.tolist(), "c_c": ctl.c_c.tolist(),
+                       "d_c": ctl.d_c.tolist(), "eigenvalues": as_pairs(ctl.eigenvalues())},
+        "Abar_hurwitz": ref.hurwitz,
+        "Abar_eigenvalues": as_pairs(ref.eigenvalues),
+        "Abar_unstable_eigenvalues": as_pairs(ref.eigenvalues[ref.eigenvalues.real >= 0]),
+        "reference_dc_gain": ref.dc_gain() if ref.hurwitz else None,
+        "observer_kind": obs.kind,
+        "observer_method": obs.method,
+        "observer_requested": None if obs.requested is None else as_pairs(obs.requested),
+        "observer_gain": obs.K.tolist(),
+        "observer_eigenvalues": as_pairs(obs.eigenvalues),
+        "Q": d.Q.tolist(),
+        "P_eigenvalues": None if ly is None else ly.P_eigenvalues.tolist(),
+        "lyapunov_residual": None if ly is None else ly.residual,
+        "lyapunov_residual_cvxpy": None if ly is None else ly.residual_cvxpy,
+        "lyapunov_cvxpy_status": None if ly is None else ly.cvxpy_status,
+        "P_relative_difference_scipy_cvxpy": None if ly is None else ly.relative_difference,
+        "P_eigenvalue_difference_scipy_cvxpy": None if ly is None else ly.eigenvalue_difference,
+        "nn": d.nn.as_dict(),
+        "u_dc": None if d.compensator is None else {
+            "weights": _num(d.compensator.weights),
+            "n_dc": d.compensator.n_dc,
+            "L_eigenvalues": as_pairs(d.compensator.L_eigenvalues),
+        },
+        "T": d.T,
+        "notes": list(d.notes),
+    }
+    return out
+
+
+def design_report(name: str, variant: str | None = None) -> dict:
+    """:func:`design_dict` of the built-in design plus the table of its numbers and sources."""
+    d = design_for_case(name, variant)
+    out = design_dict(d)
+    out["case"] = name
+    out["variant"] = variant
+    out["numbers"] = {k: {"value": _num(v.value), "unit": v.unit, "source": v.source}
+                      for k, v in cases.numbers(name).items()}
+    return out
+
+
+def design_text(d: dict) -> str:
+    """Readable text of a :func:`design_report` dict."""
+
+    def eig(pairs) -> str:
+        return fmt_eigs([complex(a, b) for a, b in pairs]) if pairs else "-"
+
+    c = d["controller"]
+    lines = [
+        f"design: {d['name']}",
+        f"  model: r = {d['model']['r']}, m = {d['model']['m']}; measured outputs: "
+        f"{len(d['C_meas'])}",
+        f"  controller (7): {c['description']}; n_c = {len(c['A_c'])}",
+        f"  Abar eigenvalues: {eig(d['Abar_eigenvalues'])}"
+        + ("" if d["Abar_hurwitz"] else "   <-- NOT Hurwitz, unstable: "
+           + eig(d["Abar_unstable_eigenvalues"])),
+    ]
+    if d.get("reference_dc_gain") is not None:
+        lines.append(f"  reference model DC gain y_l/y_c: {d['reference_dc_gain']:.6g}")
+    if d["P_eigenvalues"] is not None:
+        lines += [
+            f"  P (16): eigenvalues {', '.join(f'{v:.4g}' for v in d['P_eigenvalues'])}",
+            f"    residual scipy {d['lyapunov_residual']:.2e}, cvxpy "
+            f"{d['lyapunov_residual_cvxpy']:.2e} ({d['lyapunov_cvxpy_status']}), "
+            f"|P - P_cvxpy|/|P| = {d['P_relative_difference_scipy_cvxpy']:.2e}",
+        ]
+    else:
+        lines.append("  P (16): none (Abar not Hurwitz)")
+    lines.append(f"  observer: {d['observer_kind']} ({d['observer_method']}), eigenvalues "
+                 f"{eig(d['observer_eigenvalues'])}")
+    nn = d["nn"]
+    lines.append(f"  NN: {nn['n_hidden']} neurons, eta of length {nn['n_eta']} "
+                 f"(bias {nn['bias']}, {nn['n_u']} u and {nn['n_y']} samples of outputs "
+                 f"{nn['outputs']}, d = {nn['delay']} s), Gamma_M = {nn['gamma_M']}, "
+                 f"Gamma_N = {nn['gamma_N']}, k = {nn['k']}")
+    if d["u_dc"] is None:
+        lines.append("  u_dc: 0")
+    else:
+        lines.append(f"  u_dc: LQG of order {d['u_dc']['n_dc']}, L (26) eigenvalues "
+                     f"{eig(d['u_dc']['L_eigenvalues'])}")
+    lines.append(f"  sample time T = {d['T']} s")
+    for note in d.get("notes", []):
+        lines.append(f"  note: {note}")
+    if "numbers" in d:
+        lines.append("  design numbers:")
+        for k, v in d["numbers"].items():
+            val = v["value"]
+            txt = val if not isinstance(val, list) or len(str(val)) < 60 else "(matrix)"
+            lines.append(f"    {k} = {txt} [{v['unit']}]  -- {v['source']}")
+    return "\n".join(lines)
