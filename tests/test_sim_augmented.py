@@ -1,0 +1,130 @@
+"""The sampled augmented controller: CasADi against the NumPy reference, and what it does."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from adaug.errors import UnknownNameError
+from adaug.modeling import SymbolicPlant
+from adaug.modeling.cases import get_case
+from adaug.sim import Simulator, plant_loop
+from adaug.sim.augmented import (
+    MODES,
+    controller_function,
+    controller_step_numpy,
+    sampled_controller,
+    zoh,
+)
+from adaug.synthesis.design import design_for_case
+
+CASES = ("torsional-bottom", "torsional-middle", "cart-pendulum")
+
+
+@pytest.fixture(scope="module")
+def designs():
+    return {n: design_for_case(n) for n in CASES}
+
+
+def test_zoh_matches_integration_of_a_scalar_system():
+    # x' = a x + b v, v held: x(T) = e^{aT} x0 + (e^{aT} - 1)/a b v
+    Phi, Gam = zoh([[-2.0]], [[3.0]], 0.1)
+    assert Phi[0, 0] == pytest.approx(np.exp(-0.2), rel=1e-14)
+    assert Gam[0, 0] == pytest.approx((np.exp(-0.2) - 1) / -2.0 * 3.0, rel=1e-13)
+
+
+@pytest.mark.parametrize("name", CASES)
+@pytest.mark.parametrize("mode", MODES)
+def test_casadi_step_equals_numpy_reference(designs, name, mode):
+    sc = sampled_controller(designs[name])
+    f = controller_function(sc, mode)
+    rng = np.random.default_rng(hash((name, mode)) % 2**32)
+    for _ in range(3):
+        c = rng.normal(scale=0.2, size=sc.n_state)
+        y = rng.normal(scale=0.2, size=designs[name].reference.p)
+        w = [rng.normal(scale=0.3), float(rng.integers(0, 2))]
+        u1, c1, r1 = f(c, y, w)
+        u2, c2, r2 = controller_step_numpy(sc, c, y, w, mode)
+        c1 = np.asarray(c1).ravel()
+        scale = max(1.0, np.abs(c2).max())
+        assert float(u1) == pytest.approx(u2, rel=1e-12, abs=1e-12)
+        np.testing.assert_allclose(c1, c2, rtol=1e-12, atol=1e-13 * scale)
+        np.testing.assert_allclose(np.asarray(r1).ravel()[:-1], r2[:-1], rtol=1e-12,
+                                   atol=1e-12)
+
+
+def test_fixed_point_mode_equals_numpy_reference(designs):
+    d = designs["torsional-bottom"]
+    d = dataclasses.replace(d, nn=dataclasses.replace(d.nn, u_in_eta="fixed-point",
+                                                      fixed_point_maxiter=40))
+    sc = sampled_controller(d)
+    f = controller_function(sc, "adaptive")
+    rng = np.random.default_rng(5)
+    c = rng.normal(scale=0.05, size=sc.n_state)
+    u1, c1, r1 = f(c, [0.01], [0.1, 1.0])
+    u2, c2, _ = controller_step_numpy(sc, c, [0.01], [0.1, 1.0], "adaptive")
+    assert float(u1) == pytest.approx(u2, rel=1e-9)
+    assert float(np.asarray(r1).ravel()[-1]) < 1e-10  # converged
+
+
+def test_unknown_mode(designs):
+    sc = sampled_controller(designs["torsional-bottom"])
+    with pytest.raises(UnknownNameError, match="unknown mode 'fast'.*adaptive"):
+        controller_function(sc, "fast")
+
+
+def _rigid_truth(gain_factor: float) -> SymbolicPlant:
+    """The bottom-disk model (30) itself, with a constant torque bias and a scaled input gain.
+
+    With ``gain_factor = 1`` the only uncertainty is matched and constant (Delta_1 = const);
+    ``gain_factor = 3`` makes dh/du = 3 b, so |dh/du|/2 > b: condition (17) fails.
+    """
+    mp = get_case("torsional-bottom").model_plant
+    th, w = mp.states
+    u = mp.input
+    J = mp.parameters["J"].value
+    bias = sp.Float(0.003 / (3 * J))
+    acc = mp.dynamics[1] + (gain_factor - 1) * mp.dynamics[1].diff(u) * u - bias
+    return SymbolicPlant(name=f"rigid-x{gain_factor:g}", states=(th, w),
+                         state_units=("rad", "rad/s"), input=u, input_unit="V",
+                         dynamics=sp.Matrix([w, acc]), outputs=(("theta3", th),),
+                         regulated="theta3", parameters=mp.parameters)
+
+
+def _track(design, truth, mode):
+    sc = sampled_controller(design)
+    loop = plant_loop(truth, controller_function(sc, mode), design.T, substeps=4,
+                      record=list(sc.record_layout))
+    A = np.deg2rad(20.0)
+    res = Simulator(loop, chunk=2000).run(
+        np.zeros(truth.n), c0=sc.initial_state(), t_final=20.0,
+        y_c=lambda t: np.stack([A * ((t % 20.0) < 10.0), np.ones_like(t)], axis=1),
+        d=np.zeros(0), bounds={"u": 100.0}, on_divergence="record")
+    return res
+
+
+def test_adaptive_element_cancels_a_matched_constant_uncertainty(designs):
+    truth = _rigid_truth(1.0)
+    lin = _track(designs["torsional-bottom"], truth, "linear")
+    ada = _track(designs["torsional-bottom"], truth, "adaptive")
+    assert not lin.diverged and not ada.diverged
+
+    def err(res):
+        t, s = res
+        e = (s["y"].reshape(len(t), -1)[:, 0] - s["y_l"].reshape(len(t), -1)[:, 0])[t > 5]
+        return np.sqrt(np.mean(e**2)), abs(e[-1])
+
+    rms_l, end_l = err(lin)
+    rms_a, end_a = err(ada)
+    # the bias torque 0.003 N m against the lead's DC stiffness gives a large offset linearly
+    assert end_l > np.deg2rad(5)
+    assert rms_a < rms_l / 50 and end_a < end_l / 50
+
+
+def test_adaptive_loop_diverges_when_condition_17_fails(designs):
+    """dh/du = 3 b violates (17) (Assumption 2): the adaptive loop is unstable, linear is not."""
+    truth = _rigid_truth(3.0)
+    assert not _track(designs["torsional-bottom"], truth, "linear").diverged
+    res = _track(designs["torsional-bottom"], truth, "adaptive")
+    assert res.diverged and res.metadata["divergence_time"] < 20.0
