@@ -75,13 +75,20 @@ def _spectrum(key: str) -> DesignNumber:
 _T = DesignNumber(CHOICES["simulation"]["T"].value, "s",
                   "chosen: " + CHOICES["simulation"]["T"].reason)
 _U_DC_TORSIONAL = ("chosen: the paper says only 'an LQG controller'; tracking-error weight "
-                   "q_y = 100 against r = 1, the disturbance modelled along bbar (w_b = 1, where "
+                   "q_y = 0.1 against r = 1, the disturbance modelled along bbar (w_b = 1, where "
                    "u_nn - Delta_1 enters (14)), small regularising q_E, w_E; L of (26) is "
-                   "checked Hurwitz")
+                   "checked Hurwitz. q_y >= 1 makes the augmented bottom-disk loop unstable on "
+                   "the truth model (u_dc is designed on the error dynamics of the model, which "
+                   "has neither the flexible modes nor the truth's 3x higher input gain)")
 _SPLIT = ("chosen: split of the Abar eigenvalues of the text before eq. (47): both real poles "
           "and the slowest pair to the regulator, the two faster pairs to the observer (module "
           "docstring)")
-_Q16 = "chosen: Q = I (eq. (16) allows any Q > 0; the paper gives none)"
+_Q16 = ("chosen: Q = I / lambda_max(P_I), P_I the solution of (16) with Q = I, so that "
+        "lambda_max(P) = 1. The paper gives Gamma but no Q; since P scales with Q and the laws "
+        "(22) use Gamma * P bbar, only their product matters, and a unit-norm P makes Gamma the "
+        "effective gain. Evidence: with Q = I (lambda_max(P) = 78 for the bottom disk) the "
+        "adaptive bottom-disk loop on the truth model diverges within 3 s; with the unit-norm "
+        "P it tracks (adaug run torsional-bottom tracking)")
 _SLOPE = "chosen: unit slope of the sigmoid (the paper gives no activation parameters)"
 _INIT = ("chosen: M(0) = 0 (u_nn = 0 at start, the linear design acts alone) and N(0) uniform "
          "in [-0.1, 0.1], seed 0 (the paper gives no initial weights)")
@@ -92,7 +99,7 @@ DESIGN_NUMBERS: dict[str, dict[str, DesignNumber]] = {
         "a1": DesignNumber(_L32["a1"].value, _L32["a1"].unit, _L32["a1"].where),
         "b1": DesignNumber(_L32["b1"].value, _L32["b1"].unit, _L32["b1"].where),
         "observer_poles": _spectrum("observer_bottom"),
-        "Q": DesignNumber("identity", "1", _Q16),
+        "Q": DesignNumber("unit-P", "1", _Q16),
         "nn_hidden": DesignNumber(5, "1", "text after eq. (34) ('5 hidden layers': neurons)"),
         "nn_n_y": DesignNumber(5, "1", "text after eq. (34): 5 delayed y; = n1 of (19)"),
         "nn_n_u": DesignNumber(3, "1", "text after eq. (34): 3 delayed u; = n1 - r of (19)"),
@@ -105,7 +112,7 @@ DESIGN_NUMBERS: dict[str, dict[str, DesignNumber]] = {
                               "4 d = 40 ms window is 1/10 of the first flexible mode's period"),
         "slope": DesignNumber(1.0, "1", _SLOPE),
         "init_scale": DesignNumber(0.1, "1", _INIT),
-        "u_dc": DesignNumber(LQGWeights(q_y=100.0, q_E=1e-3, r=1.0, w_b=1.0, w_E=1e-3, v=1e-2),
+        "u_dc": DesignNumber(LQGWeights(q_y=0.1, q_E=1e-3, r=1.0, w_b=1.0, w_E=1e-3, v=1e-2),
                              "-", _U_DC_TORSIONAL),
         "T": _T,
     },
@@ -118,7 +125,7 @@ DESIGN_NUMBERS: dict[str, dict[str, DesignNumber]] = {
         "c_c_sign": DesignNumber(-1.0, "1", "chosen: c_c -> -c_c, the sign of (7) (evidence in "
                                  "the module docstring); variant 'as-printed' uses +1"),
         "observer_poles": _spectrum("observer_middle"),
-        "Q": DesignNumber("identity", "1", _Q16),
+        "Q": DesignNumber("unit-P", "1", _Q16),
         "nn_hidden": DesignNumber(5, "1", "chosen: 'in the similar manner as in the bottom "
                                   "disk' (text after eq. (40)): the same numbers"),
         "nn_n_y": DesignNumber(5, "1", "chosen: as the bottom disk"),
@@ -130,7 +137,7 @@ DESIGN_NUMBERS: dict[str, dict[str, DesignNumber]] = {
         "delay": DesignNumber(0.01, "s", "chosen: as the bottom disk"),
         "slope": DesignNumber(1.0, "1", _SLOPE),
         "init_scale": DesignNumber(0.1, "1", _INIT),
-        "u_dc": DesignNumber(LQGWeights(q_y=100.0, q_E=1e-3, r=1.0, w_b=1.0, w_E=1e-3, v=1e-2),
+        "u_dc": DesignNumber(LQGWeights(q_y=0.1, q_E=1e-3, r=1.0, w_b=1.0, w_E=1e-3, v=1e-2),
                              "-", _U_DC_TORSIONAL + "; the same weights as the bottom disk"),
         "T": _T,
     },
@@ -152,7 +159,7 @@ DESIGN_NUMBERS: dict[str, dict[str, DesignNumber]] = {
             (-16.4 + 11.8j, -16.4 - 11.8j, -20.6 + 4.8j, -20.6 - 4.8j), "1/s",
             "chosen: the low-bandwidth observer poles doubled"),
         "observer_poles": _spectrum("observer_pendulum"),
-        "Q": DesignNumber("identity", "1", _Q16),
+        "Q": DesignNumber("unit-P", "1", _Q16),
         "nn_hidden": DesignNumber(6, "1", "text before eq. (47)"),
         "nn_n_y": DesignNumber(2, "1", "eq. (47) text: x, x(t-d), theta, theta(t-d)"),
         "nn_n_u": DesignNumber(1, "1", "eq. (47) text: u"),

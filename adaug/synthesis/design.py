@@ -154,6 +154,24 @@ def augmented_design(model: LinearNormalForm, controller: LinearController, C_me
                            nn, comp, T, tuple(notes) + extra)
 
 
+def unit_P_weight(model: LinearNormalForm, controller: LinearController, C_meas=None
+                  ) -> np.ndarray:
+    """``Q = I / lambda_max(P_I)``: the weight of (16) whose ``P`` has unit spectral norm.
+
+    ``P`` is linear in ``Q``, so this is ``P = P_I / lambda_max(P_I)``. For a non-Hurwitz
+    ``Abar`` (no ``P``) it returns the identity.
+    """
+    import scipy.linalg as sla
+
+    ref = ReferenceModel(model, controller, measurement_matrix(model, C_meas),
+                         allow_unstable=True)
+    n = ref.n
+    if not ref.hurwitz:
+        return np.eye(n)
+    P_I = sla.solve_continuous_lyapunov(ref.Abar.T, -np.eye(n))
+    return np.eye(n) / float(np.linalg.eigvalsh(0.5 * (P_I + P_I.T)).max())
+
+
 def design_for_case(name: str, variant: str | None = None) -> AugmentedDesign:
     """The paper's design for a built-in case (numbers from :data:`cases.DESIGN_NUMBERS`).
 
@@ -180,6 +198,7 @@ def design_for_case(name: str, variant: str | None = None) -> AugmentedDesign:
     return augmented_design(
         model, ctl, C, nn=cases.nn_settings(name), observer="reduced-order",
         observer_poles=t["observer_poles"].value,
-        Q=None if t["Q"].value == "identity" else t["Q"].value, u_dc=t["u_dc"].value,
+        Q=unit_P_weight(get_case(name).model, ctl, C) if t["Q"].value == "unit-P" else
+        t["Q"].value, u_dc=t["u_dc"].value,
         T=t["T"].value,
         allow_unstable=(variant == "as-printed"), name=full, notes=notes)
