@@ -68,6 +68,23 @@ def test_fixed_point_mode_equals_numpy_reference(designs):
     assert float(np.asarray(r1).ravel()[-1]) < 1e-10  # converged
 
 
+def test_tunable_gains_equal_the_design_gains(designs):
+    d = designs["cart-pendulum"]
+    sc = sampled_controller(d)
+    fixed, tun = controller_function(sc), controller_function(sc, tunable=True)
+    rng = np.random.default_rng(2)
+    c = rng.normal(scale=0.2, size=sc.n_state)
+    y = rng.normal(scale=0.1, size=2)
+    a = fixed(c, y, [0.1, 1.0])
+    b = tun(c, y, [0.1, 1.0, d.nn.gamma_M, d.nn.gamma_N, d.nn.k])
+    for x1, x2 in zip(a, b, strict=True):
+        np.testing.assert_array_equal(np.asarray(x1), np.asarray(x2))
+    # other gains change the weight update and nothing else this sample
+    b2 = tun(c, y, [0.1, 1.0, 2 * d.nn.gamma_M, d.nn.gamma_N, d.nn.k])
+    assert float(b2[0]) == float(a[0])
+    assert not np.allclose(np.asarray(b2[1]), np.asarray(a[1]))
+
+
 def test_unknown_mode(designs):
     sc = sampled_controller(designs["torsional-bottom"])
     with pytest.raises(UnknownNameError, match="unknown mode 'fast'.*adaptive"):

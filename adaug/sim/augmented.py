@@ -21,7 +21,9 @@ Euler's stability limit of 2). The buffers of (19) keep every sample, so ``u(t -
 
 Modes: ``"adaptive"`` (as above), ``"linear"`` (``u = u_lc``, weights frozen) and ``"open"``
 (``u = 0``); in every mode the reference model and the observer run, so ``y_l`` is recorded.
-The command input of the controller is ``w = (y_c, g)``.
+The command input of the controller is ``w = (y_c, g)``; with ``tunable=True`` it is
+``w = (y_c, g, Gamma_M, Gamma_N, k)`` so that the adaptation gains and the sigma-modification
+are run-time parameters (FMU parameters ``Gamma_M``, ``Gamma_N``, ``k_sigma``).
 """
 
 from __future__ import annotations
@@ -145,14 +147,18 @@ def _check_mode(mode: str) -> None:
 
 
 # --------------------------------------------------------------------------- CasADi
-def controller_function(sc: SampledController, mode: str = "adaptive") -> casadi.Function:
-    """``ctrl(c, y, w) -> (u, c_next, record)`` as a CasADi SX function (see module doc)."""
+def controller_function(sc: SampledController, mode: str = "adaptive", *,
+                        tunable: bool = False) -> casadi.Function:
+    """``ctrl(c, y, w) -> (u, c_next, record)`` as a CasADi SX function (see module doc).
+
+    ``tunable=True``: ``w = (y_c, g, Gamma_M, Gamma_N, k)`` instead of ``(y_c, g)``.
+    """
     _check_mode(mode)
     d = sc.design
     ref, nn, obs, ctl = d.reference, d.nn, d.observer, d.controller
     p, m = ref.p, d.model.m
     SX = casadi.SX
-    c, y, w = SX.sym("c", sc.n_state), SX.sym("y", p), SX.sym("w", 2)
+    c, y, w = SX.sym("c", sc.n_state), SX.sym("y", p), SX.sym("w", 5 if tunable else 2)
     s = sc.slices()
     xl, xc, o, xdc = c[s["x_l"]], c[s["x_c"]], c[s["obs"]], c[s["x_dc"]]
     Mv = c[s["M"]]
@@ -214,8 +220,9 @@ def controller_function(sc: SampledController, mode: str = "adaptive") -> casadi
     Pb = SX(d.P @ ref.bbar) if d.P is not None else SX.zeros(ref.n, 1)
     ws = casadi.dot(E_hat, Pb)
     dsig = a * sig * (1 - sig)
-    Mdot = -nn.gamma_M * ((sig - dsig * sN) * ws + nn.k * Mv)
-    Ndot = -nn.gamma_N * (casadi.mtimes(et, (dsig * Mv).T) * ws + nn.k * Nm)
+    gM, gN, ks = (w[2], w[3], w[4]) if tunable else (nn.gamma_M, nn.gamma_N, nn.k)
+    Mdot = -gM * ((sig - dsig * sN) * ws + ks * Mv)
+    Ndot = -gN * (casadi.mtimes(et, (dsig * Mv).T) * ws + ks * Nm)
     M_next = Mv + d.T * g * Mdot
     N_next = Nm + d.T * g * Ndot
     known = ulc_l - ulc + g * udc
