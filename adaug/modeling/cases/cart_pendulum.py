@@ -13,6 +13,7 @@ from adaug.modeling.plant import SymbolicPlant
 x, theta, xd, thetad, xdd, thetadd = sp.symbols("x theta xdot thetadot xddot thetaddot",
                                                 real=True)
 u = sp.Symbol("u", real=True)
+F_d = sp.Symbol("F_d", real=True)  # disturbance force on the cart (N), for scenarios and FMUs
 
 
 def _params() -> tuple[dict[str, sp.Symbol], ParameterSet]:
@@ -30,6 +31,9 @@ def cart_plant(*, rod_inertia: bool = True, damping: bool = True, mechanism: boo
     rod_inertia : ``J_p = m l_p^2 / 3`` (True) or ``J_p = 0`` (False, the model (45)).
     damping : include ``c_M``, ``c_m``.
     mechanism : include ``Psi(xdot, x)``: Stribeck friction of the cart and mesh ripple.
+
+    The disturbance input ``F_d`` (N) is a force on the cart, added to ``F`` in (41); the paper
+    applies none to the pendulum, but scenarios and FMUs take one.
     """
     P, params = _params()
     M, m, l, g, a1, a2 = (P[k] for k in ("M", "m", "l_p", "g", "a1", "a2"))
@@ -40,14 +44,14 @@ def cart_plant(*, rod_inertia: bool = True, damping: bool = True, mechanism: boo
     F = a1 * u - a2 * xd
     eqs = [
         (M + m) * xdd + cM * xd + m * l * thetadd * sp.cos(theta)
-        - m * l * thetad**2 * sp.sin(theta) + Psi - F,
+        - m * l * thetad**2 * sp.sin(theta) + Psi - F - F_d,
         m * l * sp.cos(theta) * xdd + (Jp + m * l**2) * thetadd + cm * thetad
         - m * g * l * sp.sin(theta),
     ]
     return from_mechanical(
         name, q=(x, theta), qd=(xd, thetad), qdd=(xdd, thetadd), equations=eqs, input=u,
         input_unit="V", q_units=("m", "rad"), outputs=[("x", x), ("theta", theta)],
-        regulated="x", parameters=params,
+        regulated="x", parameters=params, disturbances=(F_d,), disturbance_units=("N",),
         description="cart inverted pendulum, eqs. (41)-(42)"
         + ("" if rod_inertia else ", J_p = 0") + ("" if damping else ", no damping")
         + ("" if mechanism else ", no Psi"),
