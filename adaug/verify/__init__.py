@@ -1,0 +1,55 @@
+"""Verification: rigorous bounds, re-checked certificates and the paper's assumptions.
+
+* :mod:`~adaug.verify.interval` -- arb-ball enclosures and branch-and-bound maxima;
+* :mod:`~adaug.verify.lyapunov` -- Lyapunov certificates (16), Hurwitz / observability
+  tests, the bounded-real ``gamma_1``;
+* :mod:`~adaug.verify.assumptions` -- Assumption 1, condition (17), Assumption 3.
+
+Every check returns a :class:`CheckResult`; solver answers are re-checked, never trusted.
+"""
+
+from adaug.verify.assumptions import (
+    assumption1,
+    assumption2,
+    assumption3,
+    check_case,
+    condition17,
+    contraction_multi_input,
+    contraction_over_box,
+    in_original_coordinates,
+    minimum_phase,
+    unmatched_bound,
+)
+from adaug.verify.design_checks import (
+    all_required_hold,
+    design_checks,
+    gamma1_tolerance,
+    relative_degree_on_region,
+    verify_case,
+    verify_text,
+)
+from adaug.verify.interval import Bound, compile_enclosure, enclose, maximize, minimize
+from adaug.verify.lyapunov import (
+    Gamma1Result,
+    LyapunovSolutions,
+    check_lyapunov_certificate,
+    common_lyapunov,
+    hinf_norm,
+    hurwitz,
+    lyapunov_lmi,
+    max_gamma1_bounded_real,
+    observable,
+)
+from adaug.verify.paper_check import Claim, paper_check, paper_check_text
+from adaug.verify.result import CheckResult
+
+__all__ = [
+    "Claim", "all_required_hold", "design_checks", "gamma1_tolerance", "paper_check",
+    "paper_check_text", "relative_degree_on_region", "verify_case", "verify_text",
+    "Bound", "CheckResult", "Gamma1Result", "LyapunovSolutions", "assumption1", "assumption2",
+    "assumption3", "check_case", "check_lyapunov_certificate", "common_lyapunov",
+    "compile_enclosure",
+    "condition17", "contraction_multi_input", "contraction_over_box", "enclose", "hinf_norm",
+    "hurwitz", "in_original_coordinates", "lyapunov_lmi", "max_gamma1_bounded_real",
+    "maximize", "minimize", "minimum_phase", "observable", "unmatched_bound",
+]

@@ -1,0 +1,567 @@
+"""Lyapunov certificates (eq. (16)), Hurwitz and observability tests, the bounded-real gamma_1.
+
+Every semidefinite program here is solved with cvxpy (Clarabel) and its answer is re-checked
+in float64 as a certificate: the solver status is reported, never trusted. An SDP status of
+``"infeasible"`` or ``"inaccurate"`` makes a result inconclusive until the returned matrices
+pass the re-check. Eigenvalue tests carry a rounding allowance of ``4 n eps`` times the norms
+of the matrices involved (a first-order bound on the error of forming and diagonalising them);
+a test inside that allowance is inconclusive, not passed.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+from typing import Any
+
+import cvxpy as cp
+import numpy as np
+import scipy.linalg as sla
+import scipy.optimize as so
+
+from adaug.errors import DimensionError, NotHurwitzError
+from adaug.verify.result import CheckResult
+
+EPS = float(np.finfo(float).eps)
+_SOLVER = "CLARABEL"
+
+
+def _square(name: str, M, n: int | None = None) -> np.ndarray:
+    M = np.asarray(M, dtype=float)
+    if M.ndim != 2 or M.shape[0] != M.shape[1] or (n is not None and M.shape[0] != n):
+        want = f"({n}, {n})" if n is not None else "a square matrix"
+        raise DimensionError(f"Incompatible dimensions of {name}; expected {want} but found "
+                             f"{M.shape}")
+    if not np.all(np.isfinite(M)):
+        raise DimensionError(f"{name} has non-finite entries")
+    return M
+
+
+def _allowance(n: int, *norms: float) -> float:
+    return 4.0 * max(n, 1) * EPS * float(sum(norms))
+
+
+def check_lyapunov_certificate(A, P, Q, *, margin: float | None = None,
+                               sym_tol: float = 1e-10) -> CheckResult:
+    """Re-check that ``P`` certifies ``A^T P + P A + Q <= 0`` with ``P > 0`` (eq. (16)).
+
+    Parameters
+    ----------
+    A, P, Q : array_like, shape (n, n)
+        ``A`` the (closed-loop) matrix (``A_bar`` of eq. (9)); ``P`` the candidate; ``Q > 0``.
+    margin : float, optional
+        Slack allowed in the inequality: the check passes when
+        ``lambda_max(A^T P + P A + Q) <= margin`` (minus the rounding allowance) with
+        ``margin < lambda_min(Q)``, so that ``A^T P + P A <= -(Q - margin I) < 0``.
+        Default ``1e-6 lambda_min(Q)``: a solution of the equality (16) sits on the boundary
+        ``S = 0`` and passes when its residual is below that.
+    sym_tol : float
+        Largest accepted ``||P - P^T||_F / ||P||_F``.
+
+    Returns
+    -------
+    CheckResult
+        ``margin`` is the guaranteed decay ``mu = -lambda_max(A^T P + P A)`` minus the rounding
+        allowance (``V' <= -mu |E|^2`` for ``V = E^T P E``); ``numbers`` hold
+        ``lambda_min_P``, ``lambda_max_P``, ``lambda_max_S`` (``S = A^T P + P A + Q``),
+        ``backward_residual = ||S||_F / (2 ||A||_F ||P||_F + ||Q||_F)``, ``cond_P``.
+
+    Raises
+    ------
+    DimensionError
+        When the shapes do not agree.
+    """
+    A = _square("A", A)
+    n = A.shape[0]
+    P = _square("P", P, n)
+    Q = _square("Q", Q, n)
+    asym = float(np.linalg.norm(P - P.T) / max(np.linalg.norm(P), np.finfo(float).tiny))
+    Ps = 0.5 * (P + P.T)
+    Qs = 0.5 * (Q + Q.T)
+    lp = np.linalg.eigvalsh(Ps)
+    lq = np.linalg.eigvalsh(Qs)
+    if margin is None:
+        margin = 1e-6 * float(lq[0])
+    L = A.T @ Ps + Ps @ A
+    S = L + Qs
+    lS = float(np.linalg.eigvalsh(0.5 * (S + S.T))[-1])
+    lL = float(np.linalg.eigvalsh(0.5 * (L + L.T))[-1])
+    nA, nP, nQ = (float(np.linalg.norm(M, 2)) for M in (A, Ps, Qs))
+    tol_eig = _allowance(n, 2 * nA * nP, nQ)
+    tol_P = _allowance(n, nP)
+    resid = float(np.linalg.norm(S) / max(2 * np.linalg.norm(A) * np.linalg.norm(Ps)
+                                          + np.linalg.norm(Qs), np.finfo(float).tiny))
+    mu = -lL - tol_eig
+    numbers: dict[str, Any] = {
+        "asymmetry": asym, "lambda_min_P": float(lp[0]), "lambda_max_P": float(lp[-1]),
+        "cond_P": float(lp[-1] / lp[0]) if lp[0] > 0 else float("inf"),
+        "lambda_min_Q": float(lq[0]), "lambda_max_S": lS, "lambda_max_ATP_PA": lL,
+        "rounding_allowance": tol_eig, "backward_residual": resid, "margin_requested": margin,
+    }
+    problems = []
+    if asym > sym_tol:
+        problems.append(f"P is not symmetric (||P - P^T||/||P|| = {asym:.2e} > {sym_tol:.0e})")
+    if lq[0] <= margin:
+        problems.append(f"the slack margin {margin:g} is not below lambda_min(Q) = {lq[0]:.3e}")
+    definite = lp[0] > tol_P
+    decays = lS <= margin - tol_eig and mu > 0
+    fails = lp[0] < -tol_P or lS > margin + tol_eig
+    if problems or fails:
+        status = "violated"
+        detail = "; ".join(problems + [
+            f"lambda_min(P) = {lp[0]:.3e}", f"lambda_max(A^T P + P A + Q) = {lS:.3e} "
+            f"vs margin {margin:g} (rounding allowance {tol_eig:.1e})"])
+    elif definite and decays:
+        status, detail = "holds", (
+            f"P > 0 (lambda_min {lp[0]:.3e}, cond {numbers['cond_P']:.2e}) and "
+            f"A^T P + P A + Q <= {margin:g} (lambda_max {lS:.3e}); backward residual of (16) "
+            f"{resid:.1e}")
+    else:
+        status, detail = "inconclusive", (
+            f"the tests are inside the rounding allowance: lambda_min(P) = {lp[0]:.3e} "
+            f"(allowance {tol_P:.1e}), lambda_max(S) = {lS:.3e} (allowance {tol_eig:.1e})")
+    return CheckResult(name="Lyapunov certificate (16)", status=status, margin=mu,
+                       numbers=numbers, method="float64 eigenvalues with rounding allowance",
+                       detail=detail)
+
+
+@dataclass(frozen=True)
+class LyapunovSolutions:
+    """``P`` of eq. (16) from an LMI and from the Bartels-Stewart solver, both re-checked.
+
+    Attributes
+    ----------
+    P_lmi : ndarray, shape (n, n) or None
+        ``argmin trace P  s.t.  A^T P + P A + Q <= 0, P >= 0`` (its minimiser is the solution
+        of (16): every feasible ``P`` dominates it). None when the solver returned nothing.
+    P_scipy : ndarray, shape (n, n)
+        ``scipy.linalg.solve_continuous_lyapunov(A^T, -Q)``.
+    sdp_status : str
+        cvxpy's status, for information only.
+    check_lmi, check_scipy : CheckResult
+        :func:`check_lyapunov_certificate` of each; a solver ``P`` that fails its re-check
+        makes ``check_lmi`` inconclusive (not violated: it says nothing about ``A``).
+    relative_difference : float
+        ``||P_lmi - P_scipy||_F / ||P_scipy||_F`` (NaN without ``P_lmi``).
+    """
+
+    P_lmi: np.ndarray | None
+    P_scipy: np.ndarray
+    sdp_status: str
+    check_lmi: CheckResult
+    check_scipy: CheckResult
+    relative_difference: float
+
+
+def lyapunov_lmi(A, Q, *, margin: float | None = None) -> LyapunovSolutions:
+    """Solve (16) ``A^T P + P A + Q = 0`` as an LMI (cvxpy/Clarabel) and with SciPy.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        Hurwitz matrix (``A_bar``, eq. (9)).
+    Q : array_like, shape (n, n)
+        Symmetric positive definite.
+    margin : float, optional
+        Passed to :func:`check_lyapunov_certificate`.
+
+    Raises
+    ------
+    DimensionError
+        On shape mismatch.
+    """
+    A = _square("A", A)
+    n = A.shape[0]
+    Q = _square("Q", Q, n)
+    Qs = 0.5 * (Q + Q.T)
+    P_sp = sla.solve_continuous_lyapunov(A.T, -Qs)
+    P_sp = 0.5 * (P_sp + P_sp.T)
+    Pv = cp.Variable((n, n), symmetric=True)
+    scale = max(float(np.linalg.norm(Qs, 2)), np.finfo(float).tiny)
+    Lyap = A.T @ Pv + Pv @ A + Qs / scale
+    prob = cp.Problem(cp.Minimize(cp.trace(Pv)), [0.5 * (Lyap + Lyap.T) << 0, Pv >> 0])
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            prob.solve(solver=_SOLVER)
+        status = str(prob.status)
+    except cp.error.SolverError as exc:
+        status = f"solver error: {exc}"
+    P_lmi = None if Pv.value is None else scale * 0.5 * (Pv.value + Pv.value.T)
+    chk_sp = check_lyapunov_certificate(A, P_sp, Qs, margin=margin)
+    if P_lmi is None:
+        chk_lmi = CheckResult(name="Lyapunov certificate (16), LMI", status="inconclusive",
+                              margin=float("nan"), numbers={"sdp_status": status},
+                              method="cvxpy/Clarabel SDP",
+                              detail=f"the SDP returned no P (status {status})")
+        rel = float("nan")
+    else:
+        c = check_lyapunov_certificate(A, P_lmi, Qs, margin=margin)
+        # a solver answer that fails its re-check says nothing about A: inconclusive
+        st = "inconclusive" if c.status == "violated" else c.status
+        pre = "the SDP's P fails the re-check: " if c.status == "violated" else ""
+        chk_lmi = CheckResult(name="Lyapunov certificate (16), LMI", status=st,
+                              margin=c.margin, numbers=c.numbers | {"sdp_status": status},
+                              method="cvxpy/Clarabel SDP, re-checked: " + c.method,
+                              detail=pre + c.detail + f" (SDP status {status}, not trusted)")
+        rel = float(np.linalg.norm(P_lmi - P_sp) / np.linalg.norm(P_sp))
+    return LyapunovSolutions(P_lmi=P_lmi, P_scipy=P_sp, sdp_status=status, check_lmi=chk_lmi,
+                             check_scipy=chk_sp, relative_difference=rel)
+
+
+def hurwitz(A, *, margin: float = 0.0) -> CheckResult:
+    """Are all eigenvalues of ``A`` left of ``-margin``? (``A_bar`` is Hurwitz by design.)
+
+    ``CheckResult.margin = -max Re(lambda) - margin``; inside the rounding allowance
+    ``4 n eps ||A||`` the result is inconclusive. Eigenvalues of non-normal matrices can be far
+    more sensitive than that, so ``holds`` also needs a Lyapunov certificate of
+    ``A + margin I`` after exact diagonal balancing (``P`` from SciPy with ``Q = I``,
+    re-checked by :func:`check_lyapunov_certificate`); without one the result is inconclusive.
+
+    Raises
+    ------
+    DimensionError
+        When ``A`` is not square.
+    """
+    A = _square("A", A)
+    n = A.shape[0]
+    w = np.linalg.eigvals(A) if n else np.zeros(0, dtype=complex)
+    top = float(np.max(w.real)) if n else -np.inf
+    m = -top - margin
+    tol = _allowance(n, float(np.linalg.norm(A, 2)) if n else 0.0)
+    status = "holds" if m > tol else ("violated" if m < -tol else "inconclusive")
+    order = np.argsort(-w.real)
+    worst = ", ".join(f"{z:.4g}" for z in w[order][:3])
+    detail = f"max Re(lambda) = {top:.4g} vs -{margin:g}; rightmost eigenvalues {worst}"
+    cert = None
+    if status == "holds" and n:
+        # balance first: a diagonal similarity by powers of two is exact in floating point,
+        # so a certificate of the balanced matrix certifies A (P_A = D^-T P D^-1), and it is
+        # far better conditioned for lightly damped, badly scaled matrices
+        Am, _ = sla.matrix_balance(A + margin * np.eye(n), permute=False)
+        P = sla.solve_continuous_lyapunov(Am.T, -np.eye(n))
+        cert = check_lyapunov_certificate(Am, 0.5 * (P + P.T), np.eye(n))
+        if cert.status != "holds":
+            status = "inconclusive"
+            detail += f"; but no Lyapunov certificate of A + {margin:g} I: {cert.detail}"
+        else:
+            detail += "; Lyapunov certificate re-checked"
+    return CheckResult(
+        name="Hurwitz", status=status, margin=m,
+        numbers={"eigenvalues": w[order], "max_real_part": top, "margin_requested": margin,
+                 "rounding_allowance": tol,
+                 "lyapunov": None if cert is None else cert.numbers},
+        method="numpy eigenvalues + Lyapunov certificate (float64, re-checked)",
+        detail=detail)
+
+
+def observable(A, C, *, state_names=None, rtol: float = 1e-9) -> CheckResult:
+    """Observability of ``(A, C)``: rank of the observability matrix and the PBH test.
+
+    PBH: mode ``lambda`` of ``A`` is unobservable when ``sigma_min([lambda I - A; C])``
+    is below ``rtol * ||[A; C]||``. Each unobservable mode is named by its eigenvalue and the
+    state that dominates its (right) eigenvector.
+
+    Returns
+    -------
+    CheckResult
+        ``margin`` is the smallest PBH ``sigma_min`` over the modes, relative to
+        ``||[A; C]||``, minus ``rtol``.
+
+    Raises
+    ------
+    DimensionError
+        When ``C`` has not ``n`` columns or ``state_names`` not ``n`` names.
+    """
+    A = _square("A", A)
+    n = A.shape[0]
+    C = np.atleast_2d(np.asarray(C, dtype=float))
+    if C.shape[1] != n:
+        raise DimensionError(f"Incompatible dimensions of C; expected (p, {n}) but found "
+                             f"{C.shape}")
+    names = [f"x{i + 1}" for i in range(n)] if state_names is None else list(state_names)
+    if len(names) != n:
+        raise DimensionError(f"state_names must have {n} names, got {len(names)}")
+    scale = max(float(np.linalg.norm(np.vstack([A, C]), 2)), np.finfo(float).tiny)
+    O = np.vstack([C @ np.linalg.matrix_power(A, k) for k in range(n)])
+    sv = np.linalg.svd(O, compute_uv=False)
+    rank = int(np.sum(sv > max(O.shape) * EPS * (sv[0] if sv.size else 0.0)))
+    w, V = np.linalg.eig(A)
+    pbh = []
+    bad = []
+    for i, lam in enumerate(w):
+        M = np.vstack([lam * np.eye(n) - A, C.astype(complex)])
+        smin = float(np.linalg.svd(M, compute_uv=False)[-1]) / scale
+        pbh.append(smin)
+        if smin <= rtol:
+            v = np.abs(V[:, i])
+            bad.append(f"lambda = {lam:.4g} (mostly {names[int(np.argmax(v))]})")
+    m = (min(pbh) if pbh else np.inf) - rtol
+    if not bad and rank == n:
+        status = "holds"
+        detail = f"rank O = {n}; smallest PBH sigma_min {min(pbh) if pbh else np.inf:.3e}"
+    elif bad:
+        status = "violated"
+        detail = f"unobservable modes: {'; '.join(bad)} (rank O = {rank} of {n})"
+    else:
+        status = "inconclusive"
+        detail = (f"the PBH test passes but the observability matrix has numerical rank "
+                  f"{rank} < {n} (ill-conditioned); smallest PBH sigma_min {min(pbh):.3e}")
+    return CheckResult(name="observability", status=status, margin=m,
+                       numbers={"rank": rank, "n": n, "pbh_sigma_min": pbh,
+                                "unobservable_modes": bad, "singular_values_O": sv},
+                       method="observability-matrix rank and PBH test", detail=detail)
+
+
+@dataclass(frozen=True)
+class Gamma1Result:
+    """Largest ``gamma_1`` that the error dynamics ``E' = A E + B Delta_2`` tolerate.
+
+    With ``||Delta_2|| <= gamma_1 ||E||`` the dynamics stay exponentially stable (Lyapunov
+    function ``E^T P E``) for every ``gamma_1 < 1 / ||(sI - A)^-1 B||_inf`` (small gain;
+    bounded-real lemma).
+
+    Attributes
+    ----------
+    gamma1 : float
+        The certified value: ``sqrt(t)`` for the largest ``t`` whose LMI
+        ``[[A^T P + P A + t I, P B], [B^T P, -I]] < 0, P > 0`` passed the re-check.
+    P : ndarray, shape (n, n) or None
+    gamma1_hinf : float
+        ``1 / ||(sI - A)^-1 B||_inf`` from the Hamiltonian bisection (upper end).
+    hinf_sweep, hinf_hamiltonian : float
+        ``||G||_inf`` from the frequency sweep (a value attained at ``omega_peak``, a lower
+        bound) and from the Hamiltonian bisection (an upper bound to ``1e-9`` relative).
+    omega_peak : float
+        rad/s (in the time unit of ``A``).
+    sdp_status : str
+    check : CheckResult
+        ``holds`` when the LMI certificate passed and agrees with the H-infinity value to
+        ``1e-3`` relative; ``margin = gamma1_hinf - gamma1`` is the agreement gap.
+    """
+
+    gamma1: float
+    P: np.ndarray | None
+    gamma1_hinf: float
+    hinf_sweep: float
+    hinf_hamiltonian: float
+    omega_peak: float
+    sdp_status: str
+    check: CheckResult
+
+
+def _sigma_max(A, B, w: float) -> float:
+    n = A.shape[0]
+    G = np.linalg.solve(1j * w * np.eye(n) - A, B)
+    return float(np.linalg.svd(G, compute_uv=False)[0])
+
+
+def _has_imaginary_eig(A, B, gamma: float) -> bool:
+    n = A.shape[0]
+    H = np.block([[A, (B @ B.T) / gamma**2], [-np.eye(n), -A.T]])
+    lam = np.linalg.eigvals(H)
+    scale = max(1.0, float(np.linalg.norm(H, 2)))
+    return bool(np.any(np.abs(lam.real) <= 1e-8 * scale))
+
+
+def hinf_norm(A, B) -> tuple[float, float, float]:
+    """``||(sI - A)^-1 B||_inf`` (C = I, D = 0) by a sweep and by Hamiltonian bisection.
+
+    Returns ``(sweep_value, hamiltonian_upper, omega_peak)``: the sweep (2000 log-spaced
+    frequencies around the spectrum, plus 0, refined by bounded scalar minimisation) gives a
+    value attained at ``omega_peak``; bisection on the Hamiltonian
+    ``[[A, B B^T / g^2], [-I, -A^T]]`` (no imaginary eigenvalue iff ``||G||_inf < g``)
+    brackets the norm from above to ``1e-9`` relative.
+
+    Raises
+    ------
+    NotHurwitzError
+        When ``A`` is not Hurwitz (the norm is infinite).
+    """
+    A = _square("A", A)
+    n = A.shape[0]
+    B = np.asarray(B, dtype=float).reshape(n, -1)
+    w = np.linalg.eigvals(A)
+    if np.max(w.real) >= 0:
+        raise NotHurwitzError(
+            f"A has eigenvalues with non-negative real part (max Re = {np.max(w.real):.4g}); "
+            "the H-infinity norm is infinite. Stabilise A first (A_bar is Hurwitz by design)")
+    rho = float(np.max(np.abs(w)))
+    lo_w = max(float(np.min(np.abs(w))), 1e-12)
+    grid = np.concatenate([[0.0], np.logspace(np.log10(lo_w) - 3, np.log10(rho) + 3, 2000)])
+    vals = np.array([_sigma_max(A, B, x) for x in grid])
+    k = int(np.argmax(vals))
+    peak, wpk = float(vals[k]), float(grid[k])
+    if 0 < k < grid.size - 1:
+        res = so.minimize_scalar(lambda x: -_sigma_max(A, B, x),
+                                 bounds=(grid[k - 1], grid[k + 1]), method="bounded",
+                                 options={"xatol": 1e-12 * max(1.0, grid[k])})
+        if -res.fun > peak:
+            peak, wpk = float(-res.fun), float(res.x)
+    lo, hi = peak, peak * (1 + 1e-6)
+    while _has_imaginary_eig(A, B, hi):
+        lo, hi = hi, hi * 2.0
+    while hi - lo > 1e-9 * hi:
+        mid = 0.5 * (lo + hi)
+        if _has_imaginary_eig(A, B, mid):
+            lo = mid
+        else:
+            hi = mid
+    return peak, hi, wpk
+
+
+def _bounded_real_block(A, B, P, t):
+    n = A.shape[0]
+    top = A.T @ P + P @ A + t * np.eye(n)
+    return np.block([[top, P @ B], [B.T @ P, -np.eye(B.shape[1])]])
+
+
+def max_gamma1_bounded_real(A, B) -> Gamma1Result:
+    """The largest ``gamma_1`` with ``E' = A E + B Delta_2``, ``||Delta_2|| <= gamma_1 ||E||``
+    provably stable (Assumption 3 meets eq. (14)).
+
+    The S-procedure on ``V = E^T P E`` gives the LMI
+    ``[[A^T P + P A + t I, P B], [B^T P, -I]] < 0``, ``P > 0`` with ``t = gamma_1^2``;
+    ``t`` is maximised in cvxpy (Clarabel), backed off until the float64 re-check of the
+    returned ``P`` passes, and compared with ``1 / ||(sI - A)^-1 B||_inf`` (:func:`hinf_norm`).
+    Norms are Euclidean; ``gamma_1`` has the units of ``Delta_2`` per unit of ``E``.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        Hurwitz (``A_bar`` of eq. (9), or ``L`` of eq. (26)).
+    B : array_like, shape (n, k)
+        Input of ``Delta_2`` (``B`` after eq. (15)).
+
+    Raises
+    ------
+    NotHurwitzError
+        When ``A`` is not Hurwitz.
+    DimensionError
+        On shape mismatch.
+    """
+    A = _square("A", A)
+    n = A.shape[0]
+    B = np.asarray(B, dtype=float)
+    if B.ndim == 1:
+        B = B.reshape(n, 1)
+    if B.shape[0] != n:
+        raise DimensionError(f"Incompatible dimensions of B; expected ({n}, k) but found "
+                             f"{B.shape}")
+    sweep, ham, wpk = hinf_norm(A, B)
+    g_hinf = 1.0 / ham
+    k = B.shape[1]
+    Pv = cp.Variable((n, n), symmetric=True)
+    t = cp.Variable(nonneg=True)
+    M = cp.bmat([[A.T @ Pv + Pv @ A + t * np.eye(n), Pv @ B], [B.T @ Pv, -np.eye(k)]])
+    eps = 1e-9
+    prob = cp.Problem(cp.Maximize(t), [0.5 * (M + M.T) << -eps * np.eye(n + k),
+                                       Pv >> eps * np.eye(n)])
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            prob.solve(solver=_SOLVER)
+        status = str(prob.status)
+    except cp.error.SolverError as exc:
+        status = f"solver error: {exc}"
+    gamma1, P = 0.0, None
+    tried = []
+    if Pv.value is not None and t.value is not None:
+        P0 = 0.5 * (Pv.value + Pv.value.T)
+        t0 = float(t.value)
+        for back in (0.0, 1e-9, 1e-7, 1e-5, 1e-3, 1e-2, 1e-1):
+            tt = t0 * (1.0 - back)
+            blk = _bounded_real_block(A, B, P0, tt)
+            lmax = float(np.linalg.eigvalsh(0.5 * (blk + blk.T))[-1])
+            lminP = float(np.linalg.eigvalsh(P0)[0])
+            allow = _allowance(n + k, 2 * float(np.linalg.norm(A, 2) * np.linalg.norm(P0, 2)),
+                               float(np.linalg.norm(P0 @ B, 2)), tt, 1.0)
+            tried.append((tt, lmax, allow))
+            if lmax < -allow and lminP > _allowance(n, float(np.linalg.norm(P0, 2))):
+                gamma1, P = float(np.sqrt(max(tt, 0.0))), P0
+                break
+    gap = g_hinf - gamma1
+    agree = P is not None and abs(gap) <= 1e-3 * g_hinf
+    if agree:
+        st, detail = "holds", (
+            f"LMI gamma_1 = {gamma1:.6g} (re-checked) agrees with 1/||G||_inf = {g_hinf:.6g}")
+    elif P is None:
+        st, detail = "inconclusive", (
+            f"no LMI certificate passed the re-check (SDP status {status}); "
+            f"1/||G||_inf = {g_hinf:.6g} from the Hamiltonian bisection")
+    else:
+        st, detail = "inconclusive", (
+            f"the re-checked LMI gamma_1 = {gamma1:.6g} and 1/||G||_inf = {g_hinf:.6g} differ "
+            "by more than 1e-3 relative (the LMI value is certified, conservative)")
+    check = CheckResult(
+        name="bounded-real gamma_1", status=st, margin=gap,
+        numbers={"gamma1_lmi": gamma1, "gamma1_hinf": g_hinf, "hinf_sweep": sweep,
+                 "hinf_hamiltonian": ham, "omega_peak": wpk, "sdp_status": status,
+                 "recheck_trials": tried},
+        method="bounded-real LMI (cvxpy/Clarabel, re-checked) vs Hamiltonian bisection",
+        detail=detail)
+    return Gamma1Result(gamma1=gamma1, P=P, gamma1_hinf=g_hinf, hinf_sweep=sweep,
+                        hinf_hamiltonian=ham, omega_peak=wpk, sdp_status=status, check=check)
+
+
+def common_lyapunov(vertices) -> tuple[CheckResult, np.ndarray | None]:
+    """A common quadratic Lyapunov function for the matrices ``A_v`` (a polytope's vertices).
+
+    Solves ``P >= I``, ``A_v^T P + P A_v <= -I`` for every vertex (cvxpy/Clarabel; the LMI is
+    homogeneous in ``P``, so the normalisation loses nothing), then re-checks every vertex
+    with :func:`check_lyapunov_certificate` (``Q = I``). Every matrix of the convex hull then
+    satisfies ``A^T P + P A <= -I``.
+
+    Parameters
+    ----------
+    vertices : sequence of array_like, shape (n, n)
+
+    Returns
+    -------
+    (CheckResult, ndarray or None)
+        ``holds`` when every vertex passed the re-check; ``margin`` the smallest re-checked
+        decay over the vertices. ``P`` when the solver returned one.
+
+    Raises
+    ------
+    DimensionError
+        When the vertices are not square matrices of one size.
+    """
+    Vs = [_square("vertex", V) for V in vertices]
+    if not Vs:
+        raise DimensionError("common_lyapunov needs at least one vertex matrix")
+    n = Vs[0].shape[0]
+    Vs = [_square("vertex", V, n) for V in Vs]
+    Pv = cp.Variable((n, n), symmetric=True)
+    cons = [Pv >> np.eye(n)]
+    for V in Vs:
+        L = V.T @ Pv + Pv @ V
+        cons.append(0.5 * (L + L.T) << -np.eye(n))
+    prob = cp.Problem(cp.Minimize(cp.lambda_max(Pv)), cons)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            prob.solve(solver=_SOLVER)
+        status = str(prob.status)
+    except cp.error.SolverError as exc:
+        status = f"solver error: {exc}"
+    if Pv.value is None:
+        return CheckResult(name="common quadratic Lyapunov function", status="inconclusive",
+                           margin=float("nan"), numbers={"sdp_status": status,
+                                                         "vertices": len(Vs)},
+                           method="cvxpy/Clarabel SDP",
+                           detail=f"no common P found (SDP status {status}); the polytope "
+                                  "may contain unstable matrices"), None
+    P = 0.5 * (Pv.value + Pv.value.T)
+    checks = [check_lyapunov_certificate(V, P, np.eye(n)) for V in Vs]
+    worst = min(checks, key=lambda c: c.margin)
+    ok = all(c.status == "holds" for c in checks)
+    return CheckResult(
+        name="common quadratic Lyapunov function", status="holds" if ok else "inconclusive",
+        margin=worst.margin,
+        numbers={"sdp_status": status, "vertices": len(Vs),
+                 "vertex_status": [c.status for c in checks], "cond_P": worst.numbers["cond_P"]},
+        method="cvxpy/Clarabel SDP, every vertex re-checked in float64",
+        detail=(f"P certifies all {len(Vs)} vertices (smallest decay {worst.margin:.3e})" if ok
+                else f"the re-check failed at a vertex: {worst.detail} (SDP status {status})")
+    ), P

@@ -1,0 +1,80 @@
+"""The outcome of one verification check, as a small record that serialises to JSON."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+STATUSES = ("holds", "violated", "inconclusive")
+
+
+def _plain(value: Any) -> Any:
+    """Turn numpy scalars/arrays (and nested containers) into JSON-friendly Python values."""
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _plain(value.tolist())
+    if isinstance(value, complex | np.complexfloating):
+        return {"re": float(value.real), "im": float(value.imag)}
+    if isinstance(value, np.bool_):
+        return bool(value)
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.floating):
+        return float(value)
+    return value
+
+
+@dataclass(frozen=True)
+class CheckResult:
+    """The outcome of one check (an assumption, a certificate re-check, a test of a matrix).
+
+    Attributes
+    ----------
+    name : str
+        What was checked (e.g. ``"assumption 2 (17)"``).
+    status : {"holds", "violated", "inconclusive"}
+        ``"holds"`` only when the claim is proved to the stated margin (rigorous bound or
+        re-checked certificate); ``"violated"`` only when a counterexample or a rigorous
+        bound shows that it fails; otherwise ``"inconclusive"``.
+    margin : float
+        Signed distance to failure in the units of the checked quantity: positive means the
+        claim holds by that much, negative that it fails by that much. NaN when no margin is
+        defined (e.g. a bound that did not converge).
+    numbers : dict
+        The measured quantities (bounds, eigenvalues, boxes used, ...).
+    method : str
+        How it was established (e.g. ``"interval branch-and-bound (arb balls)"``).
+    detail : str
+        One or two sentences a reader can act on.
+    """
+
+    name: str
+    status: str
+    margin: float
+    numbers: dict[str, Any] = field(default_factory=dict)
+    method: str = ""
+    detail: str = ""
+
+    def __post_init__(self) -> None:
+        if self.status not in STATUSES:
+            raise ValueError(
+                f"status must be one of {', '.join(STATUSES)}; got {self.status!r}"
+            )
+        object.__setattr__(self, "margin", float(self.margin))
+
+    @property
+    def holds(self) -> bool:
+        return self.status == "holds"
+
+    def as_dict(self) -> dict[str, Any]:
+        """A JSON-serialisable dict (numpy values converted, non-finite margins kept as str)."""
+        m = self.margin
+        return {"name": self.name, "status": self.status,
+                "margin": m if math.isfinite(m) else str(m),
+                "numbers": _plain(self.numbers), "method": self.method, "detail": self.detail}
