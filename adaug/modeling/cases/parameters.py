@@ -84,6 +84,22 @@ STATED: dict[str, dict[str, Stated]] = {
         "a1": Stated(2.33, "N/V", "eq. (42) and text after it"),
         "a2": Stated(10.42, "N*s/m", "eq. (42) and text after it"),
     },
+    "experiments": {  # the scenarios of Figs. 4-13
+        "torsional_square_amplitude": Stated(20.0, "deg", "text before Fig. 4 ('20 deg')"),
+        "cart_square_amplitude": Stated(0.15, "m", "text before Fig. 12"),
+        "cart_square_frequency": Stated(0.01, "Hz", "text before Fig. 12"),
+        "cart_controller_on": Stated(7.8, "s", "text after Fig. 10"),
+        "cart_nn_off": Stated(44.6, "s", "text after Fig. 11"),
+        "cart_x_bound": Stated(0.05, "m", "text after Fig. 10 ('within +-0.05 m')"),
+        "cart_theta_bound": Stated(1.0, "deg", "text after Fig. 10 ('and +-1 deg')"),
+    },
+    "disturbance35": {  # V_d(t) = sum a_i sin(w_i t), eq. (35)
+        "a1": Stated(0.5, "V", "eq. (35)"), "w1": Stated(1.0, "rad/s", "eq. (35)"),
+        "a2": Stated(0.3, "V", "eq. (35)"), "w2": Stated(2.0, "rad/s", "eq. (35)"),
+        "a3": Stated(0.2, "V", "eq. (35)"), "w3": Stated(10.0, "rad/s", "eq. (35)"),
+        "a4": Stated(0.2, "V", "eq. (35)"), "w4": Stated(15.7, "rad/s", "eq. (35)"),
+        "a5": Stated(0.2, "V", "eq. (35)"), "w5": Stated(27.7, "rad/s", "eq. (35)"),
+    },
 }
 
 # matrices printed in the paper (kept as printed, for the audit)
@@ -241,30 +257,30 @@ class Choice:
 CHOICES: dict[str, dict[str, Choice]] = {
     "torsional": {
         # Friction of eq. (27) (f_ci): the paper names Coulomb friction and stiction, no values.
-        "f_c3": Choice(1.0e-3, "N*m", "assumed kinetic friction of the driven (bottom) disk: "
+        "f_c3": Choice(1.0e-3, "N*m", "kinetic friction of the driven (bottom) disk: "
                        "motor bearings; 0.24% of the stall torque of 0.42 N*m at 1 V"),
-        "f_s3": Choice(1.5e-3, "N*m", "assumed breakaway (static) friction, 1.5 x kinetic"),
-        "f_c12": Choice(0.5e-3, "N*m", "assumed kinetic friction of disks 1 and 2 (bearings only,"
+        "f_s3": Choice(1.5e-3, "N*m", "breakaway (static) friction, 1.5 x kinetic"),
+        "f_c12": Choice(0.5e-3, "N*m", "kinetic friction of disks 1 and 2 (bearings only,"
                         " no motor), half that of the driven disk"),
-        "f_s12": Choice(0.75e-3, "N*m", "assumed static friction of disks 1 and 2, 1.5 x kinetic"),
-        "v_s": Choice(0.05, "rad/s", "assumed Stribeck velocity (3 deg/s)"),
+        "f_s12": Choice(0.75e-3, "N*m", "static friction of disks 1 and 2, 1.5 x kinetic"),
+        "v_s": Choice(0.05, "rad/s", "Stribeck velocity (3 deg/s)"),
         "v_eps": Choice(2.0e-3, "rad/s", "smoothing velocity of tanh(v/v_eps); far below the "
                         "velocities of the experiments (> 0.1 rad/s), and the friction slope "
                         "f_s/v_eps/J ~ 70 1/s stays far inside RK4's stability at 1 kHz"),
     },
     "cart": {
-        "c_M": Choice(4.3, "N*s/m", "assumed cart viscous damping, the order of the equivalent "
+        "c_M": Choice(4.3, "N*s/m", "cart viscous damping, the order of the equivalent "
                       "viscous damping quoted for Quanser IP02-class carts; the paper gives none"),
-        "c_m": Choice(0.0024, "N*m*s/rad", "assumed pendulum pivot damping, the order quoted for "
+        "c_m": Choice(0.0024, "N*m*s/rad", "pendulum pivot damping, the order quoted for "
                       "Quanser pendulum pivots; the paper gives none"),
-        "f_c": Choice(0.5, "N", "assumed Coulomb friction of the cart (Psi of eq. (41))"),
-        "f_s": Choice(0.8, "N", "assumed breakaway friction of the cart (stiction in Psi)"),
-        "v_s": Choice(0.01, "m/s", "assumed Stribeck velocity of the cart"),
+        "f_c": Choice(0.5, "N", "Coulomb friction of the cart (Psi of eq. (41))"),
+        "f_s": Choice(0.8, "N", "breakaway friction of the cart (stiction in Psi)"),
+        "v_s": Choice(0.01, "m/s", "Stribeck velocity of the cart"),
         "v_eps": Choice(1.0e-3, "m/s", "smoothing velocity of tanh(v/v_eps); friction slope "
                         "f_s/v_eps/(M+m) ~ 780 1/s, inside RK4's stability at 0.25 ms sub-steps"),
-        "f_r": Choice(0.05, "N", "assumed amplitude of the rack-and-pinion mesh ripple "
+        "f_r": Choice(0.05, "N", "amplitude of the rack-and-pinion mesh ripple "
                       "(position dependence of Psi)"),
-        "pitch": Choice(3.0e-3, "m", "assumed rack tooth pitch of the ripple"),
+        "pitch": Choice(3.0e-3, "m", "rack tooth pitch of the ripple"),
     },
     "simulation": {
         "T": Choice(1.0e-3, "s", "controller sample time: 1 kHz, well above 10x the fastest "
@@ -282,9 +298,40 @@ CHOICES: dict[str, dict[str, Choice]] = {
         "cart_encoder": Choice(5.0e-5, "m", "stated: 0.05 mm cart encoder resolution"),
         "pendulum_encoder": Choice(0.09 * 3.141592653589793 / 180, "rad",
                                    "stated: 0.09 deg pendulum encoder resolution"),
-        "torsional_u_max": Choice(10.0, "V", "assumed DAC/amplifier limit of the motor voltage"),
-        "cart_u_max": Choice(6.0, "V", "assumed motor voltage limit of the cart amplifier"),
-        "track_half_length": Choice(0.4, "m", "assumed usable half-length of the cart track"),
+        "torsional_u_max": Choice(10.0, "V", "DAC/amplifier limit of the motor voltage"),
+        "cart_u_max": Choice(6.0, "V", "motor voltage limit of the cart amplifier"),
+        "track_half_length": Choice(0.4, "m", "usable half-length of the cart track"),
+        "torsional_square_low": Choice(0.0, "deg", "the 20 deg square wave read as levels 0 and "
+                                       "20 deg (a step of 20 deg from rest), not +-20 deg: the "
+                                       "paper says '20 deg' and Fig. 4 starts from rest"),
+        "torsional_tracking_horizon": Choice(40.0, "s", "two periods of the 20 s square wave: "
+                                             "two rising and two falling steps"),
+        "torsional_disturbance_horizon": Choice(40.0, "s", "about 6 periods of the slowest "
+                                                "sinusoid of (35) (1 rad/s)"),
+        "torsional_disturbance_settle": Choice(10.0, "s", "disturbance RMS taken over t >= 10 s, "
+                                               "after the start-up transient of the 1 rad/s "
+                                               "component and of the weights"),
+        "level_settled_fraction": Choice(0.5, "1", "'after the transient' for a square wave: "
+                                         "the last half of every level (5 s of each 10 s level, "
+                                         "> 10 time constants of the reference model)"),
+        "level_end_window": Choice(0.5, "s", "the steady-state error of a level is the mean of "
+                                   "y - y_l over its last 0.5 s (averages out encoder-size "
+                                   "ripple)"),
+        "torsional_angle_bound": Choice(6.283185307179586, "rad", "a run is called divergent "
+                                        "when a disk turns more than one revolution (the "
+                                        "commands are 20 deg)"),
+        "cart_theta0": Choice(1.0, "deg", "initial pendulum angle when the controller starts "
+                              "(swung up 'by hand'; the paper gives none): the +-1 deg band of "
+                              "Fig. 11, cart at rest at the track centre"),
+        "cart_regulation_horizon": Choice(60.0, "s", "end of the regulation run (absolute time): "
+                                          "15.4 s after the NN is switched off"),
+        "cart_settle": Choice(5.0, "s", "'after the transient' for the cart: from 5 s after the "
+                              "controller starts (several times the slowest closed-loop pole "
+                              "pair's time constant, 1/4.9 s)"),
+        "cart_square_low": Choice(0.0, "m", "the 0.15 m square wave read as levels 0 and 0.15 m "
+                                  "(as the torsional one), inside the +-0.4 m track"),
+        "theta_bound": Choice(1.5707963267948966, "rad", "the pendulum has fallen at |theta| > "
+                              "pi/2 (divergence)"),
     },
 }
 
