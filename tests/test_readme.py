@@ -1,0 +1,29 @@
+"""The README's quickstart runs as written, and its two fresh-machine commands are the contract."""
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+README = (ROOT / "README.md").read_text()
+
+
+def test_readme_opens_with_the_two_commands():
+    block = re.search(r"```bash\n(.*?)```", README, re.S).group(1).strip().splitlines()
+    assert block == ['pip install -e . && adaug reproduce',
+                     'pip install -e ".[test]" && python -m pytest -q']
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert block[1] in ci
+
+
+def test_quickstart_runs_as_written(tmp_path):
+    code = re.search(r"## Quickstart.*?```python\n(.*?)```", README, re.S).group(1)
+    res = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
+                         text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    lines = res.stdout.strip().splitlines()
+    assert lines[0] == "['holds', 'holds', 'holds', 'holds', 'holds']"
+    assert lines[1] == "holds"
+    y, yl = map(float, re.findall(r"(-?\d+\.\d+) rad", lines[2]))
+    assert abs(yl - 0.5) < 1e-3 and abs(y - yl) < 0.02

@@ -1,0 +1,32 @@
+"""simulate_design: the user-facing loop of a design and a plant."""
+
+import numpy as np
+import pytest
+
+from adaug.errors import DimensionError
+from adaug.modeling.cases import get_case
+from adaug.sim.closed_loop import simulate_design
+from adaug.synthesis.design import design_for_case
+
+
+@pytest.fixture(scope="module")
+def bottom():
+    return design_for_case("torsional-bottom"), get_case("torsional-bottom").truth
+
+
+def test_gate_off_is_the_linear_loop(bottom):
+    design, plant = bottom
+    kw = dict(t_final=3.0, y_c=0.2, d=lambda t: 0.3 * np.sin(2 * t))
+    lin = simulate_design(design, plant, mode="linear", **kw)
+    off = simulate_design(design, plant, mode="adaptive", gate=0.0, **kw)
+    np.testing.assert_array_equal(lin["y"], off["y"])
+    np.testing.assert_array_equal(lin["u"], off["u"])
+    on = simulate_design(design, plant, mode="adaptive", **kw)
+    assert np.max(np.abs(on["u_ad"])) > 0 and np.all(off["u_ad"] == 0)
+
+
+def test_plant_outputs_must_match_the_design(bottom):
+    design, _ = bottom
+    cart = get_case("cart-pendulum").truth
+    with pytest.raises(DimensionError, match="reads 1 measured output.*has 2"):
+        simulate_design(design, cart, t_final=1.0)
