@@ -14,6 +14,7 @@ from adaug.sim.compile import (
     find_compiler,
     generate_c,
 )
+from adaug.sim.design_loop import design_simulator, simulate_design
 from adaug.sim.integrator import rk4_step
 from adaug.sim.loop import (
     ClosedLoop,
@@ -34,6 +35,7 @@ __all__ = [
     "cache_dir",
     "closed_loop",
     "compile_function",
+    "design_simulator",
     "find_compiler",
     "generate_c",
     "input_sequence_controller",
@@ -42,5 +44,6 @@ __all__ = [
     "plant_loop",
     "rk4_step",
     "simulate",
+    "simulate_design",
     "to_casadi",
 ]

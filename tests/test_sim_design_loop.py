@@ -5,7 +5,7 @@ import pytest
 
 from adaug.errors import DimensionError
 from adaug.modeling.cases import get_case
-from adaug.sim.closed_loop import simulate_design
+from adaug.sim.design_loop import simulate_design
 from adaug.synthesis.design import design_for_case
 
 
