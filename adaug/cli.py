@@ -65,6 +65,18 @@ def _design(args: argparse.Namespace) -> tuple[object, str]:
     return d, design_text(d)
 
 
+def _verify(args: argparse.Namespace) -> tuple[object, str]:
+    from adaug.synthesis.design import design_for_case
+    from adaug.verify.design_checks import all_required_hold, verify_case, verify_text
+
+    checks = verify_case(args.case, design_for_case(args.case, args.variant))
+    ok = all_required_hold(checks)
+    args.exit_status = 0 if ok else 1
+    data = {"case": args.case, "variant": args.variant, "all_required_hold": ok,
+            "checks": [c.as_dict() | {"required": req} for c, req in checks]}
+    return data, verify_text(args.case + (f" ({args.variant})" if args.variant else ""), checks)
+
+
 def _paper_check(args: argparse.Namespace) -> tuple[object, str]:
     from adaug.verify.paper_check import paper_check, paper_check_text
 
@@ -76,6 +88,26 @@ def _reproduce(args: argparse.Namespace) -> tuple[object, str]:
     from adaug.reproduce import reproduce
 
     return reproduce(Path(args.out), progress=not args.json)
+
+
+def _export_fmu(args: argparse.Namespace) -> tuple[object, str]:
+    from adaug.sim.fmu import export_fmu
+
+    e = export_fmu(args.case, Path(args.output), what=args.what, fmi=args.fmi)
+    text = (f"wrote {e.path} ({e.size} bytes): FMI {e.fmi}.0 Co-Simulation, {e.what} of "
+            f"{e.case}, model identifier {e.identifier}\n"
+            + "  " + ", ".join(f"{n} (vr {vr})" for n, vr in e.variables.items()))
+    return e.as_dict(), text
+
+
+def _codegen(args: argparse.Namespace) -> tuple[object, str]:
+    from adaug.sim.codegen_c import write_controller_code
+
+    code, paths = write_controller_code(args.case, Path(args.output))
+    data = code.as_dict() | {"paths": [str(p) for p in paths]}
+    text = (f"wrote {', '.join(str(p) for p in paths)}: {code.prefix}_init/_step/_reset, "
+            f"T = {code.T:g} s, measured outputs {', '.join(code.output_names)}")
+    return data, text
 
 
 # ----------------------------------------------------------------------------- parser
@@ -113,8 +145,30 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--variant", default=None,
                    help="'as-printed' (torsional-middle: controller (40) as printed) or "
                         "'high-bandwidth' (cart-pendulum)")
+    p = _add(sub, "verify", _verify,
+             "check every assumption and certificate of a case's design (exit 1 unless all "
+             "required checks hold)")
+    p.add_argument("case", choices=CASE_NAMES, metavar="CASE",
+                   help=f"one of {', '.join(CASE_NAMES)}")
+    p.add_argument("--variant", default=None, help="design variant (see adaug design)")
     _add(sub, "paper-check", _paper_check,
          "audit the paper: derive every stated number again and say where it disagrees")
+    p = _add(sub, "export-fmu", _export_fmu,
+             "export a case as an FMI 2.0/3.0 Co-Simulation FMU (closed loop or controller), "
+             "with its C sources")
+    p.add_argument("case", choices=CASE_NAMES, metavar="CASE",
+                   help=f"one of {', '.join(CASE_NAMES)}")
+    p.add_argument("--what", choices=("closed-loop", "controller"), default="closed-loop",
+                   help="closed-loop: truth plant and controller (inputs y_c, d); controller: "
+                        "the controller alone (inputs the measured outputs and y_c)")
+    p.add_argument("--fmi", type=int, choices=(2, 3), default=2, help="FMI version (default 2)")
+    p.add_argument("-o", "--output", required=True, metavar="FILE.fmu", help="the FMU to write")
+    p = _add(sub, "codegen", _codegen,
+             "write the controller of a case as plain C: adaug_<case>.c/.h (init, step, reset) "
+             "and a README")
+    p.add_argument("case", choices=CASE_NAMES, metavar="CASE",
+                   help=f"one of {', '.join(CASE_NAMES)}")
+    p.add_argument("-o", "--output", required=True, metavar="DIR", help="output directory")
     p = _add(sub, "reproduce", _reproduce,
              "the main job: reproduce the paper's cases and write a report")
     p.add_argument("--out", default="results", help="output directory (default: results)")

@@ -1,0 +1,164 @@
+/* See adaug_fmu_core.h. Return values: 0 = OK, 1 = error (logged). */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "adaug_fmu_core.h"
+#include ADAUG_CASADI_HEADER
+
+void adaug_core_logf(adaug_core *core, int is_error, const char *fmt, ...) {
+    char buf[512];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    if (core->log) core->log(core, is_error, buf);
+}
+
+void adaug_core_init(adaug_core *core) {
+    size_t i;
+    memset(&core->d, 0, sizeof core->d);
+    core->d.magic = ADAUG_STATE_MAGIC;
+    core->d.size = (unsigned long long)sizeof(adaug_data);
+    for (i = 0; i < ADAUG_NS; i++) core->d.s[i] = adaug_s0[i];
+    for (i = 0; i < ADAUG_NR; i++) core->d.v[i] = adaug_v0[i];
+    core->d.adaptive = ADAUG_ADAPTIVE_START;
+    core->d.time = 0.0;
+    core->d.phase = ADAUG_INSTANTIATED;
+    core->out_valid = 0;
+}
+
+/* One sample: s_next (may equal core->s_tmp) and the outputs from the current data. */
+static int eval(adaug_core *core, const double *s, double *s_next, double *out) {
+    double inp[ADAUG_NI];
+    size_t i;
+    for (i = 0; i < ADAUG_NU; i++) inp[i] = core->d.v[i];
+    inp[ADAUG_NU] = core->d.adaptive ? 1.0 : 0.0;
+    for (i = 0; i < ADAUG_NP; i++) inp[ADAUG_NU + 1 + i] = core->d.v[ADAUG_NU + i];
+    core->arg[0] = s;
+    core->arg[1] = inp;
+    core->res[0] = s_next;
+    core->res[1] = out;
+    return ADAUG_EVAL(core->arg, core->res, core->iw, core->w, 0);
+}
+
+static int update_outputs(adaug_core *core) {
+    if (core->out_valid) return 0;
+    if (eval(core, core->d.s, core->s_tmp, core->out) != 0) {
+        adaug_core_logf(core, 1, "evaluating the outputs failed");
+        return 1;
+    }
+    core->out_valid = 1;
+    return 0;
+}
+
+static int bad_vr(adaug_core *core, unsigned vr, const char *type) {
+    adaug_core_logf(core, 1, "value reference %u is not a %s variable of this FMU (Real: 0.."
+                    "%u, Boolean: %u)", vr, type, (unsigned)ADAUG_NR, ADAUG_VR_ADAPTIVE);
+    return 1;
+}
+
+int adaug_core_get_real(adaug_core *core, unsigned vr, double *value) {
+    if (vr == ADAUG_VR_TIME) {
+        *value = core->d.time;
+        return 0;
+    }
+    if (vr < 1 || vr > ADAUG_NR) return bad_vr(core, vr, "Real");
+    if (vr > ADAUG_NU + ADAUG_NP) {
+        if (update_outputs(core)) return 1;
+        *value = core->out[vr - 1 - ADAUG_NU - ADAUG_NP];
+        return 0;
+    }
+    *value = core->d.v[vr - 1];
+    return 0;
+}
+
+int adaug_core_set_real(adaug_core *core, unsigned vr, double value) {
+    if (vr == ADAUG_VR_TIME || vr > ADAUG_NR) {
+        if (vr == ADAUG_VR_TIME) {
+            adaug_core_logf(core, 1, "time (value reference 0) cannot be set");
+            return 1;
+        }
+        return bad_vr(core, vr, "Real");
+    }
+    if (vr > ADAUG_NU + ADAUG_NP) {
+        adaug_core_logf(core, 1, "%s (value reference %u) is an output and cannot be set",
+                        adaug_real_names[vr - 1], vr);
+        return 1;
+    }
+    if (!isfinite(value)) {
+        adaug_core_logf(core, 1, "%s = %g rejected: inputs and parameters must be finite "
+                        "numbers", adaug_real_names[vr - 1], value);
+        return 1;
+    }
+    if (core->d.phase == ADAUG_TERMINATED) {
+        adaug_core_logf(core, 1, "%s cannot be set after fmiTerminate", adaug_real_names[vr - 1]);
+        return 1;
+    }
+    core->d.v[vr - 1] = value;
+    core->out_valid = 0;
+    return 0;
+}
+
+int adaug_core_get_boolean(adaug_core *core, unsigned vr, int *value) {
+    if (vr != ADAUG_VR_ADAPTIVE) return bad_vr(core, vr, "Boolean");
+    *value = core->d.adaptive;
+    return 0;
+}
+
+int adaug_core_set_boolean(adaug_core *core, unsigned vr, int value) {
+    if (vr != ADAUG_VR_ADAPTIVE) return bad_vr(core, vr, "Boolean");
+    core->d.adaptive = value ? 1 : 0;
+    core->out_valid = 0;
+    return 0;
+}
+
+int adaug_core_do_step(adaug_core *core, double t, double h) {
+    double n_real, s_work[ADAUG_NS];
+    long long n, k;
+    size_t i;
+    if (core->d.phase != ADAUG_STEP) {
+        adaug_core_logf(core, 1, "doStep called before the initialization mode was left "
+                        "(or after terminate)");
+        return 1;
+    }
+    n_real = h / ADAUG_T;
+    n = (long long)floor(n_real + 0.5);
+    if (!(h > 0.0) || !isfinite(h) || n < 1 || fabs(n_real - (double)n) > 1e-6) {
+        adaug_core_logf(core, 1, "communication step size %.17g s is not a positive multiple "
+                        "of the sample time %.17g s; use a multiple of it (DefaultExperiment "
+                        "stepSize)", h, (double)ADAUG_T);
+        return 1;
+    }
+    memcpy(s_work, core->d.s, sizeof s_work);
+    for (k = 0; k < n; k++) {
+        if (eval(core, s_work, core->s_tmp, core->out) != 0) {
+            adaug_core_logf(core, 1, "evaluating sample %lld of the step failed", k);
+            core->out_valid = 0;
+            return 1;
+        }
+        for (i = 0; i < ADAUG_NS; i++) {
+            if (!isfinite(core->s_tmp[i])) {
+                adaug_core_logf(core, 1, "state %u is not finite after the sample at t = %.9g "
+                                "s; the step is rejected and the state kept (lower the gains "
+                                "or the inputs)", (unsigned)i, t + (double)k * ADAUG_T);
+                core->out_valid = 0;
+                return 1;
+            }
+        }
+        memcpy(s_work, core->s_tmp, sizeof s_work);
+    }
+    memcpy(core->d.s, s_work, sizeof s_work);
+    core->d.time = t + h;
+    core->out_valid = 0;
+    return 0;
+}
+
+int adaug_core_check_state(adaug_core *core, const adaug_data *d) {
+    if (d->magic != ADAUG_STATE_MAGIC || d->size != (unsigned long long)sizeof(adaug_data)) {
+        adaug_core_logf(core, 1, "the FMU state is not one of this FMU (wrong size or tag)");
+        return 1;
+    }
+    return 0;
+}

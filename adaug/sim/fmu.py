@@ -1,0 +1,615 @@
+"""FMI 2.0 / 3.0 Co-Simulation FMUs of a case: the sampled closed loop or the controller alone.
+
+One CasADi function per FMU advances its state by one sample ``T`` with the inputs held,
+
+    eval(s, inp) -> (s_next, out),   inp = (inputs, adaptive, Gamma_M, Gamma_N, k_sigma)
+
+with ``s = (x, c)`` (truth plant by RK4 and controller, :func:`case_loop`) for
+``what="closed-loop"`` and ``s = c`` for ``what="controller"``. CasADi generates its C; a small
+FMI wrapper written here (``adaug/sim/fmi/``: ``adaug_fmu_core.c`` and ``fmi2_wrapper.c`` or
+``fmi3_wrapper.c``) calls it. ``doStep(t, h)`` runs ``h / T`` samples (``h`` must be a
+multiple of ``T``, else ``fmi2Error``/``fmi3Error`` with a logged message); the outputs at a
+communication point are the ones of the sample that starts there, computed from the state and
+the inputs set at that point, so ``u`` has a direct dependency on ``y_c`` (and, for the
+controller, on the measured outputs), declared in the ModelStructure. With inputs set before
+each ``doStep`` the outputs equal the records of :meth:`adaug.sim.Simulator.run` sample by sample.
+(``fmpy.simulate_fmu`` reads the outputs after ``doStep`` and before it sets the next inputs:
+an output with a direct dependency then shows the previous command where the command jumps;
+states, ``y`` and ``y_l`` are not affected. The cart-pendulum controller is strictly proper,
+so none of its closed-loop outputs has a direct dependency.)
+
+Variables (value references): ``time`` 0, the Real inputs, parameters ``Gamma_M``,
+``Gamma_N``, ``k_sigma`` and outputs from 1 in that order, then the Boolean ``adaptive``.
+A vector output of ``p > 1`` entries is ``name[1]`` .. ``name[p]`` (structured naming).
+
+The FMU holds the generated sources (listed in the model description, FMI 3:
+``sources/buildDescription.xml``) and the FMI headers FMPy ships, so ``python -m fmpy compile``
+rebuilds the binary; the linux64 binary is compiled here with the C compiler of
+:func:`adaug.sim.find_compiler`. The archive is deterministic (no dates; the GUID is a hash of
+the contents).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import os
+import subprocess
+import tempfile
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from xml.sax.saxutils import quoteattr
+
+import casadi
+import numpy as np
+
+from adaug.errors import AdaugError, CompilationError, UnknownNameError
+
+WHATS = ("closed-loop", "controller")
+FMI_VERSIONS = (2, 3)
+PARAMETERS = ("Gamma_M", "Gamma_N", "k_sigma")
+_FMI_DIR = Path(__file__).with_name("fmi")
+_WRAPPER = {2: "fmi2_wrapper.c", 3: "fmi3_wrapper.c"}
+_HEADERS = {2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
+            3: ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")}
+_PLATFORM_DIR = {2: "linux64", 3: "x86_64-linux"}
+CFLAGS: tuple[str, ...] = ("-O2", "-fPIC", "-shared")
+
+
+class ExportError(AdaugError, ValueError):
+    """An FMU or C export cannot be made as asked (unknown kind, version, missing headers)."""
+
+
+@dataclass(frozen=True)
+class FmuVariable:
+    """One FMU variable: ``kind`` is ``"Real"`` or ``"Boolean"``."""
+
+    name: str
+    vr: int
+    causality: str
+    variability: str
+    start: float | bool | None
+    description: str = ""
+    unit: str = ""
+    kind: str = "Real"
+
+
+@dataclass(frozen=True)
+class FmuModel:
+    """What an FMU computes, before any C is generated.
+
+    Attributes
+    ----------
+    case, what : str
+    identifier : str
+        The FMI model identifier (a C identifier), ``adaug_<case>_<what>``.
+    T : float
+        Sample time, s (the fixed communication-step unit).
+    eval : casadi.Function
+        ``eval(s[n_s], inp[n_u + 1 + 3]) -> (s_next[n_s], out[n_y])``.
+    s0 : numpy.ndarray
+        Initial state.
+    inputs, parameters, outputs : tuple of FmuVariable
+        Real variables in value-reference order; ``adaptive`` is the Boolean.
+    adaptive : FmuVariable
+    dependencies : dict
+        Output value reference -> value references of the inputs it depends on directly
+        (structural, from the Jacobian sparsity of ``eval``).
+    description : str
+    """
+
+    case: str
+    what: str
+    identifier: str
+    T: float
+    eval: casadi.Function
+    s0: np.ndarray
+    inputs: tuple[FmuVariable, ...]
+    parameters: tuple[FmuVariable, ...]
+    outputs: tuple[FmuVariable, ...]
+    adaptive: FmuVariable
+    dependencies: dict[int, tuple[int, ...]] = field(default_factory=dict)
+    description: str = ""
+
+    @property
+    def reals(self) -> tuple[FmuVariable, ...]:
+        return self.inputs + self.parameters + self.outputs
+
+    def variable(self, name: str) -> FmuVariable:
+        for v in (*self.reals, self.adaptive):
+            if v.name == name:
+                return v
+        raise UnknownNameError(f"{self.identifier} has no variable {name!r}; it has "
+                               f"{', '.join(v.name for v in (*self.reals, self.adaptive))}")
+
+
+def c_identifier(case: str) -> str:
+    """``"cart-pendulum"`` -> ``"cart_pendulum"`` (checked to be a C identifier)."""
+    ident = case.replace("-", "_")
+    if not ident.isidentifier():
+        raise ExportError(f"case name {case!r} does not give a C identifier ({ident!r})")
+    return ident
+
+
+def _check_what(what: str) -> None:
+    if what not in WHATS:
+        raise UnknownNameError(f"unknown FMU kind {what!r}; use one of {', '.join(WHATS)}")
+
+
+def _check_fmi(fmi: int) -> None:
+    if fmi not in FMI_VERSIONS:
+        raise ExportError(f"FMI version {fmi!r} is not supported; use 2 or 3")
+
+
+def case_loop(case: str):
+    """The sampled closed loop of a built-in case as the FMUs run it.
+
+    Returns
+    -------
+    loop : ClosedLoop
+        Truth plant (RK4, ``CHOICES["simulation"]["substeps"]`` steps per sample) with the
+        tunable adaptive controller; its command input is ``w = (y_c, g, Gamma_M, Gamma_N, k)``
+        and its records are those of :attr:`SampledController.record_layout`.
+    sc : SampledController
+    """
+    from adaug.modeling.cases import CHOICES, get_case
+    from adaug.sim.augmented import controller_function, sampled_controller
+    from adaug.sim.loop import plant_loop
+    from adaug.synthesis.design import design_for_case
+
+    sc = sampled_controller(design_for_case(case))
+    ctrl = controller_function(sc, "adaptive", tunable=True)
+    substeps = int(CHOICES["simulation"]["substeps"].value)
+    loop = plant_loop(get_case(case).truth, ctrl, sc.T, substeps=substeps,
+                      record=list(sc.record_layout))
+    return loop, sc
+
+
+def _names(base: str, n: int) -> list[str]:
+    return [base] if n == 1 else [f"{base}[{i + 1}]" for i in range(n)]
+
+
+def fmu_model(case: str, what: str = "closed-loop") -> FmuModel:
+    """The variables and the sample function of the FMU ``what`` of ``case``."""
+    from adaug.modeling.cases import get_case
+    from adaug.sim.augmented import controller_function
+
+    _check_what(what)
+    truth = get_case(case).truth
+    loop, sc = case_loop(case)
+    nn = sc.design.nn
+    units = dict(zip(map(str, truth.states), truth.state_units))
+    out_names = list(truth.output_names)
+    out_units = [units.get(str(e), "") for _, e in truth.outputs]
+    p = len(out_names)
+    reg = truth.regulated
+    reg_unit = out_units[out_names.index(reg)]
+    SX = casadi.SX
+    g, gains = SX.sym("adaptive"), SX.sym("gains", 3)
+    n_x, n_c = loop.n_x, loop.n_c
+    if what == "closed-loop":
+        n_d = loop.n_d
+        yc, d = SX.sym("y_c"), SX.sym("d", n_d)
+        inputs = [("y_c", f"command for {reg} (reference-model input)", reg_unit)]
+        d_names = _names("d", n_d)
+        inputs += [(nm, f"disturbance {sym} at the plant input", u)
+                   for nm, sym, u in zip(d_names, truth.disturbances, truth.disturbance_units)]
+        s = SX.sym("s", n_x + n_c)
+        x_next, c_next, rec = loop.step(s[:n_x], s[n_x:], casadi.vertcat(yc, g, gains), d)
+        sig, r0 = {}, 0
+        for name, w in loop.record_layout:
+            sig[name] = rec[r0:r0 + w]
+            r0 += w
+        out_expr = casadi.vertcat(sig["y"], sig["y_l"], sig["u"],
+                                  sig["u_ad"], sig["norm_M"], sig["norm_N"])
+        s_next = casadi.vertcat(x_next, c_next)
+        outputs = [(nm, f"measured output {o} at the sample", u)
+                   for nm, o, u in zip(_names("y", p), out_names, out_units)]
+        outputs += [(nm, f"reference-model output for {o}", u)
+                    for nm, o, u in zip(_names("y_l", p), out_names, out_units)]
+        outputs += [("u", f"plant input {truth.input} applied over the sample", truth.input_unit),
+                    ("u_ad", "adaptive part of u (u = u_lc - u_ad)", truth.input_unit),
+                    ("norm_M", "||M|| of the NN output weights after the sample", ""),
+                    ("norm_N", "||N||_F of the NN input weights after the sample", "")]
+        inp = casadi.vertcat(yc, d, g, gains)
+        s0 = np.concatenate([np.zeros(n_x), sc.initial_state()])
+        desc = (f"adaug {case}: truth plant (RK4, {loop.substeps} steps per sample) in closed "
+                f"loop with the adaptive augmented controller, sample time {sc.T:g} s")
+    else:
+        y, yc, s = SX.sym("y", p), SX.sym("y_c"), SX.sym("s", n_c)
+        ctrl = controller_function(sc, "adaptive", tunable=True)
+        u, c_next, _ = ctrl(s, y, casadi.vertcat(yc, g, gains))
+        inputs = [(o, f"measured output {o} at the sample", un)
+                  for o, un in zip(out_names, out_units)]
+        inputs += [("y_c", f"command for {reg} (reference-model input)", reg_unit)]
+        outputs = [("u", f"plant input {truth.input} to hold over the sample", truth.input_unit)]
+        out_expr, s_next = u, c_next
+        inp = casadi.vertcat(y, yc, g, gains)
+        s0 = sc.initial_state()
+        desc = (f"adaug {case}: adaptive augmented controller, sample time {sc.T:g} s; apply u "
+                "over the sample that starts when the measured outputs are set")
+    ident = f"adaug_{c_identifier(case)}_{what.replace('-', '_')}"
+    fn = casadi.Function(f"{ident}_eval", [s, inp], [s_next, out_expr], ["s", "inp"],
+                         ["s_next", "out"])
+    n_u = len(inputs)
+    in_vars = tuple(FmuVariable(n, 1 + i, "input", "continuous", 0.0, dsc, un)
+                    for i, (n, dsc, un) in enumerate(inputs))
+    starts = (nn.gamma_M, nn.gamma_N, nn.k)
+    par_desc = ("adaptation gain Gamma_M = gamma_M I of the output weights M (22)",
+                "adaptation gain Gamma_N = gamma_N I of the input weights N (22)",
+                "sigma-modification gain k of (22)")
+    par_vars = tuple(FmuVariable(n, 1 + n_u + i, "parameter", "tunable", float(v), dsc)
+                     for i, (n, v, dsc) in enumerate(zip(PARAMETERS, starts, par_desc)))
+    out_vars = tuple(FmuVariable(n, 1 + n_u + 3 + i, "output", "continuous", None, dsc, un)
+                     for i, (n, dsc, un) in enumerate(outputs))
+    adaptive = FmuVariable("adaptive", 1 + n_u + 3 + len(outputs), "parameter", "tunable", True,
+                           "adaptive element on (u = u_lc - u_ad) or off (u = u_lc)",
+                           kind="Boolean")
+    jac = fn.jac_sparsity(1, 1)  # out x inp
+    rows, cols = jac.get_triplet()
+    deps: dict[int, set[int]] = {v.vr: set() for v in out_vars}
+    for r, c in zip(rows, cols):
+        if c < n_u:
+            deps[out_vars[r].vr].add(in_vars[c].vr)
+    return FmuModel(case=case, what=what, identifier=ident, T=float(sc.T), eval=fn, s0=s0,
+                    inputs=in_vars, parameters=par_vars, outputs=out_vars, adaptive=adaptive,
+                    dependencies={k: tuple(sorted(v)) for k, v in deps.items()},
+                    description=desc)
+
+
+# --------------------------------------------------------------------------- sources
+def _c_array(values) -> str:
+    vals = [repr(float(v)) for v in np.asarray(values, dtype=float).ravel()]
+    if not vals:
+        vals = ["0.0"]
+    lines = [", ".join(vals[i:i + 4]) for i in range(0, len(vals), 4)]
+    return "{\n    " + ",\n    ".join(lines) + "\n}"
+
+
+def _config_header(model: FmuModel, token: str) -> str:
+    fn = model.eval
+    reals = model.reals
+    v0 = [v.start if v.start is not None else 0.0 for v in reals]
+    names = ", ".join(f'"{v.name}"' for v in reals)
+    return f"""/* Generated by adaug for {model.identifier}: sizes, start values, names. */
+#ifndef ADAUG_FMU_CONFIG_H
+#define ADAUG_FMU_CONFIG_H
+
+#define ADAUG_MODEL_IDENTIFIER "{model.identifier}"
+#define ADAUG_TOKEN "{token}"
+#define ADAUG_CASADI_HEADER "{model.identifier}_casadi.h"
+#define ADAUG_EVAL {fn.name()}
+#define ADAUG_T {model.T!r}
+#define ADAUG_NS {fn.numel_in(0)}
+#define ADAUG_NU {len(model.inputs)}
+#define ADAUG_NP {len(model.parameters)}
+#define ADAUG_NY {len(model.outputs)}
+#define ADAUG_ADAPTIVE_START {1 if model.adaptive.start else 0}
+#define ADAUG_SZ_ARG {max(1, fn.sz_arg())}
+#define ADAUG_SZ_RES {max(1, fn.sz_res())}
+#define ADAUG_SZ_IW {max(1, fn.sz_iw())}
+#define ADAUG_SZ_W {max(1, fn.sz_w())}
+
+static const double adaug_s0[ADAUG_NS > 0 ? ADAUG_NS : 1] = {_c_array(model.s0)};
+static const double adaug_v0[{len(reals)}] = {_c_array(v0)};
+static const char *const adaug_real_names[{len(reals)}] = {{{names}}};
+
+#endif
+"""
+
+
+def _casadi_sources(fn: casadi.Function, stem: str) -> dict[str, str]:
+    with tempfile.TemporaryDirectory() as tmp:
+        cwd = os.getcwd()
+        os.chdir(tmp)
+        try:
+            cg = casadi.CodeGenerator(f"{stem}.c", {"with_header": True, "casadi_real": "double"})
+            cg.add(fn)
+            cg.generate()
+        finally:
+            os.chdir(cwd)
+        return {n: (Path(tmp) / n).read_text() for n in (f"{stem}.c", f"{stem}.h")}
+
+
+def _fmi_headers(fmi: int) -> dict[str, str]:
+    import fmpy
+
+    folder = Path(fmpy.__file__).parent / "c-code"
+    out = {}
+    for name in _HEADERS[fmi]:
+        path = folder / name
+        if not path.is_file():
+            raise ExportError(f"the FMI {fmi} header {name} is not in {folder}; reinstall fmpy "
+                              "(it ships the FMI headers)")
+        out[name] = path.read_text()
+    return out
+
+
+def fmu_sources(model: FmuModel, fmi: int, token: str) -> tuple[dict[str, str], list[str]]:
+    """The files of ``sources/`` and the names of the C files to compile, in order."""
+    stem = f"{model.identifier}_casadi"
+    files = _casadi_sources(model.eval, stem)
+    files["adaug_fmu_config.h"] = _config_header(model, token)
+    for name in ("adaug_fmu_core.h", "adaug_fmu_core.c", _WRAPPER[fmi]):
+        files[name] = (_FMI_DIR / name).read_text()
+    files.update(_fmi_headers(fmi))
+    return files, [f"{stem}.c", "adaug_fmu_core.c", _WRAPPER[fmi]]
+
+
+# --------------------------------------------------------------------------- XML
+def _attrs(**kw) -> str:
+    return " ".join(f"{k}={quoteattr(str(v))}" for k, v in kw.items() if v is not None)
+
+
+def _fmt(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    return repr(float(v))
+
+
+def _units(model: FmuModel) -> str:
+    """``<UnitDefinitions>`` of every unit used (``s`` for time included)."""
+    units = sorted({v.unit for v in model.reals if v.unit} | {"s"})
+    body = "\n".join(f'    <Unit name={quoteattr(u)}/>' for u in units)
+    return f"  <UnitDefinitions>\n{body}\n  </UnitDefinitions>\n"
+
+
+STOP_TIME = 10.0
+"""DefaultExperiment stopTime, s (a suggestion; the FMU runs for any horizon)."""
+
+
+def _experiment(model: FmuModel) -> str:
+    return (f'  <DefaultExperiment startTime="0.0" stopTime="{STOP_TIME!r}" '
+            f'stepSize="{model.T!r}"/>')
+
+
+def model_description_fmi2(model: FmuModel, token: str, sources: list[str]) -> str:
+    """``modelDescription.xml`` for FMI 2.0 Co-Simulation."""
+    files = "\n".join(f"      <File name={quoteattr(s)}/>" for s in sources)
+    var_xml = ['    <ScalarVariable name="time" valueReference="0" causality="independent" '
+               'variability="continuous" description="simulation time, s">\n'
+               '      <Real unit="s"/>\n    </ScalarVariable>']
+    for v in (*model.reals, model.adaptive):
+        initial = {"parameter": "exact", "output": "calculated"}.get(v.causality)
+        head = _attrs(name=v.name, valueReference=v.vr, description=v.description or None,
+                      causality=v.causality, variability=v.variability, initial=initial)
+        if v.kind == "Boolean":
+            body = f'<Boolean start="{_fmt(bool(v.start))}"/>'
+        else:
+            start = None if v.start is None else _fmt(v.start)
+            body = f"<Real {_attrs(unit=v.unit or None, start=start)}/>"
+        var_xml.append(f"    <ScalarVariable {head}>\n      {body}\n    </ScalarVariable>")
+    index = {0: 1}
+    for i, v in enumerate((*model.reals, model.adaptive)):
+        index[v.vr] = i + 2
+    outs, inits = [], []
+    for v in model.outputs:
+        dep = model.dependencies.get(v.vr, ())
+        dep_s = " ".join(str(index[d]) for d in dep)
+        kind_s = " ".join("dependent" for _ in dep)
+        outs.append(f'      <Unknown index="{index[v.vr]}" dependencies="{dep_s}" '
+                    f'dependenciesKind="{kind_s}"/>')
+        inits.append(f'      <Unknown index="{index[v.vr]}"/>')
+    units = _units(model)
+    head = _attrs(fmiVersion="2.0", modelName=model.identifier, guid=token,
+                  description=model.description, generationTool="adaug",
+                  variableNamingConvention="structured", numberOfEventIndicators=0)
+    cs = _attrs(modelIdentifier=model.identifier, canHandleVariableCommunicationStepSize="true",
+                canInterpolateInputs="false", maxOutputDerivativeOrder=0,
+                canRunAsynchronuously="false", canBeInstantiatedOnlyOncePerProcess="false",
+                canNotUseMemoryManagementFunctions="true", canGetAndSetFMUstate="true",
+                canSerializeFMUstate="true", providesDirectionalDerivative="false")
+    nl = "\n"
+    return f"""<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription {head}>
+  <CoSimulation {cs}>
+    <SourceFiles>
+{files}
+    </SourceFiles>
+  </CoSimulation>
+{units}{_experiment(model)}
+  <ModelVariables>
+{nl.join(var_xml)}
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+{nl.join(outs)}
+    </Outputs>
+    <InitialUnknowns>
+{nl.join(inits)}
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
+"""
+
+
+def model_description_fmi3(model: FmuModel, token: str) -> str:
+    """``modelDescription.xml`` for FMI 3.0 Co-Simulation."""
+    var_xml = ['    <Float64 name="time" valueReference="0" causality="independent" '
+               'variability="continuous" description="simulation time, s" unit="s"/>']
+    for v in (*model.reals, model.adaptive):
+        initial = {"parameter": "exact", "output": "calculated"}.get(v.causality)
+        start = None if v.start is None else _fmt(v.start)
+        tag = "Boolean" if v.kind == "Boolean" else "Float64"
+        attrs = _attrs(name=v.name, valueReference=v.vr, description=v.description or None,
+                       causality=v.causality, variability=v.variability, initial=initial,
+                       start=start, unit=(v.unit or None) if tag == "Float64" else None)
+        var_xml.append(f"    <{tag} {attrs}/>")
+    outs, inits = [], []
+    for v in model.outputs:
+        dep = model.dependencies.get(v.vr, ())
+        dep_s = " ".join(str(d) for d in dep)
+        kind_s = " ".join("dependent" for _ in dep)
+        outs.append(f'    <Output valueReference="{v.vr}" dependencies="{dep_s}" '
+                    f'dependenciesKind="{kind_s}"/>')
+        inits.append(f'    <InitialUnknown valueReference="{v.vr}"/>')
+    head = _attrs(fmiVersion="3.0", modelName=model.identifier, instantiationToken=token,
+                  description=model.description, generationTool="adaug",
+                  variableNamingConvention="structured")
+    cs = _attrs(modelIdentifier=model.identifier, canHandleVariableCommunicationStepSize="true",
+                fixedInternalStepSize=repr(model.T), maxOutputDerivativeOrder=0,
+                canGetAndSetFMUState="true", canSerializeFMUState="true",
+                providesDirectionalDerivatives="false", providesAdjointDerivatives="false",
+                canBeInstantiatedOnlyOncePerProcess="false", hasEventMode="false",
+                providesIntermediateUpdate="false", canReturnEarlyAfterIntermediateUpdate="false",
+                recommendedIntermediateInputSmoothness=0, providesEvaluateDiscreteStates="false")
+    nl = "\n"
+    return f"""<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription {head}>
+  <CoSimulation {cs}/>
+{_units(model)}{_experiment(model)}
+  <ModelVariables>
+{nl.join(var_xml)}
+  </ModelVariables>
+  <ModelStructure>
+{nl.join(outs)}
+{nl.join(inits)}
+  </ModelStructure>
+</fmiModelDescription>
+"""
+
+
+def build_description_fmi3(model: FmuModel, sources: list[str]) -> str:
+    """``sources/buildDescription.xml`` (FMI 3.0): what ``fmpy compile`` builds."""
+    files = "\n".join(f"      <SourceFile name={quoteattr(s)}/>" for s in sources)
+    return f"""<?xml version="1.0" encoding="UTF-8"?>
+<fmiBuildDescription fmiVersion="3.0">
+  <BuildConfiguration modelIdentifier={quoteattr(model.identifier)}>
+    <SourceFileSet language="C99">
+{files}
+    </SourceFileSet>
+  </BuildConfiguration>
+</fmiBuildDescription>
+"""
+
+
+# --------------------------------------------------------------------------- build
+def _token(model: FmuModel, fmi: int, files: dict[str, str]) -> str:
+    h = hashlib.sha256(f"{model.identifier}\0{fmi}\0".encode())
+    for name in sorted(files):
+        if name != "adaug_fmu_config.h":
+            h.update(name.encode() + b"\0" + files[name].encode() + b"\0")
+    h.update(np.asarray(model.s0, dtype=float).tobytes())
+    x = h.hexdigest()
+    return f"{{{x[:8]}-{x[8:12]}-{x[12:16]}-{x[16:20]}-{x[20:32]}}}"
+
+
+def compile_binary(files: dict[str, str], c_files: list[str], identifier: str, *,
+                   compiler: str | None = None, flags=CFLAGS) -> bytes:
+    """Compile the FMU sources to a shared library; its bytes.
+
+    Raises
+    ------
+    CompilationError
+        No C compiler, or it failed (the message carries its output).
+    """
+    from adaug.sim.compile import find_compiler
+
+    cc = find_compiler(compiler)
+    if cc is None:
+        raise CompilationError("no C compiler found (tried $CC, gcc, cc): install gcc or set CC "
+                               "to build the FMU binary")
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, text in files.items():
+            (Path(tmp) / name).write_text(text)
+        lib = Path(tmp) / f"{identifier}.so"
+        cmd = [cc, *flags, f"-I{tmp}", "-o", str(lib), *(str(Path(tmp) / c) for c in c_files),
+               "-lm"]
+        proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+        if proc.returncode != 0:
+            raise CompilationError(f"compiling the FMU {identifier} failed (exit code "
+                                   f"{proc.returncode}):\n{proc.stderr.strip()}")
+        return lib.read_bytes()
+
+
+def _zip(entries: dict[str, bytes]) -> bytes:
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
+        for name in sorted(entries):
+            info = zipfile.ZipInfo(name, date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = 0o644 << 16
+            zf.writestr(info, entries[name])
+    return buf.getvalue()
+
+
+@dataclass(frozen=True)
+class FmuExport:
+    """What :func:`export_fmu` wrote."""
+
+    path: Path
+    identifier: str
+    fmi: int
+    what: str
+    case: str
+    size: int
+    token: str
+    variables: dict[str, int]
+
+    def as_dict(self) -> dict:
+        return {"path": str(self.path), "identifier": self.identifier, "fmi": self.fmi,
+                "what": self.what, "case": self.case, "size_bytes": self.size,
+                "token": self.token, "value_references": dict(self.variables)}
+
+
+def fmu_bytes(model: FmuModel, fmi: int = 2, *, compiler: str | None = None) -> tuple[bytes, str]:
+    """The FMU archive of ``model`` and its GUID / instantiation token."""
+    _check_fmi(fmi)
+    files, c_files = fmu_sources(model, fmi, token="")
+    token = _token(model, fmi, files)
+    files["adaug_fmu_config.h"] = _config_header(model, token)
+    binary = compile_binary(files, c_files, model.identifier, compiler=compiler)
+    entries = {f"sources/{n}": t.encode() for n, t in files.items()}
+    if fmi == 2:
+        md = model_description_fmi2(model, token, c_files)
+    else:
+        md = model_description_fmi3(model, token)
+        entries["sources/buildDescription.xml"] = build_description_fmi3(model, c_files).encode()
+    entries["modelDescription.xml"] = md.encode()
+    entries[f"binaries/{_PLATFORM_DIR[fmi]}/{model.identifier}.so"] = binary
+    return _zip(entries), token
+
+
+def export_fmu(case: str, path: str | os.PathLike, *, what: str = "closed-loop", fmi: int = 2,
+               compiler: str | None = None) -> FmuExport:
+    """Write the FMU ``what`` (``"closed-loop"`` or ``"controller"``) of ``case`` to ``path``.
+
+    Parameters
+    ----------
+    case : str
+        A built-in case (``adaug cases``).
+    path : path
+        The ``.fmu`` file; written atomically (nothing half-written on failure).
+    what : {"closed-loop", "controller"}
+    fmi : {2, 3}
+        FMI version (Co-Simulation).
+    compiler : str, optional
+        C compiler command (default ``$CC``, gcc, cc).
+
+    Returns
+    -------
+    FmuExport
+
+    Raises
+    ------
+    UnknownNameError
+        Unknown case or kind.
+    ExportError
+        Unsupported FMI version or the path does not end in ``.fmu``.
+    CompilationError
+        No compiler, or it failed.
+    """
+    from adaug.cli import write_atomic
+
+    _check_what(what)
+    _check_fmi(fmi)
+    path = Path(path)
+    if path.suffix.lower() != ".fmu":
+        raise ExportError(f"the FMU file name must end in .fmu, got {str(path)!r}")
+    model = fmu_model(case, what)
+    data, token = fmu_bytes(model, fmi, compiler=compiler)
+    write_atomic(path, data)
+    names = {v.name: v.vr for v in (*model.reals, model.adaptive)}
+    return FmuExport(path=path, identifier=model.identifier, fmi=fmi, what=what, case=case,
+                     size=len(data), token=token, variables=names)

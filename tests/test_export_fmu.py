@@ -1,0 +1,375 @@
+"""FMI 2.0 / 3.0 Co-Simulation FMUs of the cart-pendulum case (the smallest controller).
+
+The FMUs run the CasADi-generated C of the same sample function the native simulation
+compiles (:func:`adaug.sim.fmu.case_loop`), so their outputs are compared with
+:meth:`Simulator.run` to 1e-9 (they agree to the last bit on x86-64: same operations in the
+same order, no FMA contraction without ``-march``). The plant of the controller-FMU test is
+the same RK4 flow evaluated by CasADi in Python.
+"""
+
+import shutil
+import subprocess
+import sys
+import zipfile
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi3 import FMU3Slave
+from fmpy.validation import validate_fmu
+from numpy.testing import assert_allclose
+
+from adaug.errors import UnknownNameError
+from adaug.modeling.cases import get_case
+from adaug.sim import Simulator, find_compiler, plant_function, rk4_step
+from adaug.sim.fmu import ExportError, case_loop, export_fmu, fmu_model
+
+CASE = "cart-pendulum"
+TOL = 1e-9
+KINDS = [(w, f) for w in ("closed-loop", "controller") for f in (2, 3)]
+
+pytestmark = pytest.mark.skipif(find_compiler() is None, reason="needs a C compiler")
+
+
+@pytest.fixture(scope="module")
+def loop_sc():
+    return case_loop(CASE)
+
+
+@pytest.fixture(scope="module")
+def fmus(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("fmus")
+    return {(w, f): export_fmu(CASE, folder / f"{w}_{f}.fmu", what=w, fmi=f) for w, f in KINDS}
+
+
+@pytest.fixture(scope="module")
+def simulator(loop_sc, tmp_path_factory):
+    loop, _ = loop_sc
+    return Simulator(loop, chunk=500, cache=tmp_path_factory.mktemp("cache"))
+
+
+def _gains(sc):
+    nn = sc.design.nn
+    return np.array([nn.gamma_M, nn.gamma_N, nn.k])
+
+
+def _native(simulator, sc, y_c, d, gate=None):
+    """Native run with per-sample command, disturbance and adaptive switch."""
+    y_c = np.asarray(y_c, dtype=float)
+    n = y_c.size
+    gate = np.ones(n) if gate is None else np.asarray(gate, dtype=float)
+    w = np.column_stack([y_c, gate, np.tile(_gains(sc), (n, 1))])
+    return simulator.run(np.zeros(simulator.loop.n_x), c0=sc.initial_state(), n_samples=n,
+                         y_c=w, d=np.asarray(d, dtype=float).reshape(n, 1))
+
+
+class Slave:
+    """FMI 2 / FMI 3 slaves behind one small interface (names instead of references)."""
+
+    def __init__(self, path, log=None):
+        md = read_model_description(str(path))
+        self.md = md
+        self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        self.dir = extract(str(path))
+        kw = dict(guid=md.guid, unzipDirectory=self.dir,
+                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName="test")
+        self.v3 = md.fmiVersion.startswith("3")
+        if self.v3:
+            self.fmu = FMU3Slave(**kw)
+            self.fmu.instantiate(logMessage=log)
+            self.fmu.enterInitializationMode(startTime=0.0)
+        else:
+            self.fmu = FMU2Slave(**kw)
+            self.fmu.instantiate()
+            self.fmu.setupExperiment(startTime=0.0)
+            self.fmu.enterInitializationMode()
+        self.fmu.exitInitializationMode()
+        self.t = 0.0
+
+    def set(self, **values):
+        for name, v in values.items():
+            if isinstance(v, bool):
+                self.fmu.setBoolean([self.vr[name]], [v])
+            elif self.v3:
+                self.fmu.setFloat64([self.vr[name]], [float(v)])
+            else:
+                self.fmu.setReal([self.vr[name]], [float(v)])
+
+    def get(self, *names):
+        vrs = [self.vr[n] for n in names]
+        return np.array(self.fmu.getFloat64(vrs) if self.v3 else self.fmu.getReal(vrs))
+
+    def step(self, h):
+        self.fmu.doStep(self.t, h)
+        self.t += h
+
+    def get_state(self):
+        return self.fmu.getFMUState() if self.v3 else self.fmu.getFMUstate()
+
+    def set_state(self, s):
+        return self.fmu.setFMUState(s) if self.v3 else self.fmu.setFMUstate(s)
+
+    def serialize(self, s):
+        return self.fmu.serializeFMUState(s) if self.v3 else self.fmu.serializeFMUstate(s)
+
+    def deserialize(self, b):
+        return self.fmu.deserializeFMUState(b) if self.v3 else self.fmu.deSerializeFMUstate(b)
+
+    def close(self):
+        self.fmu.terminate()
+        self.fmu.freeInstance()
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+
+# --------------------------------------------------------------------------- structure
+@pytest.mark.parametrize("what,fmi", KINDS)
+def test_validate_fmu_finds_no_problem(fmus, what, fmi):
+    assert validate_fmu(str(fmus[what, fmi].path)) == []
+
+
+@pytest.mark.parametrize("what,fmi", KINDS)
+def test_model_description_keeps_the_contract(fmus, loop_sc, what, fmi):
+    md = read_model_description(str(fmus[what, fmi].path))
+    by = {v.name: v for v in md.modelVariables}
+    params = ["Gamma_M", "Gamma_N", "k_sigma", "adaptive"]
+    if what == "closed-loop":
+        ins, outs = ["y_c", "d"], ["y[1]", "y[2]", "y_l[1]", "y_l[2]", "u", "u_ad", "norm_M",
+                                   "norm_N"]
+    else:
+        ins, outs = ["x", "theta", "y_c"], ["u"]
+    assert sorted(n for n, v in by.items() if v.causality == "input") == sorted(ins)
+    assert sorted(n for n, v in by.items() if v.causality == "output") == sorted(outs)
+    assert sorted(n for n, v in by.items() if v.causality == "parameter") == sorted(params)
+    assert all(by[p].variability == "tunable" for p in params)
+    assert by["adaptive"].type == "Boolean" and by["adaptive"].start in ("true", True)
+    assert float(md.defaultExperiment.stepSize) == loop_sc[1].T
+    cs = md.coSimulation
+    assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate
+    files = zipfile.ZipFile(fmus[what, fmi].path).namelist()
+    platform = "linux64" if fmi == 2 else "x86_64-linux"
+    assert f"binaries/{platform}/{cs.modelIdentifier}.so" in files
+    sources = md.buildConfigurations[0].sourceFileSets[0].sourceFiles
+    assert all(f"sources/{s}" in files for s in sources) and len(sources) == 3
+
+
+def test_direct_dependencies_are_structural():
+    """Declared dependencies follow the feedthrough ``d_c`` of the linear controller (7)."""
+    cl = fmu_model(CASE, "closed-loop")
+    vr = {v.name: v.vr for v in cl.reals}
+    # y and y_l are functions of the state; the cart controller is strictly proper (d_c = 0),
+    # so the command reaches u only one sample later (through x_c and the reference model)
+    assert cl.dependencies[vr["y[1]"]] == () and cl.dependencies[vr["y_l[2]"]] == ()
+    assert cl.dependencies[vr["u"]] == ()
+    ctl = fmu_model(CASE, "controller")
+    vr = {v.name: v.vr for v in ctl.reals}
+    assert ctl.dependencies[vr["u"]] == (vr["x"], vr["theta"])  # through the NN input eta
+    tb = fmu_model("torsional-bottom", "closed-loop")  # d_c = 0.67: y_c reaches u at once
+    vr = {v.name: v.vr for v in tb.reals}
+    assert tb.dependencies[vr["u"]] == (vr["y_c"],) and tb.dependencies[vr["y"]] == ()
+
+
+def test_unknown_kind_version_or_name_is_refused(tmp_path):
+    with pytest.raises(UnknownNameError, match="closed-loop, controller"):
+        export_fmu(CASE, tmp_path / "a.fmu", what="plant")
+    with pytest.raises(ExportError, match="use 2 or 3"):
+        export_fmu(CASE, tmp_path / "a.fmu", fmi=1)
+    with pytest.raises(ExportError, match=r"must end in \.fmu"):
+        export_fmu(CASE, tmp_path / "a.zip")
+    assert not list(tmp_path.iterdir())
+
+
+# --------------------------------------------------------------------------- behaviour
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_simulate_fmu_equals_native_simulation(fmus, simulator, loop_sc, fmi):
+    _, sc = loop_sc
+    n, y_c, d = 1500, 0.1, 0.3
+    ref = _native(simulator, sc, np.full(n, y_c), np.full(n, d))
+    names = ["y[1]", "y[2]", "y_l[1]", "y_l[2]", "u", "u_ad", "norm_M", "norm_N"]
+    res = simulate_fmu(str(fmus["closed-loop", fmi].path), stop_time=(n - 1) * sc.T,
+                       output_interval=sc.T, start_values={"y_c": y_c, "d": d}, output=names)
+    assert res.size == n
+    t, s = ref
+    expect = {"y[1]": s["y"][:, 0], "y[2]": s["y"][:, 1], "y_l[1]": s["y_l"][:, 0],
+              "y_l[2]": s["y_l"][:, 1], "u": s["u"], "u_ad": s["u_ad"], "norm_M": s["norm_M"],
+              "norm_N": s["norm_N"]}
+    assert_allclose(res["time"], t, rtol=0, atol=1e-12)
+    for name in names:
+        assert_allclose(res[name], expect[name], rtol=0, atol=TOL, err_msg=name)
+    assert np.ptp(s["u_ad"]) > 1e-4  # the adaptive element acted
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_varying_inputs_multi_sample_steps_and_switching_off(fmus, simulator, loop_sc, fmi):
+    """Inputs set at each communication point of 5 samples; adaptation off half way."""
+    _, sc = loop_sc
+    m, n_comm = 5, 200
+    rng = np.random.default_rng(3)
+    yc_c = np.repeat(rng.uniform(-0.1, 0.1, n_comm // 20), 20)
+    d_c = rng.uniform(-0.5, 0.5, n_comm)
+    gate_c = np.r_[np.ones(n_comm // 2), np.zeros(n_comm - n_comm // 2)]
+    ref = _native(simulator, sc, np.repeat(yc_c, m), np.repeat(d_c, m), np.repeat(gate_c, m))
+    fmu = Slave(fmus["closed-loop", fmi].path)
+    got = []
+    try:
+        for k in range(n_comm):
+            fmu.set(y_c=yc_c[k], d=d_c[k], adaptive=bool(gate_c[k]))
+            got.append(fmu.get("y[1]", "y[2]", "u", "u_ad", "norm_M"))
+            fmu.step(m * sc.T)
+    finally:
+        fmu.close()
+    got = np.array(got)
+    _, s = ref
+    expect = np.column_stack([s["y"], s["u"], s["u_ad"], s["norm_M"]])[::m]
+    assert_allclose(got, expect, rtol=0, atol=TOL)
+    assert np.all(got[n_comm // 2:, 3] == 0.0)  # u_ad is zero once the element is off
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_controller_fmu_with_the_plant_in_python_reproduces_the_loop(fmus, simulator, loop_sc,
+                                                                     fmi):
+    _, sc = loop_sc
+    truth = get_case(CASE).truth
+    phi = rk4_step(plant_function(truth), sc.T, simulator.loop.substeps)
+    n = 800
+    k = np.arange(n)
+    y_c = 0.08 * (((k * sc.T) % 0.4) < 0.2)
+    d = 0.2 * np.sin(2 * np.pi * k * sc.T)
+    ref = _native(simulator, sc, y_c, d)
+    fmu = Slave(fmus["controller", fmi].path)
+    x = np.zeros(truth.n)
+    names = [str(s) for s in truth.states]
+    ys, us = [], []
+    try:
+        for j in range(n):
+            y = x[[names.index("x"), names.index("theta")]]
+            fmu.set(x=y[0], theta=y[1], y_c=y_c[j])
+            u = float(fmu.get("u")[0])
+            fmu.step(sc.T)
+            ys.append(y)
+            us.append(u)
+            x = np.asarray(phi(x, u, d[j])).ravel()
+    finally:
+        fmu.close()
+    _, s = ref
+    assert_allclose(np.array(ys), s["y"], rtol=0, atol=TOL)
+    assert_allclose(us, s["u"], rtol=0, atol=TOL)
+    assert np.ptp(s["y"][:, 0]) > 0.02  # the cart moved
+
+
+@pytest.mark.parametrize("what,fmi", KINDS)
+def test_fmu_state_round_trips(fmus, what, fmi):
+    fmu = Slave(fmus[what, fmi].path)
+    out = ["u"] if what == "controller" else ["y[1]", "u", "norm_N"]
+    inputs = {"y_c": 0.05} | ({"x": 0.01, "theta": -0.02} if what == "controller" else {"d": 0.1})
+    try:
+        fmu.set(**inputs)
+        for _ in range(50):
+            fmu.step(0.001)
+        state = fmu.get_state()
+        blob = fmu.serialize(state)
+        t0 = fmu.t
+
+        def run():
+            vals = []
+            for _ in range(30):
+                fmu.step(0.002)
+                vals.append(fmu.get(*out))
+            return np.array(vals)
+
+        first = run()
+        fmu.set_state(state)
+        fmu.t = t0
+        second = run()
+        fmu.set_state(fmu.deserialize(blob))
+        fmu.t = t0
+        third = run()
+    finally:
+        fmu.close()
+    assert np.array_equal(first, second) and np.array_equal(first, third)
+    assert np.ptp(first[:, 0]) > 0
+
+
+def _status(exc) -> int:
+    return exc.value.status
+
+
+@pytest.mark.parametrize("what,fmi", KINDS)
+def test_bad_calls_give_an_error_status_not_a_crash(fmus, capsys, what, fmi):
+    messages = []
+
+    def log(env, status, category, message):
+        messages.append(message.decode())
+
+    fmu = Slave(fmus[what, fmi].path, log=log)
+    try:
+        with pytest.raises(FMICallException) as e:
+            fmu.fmu.doStep(0.0, 0.0015)
+        assert _status(e) == 3  # Error
+        with pytest.raises(FMICallException):
+            fmu.fmu.getFloat64([999]) if fmu.v3 else fmu.fmu.getReal([999])
+        with pytest.raises(FMICallException):
+            fmu.set(y_c=float("nan"))
+        vr_u = fmu.vr["u"]
+        with pytest.raises(FMICallException):
+            fmu.fmu.setFloat64([vr_u], [1.0]) if fmu.v3 else fmu.fmu.setReal([vr_u], [1.0])
+        # the instance still works, the rejected NaN was not stored
+        fmu.step(0.002)
+        assert np.isfinite(fmu.get("u")).all() and fmu.get("y_c")[0] == 0.0
+    finally:
+        fmu.close()
+    text = " ".join(messages) + capsys.readouterr().out
+    assert "not a positive multiple of the sample time" in text
+    assert "value reference 999" in text
+    assert "must be finite" in text
+    assert "is an output and cannot be set" in text
+
+
+@pytest.mark.skipif(shutil.which("cmake") is None, reason="fmpy compile needs cmake")
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_fmpy_compile_rebuilds_the_binary_from_the_listed_sources(fmus, tmp_path, loop_sc,
+                                                                  fmi):
+    src = fmus["closed-loop", fmi].path
+    dst = tmp_path / "rebuilt.fmu"
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w") as zout:
+        for item in zin.infolist():
+            if not item.filename.startswith("binaries/"):
+                zout.writestr(item, zin.read(item.filename))
+    proc = subprocess.run([sys.executable, "-m", "fmpy", "compile", str(dst)],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert any(n.startswith("binaries/") and n.endswith(".so")
+               for n in zipfile.ZipFile(dst).namelist())
+    _, sc = loop_sc
+    kw = dict(stop_time=0.5, output_interval=sc.T, start_values={"y_c": 0.1, "d": -0.2},
+              output=["y[1]", "u", "norm_N"])
+    a, b = simulate_fmu(str(src), **kw), simulate_fmu(str(dst), **kw)
+    for name in ("y[1]", "u", "norm_N"):
+        assert_allclose(b[name], a[name], rtol=0, atol=TOL)
+
+
+def test_direct_feedthrough_of_the_command_torsional_bottom(tmp_path):
+    """torsional-bottom has d_c = 0.67: u at t_k sees the command set at t_k (FMI 2)."""
+    loop, sc = case_loop("torsional-bottom")
+    path = export_fmu("torsional-bottom", tmp_path / "tb.fmu", what="closed-loop", fmi=2).path
+    assert validate_fmu(str(path)) == []
+    n = 300
+    k = np.arange(n)
+    y_c = np.deg2rad(20.0) * ((k // 50) % 2)
+    d = np.where(k > 150, 0.2, 0.0)
+    ref = _native(Simulator(loop, chunk=300, cache=tmp_path / "cache"), sc, y_c, d)
+    fmu = Slave(path)
+    got = []
+    try:
+        for j in range(n):
+            fmu.set(y_c=y_c[j], d=d[j])
+            got.append(fmu.get("y", "u", "u_ad"))
+            fmu.step(sc.T)
+    finally:
+        fmu.close()
+    _, s = ref
+    assert_allclose(np.array(got), np.column_stack([s["y"], s["u"], s["u_ad"]]), rtol=0,
+                    atol=TOL)
+    jumps = np.flatnonzero(np.diff(y_c)) + 1
+    assert np.all(np.abs(np.diff(s["u"])[jumps - 1]) > 0.1)  # u jumps with the command
