@@ -52,6 +52,10 @@ class UnassignableSpectrumError(AdaugError, ValueError):
 class CompilationError(AdaugError, RuntimeError):
     """The C compiler failed on generated code (a bug to report, with the compiler output)."""
 
+class ExportError(AdaugError, ValueError):
+    """An FMU or C export cannot be made as asked (unknown kind, version, missing headers)."""
+
+
 class AssumptionViolated(AdaugError):
     """A standing assumption of the paper (Assumptions 1-3) does not hold."""
 

@@ -15,19 +15,21 @@ from adaug.errors import DimensionError
 from adaug.modeling.cases import CHOICES
 from adaug.modeling.plant import SymbolicPlant
 from adaug.sim.augmented import SampledController, controller_function, sampled_controller
-from adaug.sim.loop import Simulator, plant_loop
+from adaug.sim.loop import ClosedLoop, Simulator, plant_loop
 from adaug.sim.result import SimResult
 
 Signal = float | np.ndarray | Callable[[np.ndarray], np.ndarray]
 
 
-def design_simulator(design, plant: SymbolicPlant, mode: str = "adaptive", *,
-                     substeps: int | None = None, chunk: int = 2000, compile: bool = True,
-                     cache=None) -> tuple[SampledController, Simulator]:
-    """Build (and compile, cached) the loop of ``plant`` under the augmented controller.
+def design_closed_loop(design, plant: SymbolicPlant, mode: str = "adaptive", *,
+                       tunable: bool = False, substeps: int | None = None
+                       ) -> tuple[ClosedLoop, SampledController]:
+    """The sampled-data loop of ``plant`` under the augmented controller of ``design``.
 
     The plant's measured outputs must be those the design reads, in the order of the rows of
-    ``design.C_meas`` (regulated output first).
+    ``design.C_meas`` (regulated output first). The loop's command input is ``w = (y_c, g)``,
+    or ``(y_c, g, Gamma_M, Gamma_N, k)`` with ``tunable``; ``substeps`` defaults to
+    ``CHOICES["simulation"]["substeps"]``.
 
     Raises
     ------
@@ -43,8 +45,16 @@ def design_simulator(design, plant: SymbolicPlant, mode: str = "adaptive", *,
         )
     sc = sampled_controller(design)
     steps = int(CHOICES["simulation"]["substeps"].value) if substeps is None else substeps
-    loop = plant_loop(plant, controller_function(sc, mode), design.T, substeps=steps,
-                      record=list(sc.record_layout))
+    loop = plant_loop(plant, controller_function(sc, mode, tunable=tunable), design.T,
+                      substeps=steps, record=list(sc.record_layout))
+    return loop, sc
+
+
+def design_simulator(design, plant: SymbolicPlant, mode: str = "adaptive", *,
+                     substeps: int | None = None, chunk: int = 2000, compile: bool = True,
+                     cache=None) -> tuple[SampledController, Simulator]:
+    """:func:`design_closed_loop`, wrapped in a (compiled, disk-cached) :class:`Simulator`."""
+    loop, sc = design_closed_loop(design, plant, mode, substeps=substeps)
     return sc, Simulator(loop, chunk=chunk, compile=compile, cache=cache)
 
 

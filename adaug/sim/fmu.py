@@ -44,7 +44,7 @@ from xml.sax.saxutils import quoteattr
 import casadi
 import numpy as np
 
-from adaug.errors import AdaugError, CompilationError, UnknownNameError
+from adaug.errors import CompilationError, ExportError, UnknownNameError
 
 WHATS = ("closed-loop", "controller")
 FMI_VERSIONS = (2, 3)
@@ -55,10 +55,6 @@ _HEADERS = {2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
             3: ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")}
 _PLATFORM_DIR = {2: "linux64", 3: "x86_64-linux"}
 CFLAGS: tuple[str, ...] = ("-O2", "-fPIC", "-shared")
-
-
-class ExportError(AdaugError, ValueError):
-    """An FMU or C export cannot be made as asked (unknown kind, version, missing headers)."""
 
 
 @dataclass(frozen=True)
@@ -153,17 +149,12 @@ def case_loop(case: str):
         and its records are those of :attr:`SampledController.record_layout`.
     sc : SampledController
     """
-    from adaug.modeling.cases import CHOICES, get_case
-    from adaug.sim.augmented import controller_function, sampled_controller
-    from adaug.sim.loop import plant_loop
+    from adaug.modeling.cases import get_case
+    from adaug.sim.design_loop import design_closed_loop
     from adaug.synthesis.design import design_for_case
 
-    sc = sampled_controller(design_for_case(case))
-    ctrl = controller_function(sc, "adaptive", tunable=True)
-    substeps = int(CHOICES["simulation"]["substeps"].value)
-    loop = plant_loop(get_case(case).truth, ctrl, sc.T, substeps=substeps,
-                      record=list(sc.record_layout))
-    return loop, sc
+    return design_closed_loop(design_for_case(case), get_case(case).truth, "adaptive",
+                              tunable=True)
 
 
 def _names(base: str, n: int) -> list[str]:
