@@ -1,0 +1,223 @@
+"""Closed-loop benchmark: the same augmented loop through adaug and its peers.
+
+``python -m benchmarks.closed_loop [--seconds 60] [--peer-seconds 5] [--repeat 5] [--json]``
+
+The loop is torsional-bottom / tracking, adaptive (truth model, 1 kHz controller, 4 RK4
+sub-steps). It runs through
+
+* adaug's compiled engine (CasADi C code, chunked ``mapaccum``, disk cache);
+* the same loop written as a python-control user would: a discrete ``NonlinearIOSystem`` for
+  the plant (one RK4 sample per update) and one for the controller, joined by
+  ``interconnect`` and run by ``input_output_response``;
+* a plain NumPy loop (the NumPy reference controller and an RK4 plant step);
+* FMPy stepping the exported co-simulation FMU, when ``adaug.sim.fmu`` is available.
+
+The peers are slow, so they run ``--peer-seconds`` of the same trajectory; every peer's output
+is compared with adaug's over that span (max |dy|), and times are compared per step, all
+measured in the same run. The arithmetic floor is CasADi's instruction count of one step at a
+stated rate of floating-point operations per second.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+from adaug.modeling.cases import get_case
+from adaug.sim.augmented import controller_step_numpy
+from adaug.sim.design_loop import design_simulator
+from adaug.synthesis.design import design_for_case
+
+CASE = "torsional-bottom"
+
+
+def flop_rate() -> float:
+    """Stated peak for the floor: 2 scalar floating-point operations per cycle at the clock
+    this machine reports (two FP ports, no SIMD: CasADi's generated code is scalar)."""
+    try:
+        with open("/proc/cpuinfo") as fh:
+            mhz = max(float(line.split(":")[1]) for line in fh if line.startswith("cpu MHz"))
+        return 2.0 * mhz * 1e6
+    except (OSError, ValueError):
+        return 5.0e9
+
+
+FLOP_RATE = flop_rate()
+
+
+def command(t):
+    A = np.deg2rad(20.0)
+    return np.stack([A * ((np.asarray(t) % 20.0) < 10.0), np.ones_like(np.asarray(t))], axis=1)
+
+
+def median_time(fn, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def adaug_run(seconds: float, repeat: int):
+    design, plant = design_for_case(CASE), get_case(CASE).truth
+    with tempfile.TemporaryDirectory() as cache:
+        t0 = time.perf_counter()
+        sc, sim = design_simulator(design, plant, "adaptive", cache=cache)
+        compile_s = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        design_simulator(design, plant, "adaptive", cache=cache)
+        cached_s = time.perf_counter() - t0
+    c0 = sc.initial_state()
+
+    def run():
+        return sim.run(np.zeros(plant.n), c0=c0, t_final=seconds, y_c=command, d=0.0)
+
+    res = run()
+    wall = median_time(run, repeat)
+    step = sim.loop.step
+    n_instr = step.n_instructions() if hasattr(step, "n_instructions") else float("nan")
+    return {"result": res, "wall_s": wall, "compile_s": compile_s, "cached_compile_s": cached_s,
+            "n_steps": len(res.t), "instructions_per_step": n_instr, "design": design,
+            "plant": plant, "sc": sc}
+
+
+def numpy_run(ctx, seconds: float):
+    design, plant, sc = ctx["design"], ctx["plant"], ctx["sc"]
+    f = plant.numeric_dynamics()
+    h = plant.numeric_outputs()
+    T, m = design.T, 4
+    hs = T / m
+    x, c = np.zeros(plant.n), sc.initial_state()
+    n = int(round(seconds / T)) + 1
+    ys = np.empty(n)
+    t0 = time.perf_counter()
+    for k in range(n):
+        y = h(x)
+        ys[k] = y[0]
+        u, c, _ = controller_step_numpy(sc, c, y, command(np.array([k * T]))[0], "adaptive")
+        for _ in range(m):
+            k1 = f(x, u)
+            k2 = f(x + hs / 2 * k1, u)
+            k3 = f(x + hs / 2 * k2, u)
+            k4 = f(x + hs * k3, u)
+            x = x + hs / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return time.perf_counter() - t0, ys
+
+
+def python_control_run(ctx, seconds: float):
+    import control
+
+    design, plant, sc = ctx["design"], ctx["plant"], ctx["sc"]
+    f, h = plant.numeric_dynamics(), plant.numeric_outputs()
+    T, m = design.T, 4
+    hs = T / m
+
+    def plant_update(t, x, u, params):
+        for _ in range(m):
+            k1 = f(x, u[0])
+            k2 = f(x + hs / 2 * k1, u[0])
+            k3 = f(x + hs / 2 * k2, u[0])
+            k4 = f(x + hs * k3, u[0])
+            x = x + hs / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        return x
+
+    P = control.nlsys(plant_update, lambda t, x, u, params: h(x), dt=T, inputs=["u"],
+                      outputs=["y"], states=plant.n, name="plant")
+
+    def ctrl_update(t, c, inp, params):
+        return controller_step_numpy(sc, c, inp[:1], inp[1:], "adaptive")[1]
+
+    def ctrl_output(t, c, inp, params):
+        return [controller_step_numpy(sc, c, inp[:1], inp[1:], "adaptive")[0]]
+
+    C = control.nlsys(ctrl_update, ctrl_output, dt=T, inputs=["y", "y_c", "g"],
+                      outputs=["u"], states=sc.n_state, name="ctrl")
+    loop = control.interconnect([P, C], inplist=["ctrl.y_c", "ctrl.g"], outlist=["plant.y"],
+                                connections=[["plant.u", "ctrl.u"], ["ctrl.y", "plant.y"]])
+    n = int(round(seconds / T)) + 1
+    t = np.arange(n) * T
+    U = command(t).T
+    X0 = np.concatenate([np.zeros(plant.n), sc.initial_state()])
+    t0 = time.perf_counter()
+    resp = control.input_output_response(loop, t, U, X0)
+    return time.perf_counter() - t0, np.asarray(resp.outputs).ravel()
+
+
+def fmpy_run(ctx, seconds: float):
+    """The exported closed-loop co-simulation FMU (FMI 2.0) stepped by ``fmpy.simulate_fmu``."""
+    from fmpy import simulate_fmu
+
+    from adaug.sim.fmu import export_fmu
+
+    T = ctx["design"].T
+    n = int(round(seconds / T)) + 1
+    t = np.arange(n) * T
+    sig = np.zeros(n, dtype=[("time", float), ("y_c", float), ("d", float)])
+    sig["time"], sig["y_c"] = t, command(t)[:, 0]
+    with tempfile.TemporaryDirectory() as tmp:
+        path = export_fmu(CASE, f"{tmp}/loop.fmu", what="closed-loop", fmi=2).path
+        t0 = time.perf_counter()
+        res = simulate_fmu(str(path), stop_time=(n - 1) * T, output_interval=T, input=sig,
+                           output=["y"])
+        wall = time.perf_counter() - t0
+    return wall / n, res["y"]
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.closed_loop", description=__doc__)
+    ap.add_argument("--seconds", type=float, default=60.0)
+    ap.add_argument("--peer-seconds", type=float, default=5.0)
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--json", action="store_true")
+    a = ap.parse_args(argv)
+    ctx = adaug_run(a.seconds, a.repeat)
+    y_ref = ctx["result"]["y"].reshape(-1)
+    per_step = ctx["wall_s"] / ctx["n_steps"]
+    peers, dy = {}, {}
+    t_np, y_np = numpy_run(ctx, a.peer_seconds)
+    peers["numpy"] = t_np / len(y_np)  # seconds per step
+    dy["numpy"] = float(np.max(np.abs(y_np - y_ref[:len(y_np)])))
+    t_pc, y_pc = python_control_run(ctx, a.peer_seconds)
+    peers["python-control"] = t_pc / len(y_pc)
+    dy["python-control"] = float(np.max(np.abs(y_pc - y_ref[:len(y_pc)])))
+    fm = fmpy_run(ctx, a.peer_seconds)
+    peers["fmpy"] = fm[0]
+    # simulate_fmu reads an output before it sets the next input: where y depends directly
+    # on y_c (not so for y here), the samples at command jumps would differ by design
+    dy["fmpy"] = float(np.max(np.abs(fm[1] - y_ref[:len(fm[1])])))
+    floor = ctx["instructions_per_step"] / FLOP_RATE
+    out = {
+        "case": CASE, "scenario": "tracking", "mode": "adaptive", "seconds": a.seconds,
+        "steps": ctx["n_steps"], "wall_s": ctx["wall_s"], "steps_per_s": 1.0 / per_step,
+        "ratios": {k: v / per_step for k, v in peers.items()},
+        "max_abs_dy": max(dy.values()), "max_abs_dy_by_peer": dy,
+        "instructions_per_step": ctx["instructions_per_step"], "flop_rate_assumed": FLOP_RATE,
+        "floor_s_per_step": floor, "floor_ratio": per_step / floor,
+        "compile_s": ctx["compile_s"], "cached_compile_s": ctx["cached_compile_s"],
+        "peer_seconds": a.peer_seconds,
+    }
+    if a.json:
+        print(json.dumps(out, indent=2))
+    else:
+        print(f"{CASE} tracking, adaptive, {a.seconds:g} s at 1 kHz: {ctx['n_steps']} steps")
+        print(f"  adaug compiled: {ctx['wall_s']:.4f} s (median of {a.repeat}), "
+              f"{out['steps_per_s']:.3g} steps/s; compile {ctx['compile_s']:.2f} s, "
+              f"cache hit {ctx['cached_compile_s']:.3f} s")
+        for k, r in out["ratios"].items():
+            print(f"  {k:15s} {peers[k] * 1e6:9.2f} us/step  {r:9.1f}x adaug's time   "
+                  f"max|dy| {dy[k]:.2e}")
+        print(f"  one step: {ctx['instructions_per_step']} CasADi instructions; floor at "
+              f"{FLOP_RATE:.0e} flop/s = {floor * 1e9:.0f} ns; adaug is {out['floor_ratio']:.2f}x "
+              "the floor")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
