@@ -9,36 +9,16 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
-import tempfile
 import traceback
 from collections.abc import Callable
 from pathlib import Path
 
 from adaug import __version__
 from adaug.errors import AdaugError
+from adaug.io import write_atomic  # noqa: F401  (re-exported for scripts)
 
 Handler = Callable[[argparse.Namespace], tuple[object, str]]
-
-
-def write_atomic(path: Path, data: str | bytes) -> None:
-    """Write a file through a temporary file in the same folder and rename it.
-
-    Nothing is left half-written when the process dies mid-way.
-    """
-    path = Path(path)
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        mode = "wb" if isinstance(data, bytes) else "w"
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-        with os.fdopen(fd, mode) as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except OSError as exc:
-        raise AdaugError(
-            f"cannot write {path}: {exc.strerror or exc}; choose a writable output directory"
-        ) from exc
 
 
 # ----------------------------------------------------------------------------- verbs

@@ -12,7 +12,7 @@ import json
 import sys
 from pathlib import Path
 
-from adaug.cli import write_atomic
+from adaug.io import write_atomic
 from adaug.modeling.cases import CASE_NAMES, CHOICES, DECISIONS, identify_torsional
 from adaug.modeling.cases.report import derive, derive_text
 from adaug.verify.paper_check import paper_check

@@ -216,7 +216,7 @@ def controller_code(case: str) -> ControllerCode:
 
 def write_controller_code(case: str, out_dir: str | Path) -> tuple[ControllerCode, list[Path]]:
     """Write :func:`controller_code` into ``out_dir`` (each file atomically); the paths."""
-    from adaug.cli import write_atomic
+    from adaug.io import write_atomic
 
     code = controller_code(case)
     paths = []

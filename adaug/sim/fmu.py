@@ -34,6 +34,7 @@ from __future__ import annotations
 import hashlib
 import io
 import os
+import re
 import subprocess
 import tempfile
 import zipfile
@@ -161,14 +162,37 @@ def _names(base: str, n: int) -> list[str]:
     return [base] if n == 1 else [f"{base}[{i + 1}]" for i in range(n)]
 
 
-def fmu_model(case: str, what: str = "closed-loop") -> FmuModel:
-    """The variables and the sample function of the FMU ``what`` of ``case``."""
-    from adaug.modeling.cases import get_case
+def _design_and_plant(case, plant, name):
+    """``(label, design, truth plant)`` of a built-in case name or of a user's design."""
+    if isinstance(case, str):
+        from adaug.modeling.cases import get_case
+        from adaug.synthesis.design import design_for_case
+
+        if plant is not None:
+            raise ExportError("plant= goes with a design, not with a built-in case name")
+        return case, design_for_case(case), get_case(case).truth
+    if plant is None:
+        raise ExportError("exporting a user design needs its plant: pass plant=SymbolicPlant "
+                          "(the truth model for closed-loop FMUs, the measured outputs' names "
+                          "for controller FMUs)")
+    label = name or getattr(case, "name", "design")
+    return re.sub(r"[^0-9A-Za-z]+", "-", label).strip("-").lower() or "design", case, plant
+
+
+def fmu_model(case, what: str = "closed-loop", *, plant=None, name: str | None = None
+              ) -> FmuModel:
+    """The variables and the sample function of the FMU ``what``.
+
+    ``case`` is a built-in case name, or an :class:`~adaug.synthesis.design.AugmentedDesign`
+    together with ``plant`` (its truth model: the plant of a closed-loop FMU, whose measured
+    outputs name the inputs of a controller FMU) and an optional ``name`` for the identifier.
+    """
     from adaug.sim.augmented import controller_function
+    from adaug.sim.design_loop import design_closed_loop
 
     _check_what(what)
-    truth = get_case(case).truth
-    loop, sc = case_loop(case)
+    case, design, truth = _design_and_plant(case, plant, name)
+    loop, sc = design_closed_loop(design, truth, "adaptive", tunable=True)
     nn = sc.design.nn
     units = dict(zip(map(str, truth.states), truth.state_units))
     out_names = list(truth.output_names)
@@ -562,14 +586,15 @@ def fmu_bytes(model: FmuModel, fmi: int = 2, *, compiler: str | None = None) -> 
     return _zip(entries), token
 
 
-def export_fmu(case: str, path: str | os.PathLike, *, what: str = "closed-loop", fmi: int = 2,
-               compiler: str | None = None) -> FmuExport:
+def export_fmu(case, path: str | os.PathLike, *, what: str = "closed-loop", fmi: int = 2,
+               compiler: str | None = None, plant=None, name: str | None = None) -> FmuExport:
     """Write the FMU ``what`` (``"closed-loop"`` or ``"controller"``) of ``case`` to ``path``.
 
     Parameters
     ----------
-    case : str
-        A built-in case (``adaug cases``).
+    case : str or AugmentedDesign
+        A built-in case (``adaug cases``), or a user's design (then pass ``plant`` and,
+        optionally, ``name``; see :func:`fmu_model`).
     path : path
         The ``.fmu`` file; written atomically (nothing half-written on failure).
     what : {"closed-loop", "controller"}
@@ -591,16 +616,16 @@ def export_fmu(case: str, path: str | os.PathLike, *, what: str = "closed-loop",
     CompilationError
         No compiler, or it failed.
     """
-    from adaug.cli import write_atomic
+    from adaug.io import write_atomic
 
     _check_what(what)
     _check_fmi(fmi)
     path = Path(path)
     if path.suffix.lower() != ".fmu":
         raise ExportError(f"the FMU file name must end in .fmu, got {str(path)!r}")
-    model = fmu_model(case, what)
+    model = fmu_model(case, what, plant=plant, name=name)
     data, token = fmu_bytes(model, fmi, compiler=compiler)
     write_atomic(path, data)
     names = {v.name: v.vr for v in (*model.reals, model.adaptive)}
-    return FmuExport(path=path, identifier=model.identifier, fmi=fmi, what=what, case=case,
+    return FmuExport(path=path, identifier=model.identifier, fmi=fmi, what=what, case=model.case,
                      size=len(data), token=token, variables=names)

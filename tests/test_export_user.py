@@ -1,0 +1,45 @@
+"""FMUs of a user's own design and plant (not a built-in case)."""
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+from fmpy.validation import validate_fmu
+
+from adaug.errors import ExportError
+from adaug.sim.fmu import export_fmu
+from adaug.sim.design_loop import simulate_design
+from adaug.synthesis import NNSettings, augmented_design
+from adaug.synthesis.controller import LinearController
+
+
+@pytest.fixture(scope="module")
+def user():
+    # the model of torsional-bottom with its truth plant, assembled through the public API
+    from adaug.modeling.cases import get_case
+
+    case = get_case("torsional-bottom")
+    model = case.model
+    ctl = LinearController.pole_placement(model, model.C, [-3 + 2j, -3 - 2j], [-15, -16])
+    design = augmented_design(model, ctl, observer_poles=[-40 + 40j, -40 - 40j],
+                              nn=NNSettings(n_hidden=3, n_u=1, n_y=2, gamma_M=0.2,
+                                            gamma_N=0.2, k=1.0), name="My Drive #1")
+    return design, case.truth
+
+
+def test_user_design_exports_a_valid_fmu(user, tmp_path):
+    design, plant = user
+    exp = export_fmu(design, tmp_path / "loop.fmu", what="closed-loop", plant=plant)
+    assert validate_fmu(str(exp.path)) == []
+    assert exp.identifier == "adaug_my_drive_1_closed_loop"
+    res = simulate_fmu(str(exp.path), stop_time=0.5, output_interval=design.T,
+                       start_values={"y_c": 0.1}, output=["y"])
+    native = simulate_design(design, plant, t_final=0.5, y_c=0.1)
+    np.testing.assert_allclose(res["y"], native["y"], rtol=0, atol=1e-12)
+
+
+def test_user_design_needs_its_plant(user, tmp_path):
+    design, _ = user
+    with pytest.raises(ExportError, match="needs its plant"):
+        export_fmu(design, tmp_path / "x.fmu")
+    with pytest.raises(ExportError, match="goes with a design"):
+        export_fmu("cart-pendulum", tmp_path / "x.fmu", plant=user[1])
