@@ -64,6 +64,16 @@ def _paper_check(args: argparse.Namespace) -> tuple[object, str]:
     return [c.as_dict() for c in claims], paper_check_text(claims)
 
 
+def _run(args: argparse.Namespace) -> tuple[object, str]:
+    from adaug.sim.scenarios import get_scenario, run_scenario, scenario_text
+
+    sr = run_scenario(get_scenario(args.case, args.scenario), args.mode)
+    files = sr.save(Path(args.out))
+    data = sr.as_dict()
+    data["files"] = {k: str(v) for k, v in files.items()}
+    return data, scenario_text(sr, files)
+
+
 def _reproduce(args: argparse.Namespace) -> tuple[object, str]:
     from adaug.reproduce import reproduce
 
@@ -133,6 +143,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--variant", default=None, help="design variant (see adaug design)")
     _add(sub, "paper-check", _paper_check,
          "audit the paper: derive every stated number again and say where it disagrees")
+    p = _add(sub, "run", _run,
+             "simulate a scenario of the paper on the truth model (sampled-data loop) and "
+             "check its claims")
+    p.add_argument("case", choices=CASE_NAMES, metavar="CASE",
+                   help=f"one of {', '.join(CASE_NAMES)}")
+    p.add_argument("scenario", metavar="SCENARIO",
+                   help="tracking, disturbance (torsional cases); regulation, square-wave "
+                        "(cart-pendulum)")
+    p.add_argument("--mode", choices=("adaptive", "linear", "open"), default=None,
+                   help="run only this controller mode (default: every mode the scenario "
+                        "compares)")
+    p.add_argument("--out", default="results/sim",
+                   help="output directory for the .npz, metrics JSON and figure "
+                        "(default: results/sim)")
     p = _add(sub, "export-fmu", _export_fmu,
              "export a case as an FMI 2.0/3.0 Co-Simulation FMU (closed loop or controller), "
              "with its C sources")

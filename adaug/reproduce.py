@@ -1,9 +1,9 @@
 """``adaug reproduce``: everything the toolkit can reproduce of the paper, into one report.
 
-At this stage that is the modeling of the three cases (derivations, the paper's stated
-numbers against derived ones, the choices made where the paper is silent). Simulation,
-verification and export sections are added as those subpackages land; until then the report
-says plainly that they are missing rather than showing anything in their place.
+The modeling of the three cases (derivations, the paper's stated numbers against derived
+ones, the choices made where the paper is silent), the ``adaug verify`` summary of each case,
+the paper audit, and the simulation of the experiments on the truth models (figures, claims
+measured against the paper's). What is not reproduced is listed as such, with the reason.
 """
 
 from __future__ import annotations
@@ -15,10 +15,12 @@ from pathlib import Path
 from adaug.io import write_atomic
 from adaug.modeling.cases import CASE_NAMES, CHOICES, DECISIONS, identify_torsional
 from adaug.modeling.cases.report import derive, derive_text
+from adaug.sim.scenarios import simulation_report
+from adaug.verify.design_checks import all_required_hold, verify_case
 from adaug.verify.paper_check import paper_check
 
-NOT_YET = ("simulation of the experiments (Figs. 4-13)", "verification of Assumptions 1-3",
-           "FMU and C-code export")
+NOT_YET = ("encoder quantisation, voltage limits and the other faults of the reliability "
+           "issue are not simulated", "Monte-Carlo campaigns")
 
 
 def reproduce(out: Path, *, progress: bool = True) -> tuple[dict, str]:
@@ -31,7 +33,13 @@ def reproduce(out: Path, *, progress: bool = True) -> tuple[dict, str]:
     if progress:
         print("auditing the paper's numbers ...", file=sys.stderr, flush=True)
     claims = paper_check()
+    verified = {}
+    for name in CASE_NAMES:
+        if progress:
+            print(f"verifying {name} ...", file=sys.stderr, flush=True)
+        verified[name] = verify_case(name)
     ident = identify_torsional()
+    sim_md, sim_summary = simulation_report(out, progress=progress)
     md = ["# adaug reproduce", "",
           "## Not yet reproduced", "",
           "This version of adaug does not yet contain: " + "; ".join(NOT_YET) + ".", "",
@@ -45,21 +53,38 @@ def reproduce(out: Path, *, progress: bool = True) -> tuple[dict, str]:
            f" K_vt = {ident.K_vt} N m/V", "", "Assumed values (the paper gives none):", ""]
     for plant, ch in CHOICES.items():
         md += [f"- {plant}.{k} = {c.value} {c.unit}: {c.reason}" for k, c in ch.items()]
+    md += ["", "## Assumption checks (adaug verify)", ""]
+    for name, checks in verified.items():
+        ok = all_required_hold(checks)
+        verdict = "all required checks hold" if ok else "NOT all required checks hold"
+        md += [f"### {name}: {verdict}",
+               "", "| check | status | margin | method |", "|---|---|---|---|"]
+        md += [f"| {c.name}{'' if req else ' (info)'} | {c.status} | {c.margin:.4g} | "
+               f"{c.method.replace('|', '/')} |" for c, req in checks]
+        md += [""]
     md += ["", "## Paper audit (adaug paper-check)", "",
            f"{sum(c.agrees for c in claims)} of {len(claims)} claims agree.", "",
            "| id | agrees | claim | evidence |", "|---|---|---|---|"]
     md += [f"| {c.id} | {'yes' if c.agrees else '**no**'} | {c.claim} | "
            f"{c.evidence.replace('|', '/')} |" for c in claims]
+    md += [""] + sim_md
     for name, d in derivations.items():
         md += ["", f"## {name}", "", "```", derive_text(d), "```"]
     write_atomic(out / "report.md", "\n".join(md) + "\n")
     write_atomic(out / "derivations.json", json.dumps(derivations, indent=2))
     write_atomic(out / "paper-check.json", json.dumps([c.as_dict() for c in claims], indent=2))
+    write_atomic(out / "simulation.json", json.dumps(sim_summary, indent=2))
     summary = {"out": str(out), "report": str(out / "report.md"), "cases": list(CASE_NAMES),
                "paper_check": {"agree": sum(c.agrees for c in claims), "total": len(claims)},
+               "simulation": {"passed": sim_summary["passed"], "total": sim_summary["total"]},
+               "verify": {n: all_required_hold(c) for n, c in verified.items()},
                "not_yet_reproduced": list(NOT_YET)}
     text = (f"wrote {out / 'report.md'} and {out / 'derivations.json'}\n"
             f"reproduced: modeling of {', '.join(CASE_NAMES)}; paper audit "
-            f"({sum(c.agrees for c in claims)} of {len(claims)} claims agree)\n"
-            f"not yet reproduced (not implemented in this version): {'; '.join(NOT_YET)}")
+            f"({sum(c.agrees for c in claims)} of {len(claims)} claims agree); simulation of "
+            f"the experiments ({sim_summary['passed']} of {sim_summary['total']} claims "
+            "reproduce); assumption checks: " + ", ".join(
+                f"{n} {'hold' if all_required_hold(c) else 'do NOT all hold'}"
+                for n, c in verified.items()) + "\n"
+            f"not in this version: {'; '.join(NOT_YET)}")
     return summary, text

@@ -6,8 +6,8 @@ from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
 from adaug.errors import ExportError
-from adaug.sim.fmu import export_fmu
 from adaug.sim.design_loop import simulate_design
+from adaug.sim.fmu import export_fmu
 from adaug.synthesis import NNSettings, augmented_design
 from adaug.synthesis.controller import LinearController
 

@@ -4,7 +4,9 @@ Pipeline: a :class:`~adaug.modeling.plant.SymbolicPlant` becomes a CasADi functi
 (:func:`plant_function`), a sample of it an RK4 flow (:func:`rk4_step`); with a discrete
 controller (any CasADi function ``ctrl(c, y, y_c) -> (u, c_next, record)``) it forms a
 :class:`ClosedLoop`, run chunk by chunk by a :class:`Simulator` (compiled to C and cached,
-:func:`compile_function`) into a :class:`SimResult`.
+:func:`compile_function`) into a :class:`SimResult`. The paper's experiments are
+:class:`Scenario` objects (:func:`get_scenario`, :func:`run_scenario`), checked as
+:class:`Claim` numbers.
 """
 
 from adaug.sim.compile import (
@@ -24,25 +26,43 @@ from adaug.sim.loop import (
     plant_loop,
     simulate,
 )
+from adaug.sim.metrics import Claim
 from adaug.sim.result import SimResult
+from adaug.sim.scenarios import (
+    Run,
+    Scenario,
+    ScenarioResult,
+    all_scenarios,
+    get_scenario,
+    run_scenario,
+    scenario_names,
+)
 from adaug.sim.sympy_casadi import output_function, plant_function, to_casadi
 
 __all__ = [
+    "Claim",
     "ClosedLoop",
     "CompilationError",
+    "Run",
+    "Scenario",
+    "ScenarioResult",
     "SimResult",
     "Simulator",
+    "all_scenarios",
     "cache_dir",
     "closed_loop",
     "compile_function",
     "design_simulator",
     "find_compiler",
     "generate_c",
+    "get_scenario",
     "input_sequence_controller",
     "output_function",
     "plant_function",
     "plant_loop",
     "rk4_step",
+    "run_scenario",
+    "scenario_names",
     "simulate",
     "simulate_design",
     "to_casadi",

@@ -84,11 +84,19 @@ _SPLIT = ("chosen: split of the Abar eigenvalues of the text before eq. (47): bo
           "and the slowest pair to the regulator, the two faster pairs to the observer (module "
           "docstring)")
 _Q16 = ("chosen: Q = I / lambda_max(P_I), P_I the solution of (16) with Q = I, so that "
-        "lambda_max(P) = 1. The paper gives Gamma but no Q; since P scales with Q and the laws "
-        "(22) use Gamma * P bbar, only their product matters, and a unit-norm P makes Gamma the "
-        "effective gain. Evidence: with Q = I (lambda_max(P) = 78 for the bottom disk) the "
-        "adaptive bottom-disk loop on the truth model diverges within 3 s; with the unit-norm "
-        "P it tracks (adaug run torsional-bottom tracking)")
+        "lambda_max(P) = 1. The paper gives Gamma but no Q. P enters (22) twice: through "
+        "Gamma P bbar, the speed of adaptation, and, with the sigma-modification, through the "
+        "equilibrium sigma E_hat^T P bbar + k M = 0, the size of the weights. Evidence for this "
+        "case: with Q = I (lambda_max(P) = 78) the adaptive bottom-disk loop on the truth model "
+        "diverges within 3 s; with the unit-norm P it tracks (adaug run torsional-bottom "
+        "tracking). A choice made once for the case, not per scenario")
+_Q16_CART = ("chosen: Q = I in (16) (lambda_max(P) = 61.8), not the unit-norm P of the torsional "
+             "cases. With the sigma-modification of (22) the weights settle where "
+             "Gamma (sigma E_hat^T P bbar + k M) = 0, so |u_nn| scales with P itself and not "
+             "with Gamma P: with the unit-norm P the NN stays below 0.09 V against |u| ~ 10 V and "
+             "the augmented loop falls like the linear one (t = 19.4 s on the truth model); "
+             "with Q = I it keeps |x| < 0.02 m, |theta| < 0.9 deg until the NN is switched off "
+             "(adaug run cart-pendulum regulation). A choice made once for the case")
 _SLOPE = "chosen: unit slope of the sigmoid (the paper gives no activation parameters)"
 _INIT = ("chosen: M(0) = 0 (u_nn = 0 at start, the linear design acts alone) and N(0) uniform "
          "in [-0.1, 0.1], seed 0 (the paper gives no initial weights)")
@@ -159,7 +167,7 @@ DESIGN_NUMBERS: dict[str, dict[str, DesignNumber]] = {
             (-16.4 + 11.8j, -16.4 - 11.8j, -20.6 + 4.8j, -20.6 - 4.8j), "1/s",
             "chosen: the low-bandwidth observer poles doubled"),
         "observer_poles": _spectrum("observer_pendulum"),
-        "Q": DesignNumber("unit-P", "1", _Q16),
+        "Q": DesignNumber(None, "1", _Q16_CART),
         "nn_hidden": DesignNumber(6, "1", "text before eq. (47)"),
         "nn_n_y": DesignNumber(2, "1", "eq. (47) text: x, x(t-d), theta, theta(t-d)"),
         "nn_n_u": DesignNumber(1, "1", "eq. (47) text: u"),

@@ -1,0 +1,192 @@
+"""Metrics of a simulation run and the paper's claims as pass/fail numbers.
+
+Every metric is a plain float in SI units (rad, m, V, s) computed from a
+:class:`~adaug.sim.result.SimResult`; windows "after the transient" are boolean masks over the
+run's sample times (see :func:`level_windows`). A metric over an empty window (a run that
+diverged before the window) is ``nan``; :func:`jsonable` turns it into ``None``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from adaug.sim.result import SimResult
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One claim of the paper checked against a simulation.
+
+    Attributes
+    ----------
+    claim : str
+        What the paper says, as a checkable statement.
+    measured : float
+        The measured number (units in ``claim``); ``nan`` when it cannot be measured.
+    required : str
+        The condition on ``measured`` that reproduces the claim (e.g. ``">= 5"``).
+    passed : bool
+    reason : str
+        Why the claim does not reproduce (empty when it does).
+    """
+
+    claim: str
+    measured: float
+    required: str
+    passed: bool
+    reason: str = ""
+
+    def as_dict(self) -> dict:
+        return {"claim": self.claim, "measured": jsonable(self.measured),
+                "required": self.required, "passed": bool(self.passed), "reason": self.reason}
+
+
+def jsonable(v):
+    """``nan``/``inf`` -> ``None``, numpy scalars -> Python numbers, recursively."""
+    if isinstance(v, dict):
+        return {k: jsonable(x) for k, x in v.items()}
+    if isinstance(v, list | tuple):
+        return [jsonable(x) for x in v]
+    if isinstance(v, np.generic):
+        v = v.item()
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    return v
+
+
+def first_column(res: SimResult, name: str) -> np.ndarray:
+    """Signal ``name`` as (N,), its first column when it has several."""
+    a = np.asarray(res[name])
+    return a if a.ndim == 1 else a[:, 0]
+
+
+def column(res: SimResult, name: str, i: int) -> np.ndarray:
+    a = np.asarray(res[name])
+    return a if a.ndim == 1 else a[:, i]
+
+
+def _rms(a: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(a**2))) if a.size else math.nan
+
+
+def _peak(a: np.ndarray) -> float:
+    return float(np.max(np.abs(a))) if a.size else math.nan
+
+
+def level_windows(t: np.ndarray, t0: float, period: float, settled_fraction: float,
+                  end_window: float) -> tuple[np.ndarray, list[np.ndarray]]:
+    """Windows of a square wave of ``period`` starting at ``t0``.
+
+    Returns
+    -------
+    settled : ndarray of bool
+        Samples in the last ``settled_fraction`` of every level.
+    ends : list of ndarray of bool
+        Per complete level (within ``t``), the samples of its last ``end_window`` seconds.
+    """
+    half = period / 2
+    phase = (t - t0) % half
+    settled = phase >= (1 - settled_fraction) * half
+    ends = []
+    n_levels = int(math.floor((t[-1] - t0) / half + 1e-9)) if t.size else 0
+    for k in range(n_levels):
+        hi = t0 + (k + 1) * half
+        m = (t > hi - end_window) & (t <= hi)
+        if m.any():
+            ends.append(m)
+    return settled, ends
+
+
+def tracking_metrics(res: SimResult, settled: np.ndarray, ends: list[np.ndarray]) -> dict:
+    """``y - y_l`` after the transient: RMS, peak, steady-state error (worst level end)."""
+    n = len(res)
+    e = first_column(res, "y") - first_column(res, "y_l")
+    s = settled[:n]
+    level_errors = [float(np.mean(e[m[:n]])) for m in ends if m[:n].sum() == m.sum()]
+    ss = max((abs(v) for v in level_errors), default=math.nan)
+    return {"rms_error_settled": _rms(e[s]), "peak_error_settled": _peak(e[s]),
+            "steady_state_error": ss, "level_end_errors": level_errors}
+
+
+def common_metrics(res: SimResult, window: np.ndarray) -> dict:
+    """Control effort, output RMS and peaks over ``window``; the divergence time."""
+    n = len(res)
+    w = window[:n]
+    u = np.asarray(res["u"])
+    out = {"rms_u": _rms(u[w]), "peak_u": _peak(u[w]),
+           "rms_y": _rms(first_column(res, "y")[w]),
+           "divergence_time": float(res.metadata["divergence_time"]) if res.diverged
+           else math.nan}
+    for name in ("u_nn", "u_dc"):
+        if name in res.signals:
+            out[f"peak_{name}"] = _peak(np.asarray(res[name])[w])
+    return out
+
+
+def cart_metrics(res: SimResult, window: np.ndarray) -> dict:
+    """Peak ``|x|``, ``|theta|`` and ``|x - y_l|`` over ``window``."""
+    n = len(res)
+    w = window[:n]
+    x, th = column(res, "y", 0), column(res, "y", 1)
+    xl = column(res, "y_l", 0)
+    return {"peak_x": _peak(x[w]), "peak_theta": _peak(th[w]),
+            "peak_x_error": _peak((x - xl)[w]), "rms_x_error": _rms((x - xl)[w])}
+
+
+def window_complete(res: SimResult, window: np.ndarray) -> bool:
+    """True when the run reached the end of ``window`` (did not stop inside or before it)."""
+    idx = np.flatnonzero(window)
+    return bool(idx.size) and bool(len(res) > idx[-1])
+
+
+def dominant_frequency(res: SimResult, window: np.ndarray) -> float:
+    """Frequency (rad/s) of the largest spectral line of ``y - y_l`` over ``window``."""
+    n = len(res)
+    w = window[:n]
+    e = (first_column(res, "y") - first_column(res, "y_l"))[w]
+    if e.size < 16:
+        return math.nan
+    T = float(res.metadata.get("T", res.t[1] - res.t[0]))
+    spec = np.abs(np.fft.rfft(e - e.mean()))
+    f = np.fft.rfftfreq(e.size, T)
+    return float(2 * math.pi * f[1 + int(np.argmax(spec[1:]))])
+
+
+# ------------------------------------------------------------------ design diagnostics
+def adaptation_dc_gain(design) -> tuple[float, float]:
+    """DC gain from a constant residual ``u_ad - Delta_1`` to the adaptation signal of (22).
+
+    Returns ``(true, observed)``: ``E_ss^T P bbar`` with the true error ``E_ss = -Abar^-1 bbar``
+    of (14), and ``E_hat_ss^T P bbar`` with the estimate of the design's observer, whose model
+    part is biased by ``eps_ss = -(A - K C)^-1 bbar_m`` (the residual is an unmeasured input of
+    the observer). Both are positive on the model (Lyapunov), so the weight law (22) pushes
+    ``u_nn`` to cancel a constant residual; a negative ``observed`` gain means it integrates the
+    wrong way.
+    """
+    ref = design.reference
+    bb = np.asarray(ref.bbar, dtype=float).reshape(-1)
+    E = -np.linalg.solve(ref.Abar, bb)
+    Pb = design.P @ bb
+    m = design.observer.error_matrix.shape[0]
+    eps = np.zeros_like(E)
+    eps[:m] = -np.linalg.solve(design.observer.error_matrix, bb[:m])
+    return float(E @ Pb), float((E - eps) @ Pb)
+
+
+def linear_truth_abscissa(case: str, design) -> float:
+    """Largest real part (1/s) of the linear controller on the case's frictionless truth.
+
+    The continuous loop of :attr:`ModelingCase.physics_linear` (the truth without friction and
+    mechanism, linearised at the origin) with the design's controller (7).
+    """
+    from adaug.modeling.cases import get_case
+
+    sys_ = get_case(case).physics_linear
+    A, B, C = sys_.A, sys_.B[:, :1], sys_.C
+    ctl = design.controller
+    dc = ctl.d_c.reshape(1, -1)
+    Acl = np.block([[A - B @ dc @ C, B @ ctl.c_c.reshape(1, -1)], [-ctl.b_c @ C, ctl.A_c]])
+    return float(np.max(np.linalg.eigvals(Acl).real))

@@ -1,0 +1,66 @@
+"""Figures of the scenarios, styled like the paper's (matplotlib Agg, PNG).
+
+Line styles follow the paper: the run with the adaptive element solid, the linear controller
+alone dash-dotted, the open loop dotted, the reference-model output ``y_l`` dashed; angles in
+degrees. A run that diverged ends with a cross at its divergence time.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from adaug.sim.metrics import column
+
+_STYLE = {"adaptive": "-", "linear": "-.", "open": ":", "linear-high-bandwidth": "--"}
+_COLOUR = {"adaptive": "C0", "linear": "C1", "open": "C2", "linear-high-bandwidth": "C3"}
+
+
+def _draw(ax, res, key: str, i: int, scale: float, label: str) -> None:
+    t = res.t
+    y = column(res, "y", i) * scale
+    ax.plot(t, y, _STYLE.get(key, "-"), color=_COLOUR.get(key), lw=1.2,
+            label=label + (" (diverged)" if res.diverged else ""))
+    if res.diverged:
+        ax.plot(t[-1], y[-1], "x", color=_COLOUR.get(key), ms=8)
+
+
+def plot_scenario(sr, path: str | Path) -> Path:
+    """Draw a :class:`~adaug.sim.scenarios.ScenarioResult` and save it as PNG at ``path``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    scn = sr.scenario
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    cart = scn.case == "cart-pendulum"
+    outputs = [("x [m]", 0, 1.0), ("theta [deg]", 1, 180 / math.pi)] if cart else [
+        ("angle [deg]", 0, 180 / math.pi)]
+    fig, axes = plt.subplots(len(outputs), 1, figsize=(8, 3.2 * len(outputs)), sharex=True,
+                             squeeze=False)
+    ref = sr.results.get("adaptive") or next(iter(sr.results.values()))
+    for ax, (ylabel, i, scale) in zip(axes[:, 0], outputs, strict=True):
+        for key, res in sr.results.items():
+            label = res.metadata.get("label") or key
+            _draw(ax, res, key, i, scale, label)
+        if scn.name != "disturbance" and (i == 0 or not cart):
+            ax.plot(ref.t, column(ref, "y_l", i) * scale, "--", color="k", lw=0.9,
+                    label="reference model y_l")
+        if scn.name in ("tracking", "square-wave") and i == 0:
+            ax.plot(ref.t, column(ref, "y_c", 0) * scale, ":", color="0.5", lw=0.8,
+                    label="command y_c")
+        if scn.gate_off is not None:
+            ax.axvline(scn.gate_off, color="0.4", lw=0.8)
+            ax.text(scn.gate_off, ax.get_ylim()[1], " NN off", va="top", fontsize=8)
+        ax.set_ylabel(ylabel)
+        ax.grid(True, lw=0.3)
+        ax.legend(fontsize=8, loc="best")
+    axes[-1, 0].set_xlabel("t [s]")
+    fig.suptitle(f"{scn.case} / {scn.name} ({scn.figure} of the paper, truth model)",
+                 fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

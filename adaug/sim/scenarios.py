@@ -1,0 +1,538 @@
+"""The paper's experiments (Figs. 4, 5, 7, 8, 10-13) as closed-loop scenarios on the truth models.
+
+A :class:`Scenario` is one experiment of one case: the command ``y_c(t)``, the disturbance
+``d(t)``, the gate ``g(t)`` of the adaptive element, the initial state, the runs compared
+(:class:`Run`: a controller mode of :mod:`adaug.sim.augmented` and a design variant) and the
+bounds past which a run is called divergent. :func:`run_scenario` simulates every run on the
+case's truth model (sampled-data loop, controller at ``T``), computes the metrics
+(:mod:`adaug.sim.metrics`) and checks the paper's claims as numbers. A divergent run is a
+result (``on_divergence="record"``), not an error.
+
+Every number of a scenario comes from :mod:`adaug.modeling.cases.parameters`: ``STATED``
+(what the paper prints: amplitudes, times, eq. (35)) and ``CHOICES["simulation"]`` (what it
+leaves open, with the reason). The truth models are those of :func:`get_case`, one per plant,
+never changed per scenario.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from adaug.errors import AdaugError, UnknownNameError
+from adaug.modeling.cases import CHOICES, STATED, get_case
+from adaug.sim import metrics as mt
+from adaug.sim.augmented import controller_function, sampled_controller
+from adaug.sim.loop import Simulator, plant_loop
+from adaug.sim.result import SimResult
+
+SCENARIO_NAMES = ("tracking", "disturbance", "regulation", "square-wave")
+_SIM = CHOICES["simulation"]
+_EXP = STATED["experiments"]
+
+
+def _c(name: str) -> float:
+    return _SIM[name].value
+
+
+def _e(name: str) -> float:
+    return _EXP[name].value
+
+
+# ------------------------------------------------------------------------ signals
+def square_wave(t: np.ndarray, *, t0: float, period: float, low: float, high: float
+                ) -> np.ndarray:
+    """``high`` during the first half of every period from ``t0``, ``low`` in the second."""
+    t = np.asarray(t, dtype=float)
+    return np.where(((t - t0) % period) < period / 2, high, low)
+
+
+def disturbance_35(t: np.ndarray) -> np.ndarray:
+    """``V_d(t)`` of eq. (35), V: ``0.5 sin t + 0.3 sin 2t + 0.2 sin 10t + 0.2 sin 15.7t +
+    0.2 sin 27.7t`` (coefficients from ``STATED["disturbance35"]``)."""
+    s = STATED["disturbance35"]
+    t = np.asarray(t, dtype=float)
+    return sum(s[f"a{i}"].value * np.sin(s[f"w{i}"].value * t) for i in range(1, 6))
+
+
+def _zero(t: np.ndarray) -> np.ndarray:
+    return np.zeros_like(np.asarray(t, dtype=float))
+
+
+# ------------------------------------------------------------------------ definitions
+@dataclass(frozen=True)
+class Run:
+    """One closed loop compared in a scenario.
+
+    Attributes
+    ----------
+    key : str
+        Name of the run in results and files (``<scenario>-<key>.npz``).
+    mode : {"adaptive", "linear", "open"}
+    variant : str or None
+        Design variant of :func:`adaug.synthesis.design.design_for_case`.
+    label : str
+        Legend text.
+    """
+
+    key: str
+    mode: str
+    variant: str | None = None
+    label: str = ""
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One experiment of one case on its truth model.
+
+    Attributes
+    ----------
+    case, name : str
+    figure : str
+        The paper's figures it reproduces.
+    t0, t_final : float
+        First and last sample time, s (the controller starts at ``t0``).
+    command : callable ``t -> y_c(t)``
+    disturbance : callable ``t -> d(t)`` (the truth's disturbance input, V or N)
+    gate_off : float or None
+        Time from which ``g = 0`` (the adaptive element switched off), s.
+    x0 : tuple of float
+        Initial truth state (order of ``truth.states``).
+    runs : tuple of Run
+    bounds : tuple of (signal, bound)
+        Divergence bounds (see :meth:`adaug.sim.Simulator.run`); non-finite values always are.
+    square_period : float or None
+        Period of a square-wave command, s (windows per level).
+    settle : float
+        Time from which "after the transient" windows start, s.
+    description : str
+        How the scenario is set up and where its numbers come from.
+    """
+
+    case: str
+    name: str
+    figure: str
+    t0: float
+    t_final: float
+    command: Callable[[np.ndarray], np.ndarray]
+    disturbance: Callable[[np.ndarray], np.ndarray]
+    x0: tuple[float, ...]
+    runs: tuple[Run, ...]
+    bounds: tuple[tuple[str, float], ...]
+    settle: float
+    gate_off: float | None = None
+    square_period: float | None = None
+    description: str = ""
+
+    def gate(self, t: np.ndarray) -> np.ndarray:
+        """``g(t)``: 1 while the adaptive element is on."""
+        t = np.asarray(t, dtype=float)
+        return np.ones_like(t) if self.gate_off is None else (t < self.gate_off).astype(float)
+
+    def controller_input(self, t: np.ndarray) -> np.ndarray:
+        """``w(t) = (y_c(t), g(t))``, shape (N, 2)."""
+        return np.stack([self.command(t), self.gate(t)], axis=1)
+
+    def runs_for(self, mode: str | None) -> tuple[Run, ...]:
+        if mode is None:
+            return self.runs
+        sel = tuple(r for r in self.runs if r.mode == mode)
+        if not sel:
+            raise UnknownNameError(
+                f"scenario {self.case}/{self.name} compares the modes "
+                f"{', '.join(sorted({r.mode for r in self.runs}))}, not {mode!r}")
+        return sel
+
+
+def _torsional_bounds(case: str) -> tuple[tuple[str, float], ...]:
+    b = _c("torsional_angle_bound")
+    return tuple((str(s), b) for s in get_case(case).truth.states[:3])
+
+
+def _torsional(case: str, figs: tuple[str, str]) -> dict[str, Scenario]:
+    n = get_case(case).truth.n
+    amp = math.radians(_e("torsional_square_amplitude"))
+    low = math.radians(_c("torsional_square_low"))
+    period = _c("torsional_square_period")
+    cmd = functools.partial(square_wave, t0=0.0, period=period, low=low, high=amp)
+    bounds = _torsional_bounds(case)
+    a, lin, opn = (Run("adaptive", "adaptive", None, "with adaptive element"),
+                   Run("linear", "linear", None, "linear controller only"),
+                   Run("open", "open", None, "open loop"))
+    return {
+        "tracking": Scenario(
+            case, "tracking", figs[0], 0.0, _c("torsional_tracking_horizon"), cmd, _zero,
+            (0.0,) * n, (a, lin), bounds, settle=0.0, square_period=period,
+            description=f"square wave {math.degrees(low):g} <-> {math.degrees(amp):g} deg, "
+                        f"period {period:g} s, from rest; no disturbance"),
+        "disturbance": Scenario(
+            case, "disturbance", figs[1], 0.0, _c("torsional_disturbance_horizon"), _zero,
+            disturbance_35, (0.0,) * n, (opn, lin, a), bounds,
+            settle=_c("torsional_disturbance_settle"),
+            description="y_c = 0, V_d of eq. (35) on the top disk through K_d, from rest"),
+    }
+
+
+def _cart() -> dict[str, Scenario]:
+    truth = get_case("cart-pendulum").truth
+    names = [str(s) for s in truth.states]
+    x0 = np.zeros(truth.n)
+    x0[names.index("theta")] = math.radians(_c("cart_theta0"))
+    t_on = _e("cart_controller_on")
+    bounds = (("x", _c("track_half_length")), ("theta", _c("theta_bound")))
+    low_bw = Run("linear", "linear", None, "low-bandwidth LQG alone")
+    high_bw = Run("linear-high-bandwidth", "linear", "high-bandwidth",
+                  "high-bandwidth LQG alone")
+    aug = Run("adaptive", "adaptive", None, "low-bandwidth LQG + NN")
+    period = 1.0 / _e("cart_square_frequency")
+    cmd = functools.partial(square_wave, t0=t_on, period=period, low=_c("cart_square_low"),
+                            high=_e("cart_square_amplitude"))
+    settle = t_on + _c("cart_settle")
+    return {
+        "regulation": Scenario(
+            "cart-pendulum", "regulation", "Figs. 10-11", t_on, _c("cart_regulation_horizon"),
+            _zero, _zero, tuple(x0), (low_bw, high_bw, aug),
+            bounds, settle=settle, gate_off=_e("cart_nn_off"),
+            description=f"y_c = 0, controller on at t = {t_on:g} s with theta = "
+                        f"{_c('cart_theta0'):g} deg, NN off (g = 0) from t = "
+                        f"{_e('cart_nn_off'):g} s"),
+        "square-wave": Scenario(
+            "cart-pendulum", "square-wave", "Figs. 12-13", t_on, t_on + period, cmd, _zero,
+            tuple(x0), (low_bw, aug), bounds, settle=settle, square_period=period,
+            description=f"square wave {_c('cart_square_low'):g} <-> "
+                        f"{_e('cart_square_amplitude'):g} m, {_e('cart_square_frequency'):g} "
+                        f"Hz, one period from t = {t_on:g} s"),
+    }
+
+
+@functools.cache
+def _all() -> dict[tuple[str, str], Scenario]:
+    out = {}
+    for case, figs in (("torsional-bottom", ("Fig. 4", "Fig. 5")),
+                       ("torsional-middle", ("Fig. 7", "Fig. 8"))):
+        out.update({(case, k): v for k, v in _torsional(case, figs).items()})
+    out.update({("cart-pendulum", k): v for k, v in _cart().items()})
+    return out
+
+
+def scenario_names(case: str) -> tuple[str, ...]:
+    """The scenarios of ``case``."""
+    names = tuple(n for c, n in _all() if c == case)
+    if not names:
+        cases = sorted({c for c, _ in _all()})
+        raise UnknownNameError(f"unknown case {case!r}; scenarios exist for {', '.join(cases)}")
+    return names
+
+
+def get_scenario(case: str, name: str) -> Scenario:
+    """The scenario ``name`` of ``case``; :class:`UnknownNameError` names the valid ones."""
+    valid = scenario_names(case)
+    if name not in valid:
+        raise UnknownNameError(f"unknown scenario {name!r} for {case}; use one of "
+                               f"{', '.join(valid)}")
+    return _all()[(case, name)]
+
+
+def all_scenarios() -> tuple[Scenario, ...]:
+    return tuple(_all().values())
+
+
+# ------------------------------------------------------------------------ running
+@functools.cache
+def _simulator(case: str, variant: str | None, mode: str):
+    from adaug.synthesis.design import design_for_case
+
+    design = design_for_case(case, variant)
+    sc = sampled_controller(design)
+    loop = plant_loop(get_case(case).truth, controller_function(sc, mode), design.T,
+                      substeps=int(_c("substeps")), record=list(sc.record_layout))
+    return sc, Simulator(loop, chunk=2000)
+
+
+def simulate_run(scn: Scenario, run: Run, *, t_final: float | None = None) -> SimResult:
+    """Simulate one run of a scenario (up to ``t_final``, default the scenario's horizon)."""
+    sc, sim = _simulator(scn.case, run.variant, run.mode)
+    res = sim.run(np.asarray(scn.x0), c0=sc.initial_state(), t0=scn.t0,
+                  t_final=scn.t_final if t_final is None else t_final,
+                  y_c=scn.controller_input, d=lambda t: scn.disturbance(t)[:, None],
+                  bounds=dict(scn.bounds), on_divergence="record")
+    meta = dict(res.metadata, case=scn.case, scenario=scn.name, run=run.key, mode=run.mode,
+                variant=run.variant, label=run.label)
+    return SimResult(res.t, dict(res.signals), meta)
+
+
+@dataclass(frozen=True, eq=False)
+class ScenarioResult:
+    """The runs of a scenario, their metrics and the claims checked on them."""
+
+    scenario: Scenario
+    results: Mapping[str, SimResult]
+    metrics: Mapping[str, dict]
+    claims: tuple[mt.Claim, ...] = field(default=())
+
+    def as_dict(self) -> dict:
+        return {"case": self.scenario.case, "scenario": self.scenario.name,
+                "metrics": mt.jsonable({k: dict(v) for k, v in self.metrics.items()}),
+                "claims": [c.as_dict() for c in self.claims]}
+
+    def save(self, out: str | Path, *, figure: bool = True) -> dict[str, Path]:
+        """Write ``<scenario>-<run>.npz`` per run, ``<scenario>-metrics.json`` and the figure."""
+        from adaug.io import write_atomic
+
+        out = Path(out)
+        try:
+            files = {k: r.save(out, f"{self.scenario.name}-{k}")
+                     for k, r in self.results.items()}
+        except OSError as exc:
+            raise AdaugError(f"cannot write {out}: {exc.strerror or exc}; choose a writable "
+                             "output directory") from exc
+        stem = f"{self.scenario.name}-{'-'.join(self.results)}"
+        mpath = out / f"{stem}-metrics.json"
+        write_atomic(mpath, json.dumps(self.as_dict(), indent=2))
+        files["metrics"] = mpath
+        if figure:
+            from adaug.sim.plots import plot_scenario
+
+            files["figure"] = plot_scenario(self, out / f"{self.scenario.case}-{stem}.png")
+        return files
+
+
+def _window(scn: Scenario, t: np.ndarray):
+    if scn.square_period is not None:
+        settled, ends = mt.level_windows(t, scn.t0, scn.square_period,
+                                         _c("level_settled_fraction"), _c("level_end_window"))
+        return settled & (t >= scn.settle), ends
+    end = scn.gate_off if scn.gate_off is not None else math.inf
+    return (t >= scn.settle) & (t < end), []
+
+
+def run_metrics(scn: Scenario, res: SimResult) -> dict:
+    """The metrics of one run (windows of the full horizon; a shorter run has fewer samples)."""
+    t = scn.t0 + _SIM["T"].value * np.arange(int(round((scn.t_final - scn.t0) / _c("T"))) + 1)
+    window, ends = _window(scn, t)
+    m = mt.common_metrics(res, window)
+    if scn.square_period is not None or scn.case != "cart-pendulum":
+        m.update(mt.tracking_metrics(res, window, ends))
+    if scn.case == "cart-pendulum":
+        m.update(mt.cart_metrics(res, window))
+    if scn.square_period is not None:
+        m["dominant_error_frequency"] = mt.dominant_frequency(res, window)
+    m["window_complete"] = mt.window_complete(res, window)
+    m["diverged"] = res.diverged
+    return m
+
+
+def run_scenario(scn: Scenario, modes: str | None = None, *,
+                 t_final: float | None = None) -> ScenarioResult:
+    """Simulate the runs of ``scn`` (those of ``modes`` only, when given) and check its claims.
+
+    ``t_final`` shortens the horizon (tests); claims are checked on what was simulated.
+    """
+    runs = scn.runs_for(modes)
+    if t_final is not None:
+        import dataclasses
+
+        scn = dataclasses.replace(scn, t_final=float(t_final))
+    results = {r.key: simulate_run(scn, r) for r in runs}
+    mets = {k: run_metrics(scn, r) for k, r in results.items()}
+    return ScenarioResult(scn, results, mets, tuple(check_claims(scn, mets)))
+
+
+# ------------------------------------------------------------------------ claims
+def _claim(text: str, measured: float, required: str, ok: bool, why_not: str) -> mt.Claim:
+    passed = bool(ok) and math.isfinite(measured)
+    return mt.Claim(text, float(measured), required, passed, "" if passed else why_not)
+
+
+def _ratio(a: float, b: float) -> float:
+    return a / b if b > 0 and math.isfinite(a) and math.isfinite(b) else math.nan
+
+
+def _div(m: dict) -> str:
+    return (f"the run diverged at t = {m['divergence_time']:.3f} s" if m["diverged"]
+            else "")
+
+
+def _design(case: str, variant: str | None = None):
+    return _simulator(case, variant, "linear")[0].design
+
+
+def _dc_gain_note(case: str) -> str:
+    true, seen = mt.adaptation_dc_gain(_design(case))
+    if seen > 0:
+        return ""
+    return (f"; diagnosis: the DC gain from a constant residual u_ad - Delta_1 to the "
+            f"adaptation signal E_hat^T P bbar of (22) is {seen:+.4g} with the observer's "
+            f"estimate against {true:+.4g} with the true error (the reduced observer's "
+            "steady-state bias under that unmeasured input), so at low frequency the weight law "
+            "integrates the wrong way; the adaptive loop diverges on the case's own linear "
+            "model too (no uncertainty), with or without u_dc")
+
+
+def check_claims(scn: Scenario, mets: Mapping[str, dict]) -> list[mt.Claim]:
+    """The paper's claims for ``scn`` that the simulated runs in ``mets`` allow to check."""
+    out: list[mt.Claim] = []
+    deg = math.degrees
+    a, lin, opn = mets.get("adaptive"), mets.get("linear"), mets.get("open")
+    key = (scn.case, scn.name)
+    if key == ("torsional-bottom", "tracking") and a and lin:
+        r = _ratio(lin["rms_error_settled"], a["rms_error_settled"])
+        out.append(_claim("Fig. 4: RMS(y - y_l) after the transient (last half of each level),"
+                          " linear-only / adaptive", r, ">= 5", r >= 5,
+                          _div(a) or f"the adaptive element reduces it {r:.2f}x, not 5x; "
+                          "the remaining error rings at "
+                          f"{a['dominant_error_frequency']:.3g} rad/s (a flexible mode), and "
+                          f"u_nn stays below {a['peak_u_nn']:.2g} V against u_dc "
+                          f"{a['peak_u_dc']:.2g} V: u_dc does the work"))
+        r = _ratio(a["steady_state_error"], lin["steady_state_error"])
+        out.append(_claim("Fig. 4: steady-state error (worst level end) removed: adaptive / "
+                          f"linear-only (linear-only {deg(lin['steady_state_error']):.3f} deg)",
+                          r, "<= 0.1", r <= 0.1,
+                          _div(a) or f"adaptive keeps {deg(a['steady_state_error']):.3f} deg"))
+    if key == ("torsional-middle", "tracking") and a and lin:
+        step = math.radians(_e("torsional_square_amplitude") - _c("torsional_square_low"))
+        ss = lin["steady_state_error"]
+        out.append(_claim("Fig. 7: linear-only stuck by stiction: its steady-state error / "
+                          "step (20 deg)", _ratio(ss, step), ">= 0.05",
+                          _ratio(ss, step) >= 0.05,
+                          _div(lin) or f"linear-only settles within {deg(ss):.3f} deg"))
+        r = _ratio(a["steady_state_error"], ss)
+        out.append(_claim("Fig. 7: adaptive removes the steady-state error: adaptive / "
+                          "linear-only", r, "<= 0.1", r <= 0.1,
+                          (_div(a) + _dc_gain_note(scn.case)) if a["diverged"]
+                          else f"adaptive keeps {deg(a['steady_state_error']):.3f} deg"))
+    if scn.name == "disturbance" and a and lin:
+        if scn.case == "torsional-bottom" and opn:
+            r = _ratio(a["rms_y"], lin["rms_y"])
+            out.append(_claim("Fig. 5: RMS(y) under V_d of (35), adaptive / linear-only", r,
+                              "<= 0.25", r <= 0.25,
+                              _div(a) or f"the adaptive element reduces it to {r:.2f}x"))
+            r = _ratio(lin["rms_y"], opn["rms_y"])
+            out.append(_claim("Fig. 5: RMS(y), linear-only / open loop", r, "< 1", r < 1,
+                              _div(lin) or "the linear controller does not reduce it"))
+        if scn.case == "torsional-middle":
+            r = _ratio(lin["rms_y"], a["rms_y"])
+            out.append(_claim("Fig. 8: RMS(y) under V_d of (35), linear-only / adaptive", r,
+                              ">= 2", r >= 2,
+                              (_div(a) + _dc_gain_note(scn.case)) if a["diverged"]
+                              else f"the adaptive element reduces it {r:.2f}x, not 2x"))
+    if key == ("cart-pendulum", "regulation"):
+        xb, thb = _e("cart_x_bound"), math.radians(_e("cart_theta_bound"))
+        if a:
+            ok = a["window_complete"]
+            why = (f"the augmented loop diverged at t = {a['divergence_time']:.3f} s, before the "
+                   f"NN is switched off at {scn.gate_off:g} s") if not ok else ""
+            out.append(_claim(f"Fig. 10: augmented, peak |x| [m] from t = {scn.settle:g} s to "
+                              "NN off", a["peak_x"], f"<= {xb:g}", ok and a["peak_x"] <= xb,
+                              why or f"peak |x| = {a['peak_x']:.3f} m"))
+            out.append(_claim(f"Fig. 11: augmented, peak |theta| [deg] from t = {scn.settle:g} s"
+                              " to NN off", deg(a["peak_theta"]), f"<= {deg(thb):g}",
+                              ok and a["peak_theta"] <= thb,
+                              why or f"peak |theta| = {deg(a['peak_theta']):.2f} deg"))
+            t_div = a["divergence_time"]
+            ok2 = a["diverged"] and t_div >= scn.gate_off
+            out.append(_claim("Figs. 10-11: switching the NN off makes the loop unstable: "
+                              "divergence time [s] (NN off at "
+                              f"{scn.gate_off:g} s)", t_div,
+                              f">= {scn.gate_off:g} (diverges after NN off)", ok2,
+                              "the loop diverged before the NN was switched off" if a["diverged"]
+                              else "the loop stays within its bounds after the NN is off"))
+        if lin:
+            out.append(_claim("text before eq. (47): the low-bandwidth LQG alone does not "
+                              "stabilise the truth model: divergence time [s]",
+                              lin["divergence_time"], "diverges within the horizon",
+                              lin["diverged"], "the low-bandwidth loop stays within its bounds"))
+        hb = mets.get("linear-high-bandwidth")
+        hb_v = next((r.variant for r in scn.runs if r.key == "linear-high-bandwidth"), None)
+        if hb:
+            out.append(_claim("text before eq. (47): the high-bandwidth LQG alone stabilises "
+                              "the truth model: peak |theta| [deg] after the transient",
+                              deg(hb["peak_theta"]) if not hb["diverged"] else math.nan,
+                              "no divergence over the horizon", not hb["diverged"],
+                              _div(hb) + "; the high-bandwidth controller on the frictionless "
+                              "linearised truth has an eigenvalue with real part "
+                              f"{mt.linear_truth_abscissa(scn.case, _design(scn.case, hb_v)):+.3g}"
+                              " 1/s (stable on model (45)): the unmodelled rod inertia and "
+                              "damping destabilise it"))
+    if key == ("cart-pendulum", "square-wave") and a:
+        thb = math.radians(_e("cart_theta_bound"))
+        ok = a["window_complete"]
+        out.append(_claim("Figs. 12-13: y_l tracked with bounded error, pendulum stabilised: "
+                          "peak |theta| [deg] after the transient", deg(a["peak_theta"]),
+                          f"<= {deg(thb):g} (the bound of Fig. 11) and no divergence",
+                          ok and a["peak_theta"] <= thb,
+                          _div(a) or f"peak |theta| = {deg(a['peak_theta']):.2f} deg"))
+    return out
+
+
+def scenario_text(sr: ScenarioResult, files: Mapping[str, Path] | None = None) -> str:
+    """A short human-readable summary: metrics per run, the claims, the files written."""
+    scn = sr.scenario
+    lines = [f"{scn.case} / {scn.name} ({scn.figure}): {scn.description}"]
+    for k, m in sr.metrics.items():
+        shown = ", ".join(f"{n} = {v:.4g}" for n, v in m.items()
+                          if isinstance(v, float) and math.isfinite(v))
+        state = (f"diverged at t = {m['divergence_time']:.3f} s" if m["diverged"]
+                 else "bounded")
+        lines.append(f"  {k}: {state}; {shown}")
+    for c in sr.claims:
+        lines.append(f"  [{'pass' if c.passed else 'FAIL'}] {c.claim}: measured "
+                     f"{c.measured:.4g}, required {c.required}"
+                     + (f" ({c.reason})" if c.reason else ""))
+    for k, f in (files or {}).items():
+        lines.append(f"  wrote {f}")
+    return "\n".join(lines)
+
+
+def simulation_report(out: str | Path, *, progress: bool = True) -> tuple[list[str], dict]:
+    """Run every scenario, save its files under ``out/sim/<case>/`` and describe it in Markdown.
+
+    Returns the Markdown lines (figures relative to ``out``, the claims table with the reason
+    of each failure) and a JSON-able summary ``{"passed", "total", "scenarios": [...]}``.
+    """
+    import sys
+    import time
+
+    out = Path(out)
+    scns = all_scenarios()
+    md = ["## Simulation of the experiments (Figs. 4-13)", "",
+          "Every scenario runs on the case's truth model (friction, flexible modes, mechanism) "
+          f"as a sampled-data loop (controller at T = {_c('T') * 1e3:g} ms, RK4 with "
+          f"{int(_c('substeps'))} sub-steps under zero-order hold). A run that leaves its "
+          "bounds (cart past the track ends, |theta| > pi/2, a disk beyond one revolution, a "
+          "non-finite value) is recorded as divergent at that time; the truth models are never "
+          "changed per scenario. Encoder quantisation and voltage limits are not simulated.",
+          ""]
+    rows, summary = [], []
+    for i, scn in enumerate(scns, 1):
+        if progress:
+            print(f"[sim {i}/{len(scns)}] {scn.case} / {scn.name} ...", file=sys.stderr,
+                  flush=True)
+        t_start = time.perf_counter()
+        sr = run_scenario(scn)
+        files = sr.save(out / "sim" / scn.case)
+        summary.append({**sr.as_dict(), "seconds": time.perf_counter() - t_start})
+        md += [f"### {scn.case} / {scn.name} ({scn.figure})", "", scn.description + ".", "",
+               f"![{scn.case} {scn.name}]({files['figure'].relative_to(out).as_posix()})", ""]
+        for k, m in sr.metrics.items():
+            state = (f"diverged at t = {m['divergence_time']:.3f} s" if m["diverged"]
+                     else "stays within its bounds")
+            md.append(f"- {k}: {state}")
+        md.append("")
+        rows += [(scn, c) for c in sr.claims]
+    n_pass = sum(c.passed for _, c in rows)
+    md += ["### Claims", "", f"{n_pass} of {len(rows)} claims reproduce.", "",
+           "| scenario | claim | measured | required | result | why not |",
+           "|---|---|---|---|---|---|"]
+    for scn, c in rows:
+        meas = f"{c.measured:.4g}" if math.isfinite(c.measured) else "n/a"
+        cells = [f"{scn.case} / {scn.name}", c.claim, meas, c.required,
+                 "pass" if c.passed else "**fail**", c.reason]
+        md.append("| " + " | ".join(x.replace("|", "\\|") for x in cells) + " |")
+    return md + [""], {"passed": n_pass, "total": len(rows), "scenarios": summary}

@@ -1,0 +1,311 @@
+"""The paper's experiments on the truth models: scenarios, metrics, claims, CLI, an independent
+check of the sampled-data loop against scipy's solve_ivp."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+import sympy as sp
+from scipy.integrate import solve_ivp
+
+from adaug.cli import main
+from adaug.errors import SimulationDiverged, UnknownNameError
+from adaug.modeling.cases import CHOICES, STATED, get_case
+from adaug.sim import Simulator, plant_loop
+from adaug.sim.augmented import controller_function, controller_step_numpy, sampled_controller
+from adaug.sim.metrics import level_windows
+from adaug.sim.scenarios import (
+    SCENARIO_NAMES,
+    all_scenarios,
+    disturbance_35,
+    get_scenario,
+    run_scenario,
+    scenario_names,
+    simulate_run,
+    simulation_report,
+)
+from adaug.synthesis.design import design_for_case
+
+SIM = CHOICES["simulation"]
+
+
+@pytest.fixture(scope="module")
+def results():
+    return {(s.case, s.name): run_scenario(s) for s in all_scenarios()}
+
+
+
+def _find(sr, text):
+    found = [c for c in sr.claims if text in c.claim]
+    assert len(found) == 1, [c.claim for c in sr.claims]
+    return found[0]
+
+
+# ------------------------------------------------------------------ definitions
+def test_every_case_has_its_scenarios():
+    assert scenario_names("torsional-bottom") == ("tracking", "disturbance")
+    assert scenario_names("torsional-middle") == ("tracking", "disturbance")
+    assert scenario_names("cart-pendulum") == ("regulation", "square-wave")
+    assert {s.name for s in all_scenarios()} == set(SCENARIO_NAMES)
+
+
+def test_bad_scenario_name_names_the_valid_ones():
+    with pytest.raises(UnknownNameError, match="unknown scenario 'fig4'.*tracking, disturbance"):
+        get_scenario("torsional-bottom", "fig4")
+    with pytest.raises(UnknownNameError, match="unknown case 'nope'"):
+        scenario_names("nope")
+
+
+def test_disturbance_is_eq_35():
+    t = np.array([0.3, 1.7, 4.0])
+    expected = (0.5 * np.sin(t) + 0.3 * np.sin(2 * t) + 0.2 * np.sin(10 * t)
+                + 0.2 * np.sin(15.7 * t) + 0.2 * np.sin(27.7 * t))
+    np.testing.assert_allclose(disturbance_35(t), expected, rtol=0, atol=1e-15)
+
+
+def test_scenario_signals():
+    tr = get_scenario("torsional-bottom", "tracking")
+    t = np.array([0.0, 9.99, 10.0, 19.99, 20.0])
+    amp = math.radians(STATED["experiments"]["torsional_square_amplitude"].value)
+    np.testing.assert_allclose(tr.command(t), [amp, amp, 0, 0, amp])
+    reg = get_scenario("cart-pendulum", "regulation")
+    off = STATED["experiments"]["cart_nn_off"].value
+    assert reg.t0 == STATED["experiments"]["cart_controller_on"].value
+    np.testing.assert_array_equal(reg.gate(np.array([reg.t0, off - 1e-3, off, off + 5])),
+                                  [1, 1, 0, 0])
+    assert reg.x0[1] == pytest.approx(math.radians(SIM["cart_theta0"].value))
+    assert dict(reg.bounds) == {"x": SIM["track_half_length"].value,
+                                "theta": pytest.approx(math.pi / 2)}
+    assert [r.key for r in reg.runs] == ["linear", "linear-high-bandwidth", "adaptive"]
+
+
+def test_level_windows_are_the_last_half_of_each_level():
+    t = np.arange(0, 40.0005, 0.001)
+    settled, ends = level_windows(t, 0.0, 20.0, 0.5, 0.5)
+    assert settled[(t > 5.01) & (t < 9.99)].all() and not settled[(t > 0.01) & (t < 4.99)].any()
+    assert len(ends) == 4
+    assert t[ends[0]].min() > 9.5 - 1e-9 and t[ends[0]].max() == pytest.approx(10.0)
+
+
+# ------------------------------------------------------------------ claims
+def test_bottom_tracking(results):
+    sr = results[("torsional-bottom", "tracking")]
+    a, lin = sr.metrics["adaptive"], sr.metrics["linear"]
+    assert not a["diverged"] and not lin["diverged"]
+    # reproduced: the friction-induced steady-state error (about 1.2 deg) is removed
+    ss = _find(sr, "steady-state error")
+    assert ss.passed and ss.measured < 0.1
+    assert math.degrees(lin["steady_state_error"]) > 1.0
+    assert math.degrees(a["steady_state_error"]) < 0.05
+    # not reproduced: the RMS reduction is about 3.5x, not >= 5x (a 16 rad/s mode rings)
+    rms = _find(sr, "RMS(y - y_l)")
+    assert 2.5 < rms.measured < 5 and not rms.passed and "not 5x" in rms.reason
+    assert 14 < a["dominant_error_frequency"] < 20  # the first flexible mode, 16 rad/s
+    assert a["peak_u_nn"] < 0.2 * a["peak_u_dc"]
+
+
+def test_bottom_disturbance(results):
+    sr = results[("torsional-bottom", "disturbance")]
+    m = sr.metrics
+    assert m["adaptive"]["rms_y"] < m["linear"]["rms_y"] < m["open"]["rms_y"]
+    lin_open = _find(sr, "linear-only / open loop")
+    assert lin_open.passed and lin_open.measured < 0.1
+    ada = _find(sr, "adaptive / linear-only")
+    assert 0.25 < ada.measured < 0.75 and not ada.passed and "reduces it to" in ada.reason
+
+
+def test_middle_disk(results):
+    sr = results[("torsional-middle", "tracking")]
+    stuck = _find(sr, "stuck by stiction")
+    assert stuck.passed and stuck.measured > 0.05
+    removed = _find(sr, "removes the steady-state error")
+    a = sr.metrics["adaptive"]
+    assert a["diverged"] and a["divergence_time"] < 1.0
+    assert not removed.passed and "diverged at t = " in removed.reason
+    assert "DC gain" in removed.reason and "-124.9" in removed.reason
+    sd = results[("torsional-middle", "disturbance")]
+    c = _find(sd, "linear-only / adaptive")
+    assert not c.passed and "diverged" in c.reason
+    assert sd.metrics["linear"]["rms_y"] < sd.metrics["open"]["rms_y"]
+
+
+def test_pendulum(results):
+    sr = results[("cart-pendulum", "regulation")]
+    m = sr.metrics
+    off = STATED["experiments"]["cart_nn_off"].value
+    # reproduced: the low-bandwidth LQG alone falls; with the NN it is held within the bounds
+    # of Figs. 10-11 until the NN is switched off, and then falls
+    low = _find(sr, "low-bandwidth LQG alone does not")
+    assert low.passed and m["linear"]["diverged"] and m["linear"]["divergence_time"] < off
+    assert _find(sr, "augmented, peak |x|").passed and m["adaptive"]["peak_x"] < 0.05
+    assert _find(sr, "augmented, peak |theta|").passed
+    assert math.degrees(m["adaptive"]["peak_theta"]) < 1.0
+    nn_off = _find(sr, "switching the NN off")
+    assert nn_off.passed and off < m["adaptive"]["divergence_time"] < scn_end(sr)
+    # not reproduced: the (chosen) high-bandwidth design is unstable on the linearised truth
+    hb = _find(sr, "high-bandwidth LQG alone stabilises")
+    assert not hb.passed and "real part +0.895" in hb.reason
+    sq = results[("cart-pendulum", "square-wave")]
+    c = _find(sq, "pendulum stabilised")
+    assert c.passed and not sq.metrics["adaptive"]["diverged"]
+    assert sq.metrics["adaptive"]["rms_x_error"] < 0.05
+    assert sq.metrics["linear"]["diverged"]
+
+
+def scn_end(sr):
+    return sr.scenario.t_final
+
+
+def test_every_claim_is_a_number_with_a_reason_when_it_fails(results):
+    for sr in results.values():
+        for c in sr.claims:
+            d = c.as_dict()
+            assert set(d) == {"claim", "measured", "required", "passed", "reason"}
+            assert isinstance(d["passed"], bool)
+            assert c.passed == (c.reason == "")
+
+
+# ------------------------------------------------------------------ divergence
+def test_divergence_is_recorded_at_the_first_sample_out_of_bounds(results):
+    res = results[("cart-pendulum", "regulation")].results["linear"]
+    x = res["y"][:, 0]
+    half = SIM["track_half_length"].value
+    assert res.diverged and res.metadata["divergence_signal"] == "x[x]"
+    assert abs(x[-1]) > half and np.all(np.abs(x[:-1]) <= half)
+    assert res.metadata["divergence_time"] == pytest.approx(res.t[-1])
+    scn = get_scenario("cart-pendulum", "regulation")
+    run = scn.runs[0]
+    from adaug.sim.scenarios import _simulator
+
+    sc, sim = _simulator(scn.case, run.variant, run.mode)
+    with pytest.raises(SimulationDiverged) as info:
+        sim.run(np.asarray(scn.x0), c0=sc.initial_state(), t0=scn.t0, t_final=scn.t_final,
+                y_c=scn.controller_input, bounds=dict(scn.bounds))
+    assert info.value.time == pytest.approx(res.t[-1]) and info.value.signal == "x[x]"
+
+
+# ------------------------------------------------------------------ independent check
+def test_linear_loop_matches_solve_ivp_of_the_truth():
+    """0.4 s of the bottom-disk linear loop (step command and V_d of (35)), sample by sample:
+    the controller in NumPy, the truth plant (lambdified from SymPy) by solve_ivp with the same
+    held u and V_d. Tolerance: 10x the engine's own RK4 error, estimated by Richardson
+    extrapolation (substeps 4 against 8: error ~ |x4 - x8| * 16/15), plus solve_ivp's."""
+    case = get_case("torsional-bottom")
+    truth = case.truth
+    design = design_for_case("torsional-bottom")
+    sc = sampled_controller(design)
+    T, n = design.T, 400
+    amp = math.radians(STATED["experiments"]["torsional_square_amplitude"].value)
+
+    def w(t):
+        return np.stack([np.full_like(t, amp), np.ones_like(t)], axis=1)
+
+    def d(t):
+        return disturbance_35(t)[:, None]
+
+    runs = {}
+    for sub in (4, 8):
+        loop = plant_loop(truth, controller_function(sc, "linear"), T, substeps=sub,
+                          record=list(sc.record_layout))
+        runs[sub] = Simulator(loop, chunk=500).run(np.zeros(truth.n), c0=sc.initial_state(),
+                                                   n_samples=n, y_c=w, d=d)
+    x4, x8 = runs[4]["x"], runs[8]["x"]
+    rk4_err = np.abs(x4 - x8).max(axis=0) * 16 / 15
+
+    Vd = truth.disturbances[0]
+    f = sp.lambdify((truth.states, truth.input, Vd), list(truth.subs_values(truth.dynamics)),
+                    "numpy")
+    h = sp.lambdify((truth.states,), [truth.subs_values(e) for _, e in truth.outputs], "numpy")
+    x, c = np.zeros(truth.n), sc.initial_state()
+    X = np.zeros((n, truth.n))
+    t_k = T * np.arange(n)
+    vd = disturbance_35(t_k)
+    for k in range(n):
+        X[k] = x
+        u, c, _ = controller_step_numpy(sc, c, np.array(h(x), dtype=float), [amp, 1.0],
+                                        "linear")
+        sol = solve_ivp(lambda t, s, u=u, v=vd[k]: f(s, u, v), (t_k[k], t_k[k] + T), x,
+                        method="DOP853", rtol=1e-11, atol=1e-13)
+        x = sol.y[:, -1]
+    tol = 10 * rk4_err + 1e-10
+    assert np.all(np.abs(X - x4).max(axis=0) <= tol), (np.abs(X - x4).max(axis=0), tol)
+    assert np.abs(X[:, 2]).max() > 0.01  # the loop really moved (a 20 deg step)
+
+
+# ------------------------------------------------------------------ CLI and report
+def test_run_json(tmp_path, capsys):
+    out = tmp_path / "sim"
+    assert main(["run", "torsional-bottom", "tracking", "--mode", "linear", "--out", str(out),
+                 "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["case"] == "torsional-bottom" and data["scenario"] == "tracking"
+    assert set(data["metrics"]) == {"linear"}
+    assert data["metrics"]["linear"]["steady_state_error"] > 0
+    assert isinstance(data["claims"], list)
+    with np.load(out / "tracking-linear.npz") as z:
+        for k in ("t", "y", "y_l", "y_c", "u", "u_ad", "u_lc"):
+            assert k in z.files
+    assert (out / "torsional-bottom-tracking-linear.png").stat().st_size > 1000
+
+
+def test_run_every_mode_and_claims_json(tmp_path, capsys):
+    assert main(["run", "torsional-bottom", "disturbance", "--out", str(tmp_path),
+                 "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert set(data["metrics"]) == {"open", "linear", "adaptive"}
+    for c in data["claims"]:
+        assert set(c) >= {"claim", "measured", "required", "passed"}
+        assert isinstance(c["passed"], bool)
+
+
+def test_run_bad_scenario_is_one_line(capsys):
+    assert main(["run", "torsional-bottom", "regulation"]) == 2
+    err = capsys.readouterr().err
+    assert "unknown scenario 'regulation' for torsional-bottom; use one of tracking, " \
+           "disturbance" in err
+    assert main(["run", "cart-pendulum", "regulation", "--mode", "open"]) == 2
+    assert "compares the modes adaptive, linear" in capsys.readouterr().err
+
+
+def test_simulation_report_lists_every_claim(tmp_path):
+    md, summary = simulation_report(tmp_path, progress=False)
+    text = "\n".join(md)
+    assert summary["total"] == text.count("| pass |") + text.count("| **fail** |")
+    assert summary["total"] >= 12
+    for s in all_scenarios():
+        assert f"### {s.case} / {s.name}" in text
+    assert (tmp_path / "sim" / "cart-pendulum").is_dir()
+    assert len(list((tmp_path / "sim").rglob("*.png"))) == len(all_scenarios())
+
+
+def test_short_horizon_changes_nothing_before_it():
+    scn = get_scenario("torsional-bottom", "tracking")
+    full = simulate_run(scn, scn.runs[1])
+    import dataclasses
+
+    short = simulate_run(dataclasses.replace(scn, t_final=2.0), scn.runs[1])
+    np.testing.assert_array_equal(short["y"], full["y"][:len(short)])
+
+
+def test_middle_disk_diagnosis_holds_on_its_own_model():
+    """The reason given for the middle disk: the weight law integrates the wrong way even on the
+    linear model the design was made for (no uncertainty at all), while the bottom disk's does
+    not; the DC gains of the adaptation signal say why."""
+    from adaug.sim.metrics import adaptation_dc_gain
+
+    true_m, seen_m = adaptation_dc_gain(design_for_case("torsional-middle"))
+    true_b, seen_b = adaptation_dc_gain(design_for_case("torsional-bottom"))
+    assert true_m > 0 > seen_m and true_b > 0 and seen_b > 0
+    scn = get_scenario("torsional-middle", "tracking")
+    for name, diverges in (("torsional-middle", True), ("torsional-bottom", False)):
+        model = get_case(name).model_plant
+        design = design_for_case(name)
+        sc = sampled_controller(design)
+        loop = plant_loop(model, controller_function(sc, "adaptive"), design.T,
+                          record=list(sc.record_layout))
+        res = Simulator(loop, chunk=500).run(np.zeros(model.n), c0=sc.initial_state(),
+                                             t_final=2.0, y_c=scn.controller_input,
+                                             d=np.zeros(0), bounds={"x": 10.0},
+                                             on_divergence="record")
+        assert res.diverged is diverges, name
