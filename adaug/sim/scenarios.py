@@ -28,8 +28,6 @@ import numpy as np
 from adaug.errors import AdaugError, UnknownNameError
 from adaug.modeling.cases import CHOICES, STATED, get_case
 from adaug.sim import metrics as mt
-from adaug.sim.augmented import controller_function, sampled_controller
-from adaug.sim.loop import Simulator, plant_loop
 from adaug.sim.result import SimResult
 
 SCENARIO_NAMES = ("tracking", "disturbance", "regulation", "square-wave")
@@ -246,13 +244,11 @@ def all_scenarios() -> tuple[Scenario, ...]:
 # ------------------------------------------------------------------------ running
 @functools.cache
 def _simulator(case: str, variant: str | None, mode: str):
+    from adaug.sim.design_loop import design_simulator
     from adaug.synthesis.design import design_for_case
 
-    design = design_for_case(case, variant)
-    sc = sampled_controller(design)
-    loop = plant_loop(get_case(case).truth, controller_function(sc, mode), design.T,
-                      substeps=int(_c("substeps")), record=list(sc.record_layout))
-    return sc, Simulator(loop, chunk=2000)
+    return design_simulator(design_for_case(case, variant), get_case(case).truth, mode,
+                            substeps=int(_c("substeps")))
 
 
 def simulate_run(scn: Scenario, run: Run, *, t_final: float | None = None) -> SimResult:
