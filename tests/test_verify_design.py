@@ -58,8 +58,9 @@ def test_gamma1_tolerance_against_a_frequency_sweep():
 def test_cart_design_passes_every_required_check():
     checks = verify_case("cart-pendulum")
     assert all_required_hold(checks)
-    info = [c for c, req in checks if not req]
-    assert [c.status for c in info] == ["violated"]  # non-minimum phase, as the paper says
+    info = {c.name.split(" (")[0]: c for c, req in checks if not req}
+    assert info["minimum phase"].status == "violated"  # non-minimum phase, as the paper says
+    assert info["ultimate bound"].holds
 
 
 def test_verify_command_exit_status_and_json(capsys):

@@ -42,8 +42,10 @@ from adaug.verify.lyapunov import (
 )
 from adaug.verify.paper_check import Claim, paper_check, paper_check_text
 from adaug.verify.result import CheckResult
+from adaug.verify.ultimate import reference_state_gain, ultimate_bound
 
 __all__ = [
+    "reference_state_gain", "ultimate_bound",
     "Claim", "all_required_hold", "design_checks", "gamma1_tolerance", "paper_check",
     "paper_check_text", "relative_degree_on_region", "verify_case", "verify_text",
     "Bound", "CheckResult", "Gamma1Result", "LyapunovSolutions", "assumption1", "assumption2",

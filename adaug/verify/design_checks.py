@@ -12,6 +12,7 @@ from adaug.verify.assumptions import check_case
 from adaug.verify.interval import maximize, minimize
 from adaug.verify.lyapunov import hurwitz, lyapunov_lmi, max_gamma1_bounded_real, observable
 from adaug.verify.result import CheckResult
+from adaug.verify.ultimate import ultimate_bound
 
 
 def _named(result: CheckResult, name: str) -> CheckResult:
@@ -105,8 +106,22 @@ def verify_case(name: str, design=None) -> list[tuple[CheckResult, bool]]:
                          detail=a3.detail + f"; gamma_1,max = {gmax:.4g} from the "
                          "bounded-real lemma on (Abar, B) of (14)")
     checks.append((a3, True))
+    checks.append((_ultimate(case, design, a3, use_g1), False))
     checks.append((a["minimum_phase"], False))
     return checks
+
+
+def _ultimate(case, design, a3: CheckResult, gamma1: float | None) -> CheckResult:
+    from adaug.modeling.cases import CHOICES, STATED
+
+    ver = CHOICES["verification"]
+    exp = STATED["experiments"]
+    y_c_max = (exp["cart_square_amplitude"].value if case.name == "cart-pendulum"
+               else np.deg2rad(exp["torsional_square_amplitude"].value))
+    g2 = a3.numbers.get("gamma2", 0.0) if gamma1 is not None else 0.0
+    return ultimate_bound(design, M_bar=ver["M_bar"].value, eps_star=ver["eps_star"].value,
+                          y_c_max=float(y_c_max), gamma1=gamma1 or 0.0,
+                          gamma2=float(g2) if np.isfinite(float(g2)) else 0.0)
 
 
 def verify_text(name: str, checks: list[tuple[CheckResult, bool]]) -> str:

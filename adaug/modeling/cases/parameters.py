@@ -282,6 +282,13 @@ CHOICES: dict[str, dict[str, Choice]] = {
                       "(position dependence of Psi)"),
         "pitch": Choice(3.0e-3, "m", "rack tooth pitch of the ripple"),
     },
+    "verification": {
+        "M_bar": Choice(1.0, "V", "assumed bound of the ideal NN output weights of Theorem 1 "
+                        "(they exist, their size is not known); used only by the ultimate-bound "
+                        "estimate of adaug verify"),
+        "eps_star": Choice(0.1, "V", "assumed NN reconstruction error bound of Theorem 1; "
+                           "used only by the ultimate-bound estimate"),
+    },
     "simulation": {
         "T": Choice(1.0e-3, "s", "controller sample time: 1 kHz, well above 10x the fastest "
                     "observer pole (about 476 rad/s = 76 Hz, middle disk)"),
@@ -301,6 +308,43 @@ CHOICES: dict[str, dict[str, Choice]] = {
         "torsional_u_max": Choice(10.0, "V", "DAC/amplifier limit of the motor voltage"),
         "cart_u_max": Choice(6.0, "V", "motor voltage limit of the cart amplifier"),
         "track_half_length": Choice(0.4, "m", "usable half-length of the cart track"),
+        # faults (adaug.sim.faults): defaults of `adaug run ... --fault NAME`, and pass criteria
+        "fault_seed": Choice(0, "1", "seed of the pseudo-random fault sequences (noise, "
+                             "jitter, random initial weights): reruns are bit-identical"),
+        "fault_noise_quanta": Choice(1.0, "1", "white sensor noise std in encoder quanta of "
+                                     "each output: noise of the order of the resolution"),
+        "fault_quantisation": Choice(1.0, "1", "encoder quantum as a multiple of the stated "
+                                     "resolutions (1: the encoders of the paper)"),
+        "fault_rate_limit": Choice(200.0, "V/s", "slew-rate limit of the amplifier output: "
+                                   "full scale (10 V) in 50 ms, slower than the 1 ms sample"),
+        "fault_delay": Choice(1, "samples", "one sample of computation delay: u_k is applied "
+                              "at t_(k+1)"),
+        "fault_jitter": Choice(0.5, "1", "largest extra delay of the input update, as a "
+                               "fraction of T (uniform in [0, value] per sample)"),
+        "fault_dropout": Choice(0.1, "s", "length of a sensor dropout (last value held): 100 "
+                                "samples, a few % of the dominant time constant"),
+        "fault_mass_step": Choice(20.0, "%", "step in the driven mass: bottom disk inertia J3 "
+                                  "(torsional) or cart mass M (cart) +20 %, e.g. a load added"),
+        "fault_nn_init": Choice(0.1, "1", "std of normally distributed initial NN weights M and "
+                                "N (the designs start from M = 0, N uniform in +-0.1)"),
+        "fault_gate_off": Choice(1.0, "s", "the adaptive element switched off (g = 0) for 1 s "
+                                 "and back on"),
+        "fault_event_time": Choice(5.0, "s", "time after the controller starts at which a "
+                                   "dropout, mass step or gate switch happens"),
+        "fault_torsional_horizon": Choice(12.0, "s", "fault runs of torsional tracking: the "
+                                          "first level, its fall at 10 s and 2 s after it"),
+        "fault_cart_horizon": Choice(12.0, "s", "fault runs of cart regulation: 12 s after the "
+                                     "controller starts, before the NN is switched off"),
+        "fault_error_factor": Choice(2.0, "1", "pass criterion: peak |y - y_l| under a fault "
+                                     "<= 2 x the fault-free peak + 5 encoder quanta"),
+        "fault_error_quanta": Choice(5.0, "1", "encoder quanta allowed on top of 2 x the "
+                                     "fault-free peak error (what quantisation alone adds)"),
+        "fault_weight_factor": Choice(3.0, "1", "pass criterion: peak ||M|| + ||N||_F <= 3 x "
+                                      "max(fault-free peak, initial norm): sigma-modification "
+                                      "keeps the weights in a bounded set"),
+        "T_lambda_max": Choice(1.0, "1", "a design's sample time must satisfy T |lambda| <= 1 "
+                               "for the fastest eigenvalue of Abar and of the observer: at "
+                               "least one sample per time constant of the fastest mode"),
         "torsional_square_low": Choice(0.0, "deg", "the 20 deg square wave read as levels 0 and "
                                        "20 deg (a step of 20 deg from rest), not +-20 deg: the "
                                        "paper says '20 deg' and Fig. 4 starts from rest"),
