@@ -60,7 +60,14 @@ def test_cart_design_passes_every_required_check():
     assert all_required_hold(checks)
     info = {c.name.split(" (")[0]: c for c, req in checks if not req}
     assert info["minimum phase"].status == "violated"  # non-minimum phase, as the paper says
-    assert info["ultimate bound"].holds
+    # the Lyapunov estimate needs lambda_min(Q) > 2 ||P B|| gamma_1; with this design's P and
+    # gamma_1 = 0.9 gamma_1,max from the bounded-real lemma it does not close
+    d = design_for_case("cart-pendulum")
+    ub = info["ultimate bound"]
+    PB = np.linalg.norm(d.P @ d.reference.B_unmatched, 2)
+    lam_Q = np.linalg.eigvalsh(d.Q).min()
+    assert 2 * PB * ub.numbers["gamma1"] > lam_Q
+    assert ub.status == "inconclusive" and "too large" in ub.detail
 
 
 def test_verify_command_exit_status_and_json(capsys):
