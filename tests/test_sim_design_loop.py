@@ -30,3 +30,20 @@ def test_plant_outputs_must_match_the_design(bottom):
     cart = get_case("cart-pendulum").truth
     with pytest.raises(DimensionError, match="reads 1 measured output.*has 2"):
         simulate_design(design, cart, t_final=1.0)
+
+
+def test_fixed_point_mode_converges_and_reports_when_it_does_not(bottom):
+    import dataclasses
+
+    from adaug.errors import AssumptionViolated
+
+    design, plant = bottom
+    fp = dataclasses.replace(design, nn=dataclasses.replace(design.nn, u_in_eta="fixed-point",
+                                                            fixed_point_maxiter=30))
+    res = simulate_design(fp, plant, t_final=1.0, y_c=0.2)
+    assert np.all(res["fp_step"] <= 1e-10 * np.maximum(1, np.abs(res["u"])))
+    # one iteration cannot converge once the weights act on u(t): reported with the time
+    one = dataclasses.replace(fp, nn=dataclasses.replace(fp.nn, fixed_point_maxiter=1,
+                                                         fixed_point_tol=1e-300))
+    with pytest.raises(AssumptionViolated, match=r"did not converge in 1 iterations at t = "):
+        simulate_design(one, plant, t_final=1.0, y_c=0.2)

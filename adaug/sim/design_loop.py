@@ -11,7 +11,7 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from adaug.errors import DimensionError
+from adaug.errors import AssumptionViolated, DimensionError
 from adaug.modeling.cases import CHOICES
 from adaug.modeling.plant import SymbolicPlant
 from adaug.sim.augmented import SampledController, controller_function, sampled_controller
@@ -101,5 +101,32 @@ def simulate_design(design, plant: SymbolicPlant, *, t_final: float, y_c: Signal
         return (np.reshape(df(t), (len(t), nd)) if nd else np.zeros((len(t), 0)))
 
     x0 = np.zeros(plant.n) if x0 is None else np.asarray(x0, dtype=float)
-    return sim.run(x0, c0=sc.initial_state(), t0=t0, t_final=t_final, y_c=w, d=dist,
-                   bounds=bounds, on_divergence=on_divergence)
+    res = sim.run(x0, c0=sc.initial_state(), t0=t0, t_final=t_final, y_c=w, d=dist,
+                  bounds=bounds, on_divergence=on_divergence)
+    check_fixed_point(design, res)
+    return res
+
+
+def check_fixed_point(design, res: SimResult) -> None:
+    """With ``u_in_eta = "fixed-point"``, raise if the unrolled iteration did not converge.
+
+    Raises
+    ------
+    AssumptionViolated
+        At the first sample whose last iteration step exceeds the tolerance: the map
+        ``u -> u_lc - u_nn(eta(u))`` is not a contraction there (Assumption 2 for the network).
+    """
+    nn = design.nn
+    if nn.u_in_eta != "fixed-point" or nn.n_u == 0:
+        return
+    step = np.asarray(res["fp_step"], dtype=float).reshape(-1)
+    u = np.asarray(res["u"], dtype=float).reshape(-1)
+    bad = np.flatnonzero(~(step <= nn.fixed_point_tol * np.maximum(1.0, np.abs(u))))
+    if bad.size:
+        k = int(bad[0])
+        raise AssumptionViolated(
+            f"the fixed-point iteration for u(t) in eta did not converge in "
+            f"{nn.fixed_point_maxiter} iterations at t = {res.t[k]:.4g} s (last step "
+            f"{step[k]:.3g}): u -> u_lc - u_nn(eta(u)) is not a contraction there (Assumption 2 "
+            "for the network); use u_in_eta='previous' or reduce the weights' gain on u(t)"
+        )
