@@ -57,6 +57,23 @@ def _verify(args: argparse.Namespace) -> tuple[object, str]:
     return data, verify_text(args.case + (f" ({args.variant})" if args.variant else ""), checks)
 
 
+def _montecarlo(args: argparse.Namespace) -> tuple[object, str]:
+    from adaug.sim.montecarlo import run_campaign
+
+    camp = run_campaign(args.case, args.scenario, samples=args.samples, seed=args.seed,
+                        spreads=args.param or (), mode=args.mode, workers=args.workers,
+                        t_final=args.t_final, scheduler=args.scheduler)
+    path = camp.save(Path(args.out))
+    summ = camp.summary() | {"table": str(path)}
+    text = (f"{camp.case} / {camp.scenario} ({camp.mode}): {summ['samples']} runs, seed "
+            f"{camp.seed}, spreads {', '.join(summ['spreads']) or 'none'}\n"
+            f"within bounds: {summ['fraction_within_bounds']:.1%}; worst by {summ['metric']}: "
+            + ", ".join(f"run {w['run']}" + (" (diverged)" if w["diverged"] else
+                                             f" {w.get(summ['metric'], float('nan')):.4g}")
+                        for w in summ["worst"]) + f"\ntable: {path}")
+    return summ, text
+
+
 def _paper_check(args: argparse.Namespace) -> tuple[object, str]:
     from adaug.verify.paper_check import paper_check, paper_check_text
 
@@ -65,9 +82,19 @@ def _paper_check(args: argparse.Namespace) -> tuple[object, str]:
 
 
 def _run(args: argparse.Namespace) -> tuple[object, str]:
+    from adaug.io import check_writable_dir
     from adaug.sim.scenarios import get_scenario, run_scenario, scenario_text
 
-    sr = run_scenario(get_scenario(args.case, args.scenario), args.mode)
+    scn = get_scenario(args.case, args.scenario)
+    if args.fault:
+        from adaug.sim.faults import check_faults, run_scenario_with_faults
+
+        faults = check_faults(args.fault, args.case)
+    check_writable_dir(Path(args.out))
+    if args.fault:
+        sr = run_scenario_with_faults(scn, faults, args.mode)
+    else:
+        sr = run_scenario(scn, args.mode)
     files = sr.save(Path(args.out))
     data = sr.as_dict()
     data["files"] = {k: str(v) for k, v in files.items()}
@@ -141,6 +168,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("case", choices=CASE_NAMES, metavar="CASE",
                    help=f"one of {', '.join(CASE_NAMES)}")
     p.add_argument("--variant", default=None, help="design variant (see adaug design)")
+    p = _add(sub, "montecarlo", _montecarlo,
+             "run a scenario over random spreads of truth-model parameters (fixed design)")
+    p.add_argument("case", choices=CASE_NAMES, metavar="CASE",
+                   help=f"one of {', '.join(CASE_NAMES)}")
+    p.add_argument("scenario", metavar="SCENARIO", help="a scenario of the case (adaug run)")
+    p.add_argument("--samples", type=int, required=True, help="number of runs")
+    p.add_argument("--seed", type=int, default=0, help="seed of the campaign (default 0)")
+    p.add_argument("--param", action="append", metavar="NAME=DIST",
+                   help="factor on a truth parameter: NAME=normal(m,s) or NAME=uniform(a,b); "
+                        "repeatable")
+    p.add_argument("--workers", type=int, default=1, help="threads (results do not depend "
+                   "on it)")
+    p.add_argument("--mode", default="adaptive", help="the scenario's run to perturb")
+    p.add_argument("--t-final", type=float, default=None, dest="t_final",
+                   help="shorter horizon (s, absolute time)")
+    p.add_argument("--out", default="results/montecarlo.csv", help="the table (CSV)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="run the batches on a Dask distributed cluster (tcp://host:port; "
+                        "pip install 'adaug[cluster]')")
     _add(sub, "paper-check", _paper_check,
          "audit the paper: derive every stated number again and say where it disagrees")
     p = _add(sub, "run", _run,
@@ -157,6 +203,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="results/sim",
                    help="output directory for the .npz, metrics JSON and figure "
                         "(default: results/sim)")
+    p.add_argument("--fault", action="append", default=[], metavar="NAME[=VALUE]",
+                   help="inject a fault (repeatable): noise, quantisation, saturation, "
+                        "rate-limit, delay, jitter, dropout, mass-step, nn-init, gate; the "
+                        "default value is CHOICES['simulation']['fault_*'] (see "
+                        "adaug.sim.faults)")
     p = _add(sub, "export-fmu", _export_fmu,
              "export a case as an FMI 2.0/3.0 Co-Simulation FMU (closed loop or controller), "
              "with its C sources")

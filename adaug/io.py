@@ -26,3 +26,26 @@ def write_atomic(path: Path, data: str | bytes) -> None:
         raise AdaugError(
             f"cannot write {path}: {exc.strerror or exc}; choose a writable output directory"
         ) from exc
+
+
+def check_writable_dir(path: Path) -> None:
+    """Create ``path`` (and its parents) and check that a file can be written in it.
+
+    Raises
+    ------
+    AdaugError
+        Naming the directory and the reason, before any long computation starts.
+    """
+    path = Path(path)
+    try:
+        if path.exists() and not path.is_dir():
+            raise NotADirectoryError(20, "it is a file, not a directory")
+        path.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path, prefix=".adaug-write-test.")
+        os.close(fd)
+        os.unlink(tmp)
+    except OSError as exc:
+        raise AdaugError(
+            f"cannot write to the output directory {path}: {exc.strerror or exc}; choose a "
+            "writable directory (--out / -o)"
+        ) from exc

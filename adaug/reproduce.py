@@ -19,8 +19,10 @@ from adaug.sim.scenarios import simulation_report
 from adaug.verify.design_checks import all_required_hold, verify_case
 from adaug.verify.paper_check import paper_check
 
-NOT_YET = ("encoder quantisation, voltage limits and the other faults of the reliability "
-           "issue are not simulated", "Monte-Carlo campaigns")
+NOT_YET = ("Monte-Carlo campaigns",)
+
+#: the fault tables of ``adaug reproduce`` (short horizons, adaug.sim.faults)
+FAULT_RUNS = (("torsional-bottom", "tracking"), ("cart-pendulum", "regulation"))
 
 
 def reproduce(out: Path, *, progress: bool = True) -> tuple[dict, str]:
@@ -40,6 +42,7 @@ def reproduce(out: Path, *, progress: bool = True) -> tuple[dict, str]:
         verified[name] = verify_case(name)
     ident = identify_torsional()
     sim_md, sim_summary = simulation_report(out, progress=progress)
+    fault_md, fault_rows = _fault_section(progress)
     md = ["# adaug reproduce", "",
           "## Not yet reproduced", "",
           "This version of adaug does not yet contain: " + "; ".join(NOT_YET) + ".", "",
@@ -67,17 +70,20 @@ def reproduce(out: Path, *, progress: bool = True) -> tuple[dict, str]:
            "| id | agrees | claim | evidence |", "|---|---|---|---|"]
     md += [f"| {c.id} | {'yes' if c.agrees else '**no**'} | {c.claim} | "
            f"{c.evidence.replace('|', '/')} |" for c in claims]
-    md += [""] + sim_md
+    md += [""] + sim_md + fault_md
     for name, d in derivations.items():
         md += ["", f"## {name}", "", "```", derive_text(d), "```"]
     write_atomic(out / "report.md", "\n".join(md) + "\n")
     write_atomic(out / "derivations.json", json.dumps(derivations, indent=2))
     write_atomic(out / "paper-check.json", json.dumps([c.as_dict() for c in claims], indent=2))
     write_atomic(out / "simulation.json", json.dumps(sim_summary, indent=2))
+    write_atomic(out / "faults.json", json.dumps(fault_rows, indent=2, default=str))
     summary = {"out": str(out), "report": str(out / "report.md"), "cases": list(CASE_NAMES),
                "paper_check": {"agree": sum(c.agrees for c in claims), "total": len(claims)},
                "simulation": {"passed": sim_summary["passed"], "total": sim_summary["total"]},
                "verify": {n: all_required_hold(c) for n, c in verified.items()},
+               "faults": {k: {"passed": sum(r["passed"] for r in v[1:]), "total": len(v) - 1}
+                          for k, v in fault_rows.items()},
                "not_yet_reproduced": list(NOT_YET)}
     text = (f"wrote {out / 'report.md'} and {out / 'derivations.json'}\n"
             f"reproduced: modeling of {', '.join(CASE_NAMES)}; paper audit "
@@ -88,3 +94,23 @@ def reproduce(out: Path, *, progress: bool = True) -> tuple[dict, str]:
                 for n, c in verified.items()) + "\n"
             f"not in this version: {'; '.join(NOT_YET)}")
     return summary, text
+
+
+def _fault_section(progress: bool) -> tuple[list[str], dict[str, list[dict]]]:
+    """The fault tables of :data:`FAULT_RUNS` (Markdown lines, rows by ``case/scenario``)."""
+    from adaug.sim.faults import __doc__ as faults_doc
+    from adaug.sim.faults import default_horizon, fault_table, fault_table_markdown
+
+    md = ["## Faults (adaug.sim.faults)", "",
+          "Each fault at its default value (CHOICES['simulation']['fault_*']) injected into the "
+          "adaptive loop on the truth model, against the fault-free run over the same short "
+          "horizon. " + faults_doc.split("\n\n")[-1].replace("\n", " ").strip(), ""]
+    rows = {}
+    for case, scenario in FAULT_RUNS:
+        if progress:
+            print(f"faults: {case} / {scenario} ...", file=sys.stderr, flush=True)
+        r = fault_table(case, scenario)
+        rows[f"{case}/{scenario}"] = r
+        md += [f"Horizon: t = {default_horizon(case, scenario):g} s.", ""]
+        md += fault_table_markdown(case, scenario, r)
+    return md, rows

@@ -93,6 +93,9 @@ class ParameterSet(Mapping):
             f"unknown parameter {name!r}; known: {', '.join(p.name for p in self.items_)}"
         )
 
+    def __contains__(self, key) -> bool:
+        return self._key(key) in {p.name for p in self.items_}
+
     def __iter__(self):
         return (p.name for p in self.items_)
 

@@ -503,7 +503,8 @@ def simulation_report(out: str | Path, *, progress: bool = True) -> tuple[list[s
           f"{int(_c('substeps'))} sub-steps under zero-order hold). A run that leaves its "
           "bounds (cart past the track ends, |theta| > pi/2, a disk beyond one revolution, a "
           "non-finite value) is recorded as divergent at that time; the truth models are never "
-          "changed per scenario. Encoder quantisation and voltage limits are not simulated.",
+          "changed per scenario. Encoder quantisation, voltage limits and the other faults are not "
+          "simulated in these runs; they are in the fault tables below (adaug.sim.faults).",
           ""]
     rows, summary = [], []
     for i, scn in enumerate(scns, 1):

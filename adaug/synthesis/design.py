@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from adaug.errors import DimensionError, UnknownNameError
+from adaug.errors import DimensionError, ParameterError, UnknownNameError
 from adaug.modeling.cases.registry import get_case
 from adaug.modeling.linear_normal_form import LinearNormalForm
 from adaug.synthesis import cases
@@ -78,6 +78,7 @@ class AugmentedDesign:
         if not (math.isfinite(self.T) and self.T > 0):
             raise DimensionError(f"the sample time T must be finite and > 0 s; found {self.T}")
         self.nn.delay_steps(self.T)
+        _check_sample_time(self.T, self.reference.Abar, self.observer.error_matrix)
         p = self.C_meas.shape[0]
         if max(self.nn.outputs) >= p:
             raise DimensionError(f"nn.outputs {self.nn.outputs} refer to measured outputs that "
@@ -94,6 +95,24 @@ class AugmentedDesign:
     def usable(self) -> bool:
         """True when ``Abar`` is Hurwitz (the design's stability argument applies)."""
         return self.reference.hurwitz and self.lyapunov is not None
+
+
+def _check_sample_time(T: float, Abar: np.ndarray, observer_matrix: np.ndarray) -> None:
+    """``T |lambda| <= CHOICES["simulation"]["T_lambda_max"]`` for the fastest eigenvalue of
+    ``Abar`` and of the observer error dynamics; :class:`ParameterError` otherwise."""
+    from adaug.modeling.cases.parameters import CHOICES
+
+    bound = CHOICES["simulation"]["T_lambda_max"].value
+    for what, A in (("Abar", Abar), ("the observer error matrix", observer_matrix)):
+        A = np.asarray(A, dtype=float)
+        if A.size == 0:
+            continue
+        lam = float(np.abs(np.linalg.eigvals(A)).max())
+        if T * lam > bound:
+            raise ParameterError(
+                f"sample time T = {T:g} s is too long for the fastest eigenvalue of {what} "
+                f"(|lambda| = {lam:.4g} 1/s): T |lambda| = {T * lam:.3g} > {bound:g}; use "
+                f"T <= {bound / lam:.3g} s or slower observer poles")
 
 
 def augmented_design(model: LinearNormalForm, controller: LinearController, C_meas=None, *,

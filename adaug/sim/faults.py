@@ -1,0 +1,478 @@
+"""Faults injected into the paper's closed loops, and the table of how each loop copes.
+
+A fault is a name and a value (``adaug run CASE SCENARIO --fault NAME[=VALUE]``; the
+defaults and their reasons are ``CHOICES["simulation"]["fault_*"]``):
+
+``noise``         white sensor noise, std = value x the encoder quantum of each output
+``quantisation``  encoders of value x the stated resolutions (cart 0.05 mm, pendulum 0.09 deg,
+                  torsional 2 pi / 16000 rad)
+``saturation``    voltage limit ``|u| <= value`` V (default the case's ``*_u_max``)
+``rate-limit``    slew-rate limit ``|du/dt| <= value`` V/s
+``delay``         one sample of computation delay (value must be 1): ``u_k`` acts from t_(k+1)
+``jitter``        a random extra delay ``delta_k`` ~ U[0, value] (fraction of T) of each input
+                  update. The engine holds every input over a fixed step ``T``, so the update
+                  is modelled by its sample average: the plant sees
+                  ``(1 - delta_k) u_k + delta_k u_(k-1)`` over the sample (the same impulse
+                  over the sample as ``u_(k-1)`` for ``delta_k T`` followed by ``u_k``)
+``dropout``       the measurements freeze at their last value for value s
+``mass-step``     the driven mass steps by +value %: bottom disk inertia ``J3`` (torsional) or
+                  cart mass ``M``. The loop is compiled once with the plant parameters as a
+                  run input (:func:`adaug.sim.plant_loop` ``parameters_as_input=True``); the
+                  run is simulated up to the event with the nominal values and continued from
+                  its final plant and controller state with the stepped ones
+``nn-init``       NN weights ``M, N`` drawn from N(0, value^2) (seeded) instead of the design's
+``gate``          the adaptive element switched off (``g = 0``) for value s, then back on
+
+``dropout``, ``mass-step`` and ``gate`` happen ``fault_event_time`` after the controller
+starts. Measurement and actuator faults are one CasADi wrapper around the sampled controller
+of :mod:`adaug.sim.augmented` (:func:`fault_controller`): every fault's data (noise sequence,
+quanta, dropout flag, delay fraction, limits) enters as extra columns of the controller's
+command input ``w``, so one compiled loop per case and mode serves every fault and every
+combination of them; the pseudo-random sequences are drawn in NumPy from
+``numpy.random.default_rng((seed, k))``, one stream per fault, so a seed gives bit-identical
+runs.
+
+:func:`fault_table` runs the fault-free loop and each fault on a scenario (short horizons,
+``fault_*_horizon``) and checks three criteria per fault: no divergence (the scenario's
+bounds); peak ``|y - y_l|`` at most ``fault_error_factor`` x the fault-free peak plus
+``fault_error_quanta`` encoder quanta; peak ``||M|| + ||N||_F`` at most
+``fault_weight_factor`` x max(fault-free peak, initial norm) (sigma-modification keeps the
+weights in a bounded set).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import casadi
+import numpy as np
+
+from adaug.errors import ParameterError, UnknownNameError
+from adaug.modeling.cases import CHOICES, get_case
+from adaug.sim.result import SimResult
+
+_SIM = CHOICES["simulation"]
+
+
+def _c(name: str) -> float:
+    return float(_SIM[name].value)
+
+
+@dataclass(frozen=True)
+class FaultKind:
+    """A kind of fault: its default (a ``CHOICES["simulation"]`` key), unit and meaning."""
+
+    name: str
+    default: str | None
+    unit: str
+    description: str
+    check: str  # "positive", "nonneg", "fraction", "one"
+
+
+FAULT_KINDS: dict[str, FaultKind] = {k.name: k for k in (
+    FaultKind("noise", "fault_noise_quanta", "quanta", "white sensor noise (std in encoder "
+              "quanta)", "positive"),
+    FaultKind("quantisation", "fault_quantisation", "x resolution", "encoder quantisation",
+              "positive"),
+    FaultKind("saturation", None, "V", "actuator voltage limit", "positive"),
+    FaultKind("rate-limit", "fault_rate_limit", "V/s", "actuator slew-rate limit", "positive"),
+    FaultKind("delay", "fault_delay", "samples", "one sample of computation delay", "one"),
+    FaultKind("jitter", "fault_jitter", "T", "random extra delay of the input update (max "
+              "fraction of T)", "fraction"),
+    FaultKind("dropout", "fault_dropout", "s", "sensor dropout, last value held", "positive"),
+    FaultKind("mass-step", "fault_mass_step", "%", "step of the driven mass at the event time",
+              "positive"),
+    FaultKind("nn-init", "fault_nn_init", "1", "random NN initial weights (std)", "positive"),
+    FaultKind("gate", "fault_gate_off", "s", "adaptive element off for a while, then on",
+              "positive"),
+)}
+FAULT_NAMES = tuple(FAULT_KINDS)
+
+#: the stepped parameter of ``mass-step`` per plant
+#: "no limit" for u_max and the rate (finite: the record of w must stay finite)
+_NO_LIMIT = 1e12
+_MASS = {"torsional-bottom": "J3", "torsional-middle": "J3", "cart-pendulum": "M"}
+
+
+@dataclass(frozen=True)
+class Fault:
+    """One fault: a name of :data:`FAULT_NAMES` and its value (unit of its kind)."""
+
+    name: str
+    value: float
+
+    def __post_init__(self) -> None:
+        kind = FAULT_KINDS.get(self.name)
+        if kind is None:
+            raise UnknownNameError(f"unknown fault {self.name!r}; use one of "
+                                   f"{', '.join(FAULT_NAMES)}")
+        v = self.value
+        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+            raise ParameterError(f"fault {self.name}: the value must be a finite number "
+                                 f"({kind.unit}), found {v!r}")
+        bad = {"positive": not v > 0, "nonneg": not v >= 0, "fraction": not 0 <= v < 1,
+               "one": v != 1}[kind.check]
+        if bad:
+            need = {"positive": "> 0", "nonneg": ">= 0", "fraction": "in [0, 1)",
+                    "one": "1 (one sample; the wrapper holds a single previous input)"}
+            raise ParameterError(f"fault {self.name}: the value must be {need[kind.check]} "
+                                 f"{kind.unit}, found {v:g}")
+
+    @property
+    def label(self) -> str:
+        return f"{self.name}={self.value:g}"
+
+
+def default_value(name: str, case: str) -> float:
+    """The default value of fault ``name`` for ``case`` (from ``CHOICES["simulation"]``)."""
+    kind = _kind(name)
+    if kind.default is None:
+        return _c("cart_u_max" if case == "cart-pendulum" else "torsional_u_max")
+    return _c(kind.default)
+
+
+def _kind(name: str) -> FaultKind:
+    if name not in FAULT_KINDS:
+        raise UnknownNameError(f"unknown fault {name!r}; use one of {', '.join(FAULT_NAMES)}")
+    return FAULT_KINDS[name]
+
+
+def parse_fault(text: str, case: str) -> Fault:
+    """``"NAME"`` (the default value) or ``"NAME=VALUE"`` as a :class:`Fault`.
+
+    Raises
+    ------
+    UnknownNameError
+        Unknown fault name (the message lists the valid ones).
+    ParameterError
+        A value that is not a number, not finite or out of its range.
+    """
+    if not isinstance(text, str) or not text.strip():
+        raise ParameterError(f"a fault is NAME or NAME=VALUE, found {text!r}; use one of "
+                             f"{', '.join(FAULT_NAMES)}")
+    name, sep, raw = text.strip().partition("=")
+    name = name.strip()
+    _kind(name)
+    if not sep:
+        return Fault(name, default_value(name, case))
+    try:
+        value = float(raw)
+    except ValueError:
+        raise ParameterError(f"fault {name}: cannot read the value {raw!r} as a number; write "
+                             f"{name}=<number in {FAULT_KINDS[name].unit}>, e.g. {name}="
+                             f"{default_value(name, case):g}") from None
+    return Fault(name, value)
+
+
+def check_faults(faults: Sequence[Fault | str], case: str) -> tuple[Fault, ...]:
+    """Faults (or their ``NAME[=VALUE]`` texts) checked: valid, each name at most once."""
+    return _faults(faults, case)
+
+
+def _faults(faults, case: str) -> tuple[Fault, ...]:
+    out = tuple(f if isinstance(f, Fault) else parse_fault(f, case) for f in faults)
+    names = [f.name for f in out]
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise ParameterError(f"fault {', '.join(dup)} given more than once; give each fault "
+                             "once")
+    return out
+
+
+def encoder_quanta(case: str) -> np.ndarray:
+    """The encoder quantum of each measured output of ``case`` (its unit)."""
+    outs = get_case(case).truth.output_names
+    q = {"x": _c("cart_encoder"), "theta": _c("pendulum_encoder")}
+    return np.array([q.get(o, _c("torsional_encoder")) for o in outs])
+
+
+# ------------------------------------------------------------------------ the wrapper
+def n_fault_inputs(p: int) -> int:
+    """Width of the command input ``w`` of :func:`fault_controller` for ``p`` outputs."""
+    return 6 + 2 * p
+
+
+def fault_controller(sc, mode: str = "adaptive") -> casadi.Function:
+    """The sampled controller of ``sc`` behind faulty sensors and a faulty actuator.
+
+    ``ctrl_fault(c_f, y, w_f) -> (u, c_f_next, record)`` with
+
+    - ``c_f = (c, y_held[p], u_last)``: the controller state, the last measurement used, the
+      last (saturated, rate-limited) input;
+    - ``w_f = (y_c, g, noise[p], quantum[p], drop, a, u_max, rate)``: ``quantum = 0`` means no
+      quantisation; ``drop = 1`` holds ``y_held``; ``a`` in [0, 1] is the delay fraction of
+      the input update (1: one sample of delay); ``u_max``, ``rate`` (V, V/s; a huge
+      value for none);
+    - ``record = (controller record, u_cmd, y_meas[p])``.
+
+    Measured: ``y_meas = drop y_held + (1 - drop) (q round(y / q) + noise)``. Applied:
+    ``u_rl = u_last + clip(clip(u_cmd, +-u_max) - u_last, +-rate T)``,
+    ``u = (1 - a) u_rl + a u_last``. The controller's own buffers keep ``u_cmd`` (it does not
+    measure the actuator).
+    """
+    from adaug.sim.augmented import controller_function
+
+    base = controller_function(sc, mode)
+    p, nc, T = sc.design.reference.p, sc.n_state, sc.T
+    SX = casadi.SX
+    cf, y, w = SX.sym("c", nc + p + 1), SX.sym("y", p), SX.sym("w", n_fault_inputs(p))
+    c, y_held, u_last = cf[:nc], cf[nc:nc + p], cf[nc + p]
+    noise, q = w[2:2 + p], w[2 + p:2 + 2 * p]
+    drop, a, u_max, rate = w[2 + 2 * p], w[3 + 2 * p], w[4 + 2 * p], w[5 + 2 * p]
+    yq = casadi.vertcat(*[casadi.if_else(q[i] > 0, q[i] * casadi.floor(y[i] / q[i] + 0.5), y[i])
+                          for i in range(p)])
+    y_meas = drop * y_held + (1 - drop) * (yq + noise)
+    u_cmd, c_next, rec = base(c, y_meas, w[0:2])
+    u_sat = casadi.fmin(casadi.fmax(u_cmd, -u_max), u_max)
+    u_rl = u_last + casadi.fmin(casadi.fmax(u_sat - u_last, -rate * T), rate * T)
+    u = (1 - a) * u_rl + a * u_last
+    return casadi.Function(f"adaug_ctrl_fault_{mode}", [cf, y, w],
+                           [u, casadi.vertcat(c_next, y_meas, u_rl),
+                            casadi.vertcat(rec, u_cmd, y_meas)],
+                           ["c", "y", "w"], ["u", "c_next", "record"])
+
+
+@functools.cache
+def _fault_simulator(case: str, variant: str | None, mode: str):
+    from adaug.sim.augmented import sampled_controller
+    from adaug.sim.loop import Simulator, plant_loop
+    from adaug.synthesis.design import design_for_case
+
+    truth = get_case(case).truth
+    sc = sampled_controller(design_for_case(case, variant))
+    p = sc.design.reference.p
+    loop = plant_loop(truth, fault_controller(sc, mode), sc.T, substeps=int(_c("substeps")),
+                      record=[*sc.record_layout, ("u_cmd", 1), ("y_meas", p)],
+                      parameters_as_input=True)
+    return sc, Simulator(loop)
+
+
+def _window(t: np.ndarray, start: float, length: float) -> np.ndarray:
+    return (t >= start - 1e-12) & (t < start + length - 1e-12)
+
+
+def simulate_faults(case: str, scenario: str, faults: Sequence[Fault | str] = (), *,
+                    t_final: float | None = None, seed: int | None = None,
+                    mode: str = "adaptive", variant: str | None = None) -> SimResult:
+    """Simulate one run of a scenario on the truth model with ``faults`` injected.
+
+    Parameters
+    ----------
+    case, scenario : str
+        As :func:`adaug.sim.scenarios.get_scenario`.
+    faults : sequence of Fault or ``"NAME[=VALUE]"``
+        Each name at most once; none: the fault-free loop (through the same wrapper).
+    t_final : float, optional
+        Last sample time, s (default the scenario's).
+    seed : int, optional
+        Seed of the pseudo-random sequences (default ``CHOICES["simulation"]["fault_seed"]``).
+    mode, variant : str
+        Controller mode and design variant of the run.
+
+    Returns
+    -------
+    SimResult
+        The signals of :func:`adaug.sim.simulate_design` plus ``u_cmd`` (the controller's
+        input before the actuator faults) and ``y_meas`` (what the controller read); ``u`` is
+        the applied input and ``y`` the true outputs; ``metadata["faults"]``.
+    """
+    from adaug.sim.augmented import _check_mode
+    from adaug.sim.loop import _n_samples
+    from adaug.sim.scenarios import get_scenario
+
+    scn = get_scenario(case, scenario)
+    _check_mode(mode)
+    fs = _faults(faults, case)
+    seed = int(_c("fault_seed")) if seed is None else seed
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise ParameterError(f"seed must be an integer >= 0, found {seed!r}")
+    t_end = scn.t_final if t_final is None else float(t_final)
+    if not (math.isfinite(t_end) and t_end > scn.t0):
+        raise ParameterError(f"t_final must be finite and after the scenario's start "
+                             f"t0 = {scn.t0:g} s, found {t_final!r}")
+    sc, sim = _fault_simulator(case, variant, mode)
+    truth = get_case(case).truth
+    T, p = sc.T, sc.design.reference.p
+    N = _n_samples(None, t_end, scn.t0, T)
+    t = scn.t0 + T * np.arange(N)
+    W = np.zeros((N, n_fault_inputs(p)))
+    W[:, 0], W[:, 1] = scn.command(t), scn.gate(t)
+    W[:, 4 + 2 * p] = W[:, 5 + 2 * p] = _NO_LIMIT
+    Dist = np.asarray(scn.disturbance(t), dtype=float)[:, None]
+    quanta = encoder_quanta(case)
+    c0 = sc.initial_state()
+    t_event = scn.t0 + _c("fault_event_time")
+    params = truth.parameters.values()
+    p0 = np.array([params[s] for s in truth.parameters.symbols], dtype=float)
+    p1, k_step = p0, N
+    for f in fs:
+        rng = np.random.default_rng((seed, FAULT_NAMES.index(f.name)))
+        if f.name == "noise":
+            W[:, 2:2 + p] = rng.standard_normal((N, p)) * (f.value * quanta)
+        elif f.name == "quantisation":
+            W[:, 2 + p:2 + 2 * p] = f.value * quanta
+        elif f.name == "dropout":
+            W[_window(t, t_event, f.value), 2 + 2 * p] = 1.0
+        elif f.name == "delay":
+            W[:, 3 + 2 * p] = 1.0
+        elif f.name == "jitter":
+            W[:, 3 + 2 * p] = rng.uniform(0.0, f.value, N)
+        elif f.name == "saturation":
+            W[:, 4 + 2 * p] = f.value
+        elif f.name == "rate-limit":
+            W[:, 5 + 2 * p] = f.value
+        elif f.name == "gate":
+            W[_window(t, t_event, f.value), 1] = 0.0
+        elif f.name == "nn-init":
+            s = sc.slices()
+            c0[s["M"]] = rng.normal(0.0, f.value, c0[s["M"]].size)
+            c0[s["N"]] = rng.normal(0.0, f.value, c0[s["N"]].size)
+        elif f.name == "mass-step":
+            i = [str(s) for s in truth.parameters.symbols].index(_MASS[case])
+            p1 = p0.copy()
+            p1[i] *= 1.0 + f.value / 100.0
+            k_step = int(np.count_nonzero(t < t_event - 1e-12))
+    x0 = np.asarray(scn.x0, dtype=float)
+    y0 = np.asarray(truth.numeric_outputs()(x0), dtype=float).reshape(p)
+    c0 = np.concatenate([c0, y0, [0.0]])
+    run = functools.partial(sim.run, bounds=dict(scn.bounds), on_divergence="record")
+    segs = [(0, k_step, p0), (k_step, N, p1)] if 0 < k_step < N else [(0, N, p0)]
+    parts, x, c = [], x0, c0
+    for k0, k1, pk in segs:
+        r = run(x, c0=c, t0=float(t[k0]), n_samples=k1 - k0, y_c=W[k0:k1], d=Dist[k0:k1], p=pk)
+        parts.append(r)
+        if r.diverged:
+            break
+        x, c = np.asarray(r.metadata["x_final"]), np.asarray(r.metadata["c_final"])
+    last = parts[-1]
+    signals = {k: np.concatenate([np.asarray(r[k]) for r in parts]) for k in last.signals}
+    meta = dict(last.metadata, case=case, scenario=scenario, mode=mode, variant=variant,
+                seed=seed, faults=[f.label for f in fs],
+                initial_weight_norm=float(np.linalg.norm(c0[sc.slices()["M"]])
+                                          + np.linalg.norm(c0[sc.slices()["N"]])))
+    return SimResult(np.concatenate([r.t for r in parts]), signals, meta)
+
+
+# ------------------------------------------------------------------------ the table
+def _peaks(res: SimResult) -> tuple[float, float]:
+    from adaug.sim import metrics as mt
+
+    if res.diverged:
+        return math.inf, math.inf
+    e = mt.first_column(res, "y") - mt.first_column(res, "y_l")
+    w = np.asarray(res["norm_M"]) + np.asarray(res["norm_N"])
+    return float(np.max(np.abs(e))), float(np.max(w))
+
+
+def default_horizon(case: str, scenario: str) -> float:
+    """The last sample time of a fault run: ``fault_*_horizon`` after the start, s."""
+    from adaug.sim.scenarios import get_scenario
+
+    scn = get_scenario(case, scenario)
+    h = _c("fault_cart_horizon" if case == "cart-pendulum" else "fault_torsional_horizon")
+    return min(scn.t_final, scn.t0 + h)
+
+
+def fault_table(case: str, scenario: str, faults: Sequence[Fault | str] | None = None, *,
+                t_final: float | None = None, seed: int | None = None) -> list[dict]:
+    """Each fault (default: every kind at its default value) against the fault-free loop.
+
+    Returns
+    -------
+    list of dict
+        Rows ``{fault, value, unit, criterion, measured, passed}`` plus the numbers
+        (``peak_error``, ``error_bound``, ``peak_weights``, ``weight_bound``, ``diverged``,
+        ``divergence_time``); the first row is the fault-free run.
+    """
+    fs = (tuple(Fault(n, default_value(n, case)) for n in FAULT_NAMES) if faults is None
+          else _faults(faults, case))
+    t_end = default_horizon(case, scenario) if t_final is None else t_final
+    nominal = simulate_faults(case, scenario, (), t_final=t_end, seed=seed)
+    e0, w0 = _peaks(nominal)
+    q0 = float(encoder_quanta(case)[0])
+    unit = "m" if case == "cart-pendulum" else "rad"
+    rows = [_row("none", math.nan, "", nominal, math.inf, math.inf, unit)]
+    e_bound = _c("fault_error_factor") * e0 + _c("fault_error_quanta") * q0
+    for f in fs:
+        res = simulate_faults(case, scenario, (f,), t_final=t_end, seed=seed)
+        w_bound = _c("fault_weight_factor") * max(w0, res.metadata["initial_weight_norm"])
+        rows.append(_row(f.name, f.value, FAULT_KINDS[f.name].unit, res, e_bound, w_bound,
+                         unit))
+    return rows
+
+
+def _row(name, value, unit, res, e_bound, w_bound, e_unit) -> dict:
+    pe, pw = _peaks(res)
+    div = res.diverged
+    t_div = float(res.metadata["divergence_time"]) if div else math.nan
+    crit = ("no divergence" if name == "none" else
+            f"no divergence; peak |y - y_l| <= {e_bound:.3g} {e_unit}; "
+            f"peak ||M|| + ||N||_F <= {w_bound:.3g}")
+    meas = (f"diverged at t = {t_div:.3f} s ({res.metadata['divergence_signal']})" if div
+            else f"peak |y - y_l| = {pe:.3g} {e_unit}; peak ||M|| + ||N||_F = {pw:.3g}")
+    acts = _active_samples(name, res)
+    if acts is not None:
+        meas += f"; fault acts in {acts} of {len(res)} samples"
+    passed = (not div) and pe <= e_bound and pw <= w_bound
+    return {"fault": name, "value": value, "unit": unit, "criterion": crit, "measured": meas,
+            "passed": bool(passed), "peak_error": pe, "error_bound": e_bound,
+            "peak_weights": pw, "weight_bound": w_bound, "diverged": div,
+            "divergence_time": t_div}
+
+
+def _active_samples(name: str, res: SimResult) -> int | None:
+    """Samples in which an actuator or sensor fault changed what passed through it."""
+    if name in ("saturation", "rate-limit", "delay", "jitter"):
+        a, b = np.asarray(res["u"]), np.asarray(res["u_cmd"])
+    elif name in ("noise", "quantisation", "dropout"):
+        a, b = np.asarray(res["y_meas"]), np.asarray(res["y"])
+    else:
+        return None
+    d = np.abs(a - b).reshape(len(res), -1).max(axis=1)
+    return int(np.count_nonzero(d > 1e-12))
+
+
+def fault_table_markdown(case: str, scenario: str, rows: Sequence[dict]) -> list[str]:
+    """The rows of :func:`fault_table` as a Markdown table (with a heading line)."""
+    n = sum(r["passed"] for r in rows[1:])
+    md = [f"#### {case} / {scenario}: {n} of {len(rows) - 1} faults pass", "",
+          "| fault | value | criterion | measured | result |", "|---|---|---|---|---|"]
+    for r in rows:
+        v = "" if not math.isfinite(r["value"]) else f"{r['value']:g} {r['unit']}"
+        cells = [r["fault"], v, r["criterion"], r["measured"],
+                 "pass" if r["passed"] else "**fail**"]
+        md.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    return md + [""]
+
+
+def run_scenario_with_faults(scn, faults: Sequence[Fault | str], modes: str | None = None, *,
+                             t_final: float | None = None, seed: int | None = None):
+    """:func:`adaug.sim.scenarios.run_scenario` with ``faults`` injected into every run.
+
+    The claims are checked as for the fault-free scenario; the result's scenario is renamed
+    ``<name>+<fault>...`` so that its files do not overwrite the fault-free ones.
+    """
+    from adaug.sim.scenarios import ScenarioResult, check_claims, run_metrics
+
+    fs = _faults(faults, scn.case)
+    if not fs:
+        raise ParameterError("run_scenario_with_faults: no fault given; use run_scenario")
+    runs = scn.runs_for(modes)
+    if t_final is not None:
+        scn = dataclasses.replace(scn, t_final=float(t_final))
+    results = {}
+    for r in runs:
+        res = simulate_faults(scn.case, scn.name, fs, t_final=scn.t_final, seed=seed,
+                              mode=r.mode, variant=r.variant)
+        results[r.key] = SimResult(res.t, dict(res.signals),
+                                   dict(res.metadata, run=r.key, label=r.label))
+    mets = {k: run_metrics(scn, r) for k, r in results.items()}
+    claims = tuple(check_claims(scn, mets))
+    tag = "+".join(f.label for f in fs)
+    named = dataclasses.replace(scn, name=f"{scn.name}+{tag}",
+                                description=f"{scn.description}; faults: {tag}")
+    return ScenarioResult(named, results, mets, claims)
