@@ -15,6 +15,10 @@ def write_atomic(path: Path, data: str | bytes) -> None:
     Nothing is left half-written when the process dies mid-way.
     """
     path = Path(path)
+    blocker = next((a for a in path.parents if a.exists() and not a.is_dir()), None)
+    if blocker is not None:
+        raise AdaugError(f"cannot write {path}: {blocker} is a file, not a directory; choose "
+                         "a writable output directory")
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         mode = "wb" if isinstance(data, bytes) else "w"

@@ -19,7 +19,9 @@ from adaug.sim.scenarios import simulation_report
 from adaug.verify.design_checks import all_required_hold, verify_case
 from adaug.verify.paper_check import paper_check
 
-NOT_YET = ("Monte-Carlo campaigns",)
+#: parts of the paper's results this version does not reproduce (empty: all are attempted;
+#: what does not reproduce is reported claim by claim with the reason)
+NOT_YET: tuple[str, ...] = ()
 
 #: the fault tables of ``adaug reproduce`` (short horizons, adaug.sim.faults)
 FAULT_RUNS = (("torsional-bottom", "tracking"), ("cart-pendulum", "regulation"))
@@ -45,7 +47,9 @@ def reproduce(out: Path, *, progress: bool = True) -> tuple[dict, str]:
     fault_md, fault_rows = _fault_section(progress)
     md = ["# adaug reproduce", "",
           "## Not yet reproduced", "",
-          "This version of adaug does not yet contain: " + "; ".join(NOT_YET) + ".", "",
+          ("This version of adaug does not yet contain: " + "; ".join(NOT_YET) + "."
+           if NOT_YET else "Every experiment and claim of the paper is attempted; the claims "
+           "that do not reproduce are marked below with the reason."), "",
           "## Parameter decisions", ""]
     for d in DECISIONS:
         md += [f"- **{d['id']}**: stated {d['stated']}; used {d['used']}; why: {d['why']}"]
@@ -92,7 +96,7 @@ def reproduce(out: Path, *, progress: bool = True) -> tuple[dict, str]:
             "reproduce); assumption checks: " + ", ".join(
                 f"{n} {'hold' if all_required_hold(c) else 'do NOT all hold'}"
                 for n, c in verified.items()) + "\n"
-            f"not in this version: {'; '.join(NOT_YET)}")
+            + (f"not in this version: {'; '.join(NOT_YET)}" if NOT_YET else ""))
     return summary, text
 
 

@@ -47,7 +47,8 @@ def test_unknown_case_is_usage_error():
 
 
 def test_every_verb_has_help():
-    for verb in ("cases", "derive", "reproduce"):
+    for verb in ("cases", "derive", "design", "verify", "paper-check", "run", "montecarlo",
+                 "export-fmu", "codegen", "reproduce"):
         res = run(verb, "--help")
         assert res.returncode == 0 and "usage" in res.stdout
 
@@ -56,10 +57,15 @@ def test_reproduce_writes_report(tmp_path, capsys):
     assert main(["reproduce", "--out", str(tmp_path / "r"), "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)
     report = (tmp_path / "r" / "report.md").read_text()
-    assert "Not yet reproduced" in report and "torsional-identification" not in report
+    for section in ("## Parameter decisions", "## Assumption checks (adaug verify)",
+                    "## Paper audit (adaug paper-check)", "## Simulation of the experiments"):
+        assert section in report
     assert "cart-typos" in report
     assert set(json.loads((tmp_path / "r" / "derivations.json").read_text())) == set(CASE_NAMES)
-    assert summary["not_yet_reproduced"]
+    sim = json.loads((tmp_path / "r" / "simulation.json").read_text())
+    assert summary["simulation"] == {"passed": sim["passed"], "total": sim["total"]}
+    assert summary["paper_check"]["total"] == 22
+    assert summary["not_yet_reproduced"] == []
 
 
 def test_unwritable_output_dir_is_one_line(tmp_path):
@@ -69,3 +75,10 @@ def test_unwritable_output_dir_is_one_line(tmp_path):
     assert res.returncode == 2
     assert "cannot write" in res.stderr and "writable output directory" in res.stderr
     assert "Traceback" not in res.stderr
+
+
+def test_unknown_variant_names_the_known_ones():
+    res = run("design", "torsional-bottom", "--variant", "fast")
+    assert res.returncode == 2 and "known: none (only the default design)" in res.stderr
+    res = run("design", "cart-pendulum", "--variant", "fast")
+    assert "the default (no --variant) and 'high-bandwidth'" in res.stderr

@@ -202,7 +202,9 @@ def numbers(case: str) -> dict[str, DesignNumber]:
 def check_variant(case: str, variant: str | None) -> None:
     numbers(case)
     if variant not in VARIANTS[case]:
-        known = ", ".join(repr(v) for v in VARIANTS[case])
+        named = [repr(v) for v in VARIANTS[case] if v is not None]
+        known = ("none (only the default design)" if not named else
+                 "the default (no --variant) and " + ", ".join(named))
         raise UnknownNameError(f"unknown variant {variant!r} of {case!r}; known: {known}")
 
 
