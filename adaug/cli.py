@@ -136,8 +136,14 @@ def _add(sub, name: str, handler: Handler, help: str, *, json_flag: bool = True)
     return p
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _case_argument(p: argparse.ArgumentParser) -> None:
     from adaug.modeling.cases.registry import CASE_NAMES
+
+    p.add_argument("case", choices=CASE_NAMES, metavar="CASE",
+                   help=f"one of {', '.join(CASE_NAMES)}")
+
+
+def build_parser() -> argparse.ArgumentParser:
 
     parser = argparse.ArgumentParser(
         prog="adaug",
@@ -153,25 +159,21 @@ def build_parser() -> argparse.ArgumentParser:
     p = _add(sub, "derive", _derive,
              "derive a case: relative degree, normal form, zero dynamics, Delta1, Delta2, "
              "transfer functions")
-    p.add_argument("case", choices=CASE_NAMES, metavar="CASE",
-                   help=f"one of {', '.join(CASE_NAMES)}")
+    _case_argument(p)
     p = _add(sub, "design", _design,
              "the augmented design of a case: controller, Abar, P, observer, NN, u_dc")
-    p.add_argument("case", choices=CASE_NAMES, metavar="CASE",
-                   help=f"one of {', '.join(CASE_NAMES)}")
+    _case_argument(p)
     p.add_argument("--variant", default=None,
                    help="'as-printed' (torsional-middle: controller (40) as printed) or "
                         "'high-bandwidth' (cart-pendulum)")
     p = _add(sub, "verify", _verify,
              "check every assumption and certificate of a case's design (exit 1 unless all "
              "required checks hold)")
-    p.add_argument("case", choices=CASE_NAMES, metavar="CASE",
-                   help=f"one of {', '.join(CASE_NAMES)}")
+    _case_argument(p)
     p.add_argument("--variant", default=None, help="design variant (see adaug design)")
     p = _add(sub, "montecarlo", _montecarlo,
              "run a scenario over random spreads of truth-model parameters (fixed design)")
-    p.add_argument("case", choices=CASE_NAMES, metavar="CASE",
-                   help=f"one of {', '.join(CASE_NAMES)}")
+    _case_argument(p)
     p.add_argument("scenario", metavar="SCENARIO", help="a scenario of the case (adaug run)")
     p.add_argument("--samples", type=int, required=True, help="number of runs")
     p.add_argument("--seed", type=int, default=0, help="seed of the campaign (default 0)")
@@ -192,8 +194,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = _add(sub, "run", _run,
              "simulate a scenario of the paper on the truth model (sampled-data loop) and "
              "check its claims")
-    p.add_argument("case", choices=CASE_NAMES, metavar="CASE",
-                   help=f"one of {', '.join(CASE_NAMES)}")
+    _case_argument(p)
     p.add_argument("scenario", metavar="SCENARIO",
                    help="tracking, disturbance (torsional cases); regulation, square-wave "
                         "(cart-pendulum)")
@@ -211,8 +212,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = _add(sub, "export-fmu", _export_fmu,
              "export a case as an FMI 2.0/3.0 Co-Simulation FMU (closed loop or controller), "
              "with its C sources")
-    p.add_argument("case", choices=CASE_NAMES, metavar="CASE",
-                   help=f"one of {', '.join(CASE_NAMES)}")
+    _case_argument(p)
     p.add_argument("--what", choices=("closed-loop", "controller"), default="closed-loop",
                    help="closed-loop: truth plant and controller (inputs y_c, d); controller: "
                         "the controller alone (inputs the measured outputs and y_c)")
@@ -221,8 +221,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = _add(sub, "codegen", _codegen,
              "write the controller of a case as plain C: adaug_<case>.c/.h (init, step, reset) "
              "and a README")
-    p.add_argument("case", choices=CASE_NAMES, metavar="CASE",
-                   help=f"one of {', '.join(CASE_NAMES)}")
+    _case_argument(p)
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="output directory")
     p = _add(sub, "reproduce", _reproduce,
              "the main job: reproduce the paper's cases and write a report")
