@@ -27,7 +27,7 @@ from adaug.modeling.normal_form import NormalForm
 from adaug.modeling.symbolic import is_identically_zero
 from adaug.modeling.uncertainty import Uncertainties
 from adaug.verify.interval import Bound, maximize, minimize
-from adaug.verify.lyapunov import common_lyapunov, hurwitz, lyapunov_lmi
+from adaug.verify.lyapunov import common_lyapunov, hurwitz, lyapunov_lmi, solve_sdp
 from adaug.verify.result import CheckResult
 
 Box = Mapping[sp.Symbol, tuple[float, float]]
@@ -338,13 +338,7 @@ def contraction_multi_input(b, dh_du_lo, dh_du_hi, *, samples: Sequence[Any] = (
         verts.append(np.eye(k) - Binv @ G)
     t = cp.Variable()
     prob = cp.Problem(cp.Minimize(t), [cp.sigma_max(M) <= t for M in verts])
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            prob.solve(solver="CLARABEL")
-        status_sdp = str(prob.status)
-    except cp.error.SolverError as exc:
-        status_sdp = f"solver error: {exc}"
+    status_sdp = solve_sdp(prob)
     svals = [float(np.linalg.svd(M, compute_uv=False)[0]) for M in verts]
     rho = max(svals)
     worst = int(np.argmax(svals))

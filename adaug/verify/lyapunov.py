@@ -37,6 +37,17 @@ def _square(name: str, M, n: int | None = None) -> np.ndarray:
     return M
 
 
+def solve_sdp(prob: cp.Problem) -> str:
+    """Solve an SDP with Clarabel; the status as text (a solver error is a status too)."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            prob.solve(solver=_SOLVER)
+        return str(prob.status)
+    except cp.error.SolverError as exc:
+        return f"solver error: {exc}"
+
+
 def _allowance(n: int, *norms: float) -> float:
     return 4.0 * max(n, 1) * EPS * float(sum(norms))
 
@@ -180,13 +191,7 @@ def lyapunov_lmi(A, Q, *, margin: float | None = None) -> LyapunovSolutions:
     scale = max(float(np.linalg.norm(Qs, 2)), np.finfo(float).tiny)
     Lyap = A.T @ Pv + Pv @ A + Qs / scale
     prob = cp.Problem(cp.Minimize(cp.trace(Pv)), [0.5 * (Lyap + Lyap.T) << 0, Pv >> 0])
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            prob.solve(solver=_SOLVER)
-        status = str(prob.status)
-    except cp.error.SolverError as exc:
-        status = f"solver error: {exc}"
+    status = solve_sdp(prob)
     P_lmi = None if Pv.value is None else scale * 0.5 * (Pv.value + Pv.value.T)
     chk_sp = check_lyapunov_certificate(A, P_sp, Qs, margin=margin)
     if P_lmi is None:
@@ -457,13 +462,7 @@ def max_gamma1_bounded_real(A, B) -> Gamma1Result:
     eps = 1e-9
     prob = cp.Problem(cp.Maximize(t), [0.5 * (M + M.T) << -eps * np.eye(n + k),
                                        Pv >> eps * np.eye(n)])
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            prob.solve(solver=_SOLVER)
-        status = str(prob.status)
-    except cp.error.SolverError as exc:
-        status = f"solver error: {exc}"
+    status = solve_sdp(prob)
     gamma1, P = 0.0, None
     tried = []
     if Pv.value is not None and t.value is not None:
@@ -538,13 +537,7 @@ def common_lyapunov(vertices) -> tuple[CheckResult, np.ndarray | None]:
         L = V.T @ Pv + Pv @ V
         cons.append(0.5 * (L + L.T) << -np.eye(n))
     prob = cp.Problem(cp.Minimize(cp.lambda_max(Pv)), cons)
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            prob.solve(solver=_SOLVER)
-        status = str(prob.status)
-    except cp.error.SolverError as exc:
-        status = f"solver error: {exc}"
+    status = solve_sdp(prob)
     if Pv.value is None:
         return CheckResult(name="common quadratic Lyapunov function", status="inconclusive",
                            margin=float("nan"), numbers={"sdp_status": status,
