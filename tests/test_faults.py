@@ -81,7 +81,7 @@ def test_fault_free_wrapper_is_the_plain_loop(runs):
     from adaug.sim.scenarios import get_scenario, simulate_run
 
     scn = get_scenario(CASE, SCN)
-    plain = simulate_run(scn, scn.runs[0], t_final=T_END)
+    plain = simulate_run(scn, scn.runs[0], t_final=T_END, encoders=False)
     nom = runs["nominal"]
     np.testing.assert_allclose(nom["y"], plain["y"], rtol=0, atol=1e-12)
     np.testing.assert_allclose(nom["u"], plain["u"], rtol=0, atol=1e-12)

@@ -309,3 +309,15 @@ def test_middle_disk_diagnosis_holds_on_its_own_model():
                                              d=np.zeros(0), bounds={"x": 10.0},
                                              on_divergence="record")
         assert res.diverged is diverges, name
+
+
+def test_scenario_runs_read_quantised_encoders():
+    from adaug.sim.faults import encoder_quanta
+    from adaug.sim.scenarios import simulate_run
+
+    scn = get_scenario("cart-pendulum", "regulation")
+    res = simulate_run(scn, scn.runs[0], t_final=scn.t0 + 1.0)
+    q = encoder_quanta("cart-pendulum")
+    steps = res["y_meas"] / q[None, :]
+    assert np.max(np.abs(steps - np.round(steps))) < 1e-6  # whole encoder counts
+    assert np.max(np.abs(res["y"] / q[None, :] - np.round(res["y"] / q[None, :]))) > 0.1

@@ -255,15 +255,16 @@ def _window(t: np.ndarray, start: float, length: float) -> np.ndarray:
     return (t >= start - 1e-12) & (t < start + length - 1e-12)
 
 
-def simulate_faults(case: str, scenario: str, faults: Sequence[Fault | str] = (), *,
+def simulate_faults(case: str, scenario, faults: Sequence[Fault | str] = (), *,
                     t_final: float | None = None, seed: int | None = None,
                     mode: str = "adaptive", variant: str | None = None) -> SimResult:
     """Simulate one run of a scenario on the truth model with ``faults`` injected.
 
     Parameters
     ----------
-    case, scenario : str
-        As :func:`adaug.sim.scenarios.get_scenario`.
+    case : str
+    scenario : str or Scenario
+        A scenario name (:func:`adaug.sim.scenarios.get_scenario`) or the scenario itself.
     faults : sequence of Fault or ``"NAME[=VALUE]"``
         Each name at most once; none: the fault-free loop (through the same wrapper).
     t_final : float, optional
@@ -284,7 +285,7 @@ def simulate_faults(case: str, scenario: str, faults: Sequence[Fault | str] = ()
     from adaug.sim.loop import _n_samples
     from adaug.sim.scenarios import get_scenario
 
-    scn = get_scenario(case, scenario)
+    scn = get_scenario(case, scenario) if isinstance(scenario, str) else scenario
     _check_mode(mode)
     fs = _faults(faults, case)
     seed = int(_c("fault_seed")) if seed is None else seed

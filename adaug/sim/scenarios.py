@@ -251,11 +251,26 @@ def _simulator(case: str, variant: str | None, mode: str):
                             substeps=int(_c("substeps")))
 
 
-def simulate_run(scn: Scenario, run: Run, *, t_final: float | None = None) -> SimResult:
-    """Simulate one run of a scenario (up to ``t_final``, default the scenario's horizon)."""
+def simulate_run(scn: Scenario, run: Run, *, t_final: float | None = None,
+                 encoders: bool = True) -> SimResult:
+    """Simulate one run of a scenario (up to ``t_final``, default the scenario's horizon).
+
+    ``encoders=True`` (the default): the controller reads the outputs quantised at the
+    encoder resolutions of ``CHOICES["simulation"]`` (the truth model's sensors; the
+    ``quantisation`` fault of :mod:`adaug.sim.faults` at one quantum); ``False``: exact
+    outputs.
+    """
+    t_end = scn.t_final if t_final is None else t_final
+    if encoders:
+        from adaug.sim.faults import simulate_faults
+
+        res = simulate_faults(scn.case, scn, ["quantisation"], t_final=t_end, mode=run.mode,
+                              variant=run.variant)
+        return SimResult(res.t, dict(res.signals),
+                         dict(res.metadata, case=scn.case, scenario=scn.name, run=run.key,
+                              mode=run.mode, variant=run.variant, label=run.label))
     sc, sim = _simulator(scn.case, run.variant, run.mode)
-    res = sim.run(np.asarray(scn.x0), c0=sc.initial_state(), t0=scn.t0,
-                  t_final=scn.t_final if t_final is None else t_final,
+    res = sim.run(np.asarray(scn.x0), c0=sc.initial_state(), t0=scn.t0, t_final=t_end,
                   y_c=scn.controller_input, d=lambda t: scn.disturbance(t)[:, None],
                   bounds=dict(scn.bounds), on_divergence="record")
     meta = dict(res.metadata, case=scn.case, scenario=scn.name, run=run.key, mode=run.mode,
@@ -503,8 +518,10 @@ def simulation_report(out: str | Path, *, progress: bool = True) -> tuple[list[s
           f"{int(_c('substeps'))} sub-steps under zero-order hold). A run that leaves its "
           "bounds (cart past the track ends, |theta| > pi/2, a disk beyond one revolution, a "
           "non-finite value) is recorded as divergent at that time; the truth models are never "
-          "changed per scenario. Encoder quantisation, voltage limits and the other faults are not "
-          "simulated in these runs; they are in the fault tables below (adaug.sim.faults).",
+          "changed per scenario. The controller reads the outputs through encoders quantised at "
+          "the resolutions of CHOICES['simulation'] (cart 0.05 mm, pendulum 0.09 deg, disks "
+          "2 pi/16000 rad); voltage limits and the other faults are in the fault tables below "
+          "(adaug.sim.faults).",
           ""]
     rows, summary = [], []
     for i, scn in enumerate(scns, 1):
