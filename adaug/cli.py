@@ -92,8 +92,12 @@ def _run(args: argparse.Namespace) -> tuple[object, str]:
         faults = check_faults(args.fault, args.case)
     check_writable_dir(Path(args.out))
     if args.fault:
-        sr = run_scenario_with_faults(scn, faults, args.mode)
+        sr = run_scenario_with_faults(scn, faults, args.mode, seed=args.seed)
     else:
+        if args.seed is not None:
+            raise AdaugError("--seed sets the random sequences of --fault (noise, jitter, "
+                             "nn-init); without a fault the run is deterministic and takes no "
+                             "seed")
         sr = run_scenario(scn, args.mode)
     files = sr.save(Path(args.out))
     data = sr.as_dict()
@@ -204,6 +208,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="results/sim",
                    help="output directory for the .npz, metrics JSON and figure "
                         "(default: results/sim)")
+    p.add_argument("--seed", type=int, default=None,
+                   help="seed of the fault's random sequences (default "
+                        "CHOICES['simulation']['fault_seed'])")
     p.add_argument("--fault", action="append", default=[], metavar="NAME[=VALUE]",
                    help="inject a fault (repeatable): noise, quantisation, saturation, "
                         "rate-limit, delay, jitter, dropout, mass-step, nn-init, gate; the "

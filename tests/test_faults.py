@@ -2,6 +2,8 @@
 
 import json
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -175,3 +177,17 @@ def test_reproduce_fault_section():
     for r in rows.values():
         assert [x["fault"] for x in r] == ["none", *FAULT_NAMES] and r[0]["passed"]
     assert sum(line.startswith("#### ") for line in md) == len(FAULT_RUNS)
+
+
+def test_cli_seed_of_the_fault_sequences(tmp_path, capsys):
+    def metrics(seed):
+        args = ["run", CASE, SCN, "--mode", "adaptive", "--fault", "noise", "--out",
+                str(tmp_path / f"s{seed}"), "--json"] + (["--seed", str(seed)] if seed else [])
+        assert main(args) == 0
+        return json.loads(capsys.readouterr().out)["metrics"]["adaptive"]
+
+    a, b, c = metrics(7), metrics(7), metrics(8)
+    assert a == b and a != c
+    res = subprocess.run([sys.executable, "-m", "adaug.cli", "run", CASE, SCN, "--seed", "3",
+                          "--out", str(tmp_path / "x")], capture_output=True, text=True)
+    assert res.returncode == 2 and "takes no seed" in res.stderr
