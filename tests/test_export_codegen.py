@@ -65,8 +65,11 @@ int main(int argc, char **argv) {
         adaug_cart_pendulum_reset(&s);
         clock_gettime(CLOCK_MONOTONIC, &t0);
         for (k = 0; k < reps; k++) {
-            y[0] = 0.01 * sin(1e-3 * k);
-            adaug_cart_pendulum_step(&s, y, 0.05, &u);
+            /* a bounded measurement without a plant would let the weights drift to huge
+               values (and exp() to its slow overflow path): restart every 1000 samples */
+            if (k % 1000 == 0) adaug_cart_pendulum_reset(&s);
+            y[0] = 1e-3 * sin(1e-2 * k);
+            adaug_cart_pendulum_step(&s, y, 0.0, &u);
             acc += u;
         }
         clock_gettime(CLOCK_MONOTONIC, &t1);
