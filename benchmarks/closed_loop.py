@@ -14,8 +14,9 @@ sub-steps). It runs through
 
 The peers are slow, so they run ``--peer-seconds`` of the same trajectory; every peer's output
 is compared with adaug's over that span (max |dy|), and times are compared per step, all
-measured in the same run. The arithmetic floor is CasADi's instruction count of one step at a
-stated rate of floating-point operations per second.
+measured in the same run. The floor of one step counts its CasADi instructions: the arithmetic
+ones at a stated rate (2 per cycle of the reported clock) and the exp/tanh calls at their cost
+measured in the same run (independent calls in compiled CasADi code: a lower bound).
 """
 
 from __future__ import annotations
@@ -49,6 +50,48 @@ def flop_rate() -> float:
 
 
 FLOP_RATE = flop_rate()
+
+#: CasADi operations that are library calls rather than single floating-point instructions
+TRANSCENDENTAL = ("OP_EXP", "OP_TANH", "OP_LOG", "OP_SIN", "OP_COS", "OP_TAN", "OP_POW",
+                  "OP_SQRT", "OP_ATAN", "OP_ATAN2", "OP_SINH", "OP_COSH")
+
+
+def op_counts(f) -> dict[str, int]:
+    """CasADi instruction counts of an SX function by operation name."""
+    import casadi
+
+    names = {getattr(casadi, k): k for k in dir(casadi) if k.startswith("OP_")}
+    out: dict[str, int] = {}
+    for k in range(f.n_instructions()):
+        nm = names.get(f.instruction_id(k), "?")
+        out[nm] = out.get(nm, 0) + 1
+    return out
+
+
+def transcendental_seconds(n: int = 4000, repeat: int = 50) -> float:
+    """Measured time of one exp/tanh call in compiled CasADi code.
+
+    ``n`` independent calls (throughput, not latency: a lower bound for a step whose calls
+    are mostly independent), half exp, half tanh, on arguments of the size a loop sees.
+    """
+    import casadi
+
+    from adaug.sim.compile import compile_function
+
+    x = casadi.SX.sym("x")
+    outs = [casadi.tanh(x * (1 + 1e-3 * i)) if i % 2 else casadi.exp(-x * (1e-3 * i))
+            for i in range(n)]
+    with tempfile.TemporaryDirectory() as tmp:
+        # one scalar output (the sum: n cheap additions) so that the call's own overhead
+        # does not count as exp/tanh time
+        fn = compile_function(casadi.Function("calls", [x], [casadi.sum1(casadi.vertcat(*outs))]),
+                              cache=tmp)
+        fn(0.3)
+        t0 = time.perf_counter()
+        for _ in range(repeat):
+            fn(0.3)
+        wall = (time.perf_counter() - t0) / repeat
+    return wall / n
 
 
 def command(t):
@@ -85,7 +128,7 @@ def adaug_run(seconds: float, repeat: int):
     n_instr = step.n_instructions() if hasattr(step, "n_instructions") else float("nan")
     return {"result": res, "wall_s": wall, "compile_s": compile_s, "cached_compile_s": cached_s,
             "n_steps": len(res.t), "instructions_per_step": n_instr, "design": design,
-            "plant": plant, "sc": sc}
+            "plant": plant, "sc": sc, "step": step}
 
 
 def numpy_run(ctx, seconds: float):
@@ -192,13 +235,20 @@ def main(argv=None) -> int:
     # simulate_fmu reads an output before it sets the next input: where y depends directly
     # on y_c (not so for y here), the samples at command jumps would differ by design
     dy["fmpy"] = float(np.max(np.abs(fm[1] - y_ref[:len(fm[1])])))
-    floor = ctx["instructions_per_step"] / FLOP_RATE
+    counts = op_counts(ctx["step"])
+    n_tr = sum(v for k, v in counts.items() if k in TRANSCENDENTAL)
+    n_io = counts.get("OP_INPUT", 0) + counts.get("OP_OUTPUT", 0) + counts.get("OP_CONST", 0)
+    n_basic = ctx["instructions_per_step"] - n_tr - n_io
+    t_tr = transcendental_seconds()
+    floor = n_basic / FLOP_RATE + n_tr * t_tr
     out = {
         "case": CASE, "scenario": "tracking", "mode": "adaptive", "seconds": a.seconds,
         "steps": ctx["n_steps"], "wall_s": ctx["wall_s"], "steps_per_s": 1.0 / per_step,
         "ratios": {k: v / per_step for k, v in peers.items()},
         "max_abs_dy": max(dy.values()), "max_abs_dy_by_peer": dy,
         "instructions_per_step": ctx["instructions_per_step"], "flop_rate_assumed": FLOP_RATE,
+        "basic_ops_per_step": n_basic, "transcendental_per_step": n_tr,
+        "transcendental_s_measured": t_tr,
         "floor_s_per_step": floor, "floor_ratio": per_step / floor,
         "compile_s": ctx["compile_s"], "cached_compile_s": ctx["cached_compile_s"],
         "peer_seconds": a.peer_seconds,
@@ -213,9 +263,10 @@ def main(argv=None) -> int:
         for k, r in out["ratios"].items():
             print(f"  {k:15s} {peers[k] * 1e6:9.2f} us/step  {r:9.1f}x adaug's time   "
                   f"max|dy| {dy[k]:.2e}")
-        print(f"  one step: {ctx['instructions_per_step']} CasADi instructions; floor at "
-              f"{FLOP_RATE:.0e} flop/s = {floor * 1e9:.0f} ns; adaug is {out['floor_ratio']:.2f}x "
-              "the floor")
+        print(f"  one step: {ctx['instructions_per_step']} CasADi instructions: {n_basic} "
+              f"arithmetic at {FLOP_RATE:.2g} flop/s and {n_tr} exp/tanh at "
+              f"{t_tr * 1e9:.1f} ns each (measured throughput) = a floor of "
+              f"{floor * 1e9:.0f} ns; adaug is {out['floor_ratio']:.2f}x the floor")
     return 0
 
 
