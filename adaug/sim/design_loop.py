@@ -22,14 +22,16 @@ Signal = float | np.ndarray | Callable[[np.ndarray], np.ndarray]
 
 
 def design_closed_loop(design, plant: SymbolicPlant, mode: str = "adaptive", *,
-                       tunable: bool = False, substeps: int | None = None
+                       tunable: bool = False, substeps: int | None = None,
+                       parameters_as_input: bool = False
                        ) -> tuple[ClosedLoop, SampledController]:
     """The sampled-data loop of ``plant`` under the augmented controller of ``design``.
 
     The plant's measured outputs must be those the design reads, in the order of the rows of
     ``design.C_meas`` (regulated output first). The loop's command input is ``w = (y_c, g)``,
     or ``(y_c, g, Gamma_M, Gamma_N, k)`` with ``tunable``; ``substeps`` defaults to
-    ``CHOICES["simulation"]["substeps"]``.
+    ``CHOICES["simulation"]["substeps"]``. ``parameters_as_input`` keeps the plant's
+    parameters as a run input ``p`` (Monte-Carlo campaigns).
 
     Raises
     ------
@@ -46,7 +48,8 @@ def design_closed_loop(design, plant: SymbolicPlant, mode: str = "adaptive", *,
     sc = sampled_controller(design)
     steps = int(CHOICES["simulation"]["substeps"].value) if substeps is None else substeps
     loop = plant_loop(plant, controller_function(sc, mode, tunable=tunable), design.T,
-                      substeps=steps, record=list(sc.record_layout))
+                      substeps=steps, record=list(sc.record_layout),
+                      parameters_as_input=parameters_as_input)
     return loop, sc
 
 

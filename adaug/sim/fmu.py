@@ -212,10 +212,7 @@ def fmu_model(case, what: str = "closed-loop", *, plant=None, name: str | None =
                    for nm, sym, u in zip(d_names, truth.disturbances, truth.disturbance_units)]
         s = SX.sym("s", n_x + n_c)
         x_next, c_next, rec = loop.step(s[:n_x], s[n_x:], casadi.vertcat(yc, g, gains), d)
-        sig, r0 = {}, 0
-        for name, w in loop.record_layout:
-            sig[name] = rec[r0:r0 + w]
-            r0 += w
+        sig = {name: rec[sl] for name, sl in loop.record_slices().items()}
         out_expr = casadi.vertcat(sig["y"], sig["y_l"], sig["u"],
                                   sig["u_ad"], sig["norm_M"], sig["norm_N"])
         s_next = casadi.vertcat(x_next, c_next)

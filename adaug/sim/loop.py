@@ -110,6 +110,19 @@ class ClosedLoop:
     def n_p(self) -> int:
         return self.step.numel_in(4) if self.step.n_in() == 5 else 0
 
+    def record_slices(self) -> dict[str, slice]:
+        """Where each recorded signal sits in the record vector: ``{name: slice}``."""
+        out, r0 = {}, 0
+        for name, w in self.record_layout:
+            out[name] = slice(r0, r0 + w)
+            r0 += w
+        return out
+
+    def split_records(self, R: np.ndarray) -> dict[str, np.ndarray]:
+        """Records ``R`` (samples x record width) as named signals (width 1: shape (N,))."""
+        return {name: R[:, sl][:, 0].copy() if sl.stop - sl.start == 1 else R[:, sl]
+                for name, sl in self.record_slices().items()}
+
     def row_labels(self) -> list[str]:
         """One label per record row: ``x[<state>]``, ``u``, ``y[<output>]``, ``y_c``, ...."""
         labels = []
@@ -413,11 +426,7 @@ class Simulator:
                 "diverged": diverged is not None}
         if diverged is None:
             meta.update(x_final=x.tolist(), c_final=c.tolist())
-        signals, r0 = {}, 0
-        for name, w in loop.record_layout:
-            block = R[:, r0:r0 + w]
-            signals[name] = block[:, 0].copy() if w == 1 else block
-            r0 += w
+        signals = loop.split_records(R)
         if diverged is not None:
             k, row = diverged
             t_div, label = float(t_all[k]), labels[row]
@@ -468,10 +477,7 @@ def _resolve_bounds(bounds, loop: ClosedLoop, labels: list[str]) -> dict[int, tu
     out: dict[int, tuple[float, float]] = {}
     if not bounds:
         return out
-    starts, r0 = {}, 0
-    for name, w in loop.record_layout:
-        starts[name] = range(r0, r0 + w)
-        r0 += w
+    starts = {name: range(sl.start, sl.stop) for name, sl in loop.record_slices().items()}
     for key, b in bounds.items():
         if key in labels:
             rows = [labels.index(key)]

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from adaug.errors import DimensionError, ParameterError, UnknownNameError
-from adaug.sim.loop import Simulator, _first_violation, _resolve_bounds, _samples, plant_loop
+from adaug.sim.loop import Simulator, _first_violation, _resolve_bounds, _samples
 from adaug.sim.result import SimResult
 
 _SPREAD = re.compile(r"^\s*([A-Za-z_]\w*)\s*=\s*(normal|uniform)\(\s*([-+0-9.eE]+)\s*,"
@@ -114,15 +114,6 @@ class Campaign:
                                              if k in r} for r in worst_rows]}
 
 
-def _loop_with_parameters(design, plant, mode: str, substeps: int):
-    from adaug.sim.augmented import controller_function, sampled_controller
-
-    sc = sampled_controller(design)
-    loop = plant_loop(plant, controller_function(sc, mode), design.T, substeps=substeps,
-                      record=list(sc.record_layout), parameters_as_input=True)
-    return loop, sc
-
-
 def run_campaign(case: str, scenario: str, *, samples: int, seed: int = 0,
                  spreads=(), mode: str = "adaptive", workers: int = 1, batch: int = 16,
                  t_final: float | None = None, chunk: int = 2000,
@@ -209,15 +200,16 @@ def run_campaign(case: str, scenario: str, *, samples: int, seed: int = 0,
 def _run_batch(b0: int, factors: np.ndarray, P: np.ndarray, *, case: str, scenario: str,
                mode: str, t_final, chunk: int, threads: int, spread_cols) -> list[dict]:
     """Rows of runs ``b0 .. b0 + len(P) - 1`` (a batch; runs on any process or worker)."""
-    from adaug.modeling.cases import CHOICES, get_case
+    from adaug.modeling.cases import get_case
+    from adaug.sim.design_loop import design_closed_loop
     from adaug.sim.scenarios import get_scenario, run_metrics
     from adaug.synthesis.design import design_for_case
 
     scn = get_scenario(case, scenario)
     run = {r.key: r for r in scn.runs}[mode]
     design = design_for_case(case, run.variant)
-    loop, sc = _loop_with_parameters(design, get_case(case).truth, run.mode,
-                                     int(CHOICES["simulation"]["substeps"].value))
+    loop, sc = design_closed_loop(design, get_case(case).truth, run.mode,
+                                  parameters_as_input=True)
     F = Simulator(loop, chunk=chunk).chunk_function
     T = loop.T
     t1 = scn.t_final if t_final is None else t_final
@@ -271,11 +263,7 @@ def _run_batch(b0: int, factors: np.ndarray, P: np.ndarray, *, case: str, scenar
             break
     for j in range(B):
         Rj = np.concatenate(recs[j], axis=0)
-        signals, r0 = {}, 0
-        for name, w in loop.record_layout:
-            blk = Rj[:, r0:r0 + w]
-            signals[name] = blk[:, 0].copy() if w == 1 else blk
-            r0 += w
+        signals = loop.split_records(Rj)
         meta = {"diverged": stopped[j] is not None}
         if stopped[j] is not None:
             meta.update(divergence_time=float(t_all[stopped[j][0]]),
