@@ -57,16 +57,38 @@ def _verify(args: argparse.Namespace) -> tuple[object, str]:
     return data, verify_text(args.case + (f" ({args.variant})" if args.variant else ""), checks)
 
 
-def _montecarlo(args: argparse.Namespace) -> tuple[object, str]:
-    from adaug.sim.montecarlo import run_campaign
+def _progress_bar(what: str, width: int = 30) -> Callable[[int, int], None]:
+    """``progress(done, total)`` drawing ``[#####.....] done/total what`` on stderr."""
+    def progress(done: int, total: int) -> None:
+        n = width * done // max(total, 1)
+        end = "\n" if done >= total else ""
+        print(f"\r[{'#' * n}{'.' * (width - n)}] {done}/{total} {what}", end=end,
+              file=sys.stderr, flush=True)
+    return progress
 
+
+def _montecarlo(args: argparse.Namespace) -> tuple[object, str]:
+    from adaug.io import check_writable_dir
+    from adaug.sim.montecarlo import parquet_available, run_campaign
+
+    out = Path(args.out)
+    if out.suffix.lower() not in (".csv", ".parquet"):
+        raise AdaugError(f"--out {out}: the table is written as .csv or .parquet; name the "
+                         "file with one of these suffixes")
+    if out.suffix.lower() == ".parquet" and not parquet_available():
+        raise AdaugError(f"--out {out}: writing Parquet needs pyarrow: pip install "
+                         "'adaug[parquet]', or write the table as .csv")
+    check_writable_dir(out.parent)
     camp = run_campaign(args.case, args.scenario, samples=args.samples, seed=args.seed,
-                        spreads=args.param or (), mode=args.mode, workers=args.workers,
-                        t_final=args.t_final, scheduler=args.scheduler)
-    path = camp.save(Path(args.out))
+                        spreads=args.param or (), faults=args.fault or (), mode=args.mode,
+                        workers=args.workers, batch=args.batch, t_final=args.t_final,
+                        scheduler=args.scheduler,
+                        progress=None if args.json else _progress_bar("runs"))
+    path = camp.save(out)
     summ = camp.summary() | {"table": str(path)}
     text = (f"{camp.case} / {camp.scenario} ({camp.mode}): {summ['samples']} runs, seed "
-            f"{camp.seed}, spreads {', '.join(summ['spreads']) or 'none'}\n"
+            f"{camp.seed}, spreads {', '.join(summ['spreads']) or 'none'}, faults "
+            f"{', '.join(camp.faults) or 'none'} (encoders on)\n"
             f"within bounds: {summ['fraction_within_bounds']:.1%}; worst by {summ['metric']}: "
             + ", ".join(f"run {w['run']}" + (" (diverged)" if w["diverged"] else
                                              f" {w.get(summ['metric'], float('nan')):.4g}")
@@ -184,12 +206,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--param", action="append", metavar="NAME=DIST",
                    help="factor on a truth parameter: NAME=normal(m,s) or NAME=uniform(a,b); "
                         "repeatable")
+    p.add_argument("--fault", action="append", metavar="NAME[=VALUE]",
+                   help="a fault of adaug run in every run, e.g. noise=1 (sensor noise of one "
+                        "encoder quantum, a new realisation per run); repeatable")
     p.add_argument("--workers", type=int, default=1, help="threads (results do not depend "
                    "on it)")
+    p.add_argument("--batch", type=int, default=16, help="runs per task (progress update, "
+                   "Dask task); results do not depend on it")
     p.add_argument("--mode", default="adaptive", help="the scenario's run to perturb")
     p.add_argument("--t-final", type=float, default=None, dest="t_final",
                    help="shorter horizon (s, absolute time)")
-    p.add_argument("--out", default="results/montecarlo.csv", help="the table (CSV)")
+    p.add_argument("--out", default="results/montecarlo.csv",
+                   help="the table: .csv, or .parquet (needs pyarrow: adaug[parquet])")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="run the batches on a Dask distributed cluster (tcp://host:port; "
                         "pip install 'adaug[cluster]')")

@@ -2,21 +2,23 @@
 
 ``python -m benchmarks.closed_loop [--seconds 60] [--peer-seconds 5] [--repeat 5] [--json]``
 
-The loop is torsional-bottom / tracking, adaptive (truth model, 1 kHz controller, 4 RK4
-sub-steps). It runs through
+The loop is torsional-bottom / tracking, adaptive (truth model, 1 kHz controller, the case's
+RK4 sub-steps, ``CHOICES["simulation"]["torsional_substeps"]``). It runs through
 
-* adaug's compiled engine (CasADi C code, chunked ``mapaccum``, disk cache);
+* adaug's engine: the CasADi C of one sample and a C driver loop in one cached library
+  (:mod:`adaug.sim.native`), behind :meth:`adaug.sim.Simulator.run`;
 * the same loop written as a python-control user would: a discrete ``NonlinearIOSystem`` for
   the plant (one RK4 sample per update) and one for the controller, joined by
   ``interconnect`` and run by ``input_output_response``;
 * a plain NumPy loop (the NumPy reference controller and an RK4 plant step);
-* FMPy stepping the exported co-simulation FMU, when ``adaug.sim.fmu`` is available.
+* FMPy stepping the exported co-simulation FMU.
 
 The peers are slow, so they run ``--peer-seconds`` of the same trajectory; every peer's output
 is compared with adaug's over that span (max |dy|), and times are compared per step, all
-measured in the same run. The floor of one step counts its CasADi instructions: the arithmetic
-ones at a stated rate (2 per cycle of the reported clock) and the exp/tanh calls at their cost
-measured in the same run (independent calls in compiled CasADi code: a lower bound).
+measured in the same run. The floor of one step is a lower bound from its CasADi
+instructions: the larger of its arithmetic at a stated rate (2 scalar operations per cycle of
+the reported clock) and its C library calls (exp, tanh) at their best throughput, measured in
+the same run.
 """
 
 from __future__ import annotations
@@ -32,10 +34,11 @@ import numpy as np
 
 from adaug.modeling.cases import get_case
 from adaug.sim.augmented import controller_step_numpy
-from adaug.sim.design_loop import design_simulator
+from adaug.sim.design_loop import case_substeps, design_simulator
 from adaug.synthesis.design import design_for_case
 
 CASE = "torsional-bottom"
+SUBSTEPS = case_substeps(CASE)  # RK4 steps per sample, as adaug run simulates the case
 
 
 def flop_rate() -> float:
@@ -51,9 +54,10 @@ def flop_rate() -> float:
 
 FLOP_RATE = flop_rate()
 
-#: CasADi operations that are library calls rather than single floating-point instructions
-TRANSCENDENTAL = ("OP_EXP", "OP_TANH", "OP_LOG", "OP_SIN", "OP_COS", "OP_TAN", "OP_POW",
-                  "OP_SQRT", "OP_ATAN", "OP_ATAN2", "OP_SINH", "OP_COSH")
+#: CasADi operations that are C library calls (timed by :func:`libm_seconds`)
+LIBRARY_CALLS = ("OP_EXP", "OP_TANH", "OP_SIN", "OP_COS")
+#: CasADi operations that move data rather than compute (inputs, outputs, constants)
+DATA_MOVES = ("OP_INPUT", "OP_OUTPUT", "OP_CONST")
 
 
 def op_counts(f) -> dict[str, int]:
@@ -68,30 +72,50 @@ def op_counts(f) -> dict[str, int]:
     return out
 
 
-def transcendental_seconds(n: int = 4000, repeat: int = 50) -> float:
-    """Measured time of one exp/tanh call in compiled CasADi code.
+_LIBM_BENCH = r"""
+#include <math.h>
+#include <time.h>
+static double now(void) {
+  struct timespec t; clock_gettime(CLOCK_MONOTONIC, &t); return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+/* Best time per call (s) of exp, tanh, sin, cos (which = 0..3) over n independent arguments
+   spread over [-lim, lim] (throughput: the calls overlap in the pipeline), best of reps. */
+double adaug_libm_seconds(int which, int n, int reps, double lim) {
+  static double a[4096], b[4096];
+  double best = 1e9, sink = 0;
+  if (n > 4096) n = 4096;
+  for (int i = 0; i < n; ++i) a[i] = -lim + 2 * lim * i / n;
+  for (int r = 0; r < reps; ++r) {
+    double t0 = now();
+    if (which == 0) for (int i = 0; i < n; ++i) b[i] = exp(a[i]);
+    else if (which == 1) for (int i = 0; i < n; ++i) b[i] = tanh(a[i]);
+    else if (which == 2) for (int i = 0; i < n; ++i) b[i] = sin(a[i]);
+    else for (int i = 0; i < n; ++i) b[i] = cos(a[i]);
+    double t = (now() - t0) / n;
+    if (t < best) best = t;
+    sink += b[n / 3];
+  }
+  return sink == 12345.678 ? 0 : best;
+}
+"""
 
-    ``n`` independent calls (throughput, not latency: a lower bound for a step whose calls
-    are mostly independent), half exp, half tanh, on arguments of the size a loop sees.
-    """
-    import casadi
 
-    from adaug.sim.compile import compile_function
+def libm_seconds(reps: int = 300) -> dict[str, float]:
+    """Measured time of one ``exp``, ``tanh``, ``sin``, ``cos`` call of the C library, s, by
+    CasADi operation name (throughput of independent calls in a compiled loop over arguments
+    in [-3, 3]: a lower bound for the calls inside a step)."""
+    import ctypes
 
-    x = casadi.SX.sym("x")
-    outs = [casadi.tanh(x * (1 + 1e-3 * i)) if i % 2 else casadi.exp(-x * (1e-3 * i))
-            for i in range(n)]
+    from adaug.sim.compile import compile_source
+
     with tempfile.TemporaryDirectory() as tmp:
-        # one scalar output (the sum: n cheap additions) so that the call's own overhead
-        # does not count as exp/tanh time
-        fn = compile_function(casadi.Function("calls", [x], [casadi.sum1(casadi.vertcat(*outs))]),
-                              cache=tmp)
-        fn(0.3)
-        t0 = time.perf_counter()
-        for _ in range(repeat):
-            fn(0.3)
-        wall = (time.perf_counter() - t0) / repeat
-    return wall / n
+        lib = ctypes.CDLL(str(compile_source("libm_bench", _LIBM_BENCH, cache=tmp,
+                                             flags=("-O2", "-fno-builtin"))))
+    fn = lib.adaug_libm_seconds
+    fn.restype = ctypes.c_double
+    fn.argtypes = [ctypes.c_int, ctypes.c_int, ctypes.c_int, ctypes.c_double]
+    return {op: fn(i, 1024, reps, 3.0)
+            for i, op in enumerate(("OP_EXP", "OP_TANH", "OP_SIN", "OP_COS"))}
 
 
 def command(t):
@@ -112,10 +136,10 @@ def adaug_run(seconds: float, repeat: int):
     design, plant = design_for_case(CASE), get_case(CASE).truth
     with tempfile.TemporaryDirectory() as cache:
         t0 = time.perf_counter()
-        sc, sim = design_simulator(design, plant, "adaptive", cache=cache)
+        sc, sim = design_simulator(design, plant, "adaptive", cache=cache, substeps=SUBSTEPS)
         compile_s = time.perf_counter() - t0
         t0 = time.perf_counter()
-        design_simulator(design, plant, "adaptive", cache=cache)
+        design_simulator(design, plant, "adaptive", cache=cache, substeps=SUBSTEPS)
         cached_s = time.perf_counter() - t0
     c0 = sc.initial_state()
 
@@ -124,9 +148,14 @@ def adaug_run(seconds: float, repeat: int):
 
     res = run()
     wall = median_time(run, repeat)
+    t = np.arange(len(res.t)) * design.T
+    YC, D = command(t), np.zeros((len(t), 1))
+    native_s = (median_time(lambda: sim.native.run(np.zeros(plant.n), c0, YC, D), repeat)
+                if sim.native is not None else float("nan"))
     step = sim.loop.step
     n_instr = step.n_instructions() if hasattr(step, "n_instructions") else float("nan")
-    return {"result": res, "wall_s": wall, "compile_s": compile_s, "cached_compile_s": cached_s,
+    return {"result": res, "wall_s": wall, "native_s": native_s, "compile_s": compile_s,
+            "cached_compile_s": cached_s,
             "n_steps": len(res.t), "instructions_per_step": n_instr, "design": design,
             "plant": plant, "sc": sc, "step": step}
 
@@ -135,7 +164,7 @@ def numpy_run(ctx, seconds: float):
     design, plant, sc = ctx["design"], ctx["plant"], ctx["sc"]
     f = plant.numeric_dynamics()
     h = plant.numeric_outputs()
-    T, m = design.T, 4
+    T, m = design.T, SUBSTEPS
     hs = T / m
     x, c = np.zeros(plant.n), sc.initial_state()
     n = int(round(seconds / T)) + 1
@@ -159,7 +188,7 @@ def python_control_run(ctx, seconds: float):
 
     design, plant, sc = ctx["design"], ctx["plant"], ctx["sc"]
     f, h = plant.numeric_dynamics(), plant.numeric_outputs()
-    T, m = design.T, 4
+    T, m = design.T, SUBSTEPS
     hs = T / m
 
     def plant_update(t, x, u, params):
@@ -236,19 +265,26 @@ def main(argv=None) -> int:
     # on y_c (not so for y here), the samples at command jumps would differ by design
     dy["fmpy"] = float(np.max(np.abs(fm[1] - y_ref[:len(fm[1])])))
     counts = op_counts(ctx["step"])
-    n_tr = sum(v for k, v in counts.items() if k in TRANSCENDENTAL)
-    n_io = counts.get("OP_INPUT", 0) + counts.get("OP_OUTPUT", 0) + counts.get("OP_CONST", 0)
-    n_basic = ctx["instructions_per_step"] - n_tr - n_io
-    t_tr = transcendental_seconds()
-    floor = n_basic / FLOP_RATE + n_tr * t_tr
+    libm = libm_seconds()
+    n_calls = {k: counts.get(k, 0) for k in LIBRARY_CALLS if counts.get(k, 0)}
+    t_calls = sum(n * libm[k] for k, n in n_calls.items())
+    n_moves = sum(counts.get(k, 0) for k in DATA_MOVES)
+    n_basic = ctx["instructions_per_step"] - sum(n_calls.values()) - n_moves
+    t_basic = n_basic / FLOP_RATE
+    # a lower bound: the step can be no faster than its arithmetic at peak rate, nor than its
+    # library calls at their best throughput (the two overlap in an out-of-order core, so
+    # their sum is not a bound)
+    floor = max(t_basic, t_calls)
     out = {
         "case": CASE, "scenario": "tracking", "mode": "adaptive", "seconds": a.seconds,
-        "steps": ctx["n_steps"], "wall_s": ctx["wall_s"], "steps_per_s": 1.0 / per_step,
+        "substeps": SUBSTEPS, "steps": ctx["n_steps"], "wall_s": ctx["wall_s"],
+        "steps_per_s": 1.0 / per_step, "native_loop_s_per_step": ctx["native_s"] / ctx["n_steps"],
         "ratios": {k: v / per_step for k, v in peers.items()},
         "max_abs_dy": max(dy.values()), "max_abs_dy_by_peer": dy,
         "instructions_per_step": ctx["instructions_per_step"], "flop_rate_assumed": FLOP_RATE,
-        "basic_ops_per_step": n_basic, "transcendental_per_step": n_tr,
-        "transcendental_s_measured": t_tr,
+        "arithmetic_ops_per_step": n_basic, "data_moves_per_step": n_moves,
+        "library_calls_per_step": n_calls, "library_call_s_measured": libm,
+        "floor_arithmetic_s": t_basic, "floor_library_calls_s": t_calls,
         "floor_s_per_step": floor, "floor_ratio": per_step / floor,
         "compile_s": ctx["compile_s"], "cached_compile_s": ctx["cached_compile_s"],
         "peer_seconds": a.peer_seconds,
@@ -263,9 +299,14 @@ def main(argv=None) -> int:
         for k, r in out["ratios"].items():
             print(f"  {k:15s} {peers[k] * 1e6:9.2f} us/step  {r:9.1f}x adaug's time   "
                   f"max|dy| {dy[k]:.2e}")
-        print(f"  one step: {ctx['instructions_per_step']} CasADi instructions: {n_basic} "
-              f"arithmetic at {FLOP_RATE:.2g} flop/s and {n_tr} exp/tanh at "
-              f"{t_tr * 1e9:.1f} ns each (measured throughput) = a floor of "
+        calls = ", ".join(f"{n} {k[3:].lower()} at {libm[k] * 1e9:.1f} ns"
+                          for k, n in n_calls.items())
+        print(f"  of which the compiled loop itself: {out['native_loop_s_per_step'] * 1e9:.0f} "
+              "ns/step (the rest: inputs, result arrays)")
+        print(f"  one step: {ctx['instructions_per_step']} CasADi instructions = {n_basic} "
+              f"arithmetic + {n_moves} data moves + {calls} (measured throughput)")
+        print(f"  floor = max(arithmetic at {FLOP_RATE:.3g} flop/s (2 per cycle) = "
+              f"{t_basic * 1e9:.0f} ns, library calls = {t_calls * 1e9:.0f} ns) = "
               f"{floor * 1e9:.0f} ns; adaug is {out['floor_ratio']:.2f}x the floor")
     return 0
 

@@ -2,15 +2,19 @@
 
 import csv
 import json
+import re
 
+import numpy as np
 import pytest
 
 from adaug.cli import main
 from adaug.errors import ParameterError
 from adaug.sim.montecarlo import parse_spread, run_campaign
 
+# 11 s: the first level's settled window (5-10 s) is inside the horizon, so the metrics are
+# numbers, not NaN
 KW = dict(samples=5, seed=11, spreads=["J3=normal(1,0.1)", "f_c3=uniform(0.5,2)"],
-          t_final=3.0)
+          t_final=11.0)
 
 
 @pytest.fixture(scope="module")
@@ -27,6 +31,55 @@ def test_each_run_equals_its_own_single_run(campaign):
     # the batch does not mix runs: run 3 alone, from its own seed, gives its row
     alone = run_campaign("torsional-bottom", "tracking", workers=1, batch=1, **KW)
     assert alone.rows[3] == campaign.rows[3]
+
+
+def test_a_run_is_the_scenario_run_of_adaug_run():
+    """Factor 1 on every parameter: the row's metrics are those of the scenario's own run
+    (same loop, same encoders), so a campaign perturbs exactly what adaug run simulates."""
+    from adaug.sim.scenarios import get_scenario, run_metrics, simulate_run
+
+    scn = get_scenario("torsional-bottom", "tracking")
+    run = {r.key: r for r in scn.runs}["adaptive"]
+    ref = run_metrics(scn, simulate_run(scn, run, t_final=11.0))
+    camp = run_campaign("torsional-bottom", "tracking", samples=1, t_final=11.0,
+                        spreads=["J3=uniform(1,1)"])
+    row = camp.rows[0]
+    assert row["factor_J3"] == 1.0
+    assert np.isfinite(ref["rms_error_settled"])
+    assert row["diverged"] is False and row["divergence_time"] is None  # empty in the table
+    for k, v in ref.items():
+        if np.isscalar(v) and k != "divergence_time":
+            assert row[k] == v, k
+
+
+def test_sensor_noise_is_a_new_realisation_per_run_and_reproducible():
+    kw = dict(samples=3, seed=5, faults=["noise=2"], t_final=11.0)
+    a = run_campaign("torsional-bottom", "tracking", **kw)
+    b = run_campaign("torsional-bottom", "tracking", workers=2, batch=1, **kw)
+    assert a.to_csv() == b.to_csv()
+    assert a.faults == ("quantisation=1", "noise=2")
+    rms = [r["rms_error_settled"] for r in a.rows]
+    assert len(set(rms)) == 3  # no spread on parameters: only the noise differs
+    quiet = run_campaign("torsional-bottom", "tracking", samples=2, seed=5, t_final=11.0)
+    assert quiet.rows[0]["rms_error_settled"] == quiet.rows[1]["rms_error_settled"]
+
+
+def test_parquet_table_equals_the_rows(campaign, tmp_path):
+    pq = pytest.importorskip("pyarrow.parquet")
+    path = campaign.save(tmp_path / "t.parquet")
+    table = pq.read_table(path)
+    assert table.column_names == campaign.columns
+    assert table.to_pylist() == [{c: r.get(c) for c in campaign.columns} for r in campaign.rows]
+    meta = {k.decode(): v.decode() for k, v in table.schema.metadata.items()}
+    assert meta["adaug.case"] == "torsional-bottom" and meta["adaug.seed"] == "11"
+    assert meta["adaug.spreads"] == "J3=normal(1,0.1);f_c3=uniform(0.5,2)"
+
+
+def test_progress_is_reported_per_batch():
+    calls = []
+    run_campaign("torsional-bottom", "tracking", samples=5, batch=2, t_final=0.5,
+                 progress=lambda done, total: calls.append((done, total)))
+    assert calls == [(2, 5), (4, 5), (5, 5)]
 
 
 def test_table_rows_and_factors(campaign, tmp_path):
@@ -53,6 +106,29 @@ def test_unknown_parameter_and_negative_draw():
     with pytest.raises(ParameterError, match="< 0.*narrow the spread"):
         run_campaign("torsional-bottom", "tracking", samples=3,
                      spreads=["B=uniform(-2,-1)"], t_final=0.1)
+
+
+@pytest.mark.parametrize("args, pattern", [
+    (["--out", "x.xlsx"], "written as .csv or .parquet"),
+    (["--fault", "wobble=1"], "unknown fault"),
+    (["--batch", "0"], "batch must be a positive integer"),
+])
+def test_command_bad_input(args, pattern, tmp_path, capsys):
+    argv = ["montecarlo", "torsional-bottom", "tracking", "--samples", "2", "--t-final",
+            "0.2", *args]
+    if "--out" not in args:
+        argv += ["--out", str(tmp_path / "t.csv")]
+    assert main(argv) == 2
+    assert re.search(pattern, capsys.readouterr().err)
+
+
+def test_command_without_pyarrow_names_the_extra(tmp_path, capsys, monkeypatch):
+    import adaug.sim.montecarlo as mc
+
+    monkeypatch.setattr(mc, "parquet_available", lambda: False)
+    assert main(["montecarlo", "torsional-bottom", "tracking", "--samples", "1", "--out",
+                 str(tmp_path / "t.parquet")]) == 2
+    assert "pip install 'adaug[parquet]'" in capsys.readouterr().err
 
 
 def test_command_json(tmp_path, capsys):

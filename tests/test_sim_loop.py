@@ -165,33 +165,42 @@ def _python_loop(loop, x0, c0, yc, d):
     return np.array(rec), x, c
 
 
-@pytest.mark.parametrize("chunk", [64, 150, 1000])
-def test_chunked_mapaccum_equals_python_loop_of_step(chunk):
+@pytest.mark.parametrize("chunk,native", [(64, False), (150, False), (1000, False),
+                                          (2000, True)])
+def test_runs_equal_python_loop_of_step(chunk, native):
     T, N = 1e-3, 300
     loop = plant_loop(TB, _pd_controller(T), T, substeps=4, record=["e", "ydot"])
     rng = np.random.default_rng(7)
     yc, d = rng.uniform(-0.5, 0.5, (N, 1)), rng.uniform(-0.1, 0.1, (N, 1))
     x0 = rng.uniform(-0.1, 0.1, 6)
     rec, x_end, c_end = _python_loop(loop, x0, [0.0], yc, d)
-    res = simulate(loop, x0, c0=[0.0], n_samples=N, y_c=yc, d=d, compile=False, chunk=chunk)
+    sim = Simulator(loop, chunk=chunk, compile=native)
+    if native and sim.native is None:
+        pytest.skip("no C compiler")
+    res = sim.run(x0, c0=[0.0], n_samples=N, y_c=yc, d=d)
     flat = np.column_stack([res["x"], res["u"], res["y"], res["y_c"], res["e"], res["ydot"]])
-    assert_array_equal(flat, rec)  # bit for bit: the same SX step, evaluated by the VM
+    # bit for bit: the same SX step, evaluated by the VM or compiled (no -ffast-math, no FMA
+    # contraction without -march flags, the same libm)
+    assert_array_equal(flat, rec)
     assert_array_equal(res.metadata["x_final"], x_end)
     assert_array_equal(res.metadata["c_final"], c_end)
     assert_allclose(res.t, np.arange(N) * T, rtol=1e-15)
 
 
-def test_compiled_chunk_equals_vm_chunk():
-    T, N = 1e-3, 2500  # two chunks, the second partial
+def test_native_run_equals_vm_chunks():
+    """The compiled driver loop against the VM's chunks (two chunks, the second partial)."""
+    T, N = 1e-3, 2500
     loop = plant_loop(TB, input_sequence_controller(1), T, substeps=4)
     u = 0.5 * np.sin(2 * np.pi * 2.0 * np.arange(N) * T)
     x0 = np.array([0.0, 0.0, 0.0, 0.05, -0.05, 0.0])
     vm = simulate(loop, x0, n_samples=N, y_c=u, compile=False, chunk=2000)
     cc = Simulator(loop, chunk=2000, compile=True)
-    assert cc.chunk_function.is_a("External") == (find_compiler() is not None)
+    assert (cc.native is not None) == (find_compiler() is not None)
     res = cc.run(x0, n_samples=N, y_c=u)
     scale = np.max(np.abs(vm["x"]), axis=0)
     assert_allclose(res["x"], vm["x"], rtol=1e-12, atol=1e-12 * scale.max())
+    assert_allclose(res.metadata["x_final"], vm.metadata["x_final"], rtol=1e-12,
+                    atol=1e-12 * scale.max())
 
 
 def test_parameters_as_input_loop_equals_substituted():
@@ -219,12 +228,14 @@ def _unstable_loop(T):
                        output_names=["z"], name="grow")
 
 
+@pytest.mark.parametrize("native", [False, True])
 @pytest.mark.parametrize("x0,bound", [(1.0, 100.0), (0.01, 5.0)])
-def test_divergence_time_of_exponential_growth(x0, bound):
+def test_divergence_time_of_exponential_growth(x0, bound, native):
     T = 0.01
     crossing = math.log(bound / x0)  # x(t) = x0 e^t reaches the bound
     first_sample = math.ceil(crossing / T) * T  # first sample beyond it
-    sim = Simulator(_unstable_loop(T), chunk=128, compile=False)  # crossing inside a chunk
+    # the VM's chunks of 128 samples put the crossing inside a chunk
+    sim = Simulator(_unstable_loop(T), chunk=128, compile=native)
     with pytest.raises(SimulationDiverged, match=r"x\[z\] = .* left its bounds") as info:
         sim.run([x0], t_final=20.0, bounds={"z": bound})
     assert info.value.signal == "x[z]"
@@ -239,11 +250,12 @@ def test_divergence_time_of_exponential_growth(x0, bound):
     assert res["x"][-1] > bound >= res["x"][-2]
 
 
-def test_non_finite_value_is_located():
+@pytest.mark.parametrize("native", [False, True])
+def test_non_finite_value_is_located(native):
     T, N, k_nan = 0.01, 500, 337
     u = np.zeros(N)
     u[k_nan] = np.nan
-    sim = Simulator(_unstable_loop(T), chunk=100, compile=False)
+    sim = Simulator(_unstable_loop(T), chunk=100, compile=native)
     with pytest.raises(SimulationDiverged, match="not finite") as info:
         sim.run([1e-3], n_samples=N, y_c=u)
     assert info.value.signal == "u"

@@ -14,6 +14,8 @@ from adaug.errors import SimulationDiverged, UnknownNameError
 from adaug.modeling.cases import CHOICES, STATED, get_case
 from adaug.sim import Simulator, plant_loop
 from adaug.sim.augmented import controller_function, controller_step_numpy, sampled_controller
+from adaug.sim.design_loop import case_substeps, design_simulator
+from adaug.sim.faults import encoder_quanta
 from adaug.sim.metrics import level_windows
 from adaug.sim.scenarios import (
     SCENARIO_NAMES,
@@ -190,7 +192,8 @@ def test_linear_loop_matches_solve_ivp_of_the_truth():
     """0.4 s of the bottom-disk linear loop (step command and V_d of (35)), sample by sample:
     the controller in NumPy, the truth plant (lambdified from SymPy) by solve_ivp with the same
     held u and V_d. Tolerance: 10x the engine's own RK4 error, estimated by Richardson
-    extrapolation (substeps 4 against 8: error ~ |x4 - x8| * 16/15), plus solve_ivp's."""
+    extrapolation (the case's substeps s against 2 s: error ~ |x_s - x_2s| * 16/15), plus
+    solve_ivp's."""
     case = get_case("torsional-bottom")
     truth = case.truth
     design = design_for_case("torsional-bottom")
@@ -204,13 +207,13 @@ def test_linear_loop_matches_solve_ivp_of_the_truth():
     def d(t):
         return disturbance_35(t)[:, None]
 
-    runs = {}
-    for sub in (4, 8):
+    runs, s = {}, case_substeps("torsional-bottom")
+    for sub in (s, 2 * s):
         loop = plant_loop(truth, controller_function(sc, "linear"), T, substeps=sub,
                           record=list(sc.record_layout))
         runs[sub] = Simulator(loop, chunk=500).run(np.zeros(truth.n), c0=sc.initial_state(),
                                                    n_samples=n, y_c=w, d=d)
-    x4, x8 = runs[4]["x"], runs[8]["x"]
+    x4, x8 = runs[s]["x"], runs[2 * s]["x"]
     rk4_err = np.abs(x4 - x8).max(axis=0) * 16 / 15
 
     Vd = truth.disturbances[0]
@@ -231,6 +234,37 @@ def test_linear_loop_matches_solve_ivp_of_the_truth():
     tol = 10 * rk4_err + 1e-10
     assert np.all(np.abs(X - x4).max(axis=0) <= tol), (np.abs(X - x4).max(axis=0), tol)
     assert np.abs(X[:, 2]).max() > 0.01  # the loop really moved (a 20 deg step)
+
+
+@pytest.mark.parametrize("case", ["torsional-bottom", "torsional-middle", "cart-pendulum"])
+def test_case_substeps_keep_the_rk4_error_below_a_tenth_of_a_quantum(case):
+    """The criterion of CHOICES['simulation'][*_substeps]: on every closed-loop run of the
+    case's scenarios (exact outputs), the RK4 error of the case's substeps s, estimated by
+    step doubling (|y_s - y_2s| * 16/15), stays below 0.1 encoder quantum; compared up to
+    50 ms before a run diverges (both runs diverge at the same sample or none does)."""
+    s, q, T = case_substeps(case), encoder_quanta(case), design_for_case(case).T
+    worst = 0.0
+    for scn in [x for x in all_scenarios() if x.case == case]:
+        for run in scn.runs:
+            if run.mode == "open":
+                continue
+            ys, t_div = [], []
+            for sub in (s, 2 * s):
+                sc, sim = design_simulator(design_for_case(case, run.variant), get_case(case).truth,
+                                           run.mode, substeps=sub)
+                r = sim.run(np.asarray(scn.x0), c0=sc.initial_state(), t0=scn.t0,
+                            t_final=scn.t_final, y_c=scn.controller_input,
+                            d=lambda t, scn=scn: scn.disturbance(t)[:, None],
+                            bounds=dict(scn.bounds), on_divergence="record")
+                ys.append(np.asarray(r["y"]).reshape(len(r.t), -1))
+                t_div.append(r.metadata.get("divergence_time"))
+            assert t_div[0] == pytest.approx(t_div[1], abs=0.05) if t_div[0] else not t_div[1]
+            n = min(len(ys[0]), len(ys[1]))
+            if t_div[0]:
+                n = min(n, int((t_div[0] - 0.05 - scn.t0) / T))
+            err = np.abs(ys[0][:n] - ys[1][:n]).max(axis=0) * 16 / 15 / q
+            worst = max(worst, float(err.max()))
+    assert worst <= 0.1, worst
 
 
 # ------------------------------------------------------------------ CLI and report

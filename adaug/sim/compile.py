@@ -35,8 +35,6 @@ the compiled function must agree with the virtual machine to rounding."""
 _REQUIRED_FLAGS: tuple[str, ...] = ("-shared", "-fPIC")
 
 
-
-
 def cache_dir() -> Path:
     """The compiled-function cache: ``$ADAUG_CACHE`` or ``~/.cache/adaug`` (sub-folder ``sim``)."""
     root = os.environ.get("ADAUG_CACHE") or os.path.join(os.path.expanduser("~"), ".cache",
@@ -93,47 +91,67 @@ def compile_function(f: casadi.Function, *, cache: str | os.PathLike | None = No
     CompilationError
         The compiler was found but failed; the message carries its output.
     """
+    lib = compile_source(f.name(), generate_c(f), cache=cache, flags=flags, compiler=compiler,
+                         stacklevel=3)
+    return f if lib is None else casadi.external(f.name(), str(lib))
+
+
+def compile_source(name: str, source: str, *, cache: str | os.PathLike | None = None,
+                   flags: Sequence[str] = DEFAULT_FLAGS, compiler: str | None = None,
+                   stacklevel: int = 2) -> Path | None:
+    """C ``source`` compiled to the shared library ``<cache>/<name>_<hash>.so`` (disk-cached).
+
+    Returns
+    -------
+    Path or None
+        The library; None, with a warning, when no compiler is found or
+        ``ADAUG_NO_COMPILE=1`` (the caller then runs without native code).
+
+    Raises
+    ------
+    CompilationError
+        The compiler was found but failed; the message carries its output.
+    """
     if os.environ.get("ADAUG_NO_COMPILE", "") not in ("", "0"):
-        warnings.warn(f"ADAUG_NO_COMPILE is set: {f.name()} runs in the CasADi virtual machine "
-                      "(not compiled; same results, slower)", stacklevel=2)
-        return f
+        warnings.warn(f"ADAUG_NO_COMPILE is set: {name} runs in the CasADi virtual machine "
+                      "(not compiled; same results, slower)", stacklevel=stacklevel)
+        return None
     cc = find_compiler(compiler)
     if cc is None:
-        warnings.warn(f"no C compiler found (tried {compiler or '$CC, gcc, cc'}): {f.name()} "
+        warnings.warn(f"no C compiler found (tried {compiler or '$CC, gcc, cc'}): {name} "
                       "runs in the CasADi virtual machine (same results, slower); install gcc "
-                      "or set CC to compile it", stacklevel=2)
-        return f
+                      "or set CC to compile it", stacklevel=stacklevel)
+        return None
     all_flags = [*flags, *_REQUIRED_FLAGS]
-    source = generate_c(f)
     h = hashlib.sha256()
     for part in (source, cc, "\0".join(all_flags), casadi.__version__):
         h.update(part.encode())
         h.update(b"\0")
     key = h.hexdigest()[:24]
     folder = Path(cache) if cache is not None else cache_dir()
-    stem = f"{f.name()}_{key}"
+    stem = f"{name}_{key}"
     lib = folder / f"{stem}.so"
-    if not lib.exists():
-        folder.mkdir(parents=True, exist_ok=True)
-        c_file = folder / f"{stem}.c"
-        _atomic_write(c_file, source)
-        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{stem}.", suffix=".so.tmp")
-        os.close(fd)
-        cmd = [cc, *all_flags, "-o", tmp, str(c_file), "-lm"]
-        t0 = time.perf_counter()
-        proc = _run_compiler(cmd)
-        if proc.returncode != 0:
-            Path(tmp).unlink(missing_ok=True)
-            raise CompilationError(
-                f"compiling {f.name()} failed ({' '.join(cmd)}), exit code {proc.returncode}:\n"
-                f"{proc.stderr.strip()}\nThe generated source is kept in {c_file}; set "
-                "ADAUG_NO_COMPILE=1 to run in the CasADi virtual machine meanwhile"
-            )
-        os.replace(tmp, lib)
-        log.info("compiled %s in %.2f s -> %s", f.name(), time.perf_counter() - t0, lib)
-    else:
-        log.debug("cache hit for %s: %s", f.name(), lib)
-    return casadi.external(f.name(), str(lib))
+    if lib.exists():
+        log.debug("cache hit for %s: %s", name, lib)
+        return lib
+    folder.mkdir(parents=True, exist_ok=True)
+    c_file = folder / f"{stem}.c"
+    _atomic_write(c_file, source)
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{stem}.", suffix=".so.tmp")
+    os.close(fd)
+    cmd = [cc, *all_flags, "-o", tmp, str(c_file), "-lm"]
+    t0 = time.perf_counter()
+    proc = _run_compiler(cmd)
+    if proc.returncode != 0:
+        Path(tmp).unlink(missing_ok=True)
+        raise CompilationError(
+            f"compiling {name} failed ({' '.join(cmd)}), exit code {proc.returncode}:\n"
+            f"{proc.stderr.strip()}\nThe generated source is kept in {c_file}; set "
+            "ADAUG_NO_COMPILE=1 to run in the CasADi virtual machine meanwhile"
+        )
+    os.replace(tmp, lib)
+    log.info("compiled %s in %.2f s -> %s", name, time.perf_counter() - t0, lib)
+    return lib
 
 
 def _atomic_write(path: Path, text: str) -> None:

@@ -21,6 +21,16 @@ from adaug.sim.result import SimResult
 Signal = float | np.ndarray | Callable[[np.ndarray], np.ndarray]
 
 
+def case_substeps(case: str | None = None) -> int:
+    """RK4 steps per sample of the truth model of a built-in ``case`` (``CHOICES["simulation"]``:
+    ``torsional_substeps``, ``cart_substeps``); the default ``substeps`` for None (a user's
+    plant)."""
+    sim = CHOICES["simulation"]
+    if case is None:
+        return int(sim["substeps"].value)
+    return int(sim["cart_substeps" if case == "cart-pendulum" else "torsional_substeps"].value)
+
+
 def design_closed_loop(design, plant: SymbolicPlant, mode: str = "adaptive", *,
                        tunable: bool = False, substeps: int | None = None,
                        parameters_as_input: bool = False
@@ -46,7 +56,7 @@ def design_closed_loop(design, plant: SymbolicPlant, mode: str = "adaptive", *,
             "outputs of the design's C_meas, regulated output first"
         )
     sc = sampled_controller(design)
-    steps = int(CHOICES["simulation"]["substeps"].value) if substeps is None else substeps
+    steps = case_substeps() if substeps is None else substeps
     loop = plant_loop(plant, controller_function(sc, mode, tunable=tunable), design.T,
                       substeps=steps, record=list(sc.record_layout),
                       parameters_as_input=parameters_as_input)

@@ -45,7 +45,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import casadi
@@ -239,13 +239,14 @@ def fault_controller(sc, mode: str = "adaptive") -> casadi.Function:
 @functools.cache
 def _fault_simulator(case: str, variant: str | None, mode: str):
     from adaug.sim.augmented import sampled_controller
+    from adaug.sim.design_loop import case_substeps
     from adaug.sim.loop import Simulator, plant_loop
     from adaug.synthesis.design import design_for_case
 
     truth = get_case(case).truth
     sc = sampled_controller(design_for_case(case, variant))
     p = sc.design.reference.p
-    loop = plant_loop(truth, fault_controller(sc, mode), sc.T, substeps=int(_c("substeps")),
+    loop = plant_loop(truth, fault_controller(sc, mode), sc.T, substeps=case_substeps(case),
                       record=[*sc.record_layout, ("u_cmd", 1), ("y_meas", p)],
                       parameters_as_input=True)
     return sc, Simulator(loop)
@@ -257,7 +258,8 @@ def _window(t: np.ndarray, start: float, length: float) -> np.ndarray:
 
 def simulate_faults(case: str, scenario, faults: Sequence[Fault | str] = (), *,
                     t_final: float | None = None, seed: int | None = None,
-                    mode: str = "adaptive", variant: str | None = None) -> SimResult:
+                    mode: str = "adaptive", variant: str | None = None,
+                    parameters: Mapping[str, float] | None = None) -> SimResult:
     """Simulate one run of a scenario on the truth model with ``faults`` injected.
 
     Parameters
@@ -273,6 +275,9 @@ def simulate_faults(case: str, scenario, faults: Sequence[Fault | str] = (), *,
         Seed of the pseudo-random sequences (default ``CHOICES["simulation"]["fault_seed"]``).
     mode, variant : str
         Controller mode and design variant of the run.
+    parameters : mapping of str to float, optional
+        Truth-model parameter values (by name, as in ``adaug derive CASE``) that replace the
+        nominal ones; the design stays nominal (a Monte-Carlo run).
 
     Returns
     -------
@@ -307,8 +312,7 @@ def simulate_faults(case: str, scenario, faults: Sequence[Fault | str] = (), *,
     quanta = encoder_quanta(case)
     c0 = sc.initial_state()
     t_event = scn.t0 + _c("fault_event_time")
-    params = truth.parameters.values()
-    p0 = np.array([params[s] for s in truth.parameters.symbols], dtype=float)
+    p0 = parameter_vector(truth, parameters)
     p1, k_step = p0, N
     for f in fs:
         rng = np.random.default_rng((seed, FAULT_NAMES.index(f.name)))
@@ -350,12 +354,35 @@ def simulate_faults(case: str, scenario, faults: Sequence[Fault | str] = (), *,
             break
         x, c = np.asarray(r.metadata["x_final"]), np.asarray(r.metadata["c_final"])
     last = parts[-1]
-    signals = {k: np.concatenate([np.asarray(r[k]) for r in parts]) for k in last.signals}
+    signals = (dict(last.signals) if len(parts) == 1 else
+               {k: np.concatenate([np.asarray(r[k]) for r in parts]) for k in last.signals})
     meta = dict(last.metadata, case=case, scenario=scenario, mode=mode, variant=variant,
                 seed=seed, faults=[f.label for f in fs],
                 initial_weight_norm=float(np.linalg.norm(c0[sc.slices()["M"]])
                                           + np.linalg.norm(c0[sc.slices()["N"]])))
-    return SimResult(np.concatenate([r.t for r in parts]), signals, meta)
+    t_all = last.t if len(parts) == 1 else np.concatenate([r.t for r in parts])
+    return SimResult(t_all, signals, meta)
+
+
+def parameter_vector(truth, overrides: Mapping[str, float] | None = None) -> np.ndarray:
+    """The truth model's parameter values in the order of its symbols, with ``overrides``.
+
+    Raises
+    ------
+    ParameterError
+        An override names no parameter of the model, or is not a finite number.
+    """
+    values = truth.parameters.values()
+    names = [str(s) for s in truth.parameters.symbols]
+    p0 = np.array([values[s] for s in truth.parameters.symbols], dtype=float)
+    for name, v in (overrides or {}).items():
+        if name not in names:
+            raise ParameterError(f"unknown truth-model parameter {name!r} for {truth.name}; "
+                                 f"known: {', '.join(names)}")
+        if not math.isfinite(float(v)):
+            raise ParameterError(f"parameter {name} = {v!r} is not a finite number")
+        p0[names.index(name)] = float(v)
+    return p0
 
 
 # ------------------------------------------------------------------------ the table

@@ -145,17 +145,17 @@ def case_loop(case: str):
     Returns
     -------
     loop : ClosedLoop
-        Truth plant (RK4, ``CHOICES["simulation"]["substeps"]`` steps per sample) with the
+        Truth plant (RK4, :func:`~adaug.sim.design_loop.case_substeps` steps per sample) with the
         tunable adaptive controller; its command input is ``w = (y_c, g, Gamma_M, Gamma_N, k)``
         and its records are those of :attr:`SampledController.record_layout`.
     sc : SampledController
     """
     from adaug.modeling.cases import get_case
-    from adaug.sim.design_loop import design_closed_loop
+    from adaug.sim.design_loop import case_substeps, design_closed_loop
     from adaug.synthesis.design import design_for_case
 
     return design_closed_loop(design_for_case(case), get_case(case).truth, "adaptive",
-                              tunable=True)
+                              tunable=True, substeps=case_substeps(case))
 
 
 def _names(base: str, n: int) -> list[str]:
@@ -188,11 +188,13 @@ def fmu_model(case, what: str = "closed-loop", *, plant=None, name: str | None =
     outputs name the inputs of a controller FMU) and an optional ``name`` for the identifier.
     """
     from adaug.sim.augmented import controller_function
-    from adaug.sim.design_loop import design_closed_loop
+    from adaug.sim.design_loop import case_substeps, design_closed_loop
 
     _check_what(what)
+    builtin = case if isinstance(case, str) else None
     case, design, truth = _design_and_plant(case, plant, name)
-    loop, sc = design_closed_loop(design, truth, "adaptive", tunable=True)
+    loop, sc = design_closed_loop(design, truth, "adaptive", tunable=True,
+                                  substeps=case_substeps(builtin) if builtin else None)
     nn = sc.design.nn
     units = dict(zip(map(str, truth.states), truth.state_units))
     out_names = list(truth.output_names)

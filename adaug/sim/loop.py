@@ -7,10 +7,11 @@ Per sample ``k`` (``t_k = t0 + k T``)::
     x_{k+1}          = Phi_T(x_k, u_k, d_k)            RK4 flow, u_k and d_k held (ZOH)
 
 and ``record_k = [x_k; u_k; y_k; y_c,k; r_k]``. One CasADi function ``step(x, c, y_c, d) ->
-(x_next, c_next, record)`` describes the loop; the runner wraps it in ``mapaccum`` over a chunk
-of samples, (optionally) compiles that once, and calls it chunk after chunk, so that compile
-time does not depend on the horizon and only the records are kept. After each chunk the
-records are checked for non-finite values and for the stated bounds.
+(x_next, c_next, record)`` describes the loop. The runner compiles it with a C driver loop
+(:mod:`adaug.sim.native`; compile time does not depend on the horizon, only the records are
+kept, the run stops at the first non-finite or out-of-bounds record); without a compiler it
+calls a ``mapaccum`` of it chunk after chunk in CasADi's virtual machine and checks the
+records after each chunk.
 """
 
 from __future__ import annotations
@@ -25,8 +26,8 @@ import numpy as np
 
 from adaug.errors import DimensionError, ModelError, SimulationDiverged
 from adaug.modeling.plant import SymbolicPlant
-from adaug.sim.compile import compile_function
 from adaug.sim.integrator import rk4_step
+from adaug.sim.native import native_loop
 from adaug.sim.result import SimResult
 from adaug.sim.sympy_casadi import _c_name, output_function, plant_function
 
@@ -119,8 +120,11 @@ class ClosedLoop:
         return out
 
     def split_records(self, R: np.ndarray) -> dict[str, np.ndarray]:
-        """Records ``R`` (samples x record width) as named signals (width 1: shape (N,))."""
-        return {name: R[:, sl][:, 0].copy() if sl.stop - sl.start == 1 else R[:, sl]
+        """Records ``R`` (samples x record width) as named signals (width 1: shape (N,)).
+
+        The signals are views of ``R`` (:class:`SimResult` copies what it keeps).
+        """
+        return {name: R[:, sl.start] if sl.stop - sl.start == 1 else R[:, sl]
                 for name, sl in self.record_slices().items()}
 
     def row_labels(self) -> list[str]:
@@ -289,23 +293,27 @@ class _Buffers:
 
 
 class Simulator:
-    """Runs a :class:`ClosedLoop` chunk by chunk with one (compiled) ``mapaccum`` function.
+    """Runs a :class:`ClosedLoop`: natively compiled, or chunk by chunk in CasADi's VM.
 
     Parameters
     ----------
     loop : ClosedLoop
     chunk : int, default 2000
-        Samples per call: ``step.mapaccum`` over ``chunk`` samples. CasADi nests the map in
-        base 10, so the generated C grows only with ``log10(chunk)`` (compile time stays
-        well below a second) while the records of one call take ``chunk * n_r`` doubles.
+        Samples per call of the chunk function (``step.mapaccum``) of the runs without
+        native code. CasADi nests the map in base 10, so its size grows only with
+        ``log10(chunk)``.
     compile : bool, default True
-        Compile the chunk function to C (disk-cached, :func:`adaug.sim.compile_function`);
-        False runs it in the CasADi virtual machine.
+        Compile the step with the driver loop of :mod:`adaug.sim.native` (disk-cached; one
+        call runs the whole horizon, only the records are written); without a compiler, or
+        with False, the chunk function runs in the CasADi virtual machine (same results to
+        rounding, much slower).
     cache : path, optional
-        Cache directory for the compiled function.
+        Cache directory for the compiled library.
 
     Attributes
     ----------
+    native : NativeLoop or None
+        The compiled step and driver loop (None: the virtual machine runs).
     chunk_function : casadi.Function
         ``(x0, c0, Y_c[n_yc x chunk], D[n_d x chunk][, p]) -> (X_next[n_x x chunk],
         C_next[n_c x chunk], R[n_r x chunk])``; column ``j`` holds ``x_{k+1}, c_{k+1}, r_k``.
@@ -317,17 +325,27 @@ class Simulator:
             raise ValueError(f"Simulator: chunk must be a positive integer, got {chunk!r}")
         self.loop = loop
         self.chunk = chunk
-        acc = loop.step.mapaccum(f"{loop.name}_acc{chunk}", chunk, [0, 1], [0, 1])
-        if loop.n_p:
-            # p is the same for every sample of a run: one input, repeated over the chunk.
-            args = acc.mx_in()
-            p = casadi.MX.sym("p", loop.n_p)
-            outs = acc(*args[:4], casadi.repmat(p, 1, chunk))
-            fn = casadi.Function(f"{loop.name}_chunk{chunk}", [*args[:4], p], list(outs),
-                                 [*acc.name_in()[:4], "p"], acc.name_out())
-        else:
-            fn = acc
-        self.chunk_function = compile_function(fn, cache=cache) if compile else fn
+        self._cache = cache
+        self.native = native_loop(loop.step, cache=cache) if compile else None
+        self._chunk_function = None
+
+    @property
+    def chunk_function(self) -> casadi.Function:
+        """The chunk function of the runs without native code (built on first use)."""
+        if self._chunk_function is None:
+            loop, chunk = self.loop, self.chunk
+            acc = loop.step.mapaccum(f"{loop.name}_acc{chunk}", chunk, [0, 1], [0, 1])
+            if loop.n_p:
+                # p is the same for every sample of a run: one input, repeated over the chunk.
+                args = acc.mx_in()
+                p = casadi.MX.sym("p", loop.n_p)
+                outs = acc(*args[:4], casadi.repmat(p, 1, chunk))
+                self._chunk_function = casadi.Function(
+                    f"{loop.name}_chunk{chunk}", [*args[:4], p], list(outs),
+                    [*acc.name_in()[:4], "p"], acc.name_out())
+            else:
+                self._chunk_function = acc
+        return self._chunk_function
 
     def run(self, x0, *, c0=None, n_samples: int | None = None, t_final: float | None = None,
             y_c: Signal = None, d: Signal = None, p=None, t0: float = 0.0,
@@ -397,29 +415,14 @@ class Simulator:
         t_all = t0 + loop.T * np.arange(N)
         YC = _samples(y_c, t_all, loop.n_yc, "y_c")
         D = _samples(d, t_all, loop.n_d, "d")
-        buf = _Buffers(self.chunk_function, self.chunk)
-        x_in, c_in, yc_in, d_in = buf.args[:4]
-        if extra:
-            buf.args[4][:] = extra[0]
-        X, C, R_out = buf.res
-        x_in[:], c_in[:] = x, c
-        records, diverged = [], None
-        for k0 in range(0, N, self.chunk):
-            m = min(self.chunk, N - k0)
-            yc_in[:m], d_in[:m] = YC[k0:k0 + m], D[k0:k0 + m]
-            if m < self.chunk:  # pad the last chunk by holding its last values
-                yc_in[m:], d_in[m:] = YC[k0 + m - 1], D[k0 + m - 1]
-            buf()
-            R = R_out[:m].copy()
-            j, row = _first_violation(R, checks)
-            if j is not None:
-                records.append(R[:j + 1])
-                diverged = (k0 + j, row)
-                break
-            records.append(R)
-            x_in[:], c_in[:] = X[m - 1], C[m - 1]
-        x, c = x_in.copy(), c_in.copy()
-        R = np.concatenate(records, axis=0)
+        if self.native is not None:
+            lo, hi = np.full(len(labels), -np.inf), np.full(len(labels), np.inf)
+            for row, (a, b) in checks.items():
+                lo[row], hi[row] = a, b
+            out = self.native.run(x, c, YC, D, extra[0] if extra else None, lo, hi)
+            R, x, c, diverged = out.records, out.x_final, out.c_final, out.violation
+        else:
+            R, x, c, diverged = self._run_chunks(x, c, YC, D, extra, checks)
         t = t_all[:R.shape[0]]
         meta = {"loop": loop.name, "T": loop.T, "substeps": loop.substeps,
                 "components": {"x": list(loop.state_names), "y": list(loop.output_names)},
@@ -441,6 +444,34 @@ class Simulator:
             if on_divergence == "raise":
                 raise SimulationDiverged(msg, time=t_div, signal=label)
         return SimResult(t, signals, meta)
+
+    def _run_chunks(self, x, c, YC, D, extra, checks):
+        """The run without native code: the chunk function, chunk after chunk."""
+        N = YC.shape[0]
+        buf = _Buffers(self.chunk_function, self.chunk)
+        x_in, c_in, yc_in, d_in = buf.args[:4]
+        if extra:
+            buf.args[4][:] = extra[0]
+        X, C, R_out = buf.res
+        x_in[:], c_in[:] = x, c
+        records, diverged = [], None
+        for k0 in range(0, N, self.chunk):
+            m = min(self.chunk, N - k0)
+            yc_in[:m], d_in[:m] = YC[k0:k0 + m], D[k0:k0 + m]
+            if m < self.chunk:  # pad the last chunk by holding its last values
+                yc_in[m:], d_in[m:] = YC[k0 + m - 1], D[k0 + m - 1]
+            buf()
+            R = R_out[:m].copy()
+            j, row = _first_violation(R, checks)
+            if j is not None:
+                records.append(R[:j + 1])
+                diverged = (k0 + j, row)
+                break
+            records.append(R)
+            x_in[:], c_in[:] = X[m - 1], C[m - 1]
+        R = np.concatenate(records, axis=0)
+        R.setflags(write=False)  # as the native run's: the signals are views of it
+        return R, x_in.copy(), c_in.copy(), diverged
 
 
 def simulate(loop: ClosedLoop, x0, *, chunk: int = 2000, compile: bool = True, cache=None,

@@ -1,14 +1,19 @@
 """Monte-Carlo campaigns: one scenario, many plants, the same fixed design.
 
 Each run draws multiplicative factors for some truth-model parameters (``NAME=normal(m,s)``
-or ``NAME=uniform(lo,hi)``), from a seed of its own (``SeedSequence(seed).spawn``), so the
-table is identical whatever the batch size or number of threads. The design stays nominal:
-a campaign measures the robustness of one controller. Runs are batched: the compiled chunk
-function of the loop (plant parameters as an input) is mapped over ``batch`` runs with
-CasADi's ``map(..., "thread", workers)``, and the batch advances chunk by chunk; the records
-of a batch are reduced to the scenario's metrics and dropped, so memory does not grow with
-the number of runs. With a Dask distributed scheduler the batches run on its workers instead
-(``scheduler="tcp://..."``), with the same table.
+or ``NAME=uniform(lo,hi)``) and the seed of its fault sequences (sensor noise, jitter) from a
+seed sequence of its own (``SeedSequence(seed).spawn``), so the table is identical whatever
+the batch size, the number of threads or of Dask workers. The design stays nominal: a campaign
+measures the robustness of one controller. A run is the scenario's run as ``adaug run``
+simulates it (truth model, quantised encoders, the faults asked for: one compiled loop with
+the plant parameters as an input, :func:`adaug.sim.faults.simulate_faults`), reduced to the
+scenario's metrics at once, so memory does not grow with the number of runs.
+
+On one machine the runs of a batch go to a pool of threads: the compiled loop
+(:mod:`adaug.sim.native`) runs without the GIL, so the threads use all cores, and only the
+metrics of a run hold the GIL. (CasADi's ``map(..., "thread")`` of the chunk function did the
+same job 3-4 times slower: its ``mapaccum`` writes and copies every sample's state.) With a
+Dask distributed scheduler the batches run on its workers instead (``scheduler="tcp://..."``).
 """
 
 from __future__ import annotations
@@ -16,14 +21,14 @@ from __future__ import annotations
 import csv
 import io
 import re
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from adaug.errors import DimensionError, ParameterError, UnknownNameError
-from adaug.sim.loop import Simulator, _first_violation, _resolve_bounds, _samples
-from adaug.sim.result import SimResult
+from adaug.errors import DimensionError, ExportError, ParameterError, UnknownNameError
 
 _SPREAD = re.compile(r"^\s*([A-Za-z_]\w*)\s*=\s*(normal|uniform)\(\s*([-+0-9.eE]+)\s*,"
                      r"\s*([-+0-9.eE]+)\s*\)\s*$")
@@ -63,6 +68,13 @@ def parse_spread(text: str) -> Spread:
     return Spread(m.group(1), m.group(2), float(m.group(3)), float(m.group(4)))
 
 
+def parquet_available() -> bool:
+    """Whether :meth:`Campaign.save` can write Parquet (pyarrow is installed)."""
+    import importlib.util
+
+    return importlib.util.find_spec("pyarrow") is not None
+
+
 @dataclass(frozen=True, eq=False)
 class Campaign:
     """The table of a campaign: one row per run (factors, metrics, diverged)."""
@@ -72,6 +84,7 @@ class Campaign:
     mode: str
     seed: int
     spreads: tuple[Spread, ...]
+    faults: tuple[str, ...] = ()
     rows: tuple[dict, ...] = field(default=())
 
     @property
@@ -82,6 +95,7 @@ class Campaign:
         return cols
 
     def to_csv(self) -> str:
+        """The table as CSV text (an empty field where a value is missing)."""
         out = io.StringIO()
         w = csv.DictWriter(out, fieldnames=self.columns)
         w.writeheader()
@@ -89,12 +103,39 @@ class Campaign:
             w.writerow(r)
         return out.getvalue()
 
+    def to_parquet_bytes(self) -> bytes:
+        """The table as a Parquet file (pyarrow); the campaign's settings in its metadata.
+
+        Raises
+        ------
+        ExportError
+            pyarrow is not installed (``pip install 'adaug[parquet]'``).
+        """
+        try:
+            import pyarrow as pa
+            import pyarrow.parquet as pq
+        except ImportError:
+            raise ExportError("writing Parquet needs pyarrow: pip install 'adaug[parquet]', "
+                              "or save the table as .csv") from None
+        cols = self.columns
+        table = pa.Table.from_pylist([{c: r.get(c) for c in cols} for r in self.rows])
+        meta = {"case": self.case, "scenario": self.scenario, "mode": self.mode,
+                "seed": str(self.seed), "spreads": ";".join(map(str, self.spreads)),
+                "faults": ";".join(self.faults)}
+        table = table.replace_schema_metadata({f"adaug.{k}": v for k, v in meta.items()})
+        sink = pa.BufferOutputStream()
+        pq.write_table(table, sink)
+        return sink.getvalue().to_pybytes()
+
     def save(self, path: str | Path) -> Path:
-        """Write the table as CSV (atomically)."""
+        """Write the table (atomically): Parquet for a ``.parquet`` path, else CSV."""
         from adaug.io import write_atomic
 
         path = Path(path)
-        write_atomic(path, self.to_csv())
+        if path.suffix.lower() == ".parquet":
+            write_atomic(path, self.to_parquet_bytes())
+        else:
+            write_atomic(path, self.to_csv())
         return path
 
     def summary(self, metric: str | None = None, worst: int = 3) -> dict:
@@ -115,9 +156,10 @@ class Campaign:
 
 
 def run_campaign(case: str, scenario: str, *, samples: int, seed: int = 0,
-                 spreads=(), mode: str = "adaptive", workers: int = 1, batch: int = 16,
-                 t_final: float | None = None, chunk: int = 2000,
-                 scheduler: str | None = None) -> Campaign:
+                 spreads=(), faults=(), mode: str = "adaptive", workers: int = 1,
+                 batch: int = 16, t_final: float | None = None,
+                 scheduler: str | None = None,
+                 progress: Callable[[int, int], None] | None = None) -> Campaign:
     """Run ``samples`` perturbed copies of a scenario run (see the module docstring).
 
     Parameters
@@ -127,152 +169,124 @@ def run_campaign(case: str, scenario: str, *, samples: int, seed: int = 0,
         Number of runs (>= 1).
     spreads : sequence of :class:`Spread` or ``"NAME=dist(a,b)"`` strings
         Factors on truth-model parameters (names as in ``adaug derive CASE``).
+    faults : sequence of str
+        Faults of :mod:`adaug.sim.faults` in every run (``"noise=1"``: sensor noise of one
+        encoder quantum, a new realisation per run). The encoders are on, as in
+        ``adaug run`` (``quantisation=1`` is added unless a quantisation is given).
     mode : the run of the scenario to perturb (``adaptive``, ``linear``, ...).
     workers : int
-        Threads of CasADi's map (results do not depend on it).
+        Threads on this machine (results do not depend on it).
     batch : int
-        Runs evaluated together (memory ~ batch x horizon x record width).
+        Runs per task (one progress update, one Dask task).
+    t_final : float, optional
+        Shorter horizon (s, absolute time); default the scenario's.
     scheduler : str, optional
         Address of a Dask distributed scheduler (``tcp://host:port``): the batches run on
         its workers (each builds the loop from its disk cache); the table is the same.
+    progress : callable, optional
+        ``progress(done, samples)`` after each batch.
 
     Raises
     ------
     ParameterError
         Unknown parameter names, or a draw that makes a physical parameter negative.
     UnknownNameError
-        Unknown case, scenario or mode.
+        Unknown case, scenario, mode or fault.
     """
     from adaug.modeling.cases import get_case
+    from adaug.sim.faults import check_faults
     from adaug.sim.scenarios import get_scenario
 
-    if not (isinstance(samples, int) and samples >= 1):
-        raise DimensionError(f"samples must be a positive integer, got {samples!r}")
-    if not (isinstance(workers, int) and workers >= 1):
-        raise DimensionError(f"workers must be a positive integer, got {workers!r}")
+    for name, v in (("samples", samples), ("workers", workers), ("batch", batch)):
+        if isinstance(v, bool) or not (isinstance(v, int) and v >= 1):
+            raise DimensionError(f"{name} must be a positive integer, got {v!r}")
     scn = get_scenario(case, scenario)
     runs = {r.key: r for r in scn.runs}
     if mode not in runs:
         raise UnknownNameError(f"scenario {case}/{scenario} has no run {mode!r}; it has "
                                f"{', '.join(runs)}")
+    fs = check_faults(faults, case)
+    if "quantisation" not in [f.name for f in fs]:  # the encoders of adaug run
+        fs = (*check_faults(["quantisation"], case), *fs)
+    fault_labels = tuple(f.label for f in fs)
     spreads = tuple(parse_spread(s) if isinstance(s, str) else s for s in spreads)
-    truth = get_case(case).truth
-    params = truth.parameters
+    params = get_case(case).truth.parameters
     unknown = [s.name for s in spreads if s.name not in params]
     if unknown:
         raise ParameterError(f"unknown truth-model parameter(s) {', '.join(unknown)} for "
                              f"{case}; known: {', '.join(params)}")
-    names = [p.name for p in params.items_]
-    nominal = np.array([params[n].value for n in names])
-    rngs = [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(samples)]
-    factors = np.ones((samples, len(names)))
-    for i, rng in enumerate(rngs):
-        for s in spreads:
-            factors[i, names.index(s.name)] = s.draw(rng)
-    P = nominal[None, :] * factors
-    neg = [(i, names[j]) for i, j in zip(*np.nonzero(P < 0), strict=True)
-           if params[names[j]].nonnegative]
-    if neg:
-        i, nm = neg[0]
-        raise ParameterError(f"run {i} draws {nm} = {P[i, names.index(nm)]:.4g} < 0 "
-                             f"(factor {factors[i, names.index(nm)]:.4g}); narrow the spread")
-    spread_cols = [(f"factor_{s.name}", names.index(s.name)) for s in spreads]
-    jobs = [(b0, min(batch, samples - b0)) for b0 in range(0, samples, batch)]
+    children = np.random.SeedSequence(seed).spawn(samples)
+    factors = np.ones((samples, len(spreads)))
+    for i, child in enumerate(children):
+        rng = np.random.default_rng(child)
+        factors[i] = [s.draw(rng) for s in spreads]
+    run_seeds = [int(child.generate_state(1)[0]) for child in children]
+    values = np.array([params[s.name].value for s in spreads]) * factors
+    for j, s in enumerate(spreads):
+        bad = np.flatnonzero(values[:, j] < 0) if params[s.name].nonnegative else []
+        if len(bad):
+            i = int(bad[0])
+            raise ParameterError(f"run {i} draws {s.name} = {values[i, j]:.4g} < 0 "
+                                 f"(factor {factors[i, j]:.4g}); narrow the spread")
+    jobs = [range(b0, min(b0 + batch, samples)) for b0 in range(0, samples, batch)]
     # (Dask's submit has a keyword of its own called workers: pass the thread count as threads)
-    task = dict(case=case, scenario=scenario, mode=mode, t_final=t_final, chunk=chunk,
-                threads=workers, spread_cols=spread_cols)
+    task = dict(case=case, scenario=scenario, mode=mode, t_final=t_final, threads=workers,
+                names=[s.name for s in spreads], faults=fault_labels)
+
+    def args(job):
+        return list(job), factors[job.start:job.stop], run_seeds[job.start:job.stop]
+
+    parts, done = [], 0
     if scheduler is None:
-        parts = [_run_batch(b0, factors[b0:b0 + B], P[b0:b0 + B], **task) for b0, B in jobs]
+        for job in jobs:
+            parts.append(_run_batch(*args(job), **task))
+            done += len(job)
+            if progress:
+                progress(done, samples)
     else:
         try:
-            from distributed import Client
+            from distributed import Client, as_completed
         except ImportError:
             raise DimensionError("--scheduler needs the Dask distributed package: pip install "
                                  "'adaug[cluster]'") from None
         with Client(scheduler) as client:
-            futs = [client.submit(_run_batch, b0, factors[b0:b0 + B], P[b0:b0 + B],
-                                  pure=False, **task) for b0, B in jobs]
+            futs = [client.submit(_run_batch, *args(job), pure=False, **task) for job in jobs]
+            for fut in as_completed(futs):
+                done += len(jobs[futs.index(fut)])
+                if progress:
+                    progress(done, samples)
             parts = client.gather(futs)
     rows = [r for part in parts for r in part]
-    return Campaign(case, scenario, mode, seed, spreads, tuple(rows))
+    return Campaign(case, scenario, mode, seed, spreads, fault_labels, tuple(rows))
 
 
-def _run_batch(b0: int, factors: np.ndarray, P: np.ndarray, *, case: str, scenario: str,
-               mode: str, t_final, chunk: int, threads: int, spread_cols) -> list[dict]:
-    """Rows of runs ``b0 .. b0 + len(P) - 1`` (a batch; runs on any process or worker)."""
+def _run_batch(run_ids: list[int], factors: np.ndarray, seeds: list[int], *, case: str,
+               scenario: str, mode: str, t_final, threads: int, names: list[str],
+               faults: tuple[str, ...]) -> list[dict]:
+    """Rows of the runs ``run_ids`` (a batch; runs on any process or Dask worker)."""
     from adaug.modeling.cases import get_case
-    from adaug.sim.design_loop import design_closed_loop
+    from adaug.sim.faults import _fault_simulator, simulate_faults
     from adaug.sim.scenarios import get_scenario, run_metrics
-    from adaug.synthesis.design import design_for_case
 
     scn = get_scenario(case, scenario)
     run = {r.key: r for r in scn.runs}[mode]
-    design = design_for_case(case, run.variant)
-    loop, sc = design_closed_loop(design, get_case(case).truth, run.mode,
-                                  parameters_as_input=True)
-    F = Simulator(loop, chunk=chunk).chunk_function
-    T = loop.T
-    t1 = scn.t_final if t_final is None else t_final
-    N = int(np.floor((t1 - scn.t0) / T + 1e-9)) + 1
-    t_all = scn.t0 + T * np.arange(N)
-    YC = _samples(scn.controller_input, t_all, loop.n_yc, "y_c")
-    D = _samples(lambda t: scn.disturbance(t)[:, None], t_all, loop.n_d, "d")
-    labels = loop.row_labels()
-    checks = _resolve_bounds(dict(scn.bounds), loop, labels)
-    rows: list[dict] = []
-    B = P.shape[0]
-    M = F.map(B, "thread", min(threads, B)) if threads > 1 else F.map(B)
-    # NumPy arrays wired to the mapped function (no copies): a CasADi (rows, cols)
-    # matrix is column-major, i.e. a row-major (cols, rows) array
-    args = [np.zeros((M.size2_in(i), M.size1_in(i))) for i in range(M.n_in())]
-    outs = [np.zeros((M.size2_out(i), M.size1_out(i))) for i in range(M.n_out())]
-    buf, evaluate = M.buffer()
-    for i, a in enumerate(args):
-        buf.set_arg(i, memoryview(a))
-    for i, a in enumerate(outs):
-        buf.set_res(i, memoryview(a))
-    x_in, c_in, yc_in, d_in, p_in = args
-    Xn, Cn, R = outs
-    x_in[:] = np.asarray(scn.x0, dtype=float)[None, :]
-    c_in[:] = sc.initial_state()[None, :]
-    p_in[:] = P
-    recs: list[list[np.ndarray]] = [[] for _ in range(B)]
-    stopped = [None] * B
-    for k0 in range(0, N, chunk):
-        m = min(chunk, N - k0)
-        yc = np.vstack([YC[k0:k0 + m], np.repeat(YC[k0 + m - 1:k0 + m], chunk - m, 0)])
-        dd = np.vstack([D[k0:k0 + m], np.repeat(D[k0 + m - 1:k0 + m], chunk - m, 0)])
-        yc_in[:] = np.tile(yc, (B, 1))
-        d_in[:] = np.tile(dd, (B, 1))
-        evaluate()
-        if buf.ret() != 0:
-            raise RuntimeError(f"evaluating {M.name()} failed (code {buf.ret()})")
-        for j in range(B):
-            if stopped[j] is not None:
-                continue
-            Rj = R[j * chunk:j * chunk + m].copy()
-            first, row = _first_violation(Rj, checks)
-            if first is not None:
-                recs[j].append(Rj[:first + 1])
-                stopped[j] = (k0 + first, labels[row])
-            else:
-                recs[j].append(Rj)
-        last = [j * chunk + m - 1 for j in range(B)]
-        x_in[:], c_in[:] = Xn[last], Cn[last]
-        if all(s is not None for s in stopped):
-            break
-    for j in range(B):
-        Rj = np.concatenate(recs[j], axis=0)
-        signals = loop.split_records(Rj)
-        meta = {"diverged": stopped[j] is not None}
-        if stopped[j] is not None:
-            meta.update(divergence_time=float(t_all[stopped[j][0]]),
-                        divergence_signal=stopped[j][1])
-        met = run_metrics(scn, SimResult(t_all[:Rj.shape[0]], signals, meta))
-        row = {"run": b0 + j}
-        row |= {col: float(factors[j, k]) for col, k in spread_cols}
-        row |= {k: v for k, v in met.items() if np.isscalar(v)}
-        row["diverged"] = bool(meta["diverged"])
-        row["divergence_time"] = meta.get("divergence_time", "")
-        rows.append(row)
-    return rows
+    params = get_case(case).truth.parameters
+    nominal = np.array([params[n].value for n in names])
+    _fault_simulator(case, run.variant, run.mode)  # build (or load) the loop once, here
+
+    def one(j: int) -> dict:
+        res = simulate_faults(case, scn, faults, t_final=t_final, seed=seeds[j],
+                              mode=run.mode, variant=run.variant,
+                              parameters=dict(zip(names, nominal * factors[j], strict=True)))
+        row = {"run": run_ids[j]}
+        row |= {f"factor_{n}": float(factors[j, k]) for k, n in enumerate(names)}
+        row |= {k: v for k, v in run_metrics(scn, res).items() if np.isscalar(v)}
+        row["diverged"] = bool(res.diverged)
+        row["divergence_time"] = res.metadata.get("divergence_time")
+        return row
+
+    if threads == 1 or len(run_ids) == 1:
+        return [one(j) for j in range(len(run_ids))]
+    # the compiled loop runs without the GIL (ctypes), so threads run it in parallel
+    with ThreadPoolExecutor(max_workers=min(threads, len(run_ids))) as pool:
+        return list(pool.map(one, range(len(run_ids))))

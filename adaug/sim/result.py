@@ -27,6 +27,18 @@ def _jsonable(obj):
     return str(obj)
 
 
+def _frozen(value, dtype=None) -> np.ndarray:
+    """A read-only array with the data of ``value``: ``value`` itself when neither it nor any
+    array it views can be written (nothing can change it), else a read-only copy."""
+    if isinstance(value, np.ndarray) and (dtype is None or value.dtype == dtype):
+        a = value
+        while isinstance(a, np.ndarray) and not a.flags.writeable:
+            if a.base is None:
+                return value
+            a = a.base
+    return np.array(value, dtype=dtype)
+
+
 @dataclass(frozen=True, eq=False)
 class SimResult:
     """Sampled signals of one simulation run.
@@ -50,7 +62,7 @@ class SimResult:
     metadata: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        t = np.array(self.t, dtype=float)
+        t = _frozen(self.t, float)
         if t.ndim != 1:
             raise DimensionError(f"SimResult: t must be one-dimensional (N,), got shape {t.shape}")
         if t.size > 1 and not np.all(np.diff(t) > 0):
@@ -61,7 +73,7 @@ class SimResult:
             if not isinstance(name, str) or not name or name.startswith("_") or name == "t":
                 raise ValueError(f"SimResult: signal names must be non-empty strings, not 't' "
                                  f"and not starting with '_'; got {name!r}")
-            a = np.array(value)
+            a = _frozen(value)
             if a.ndim not in (1, 2) or a.shape[0] != t.size:
                 raise DimensionError(
                     f"SimResult: signal {name!r} must have shape ({t.size},) or ({t.size}, k) "

@@ -244,11 +244,11 @@ def all_scenarios() -> tuple[Scenario, ...]:
 # ------------------------------------------------------------------------ running
 @functools.cache
 def _simulator(case: str, variant: str | None, mode: str):
-    from adaug.sim.design_loop import design_simulator
+    from adaug.sim.design_loop import case_substeps, design_simulator
     from adaug.synthesis.design import design_for_case
 
     return design_simulator(design_for_case(case, variant), get_case(case).truth, mode,
-                            substeps=int(_c("substeps")))
+                            substeps=case_substeps(case))
 
 
 def simulate_run(scn: Scenario, run: Run, *, t_final: float | None = None,
@@ -510,12 +510,15 @@ def simulation_report(out: str | Path, *, progress: bool = True) -> tuple[list[s
     import sys
     import time
 
+    from adaug.sim.design_loop import case_substeps
+
     out = Path(out)
     scns = all_scenarios()
     md = ["## Simulation of the experiments (Figs. 4-13)", "",
           "Every scenario runs on the case's truth model (friction, flexible modes, mechanism) "
           f"as a sampled-data loop (controller at T = {_c('T') * 1e3:g} ms, RK4 with "
-          f"{int(_c('substeps'))} sub-steps under zero-order hold). A run that leaves its "
+          f"{case_substeps('torsional-bottom')} (torsional) or {case_substeps('cart-pendulum')} "
+          "(cart) sub-steps under zero-order hold). A run that leaves its "
           "bounds (cart past the track ends, |theta| > pi/2, a disk beyond one revolution, a "
           "non-finite value) is recorded as divergent at that time; the truth models are never "
           "changed per scenario. The controller reads the outputs through encoders quantised at "

@@ -292,9 +292,21 @@ CHOICES: dict[str, dict[str, Choice]] = {
     "simulation": {
         "T": Choice(1.0e-3, "s", "controller sample time: 1 kHz, well above 10x the fastest "
                     "observer pole (about 476 rad/s = 76 Hz, middle disk)"),
-        "substeps": Choice(4, "1", "RK4 steps per sample (0.25 ms): the fastest truth dynamics "
-                           "(friction slope ~780 1/s, flexible modes at 31 rad/s) give "
-                           "h*lambda <= 0.2, far inside RK4's stability region"),
+        "substeps": Choice(4, "1", "RK4 steps per sample for a user's plant (0.25 ms at 1 kHz); "
+                           "the built-in cases have their own, below"),
+        # The built-in cases: the fewest RK4 steps per sample whose integration error (the
+        # outputs without encoders against 32 steps per sample, every closed-loop run of the
+        # case's scenarios, tests/test_sim_scenarios.py) stays below 0.1 encoder quantum.
+        "torsional_substeps": Choice(2, "1", "RK4 steps per sample (0.5 ms) of the torsional "
+                                     "truth models: error <= 0.06 quantum in every closed-loop "
+                                     "run (1 step: 0.13; 4 steps: 0.01); the open-loop run under "
+                                     "V_d, which no encoder reads, 0.48 quantum = 1.9e-4 rad; "
+                                     "h*lambda <= 0.04 (friction slope ~72 1/s, flexible modes "
+                                     "<= 31 rad/s)"),
+        "cart_substeps": Choice(4, "1", "RK4 steps per sample (0.25 ms) of the cart truth "
+                                "model: error <= 0.04 quantum in every run (2 steps: 0.15, "
+                                "high-bandwidth LQG); h*lambda <= 0.2 for the friction slope "
+                                "~780 1/s"),
         "torsional_square_period": Choice(20.0, "s", "the paper's '20 Hz' square wave cannot be "
                                           "right for a 3 rad/s loop (it would not move); read "
                                           "as a 20 s period, 10 s per level, several settling "
