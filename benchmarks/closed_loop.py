@@ -7,6 +7,7 @@ RK4 sub-steps, ``CHOICES["simulation"]["torsional_substeps"]``). It runs through
 
 * adaug's engine: the CasADi C of one sample and a C driver loop in one cached library
   (:mod:`adaug.sim.native`), behind :meth:`adaug.sim.Simulator.run`;
+* CasADi's own batching of the same step: compiled ``mapaccum`` chunks (the whole horizon);
 * the same loop written as a python-control user would: a discrete ``NonlinearIOSystem`` for
   the plant (one RK4 sample per update) and one for the controller, joined by
   ``interconnect`` and run by ``input_output_response``;
@@ -114,7 +115,8 @@ def libm_seconds(reps: int = 300) -> dict[str, float]:
     fn = lib.adaug_libm_seconds
     fn.restype = ctypes.c_double
     fn.argtypes = [ctypes.c_int, ctypes.c_int, ctypes.c_int, ctypes.c_double]
-    return {op: fn(i, 1024, reps, 3.0)
+    # best of three passes: a pass that a noisy neighbour slowed down must not raise the floor
+    return {op: min(fn(i, 1024, reps, 3.0) for _ in range(3))
             for i, op in enumerate(("OP_EXP", "OP_TANH", "OP_SIN", "OP_COS"))}
 
 
@@ -157,7 +159,24 @@ def adaug_run(seconds: float, repeat: int):
     return {"result": res, "wall_s": wall, "native_s": native_s, "compile_s": compile_s,
             "cached_compile_s": cached_s,
             "n_steps": len(res.t), "instructions_per_step": n_instr, "design": design,
-            "plant": plant, "sc": sc, "step": step}
+            "plant": plant, "sc": sc, "step": step, "step_loop": sim.loop}
+
+
+def mapaccum_run(ctx, seconds: float, repeat: int):
+    """The same loop through CasADi's own batching: the compiled ``mapaccum`` chunks that
+    :class:`adaug.sim.Simulator` runs without the native driver."""
+    from adaug.sim.loop import Simulator
+
+    with tempfile.TemporaryDirectory() as cache:
+        sim = Simulator(ctx["step_loop"], native=False, cache=cache)
+        sim.chunk_function  # compiled here, loaded before the cache folder goes
+    c0 = ctx["sc"].initial_state()
+
+    def run():
+        return sim.run(np.zeros(ctx["plant"].n), c0=c0, t_final=seconds, y_c=command, d=0.0)
+
+    res = run()
+    return median_time(run, repeat) / len(res.t), np.asarray(res["y"]).reshape(-1)
 
 
 def numpy_run(ctx, seconds: float):
@@ -253,6 +272,8 @@ def main(argv=None) -> int:
     y_ref = ctx["result"]["y"].reshape(-1)
     per_step = ctx["wall_s"] / ctx["n_steps"]
     peers, dy = {}, {}
+    peers["casadi-mapaccum"], y_ma = mapaccum_run(ctx, a.seconds, a.repeat)
+    dy["casadi-mapaccum"] = float(np.max(np.abs(y_ma - y_ref)))
     t_np, y_np = numpy_run(ctx, a.peer_seconds)
     peers["numpy"] = t_np / len(y_np)  # seconds per step
     dy["numpy"] = float(np.max(np.abs(y_np - y_ref[:len(y_np)])))

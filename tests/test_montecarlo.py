@@ -131,6 +131,16 @@ def test_command_without_pyarrow_names_the_extra(tmp_path, capsys, monkeypatch):
     assert "pip install 'adaug[parquet]'" in capsys.readouterr().err
 
 
+def test_command_draws_a_progress_bar_and_writes_parquet(tmp_path, capsys):
+    pytest.importorskip("pyarrow")
+    out = tmp_path / "mc.parquet"
+    assert main(["montecarlo", "torsional-bottom", "tracking", "--samples", "3", "--batch",
+                 "2", "--fault", "noise=1", "--t-final", "0.5", "--out", str(out)]) == 0
+    cap = capsys.readouterr()
+    assert "] 2/3 runs" in cap.err and cap.err.rstrip().endswith("] 3/3 runs")
+    assert "faults quantisation=1, noise=1 (encoders on)" in cap.out and out.exists()
+
+
 def test_command_json(tmp_path, capsys):
     out = tmp_path / "mc.csv"
     assert main(["montecarlo", "cart-pendulum", "regulation", "--samples", "3", "--param",

@@ -201,6 +201,9 @@ def test_native_run_equals_vm_chunks():
     assert_allclose(res["x"], vm["x"], rtol=1e-12, atol=1e-12 * scale.max())
     assert_allclose(res.metadata["x_final"], vm.metadata["x_final"], rtol=1e-12,
                     atol=1e-12 * scale.max())
+    chunks = Simulator(loop, chunk=2000, native=False)  # compiled chunks: the same C step
+    assert chunks.chunk_function.is_a("External") == (find_compiler() is not None)
+    assert_array_equal(chunks.run(x0, n_samples=N, y_c=u)["x"], res["x"])
 
 
 def test_parameters_as_input_loop_equals_substituted():

@@ -1,10 +1,11 @@
-"""Simulation engine: SymPy -> CasADi, RK4 under zero-order hold, chunked sampled-data loops.
+"""Simulation engine: SymPy -> CasADi, RK4 under zero-order hold, compiled sampled-data loops.
 
 Pipeline: a :class:`~adaug.modeling.plant.SymbolicPlant` becomes a CasADi function
 (:func:`plant_function`), a sample of it an RK4 flow (:func:`rk4_step`); with a discrete
 controller (any CasADi function ``ctrl(c, y, y_c) -> (u, c_next, record)``) it forms a
-:class:`ClosedLoop`, run chunk by chunk by a :class:`Simulator` (compiled to C and cached,
-:func:`compile_function`) into a :class:`SimResult`. The paper's experiments are
+:class:`ClosedLoop`, run by a :class:`Simulator` (its step compiled to C with a driver loop and
+cached, :func:`native_loop`; CasADi's virtual machine without a compiler) into a
+:class:`SimResult`. The paper's experiments are
 :class:`Scenario` objects (:func:`get_scenario`, :func:`run_scenario`), checked as
 :class:`Claim` numbers.
 """
@@ -16,7 +17,7 @@ from adaug.sim.compile import (
     find_compiler,
     generate_c,
 )
-from adaug.sim.design_loop import design_simulator, simulate_design
+from adaug.sim.design_loop import case_substeps, design_simulator, simulate_design
 from adaug.sim.integrator import rk4_step
 from adaug.sim.loop import (
     ClosedLoop,
@@ -27,6 +28,7 @@ from adaug.sim.loop import (
     simulate,
 )
 from adaug.sim.metrics import Claim
+from adaug.sim.native import NativeLoop, NativeRun, native_loop
 from adaug.sim.result import SimResult
 from adaug.sim.scenarios import (
     Run,
@@ -41,6 +43,8 @@ from adaug.sim.sympy_casadi import output_function, plant_function, to_casadi
 
 __all__ = [
     "Claim",
+    "NativeLoop",
+    "NativeRun",
     "ClosedLoop",
     "CompilationError",
     "Run",
@@ -50,6 +54,7 @@ __all__ = [
     "Simulator",
     "all_scenarios",
     "cache_dir",
+    "case_substeps",
     "closed_loop",
     "compile_function",
     "design_simulator",
@@ -57,6 +62,7 @@ __all__ = [
     "generate_c",
     "get_scenario",
     "input_sequence_controller",
+    "native_loop",
     "output_function",
     "plant_function",
     "plant_loop",

@@ -26,6 +26,7 @@ import numpy as np
 
 from adaug.errors import DimensionError, ModelError, SimulationDiverged
 from adaug.modeling.plant import SymbolicPlant
+from adaug.sim.compile import compile_function
 from adaug.sim.integrator import rk4_step
 from adaug.sim.native import native_loop
 from adaug.sim.result import SimResult
@@ -303,12 +304,14 @@ class Simulator:
         native code. CasADi nests the map in base 10, so its size grows only with
         ``log10(chunk)``.
     compile : bool, default True
-        Compile the step with the driver loop of :mod:`adaug.sim.native` (disk-cached; one
-        call runs the whole horizon, only the records are written); without a compiler, or
-        with False, the chunk function runs in the CasADi virtual machine (same results to
-        rounding, much slower).
+        Compile to native code (disk-cached); without a compiler, or with False, the chunk
+        function runs in the CasADi virtual machine (same results to rounding, much slower).
+    native : bool, default True
+        With ``compile``: the step and the driver loop of :mod:`adaug.sim.native` (one call
+        runs the whole horizon, only the records are written). False: the chunk function,
+        compiled (CasADi's own batching; slower, kept for comparison).
     cache : path, optional
-        Cache directory for the compiled library.
+        Cache directory for the compiled code.
 
     Attributes
     ----------
@@ -320,18 +323,19 @@ class Simulator:
     """
 
     def __init__(self, loop: ClosedLoop, *, chunk: int = 2000, compile: bool = True,
-                 cache=None):
+                 native: bool = True, cache=None):
         if not (isinstance(chunk, int) and chunk >= 1):
             raise ValueError(f"Simulator: chunk must be a positive integer, got {chunk!r}")
         self.loop = loop
         self.chunk = chunk
+        self._compile_chunks = compile and not native
         self._cache = cache
-        self.native = native_loop(loop.step, cache=cache) if compile else None
+        self.native = native_loop(loop.step, cache=cache) if compile and native else None
         self._chunk_function = None
 
     @property
     def chunk_function(self) -> casadi.Function:
-        """The chunk function of the runs without native code (built on first use)."""
+        """The chunk function of the runs without the native loop (built on first use)."""
         if self._chunk_function is None:
             loop, chunk = self.loop, self.chunk
             acc = loop.step.mapaccum(f"{loop.name}_acc{chunk}", chunk, [0, 1], [0, 1])
@@ -345,6 +349,9 @@ class Simulator:
                     [*acc.name_in()[:4], "p"], acc.name_out())
             else:
                 self._chunk_function = acc
+            if self._compile_chunks:
+                self._chunk_function = compile_function(self._chunk_function,
+                                                        cache=self._cache)
         return self._chunk_function
 
     def run(self, x0, *, c0=None, n_samples: int | None = None, t_final: float | None = None,
