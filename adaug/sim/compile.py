@@ -28,9 +28,13 @@ from adaug.errors import CompilationError
 
 log = logging.getLogger(__name__)
 
-DEFAULT_FLAGS: tuple[str, ...] = ("-O3",)
-"""Optimisation flags; ``-shared -fPIC`` are always added. No ``-march=native``/``-ffast-math``:
-the compiled function must agree with the virtual machine to rounding."""
+DEFAULT_FLAGS: tuple[str, ...] = ("-O3", "-fno-semantic-interposition")
+"""Optimisation flags; ``-shared -fPIC`` are always added. ``-fno-semantic-interposition``
+lets the compiler call (and inline) a function of the library from inside the library instead
+of through the PLT: the driver loop of :mod:`adaug.sim.native` around the step runs in 494
+instead of 580 ns per sample (torsional tracking loop, 2026-12-12). No ``-march=native`` (FMA
+contraction) and no ``-ffast-math`` (reassociation): the compiled function must agree with the
+virtual machine bit for bit (``tests/test_sim_loop.py``)."""
 
 _REQUIRED_FLAGS: tuple[str, ...] = ("-shared", "-fPIC")
 
