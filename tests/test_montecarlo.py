@@ -75,6 +75,28 @@ def test_parquet_table_equals_the_rows(campaign, tmp_path):
     assert meta["adaug.spreads"] == "J3=normal(1,0.1);f_c3=uniform(0.5,2)"
 
 
+def test_parquet_without_pyarrow_names_the_extra(campaign, monkeypatch, tmp_path):
+    import sys
+
+    from adaug.errors import ExportError
+
+    monkeypatch.setitem(sys.modules, "pyarrow", None)  # import pyarrow raises ImportError
+    with pytest.raises(ExportError, match=r"pip install 'adaug\[parquet\]'"):
+        campaign.save(tmp_path / "t.parquet")
+    assert not (tmp_path / "t.parquet").exists()
+
+
+@pytest.mark.parametrize("params, pattern", [
+    ({"J9": 1.0}, "unknown truth-model parameter 'J9'"),
+    ({"J3": float("nan")}, "J3 = nan is not a finite number"),
+])
+def test_bad_parameter_overrides_of_a_run(params, pattern):
+    from adaug.sim.faults import simulate_faults
+
+    with pytest.raises(ParameterError, match=pattern):
+        simulate_faults("torsional-bottom", "tracking", t_final=0.1, parameters=params)
+
+
 def test_progress_is_reported_per_batch():
     calls = []
     run_campaign("torsional-bottom", "tracking", samples=5, batch=2, t_final=0.5,

@@ -270,6 +270,21 @@ def test_no_divergence_without_violation():
     assert not res.diverged and len(res) == 50
 
 
+def test_native_loop_checks_its_arrays():
+    sim = Simulator(_unstable_loop(0.01))
+    if sim.native is None:
+        pytest.skip("no C compiler")
+    nl = sim.native
+    with pytest.raises(DimensionError, match=r"x0 must have shape \(1,\), found \(2,\)"):
+        nl.run([1.0, 2.0], [], np.zeros((5, 1)), np.zeros((5, 1)))
+    with pytest.raises(DimensionError, match=r"D must have shape \(5, 1\), found \(4, 1\)"):
+        nl.run([1.0], [], np.zeros((5, 1)), np.zeros((4, 1)))
+    out = nl.run([1.0], [], np.zeros((5, 1)), np.zeros((5, 1)))
+    assert out.violation is None and out.records.shape == (5, sim.loop.step.numel_out(2))
+    assert not out.records.flags.writeable
+    assert out.x_final[0] == pytest.approx(math.exp(0.05), rel=1e-9)  # x' = x over 5 samples
+
+
 def test_bad_options_are_rejected():
     loop = _unstable_loop(0.01)
     sim = Simulator(loop, chunk=10, compile=False)

@@ -15,6 +15,7 @@ parallel.
 from __future__ import annotations
 
 import ctypes
+import math
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -22,6 +23,7 @@ from dataclasses import dataclass
 import casadi
 import numpy as np
 
+from adaug.errors import DimensionError
 from adaug.sim.compile import DEFAULT_FLAGS, compile_source, generate_c
 
 _DRIVER = r"""
@@ -133,13 +135,21 @@ class NativeLoop:
         lo, hi : (n_r,), optional
             Bounds of each record entry (default unbounded); a non-finite entry always stops
             the run.
+
+        Raises
+        ------
+        DimensionError
+            An array of another size than the loop's, or no ``p`` for a loop that takes it.
         """
-        N = YC.shape[0]
-        x0, c0 = _c_array(x0, (self.n_x,)), _c_array(c0, (self.n_c,))
-        YC, D = _c_array(YC, (N, self.n_yc)), _c_array(D, (N, self.n_d))
-        p = np.zeros(1) if p is None else _c_array(p, (self.n_p,))
-        lo = np.full(self.n_r, -np.inf) if lo is None else _c_array(lo, (self.n_r,))
-        hi = np.full(self.n_r, np.inf) if hi is None else _c_array(hi, (self.n_r,))
+        N = len(YC)
+        x0, c0 = _c_array(x0, (self.n_x,), "x0"), _c_array(c0, (self.n_c,), "c0")
+        YC, D = _c_array(YC, (N, self.n_yc), "YC"), _c_array(D, (N, self.n_d), "D")
+        if p is None and self.n_p:
+            raise DimensionError(f"NativeLoop.run: this loop takes {self.n_p} plant "
+                                 "parameters p")
+        p = np.zeros(1) if p is None else _c_array(p, (self.n_p,), "p")
+        lo = np.full(self.n_r, -np.inf) if lo is None else _c_array(lo, (self.n_r,), "lo")
+        hi = np.full(self.n_r, np.inf) if hi is None else _c_array(hi, (self.n_r,), "hi")
         R = np.empty((N, self.n_r))
         xf, cf = np.empty(self.n_x), np.empty(self.n_c)
         bad = (ctypes.c_longlong * 2)()
@@ -154,9 +164,12 @@ class NativeLoop:
         return NativeRun(R[:done], xf, cf, violation)
 
 
-def _c_array(a, shape: tuple[int, ...]) -> np.ndarray:
+def _c_array(a, shape: tuple[int, ...], what: str) -> np.ndarray:
     out = np.ascontiguousarray(a, dtype=float)
     if out.shape != shape:
+        if out.size != math.prod(shape):
+            raise DimensionError(f"NativeLoop.run: {what} must have shape {shape}, found "
+                                 f"{out.shape}")
         out = out.reshape(shape)
     return out
 
