@@ -69,8 +69,9 @@ def _progress_bar(what: str, width: int = 30) -> Callable[[int, int], None]:
 
 def _montecarlo(args: argparse.Namespace) -> tuple[object, str]:
     from adaug.io import check_writable_dir
-    from adaug.sim.montecarlo import parquet_available, run_campaign
+    from adaug.sim.montecarlo import parquet_available, parse_spec, run_campaign
 
+    specs = [parse_spec(x) for x in args.spec or ()]  # bad text fails before the runs
     out = Path(args.out)
     if out.suffix.lower() not in (".csv", ".parquet"):
         raise AdaugError(f"--out {out}: the table is written as .csv or .parquet; name the "
@@ -85,11 +86,14 @@ def _montecarlo(args: argparse.Namespace) -> tuple[object, str]:
                         scheduler=args.scheduler,
                         progress=None if args.json else _progress_bar("runs"))
     path = camp.save(out)
-    summ = camp.summary() | {"table": str(path)}
+    summ = camp.summary(spec=specs) | {"table": str(path)}
     text = (f"{camp.case} / {camp.scenario} ({camp.mode}): {summ['samples']} runs, seed "
             f"{camp.seed}, spreads {', '.join(summ['spreads']) or 'none'}, faults "
             f"{', '.join(camp.faults) or 'none'} (encoders on)\n"
-            f"within bounds: {summ['fraction_within_bounds']:.1%}; worst by {summ['metric']}: "
+            f"within bounds: {summ['fraction_within_bounds']:.1%}"
+            + (f"; meeting {' and '.join(summ['spec'])}: {summ['fraction_meeting_spec']:.1%}"
+               if summ["spec"] else "")
+            + f"; worst by {summ['metric']}: "
             + ", ".join(f"run {w['run']}" + (" (diverged)" if w["diverged"] else
                                              f" {w.get(summ['metric'], float('nan')):.4g}")
                         for w in summ["worst"]) + f"\ntable: {path}")
@@ -213,6 +217,10 @@ def build_parser() -> argparse.ArgumentParser:
                    "on it)")
     p.add_argument("--batch", type=int, default=16, help="runs per task (progress update, "
                    "Dask task); results do not depend on it")
+    p.add_argument("--spec", action="append", metavar="METRIC<=VALUE",
+                   help="a condition a run must meet (>=, <, > too), e.g. "
+                        "rms_error_settled<=0.005; the summary gives the fraction of runs "
+                        "within bounds that meet all of them; repeatable")
     p.add_argument("--mode", default="adaptive", help="the scenario's run to perturb")
     p.add_argument("--t-final", type=float, default=None, dest="t_final",
                    help="shorter horizon (s, absolute time)")

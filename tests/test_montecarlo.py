@@ -9,7 +9,7 @@ import pytest
 
 from adaug.cli import main
 from adaug.errors import ParameterError
-from adaug.sim.montecarlo import parse_spread, run_campaign
+from adaug.sim.montecarlo import parse_spec, parse_spread, run_campaign
 
 # 11 s: the first level's settled window (5-10 s) is inside the horizon, so the metrics are
 # numbers, not NaN
@@ -97,6 +97,24 @@ def test_bad_parameter_overrides_of_a_run(params, pattern):
         simulate_faults("torsional-bottom", "tracking", t_final=0.1, parameters=params)
 
 
+def test_summary_with_a_specification(campaign):
+    rms = sorted(r["rms_error_settled"] for r in campaign.rows)
+    limit = (rms[2] + rms[3]) / 2  # three of the five runs meet it
+    summ = campaign.summary(spec=[f"rms_error_settled<={limit!r}", "rms_u>=0"])
+    assert summ["fraction_meeting_spec"] == pytest.approx(3 / 5)
+    assert summ["spec"][1] == "rms_u>=0"
+    assert summ["worst"][0]["rms_error_settled"] == rms[-1]
+    assert campaign.summary()["fraction_meeting_spec"] == 1.0  # no spec: within bounds
+    with pytest.raises(ParameterError, match="no column 'rms_z'.*it has run, factor_J3"):
+        campaign.summary(spec=["rms_z<=1"])
+
+
+@pytest.mark.parametrize("text", ["rms_u=<1", "rms_u<=", "<=1", "rms_u<=one"])
+def test_bad_specifications(text):
+    with pytest.raises(ParameterError, match="cannot read the specification"):
+        parse_spec(text)
+
+
 def test_progress_is_reported_per_batch():
     calls = []
     run_campaign("torsional-bottom", "tracking", samples=5, batch=2, t_final=0.5,
@@ -134,6 +152,7 @@ def test_unknown_parameter_and_negative_draw():
     (["--out", "x.xlsx"], "written as .csv or .parquet"),
     (["--fault", "wobble=1"], "unknown fault"),
     (["--batch", "0"], "batch must be a positive integer"),
+    (["--spec", "rms_u=<1"], "cannot read the specification"),
 ])
 def test_command_bad_input(args, pattern, tmp_path, capsys):
     argv = ["montecarlo", "torsional-bottom", "tracking", "--samples", "2", "--t-final",
@@ -161,6 +180,10 @@ def test_command_draws_a_progress_bar_and_writes_parquet(tmp_path, capsys):
     cap = capsys.readouterr()
     assert "] 2/3 runs" in cap.err and cap.err.rstrip().endswith("] 3/3 runs")
     assert "faults quantisation=1, noise=1 (encoders on)" in cap.out and out.exists()
+    assert main(["montecarlo", "torsional-bottom", "tracking", "--samples", "2", "--t-final",
+                 "11", "--spec", "rms_u<=1e9", "--spec", "rms_u<0", "--out",
+                 str(tmp_path / "t.csv")]) == 0
+    assert "meeting rms_u<=1e+09 and rms_u<0: 0.0%" in capsys.readouterr().out
 
 
 def test_command_json(tmp_path, capsys):

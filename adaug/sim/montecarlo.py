@@ -139,21 +139,83 @@ class Campaign:
             write_atomic(path, self.to_csv())
         return path
 
-    def summary(self, metric: str | None = None, worst: int = 3) -> dict:
-        """Fraction of runs that stayed within bounds and the worst runs by ``metric``."""
+    def summary(self, metric: str | None = None, worst: int = 3, spec=()) -> dict:
+        """Fraction of runs within bounds, and meeting ``spec``, and the worst by ``metric``.
+
+        Parameters
+        ----------
+        metric : str, optional
+            Column that ranks the runs (default the scenario's error: ``rms_error_settled``,
+            else ``rms_y``); a diverged run is worst, a run without a value best.
+        worst : int
+            How many of the worst runs to list.
+        spec : sequence of :class:`Spec` or ``"METRIC<=VALUE"`` strings
+            The specification: a run meets it when it stayed within bounds and every
+            condition holds (a missing or NaN value does not).
+
+        Raises
+        ------
+        ParameterError
+            A spec or ``metric`` names no column of the table.
+        """
         n = len(self.rows)
+        specs = tuple(parse_spec(x) if isinstance(x, str) else x for x in spec)
+        cols = self.columns
+        unknown = [x.metric for x in specs if x.metric not in cols]
+        if metric is not None and metric not in cols:
+            unknown.append(metric)
+        if unknown:
+            raise ParameterError(f"no column {', '.join(map(repr, unknown))} in the table; it "
+                                 f"has {', '.join(cols)}")
         ok = [r for r in self.rows if not r["diverged"]]
-        metric = metric or next((k for k in ("rms_error_settled", "rms_y", "peak_abs_x")
-                                 if self.rows and k in self.rows[0]), None)
+        meets = [r for r in ok if all(x.holds(r) for x in specs)]
+        metric = metric or next((k for k in ("rms_error_settled", "rms_y") if k in cols), None)
+
         def key(r):
-            return np.inf if r["diverged"] else float(r.get(metric, np.nan))
+            v = float(r.get(metric) if r.get(metric) is not None else np.nan)
+            return (bool(r["diverged"]), -np.inf if np.isnan(v) else v)
 
         worst_rows = sorted(self.rows, key=key, reverse=True)[:worst] if metric else []
         return {"case": self.case, "scenario": self.scenario, "mode": self.mode,
                 "samples": n, "seed": self.seed, "spreads": [str(s) for s in self.spreads],
+                "faults": list(self.faults),
                 "fraction_within_bounds": len(ok) / n if n else float("nan"),
+                "spec": [str(x) for x in specs],
+                "fraction_meeting_spec": len(meets) / n if n else float("nan"),
                 "metric": metric, "worst": [{k: r[k] for k in ("run", "diverged", metric)
                                              if k in r} for r in worst_rows]}
+
+
+_SPEC = re.compile(r"^\s*([A-Za-z_]\w*)\s*(<=|>=|<|>)\s*([-+0-9.eE]+|inf)\s*$")
+_OPS = {"<=": np.less_equal, ">=": np.greater_equal, "<": np.less, ">": np.greater}
+
+
+@dataclass(frozen=True)
+class Spec:
+    """One condition of a campaign's specification: ``metric op value`` (e.g. ``rms_u<=0.5``)."""
+
+    metric: str
+    op: str
+    value: float
+
+    def holds(self, row: dict) -> bool:
+        v = row.get(self.metric)
+        if not isinstance(v, int | float | np.floating) or isinstance(v, bool):
+            return False
+        return bool(_OPS[self.op](float(v), self.value))
+
+    def __str__(self) -> str:
+        return f"{self.metric}{self.op}{self.value:g}"
+
+
+def parse_spec(text: str) -> Spec:
+    """``"rms_error_settled<=0.005"`` -> :class:`Spec` (a metric column, <=, >=, <, >)."""
+    m = _SPEC.match(text) if isinstance(text, str) else None
+    if not m:
+        raise ParameterError(f"cannot read the specification {text!r}; write METRIC<=VALUE "
+                             "(or >=, <, >) with a metric column of the table, e.g. "
+                             "rms_error_settled<=0.005")
+    return Spec(m.group(1), m.group(2), float(m.group(3)))
 
 
 def run_campaign(case: str, scenario: str, *, samples: int, seed: int = 0,
