@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from adaug.cli import main
-from adaug.errors import ParameterError
+from adaug.errors import DimensionError, ParameterError
 from adaug.sim.montecarlo import parse_spec, parse_spread, run_campaign
 
 # 11 s: the first level's settled window (5-10 s) is inside the horizon, so the metrics are
@@ -141,7 +141,7 @@ def test_bad_spreads(text, pattern):
 
 
 def test_unknown_parameter_and_negative_draw():
-    with pytest.raises(ParameterError, match="unknown truth-model parameter.*J9"):
+    with pytest.raises(ParameterError, match=r"unknown parameter\(s\) J9 of torsional-bottom"):
         run_campaign("torsional-bottom", "tracking", samples=1, spreads=["J9=normal(1,0.1)"])
     with pytest.raises(ParameterError, match="< 0.*narrow the spread"):
         run_campaign("torsional-bottom", "tracking", samples=3,
@@ -201,3 +201,65 @@ def test_dask_cluster_gives_the_same_table(campaign):
         remote = run_campaign("torsional-bottom", "tracking", workers=1, batch=2,
                               scheduler=cluster.scheduler_address, **KW)
     assert remote.to_csv() == campaign.to_csv()
+
+
+# ------------------------------------------------------------------ a user's design
+@pytest.fixture(scope="module")
+def two_mass():
+    """The README quickstart's plant and design (the README code itself, run once)."""
+    import contextlib
+    import io
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    code = re.search(r"## Quickstart.*?```python\n(.*?)```", readme, re.S).group(1)
+    ns: dict = {}
+    with contextlib.redirect_stdout(io.StringIO()):
+        exec(code, ns)
+    return ns["design"], ns["plant"]
+
+
+def test_user_campaign_row_equals_its_own_simulation(two_mass):
+    """Factor 1, no noise: the row's metrics are those of simulate_design's run of the same
+    plant (the fault wrapper is transparent up to the rounding of u_last + (u - u_last))."""
+    from adaug.sim import monte_carlo, simulate_design
+    from adaug.sim.montecarlo import design_metrics
+
+    design, plant = two_mass
+    camp = monte_carlo(design, plant, samples=1, t_final=3.0, y_c=0.5,
+                       spreads=["J_l=uniform(1,1)"])
+    ref = design_metrics(simulate_design(design, plant, t_final=3.0, y_c=0.5))
+    row = camp.rows[0]
+    assert camp.scenario == "custom" and camp.case == "two-mass" and not row["diverged"]
+    for k, v in ref.items():
+        assert row[k] == pytest.approx(v, rel=1e-9), k
+
+
+def test_user_campaign_is_reproducible_and_spreads_act(two_mass):
+    from adaug.sim import monte_carlo
+
+    design, plant = two_mass
+    kw = dict(samples=6, t_final=3.0, y_c=0.5, spreads=["J_l=uniform(0.5,2)"], noise=1e-4,
+              quanta=2 * np.pi / 4096, seed=3)
+    a = monte_carlo(design, plant, workers=1, **kw)
+    b = monte_carlo(design, plant, workers=2, **kw)
+    assert a.to_csv() == b.to_csv()
+    assert a.faults == ("noise_std=0.0001", f"quanta={2 * np.pi / 4096:g}")
+    heavy = max(a.rows, key=lambda r: r["factor_J_l"])
+    light = min(a.rows, key=lambda r: r["factor_J_l"])
+    assert heavy["rms_error"] > light["rms_error"]  # a heavier load tracks its model worse
+
+
+@pytest.mark.parametrize("kw, pattern", [
+    (dict(noise=[1e-4, 1e-4]), r"noise: expected one finite value >= 0 per measured output"),
+    (dict(quanta=-1.0), r"quanta: expected one finite value >= 0"),
+    (dict(spreads=["J_x=normal(1,0.1)"]), r"unknown parameter\(s\) J_x of two-mass; known: J_m"),
+    (dict(samples=0), r"samples must be a positive integer"),
+])
+def test_user_campaign_bad_input(two_mass, kw, pattern):
+    from adaug.sim import monte_carlo
+
+    design, plant = two_mass
+    args = dict(samples=2, t_final=0.1) | kw
+    with pytest.raises((ParameterError, DimensionError), match=pattern):
+        monte_carlo(design, plant, **args)

@@ -27,3 +27,5 @@ def test_quickstart_runs_as_written(tmp_path):
     assert lines[1] == "holds"
     y, yl = map(float, re.findall(r"(-?\d+\.\d+) rad", lines[2]))
     assert abs(yl - 0.5) < 1e-3 and abs(y - yl) < 0.02
+    # the campaign: RMS(y - y_l) grows with the load inertia, so part of the spread fails
+    assert 0.3 < float(lines[3]) < 0.95

@@ -28,6 +28,7 @@ from adaug.sim.loop import (
     simulate,
 )
 from adaug.sim.metrics import Claim
+from adaug.sim.montecarlo import Campaign, monte_carlo, run_campaign
 from adaug.sim.native import NativeLoop, NativeRun, native_loop
 from adaug.sim.result import SimResult
 from adaug.sim.scenarios import (
@@ -42,6 +43,7 @@ from adaug.sim.scenarios import (
 from adaug.sim.sympy_casadi import output_function, plant_function, to_casadi
 
 __all__ = [
+    "Campaign",
     "Claim",
     "NativeLoop",
     "NativeRun",
@@ -62,11 +64,13 @@ __all__ = [
     "generate_c",
     "get_scenario",
     "input_sequence_controller",
+    "monte_carlo",
     "native_loop",
     "output_function",
     "plant_function",
     "plant_loop",
     "rk4_step",
+    "run_campaign",
     "run_scenario",
     "scenario_names",
     "simulate",

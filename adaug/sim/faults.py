@@ -236,20 +236,73 @@ def fault_controller(sc, mode: str = "adaptive") -> casadi.Function:
                            ["c", "y", "w"], ["u", "c_next", "record"])
 
 
-@functools.cache
-def _fault_simulator(case: str, variant: str | None, mode: str):
+def fault_loop(design, plant, mode: str = "adaptive", *, substeps: int | None = None):
+    """``(sc, Simulator)``: ``plant`` under ``design`` behind the fault wrapper.
+
+    Any design and plant (a user's too); the plant's parameters are a run input ``p``
+    (:func:`parameter_vector`), the command input is :func:`fault_inputs`, the controller
+    state :func:`fault_state`. ``substeps`` defaults to
+    :func:`~adaug.sim.design_loop.case_substeps` of a user's plant.
+    """
     from adaug.sim.augmented import sampled_controller
     from adaug.sim.design_loop import case_substeps
     from adaug.sim.loop import Simulator, plant_loop
-    from adaug.synthesis.design import design_for_case
 
-    truth = get_case(case).truth
-    sc = sampled_controller(design_for_case(case, variant))
+    sc = sampled_controller(design)
     p = sc.design.reference.p
-    loop = plant_loop(truth, fault_controller(sc, mode), sc.T, substeps=case_substeps(case),
+    loop = plant_loop(plant, fault_controller(sc, mode), sc.T,
+                      substeps=case_substeps() if substeps is None else substeps,
                       record=[*sc.record_layout, ("u_cmd", 1), ("y_meas", p)],
                       parameters_as_input=True)
     return sc, Simulator(loop)
+
+
+@functools.cache
+def _fault_simulator(case: str, variant: str | None, mode: str):
+    from adaug.sim.design_loop import case_substeps
+    from adaug.synthesis.design import design_for_case
+
+    return fault_loop(design_for_case(case, variant), get_case(case).truth, mode,
+                      substeps=case_substeps(case))
+
+
+def fault_inputs(command: np.ndarray, gate: np.ndarray, p: int, *,
+                 noise: np.ndarray | None = None,
+                 quanta: np.ndarray | None = None) -> np.ndarray:
+    """The command input ``w_f`` of :func:`fault_controller`, one row per sample.
+
+    Parameters
+    ----------
+    command, gate : (N,)
+        ``y_c`` (unit of the regulated output) and ``g`` (1: adaptive element on).
+    p : int
+        Number of measured outputs.
+    noise : (N, p), optional
+        Sensor noise added to each measurement (units of the outputs).
+    quanta : (p,), optional
+        Encoder quantum of each output (0: exact).
+
+    No dropout, no delay, no input limits: :func:`simulate_faults` sets those columns.
+    """
+    N = len(command)
+    W = np.zeros((N, n_fault_inputs(p)))
+    W[:, 0], W[:, 1] = command, gate
+    if noise is not None:
+        W[:, 2:2 + p] = noise
+    if quanta is not None:
+        W[:, 2 + p:2 + 2 * p] = quanta
+    W[:, 4 + 2 * p] = W[:, 5 + 2 * p] = _NO_LIMIT
+    return W
+
+
+def fault_state(sc, plant, x0, c0=None) -> np.ndarray:
+    """Initial state of the fault wrapper: ``(c0, y(x0), u_last = 0)`` (default
+    ``c0 = sc.initial_state()``)."""
+    c0 = sc.initial_state() if c0 is None else np.asarray(c0, dtype=float)
+    p = sc.design.reference.p
+    y0 = np.asarray(plant.numeric_outputs()(np.asarray(x0, dtype=float)),
+                    dtype=float).reshape(p)
+    return np.concatenate([c0, y0, [0.0]])
 
 
 def _window(t: np.ndarray, start: float, length: float) -> np.ndarray:
@@ -305,9 +358,7 @@ def simulate_faults(case: str, scenario, faults: Sequence[Fault | str] = (), *,
     T, p = sc.T, sc.design.reference.p
     N = _n_samples(None, t_end, scn.t0, T)
     t = scn.t0 + T * np.arange(N)
-    W = np.zeros((N, n_fault_inputs(p)))
-    W[:, 0], W[:, 1] = scn.command(t), scn.gate(t)
-    W[:, 4 + 2 * p] = W[:, 5 + 2 * p] = _NO_LIMIT
+    W = fault_inputs(scn.command(t), scn.gate(t), p)
     Dist = np.asarray(scn.disturbance(t), dtype=float)[:, None]
     quanta = encoder_quanta(case)
     c0 = sc.initial_state()
@@ -342,8 +393,7 @@ def simulate_faults(case: str, scenario, faults: Sequence[Fault | str] = (), *,
             p1[i] *= 1.0 + f.value / 100.0
             k_step = int(np.count_nonzero(t < t_event - 1e-12))
     x0 = np.asarray(scn.x0, dtype=float)
-    y0 = np.asarray(truth.numeric_outputs()(x0), dtype=float).reshape(p)
-    c0 = np.concatenate([c0, y0, [0.0]])
+    c0 = fault_state(sc, truth, x0, c0)
     run = functools.partial(sim.run, bounds=dict(scn.bounds), on_divergence="record")
     segs = [(0, k_step, p0), (k_step, N, p1)] if 0 < k_step < N else [(0, N, p0)]
     parts, x, c = [], x0, c0

@@ -22,6 +22,7 @@ from __future__ import annotations
 import csv
 import io
 import re
+import threading
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -145,8 +146,9 @@ class Campaign:
         Parameters
         ----------
         metric : str, optional
-            Column that ranks the runs (default the scenario's error: ``rms_error_settled``,
-            else ``rms_y``); a diverged run is worst, a run without a value best.
+            Column that ranks the runs (default the error: ``rms_error_settled`` of a
+            scenario, ``rms_error`` of :func:`monte_carlo`, else ``rms_y``); a diverged run is
+            worst, a run without a value best.
         worst : int
             How many of the worst runs to list.
         spec : sequence of :class:`Spec` or ``"METRIC<=VALUE"`` strings
@@ -169,7 +171,8 @@ class Campaign:
                                  f"has {', '.join(cols)}")
         ok = [r for r in self.rows if not r["diverged"]]
         meets = [r for r in ok if all(x.holds(r) for x in specs)]
-        metric = metric or next((k for k in ("rms_error_settled", "rms_y") if k in cols), None)
+        metric = metric or next((k for k in ("rms_error_settled", "rms_error", "rms_y")
+                                 if k in cols), None)
 
         def key(r):
             v = float(r.get(metric) if r.get(metric) is not None else np.nan)
@@ -272,25 +275,7 @@ def run_campaign(case: str, scenario: str, *, samples: int, seed: int = 0,
     if "quantisation" not in [f.name for f in fs]:  # the encoders of adaug run
         fs = (*check_faults(["quantisation"], case), *fs)
     fault_labels = tuple(f.label for f in fs)
-    spreads = tuple(parse_spread(s) if isinstance(s, str) else s for s in spreads)
-    params = get_case(case).truth.parameters
-    unknown = [s.name for s in spreads if s.name not in params]
-    if unknown:
-        raise ParameterError(f"unknown truth-model parameter(s) {', '.join(unknown)} for "
-                             f"{case}; known: {', '.join(params)}")
-    children = np.random.SeedSequence(seed).spawn(samples)
-    factors = np.ones((samples, len(spreads)))
-    for i, child in enumerate(children):
-        rng = np.random.default_rng(child)
-        factors[i] = [s.draw(rng) for s in spreads]
-    run_seeds = [int(child.generate_state(1)[0]) for child in children]
-    values = np.array([params[s.name].value for s in spreads]) * factors
-    for j, s in enumerate(spreads):
-        bad = np.flatnonzero(values[:, j] < 0) if params[s.name].nonnegative else []
-        if len(bad):
-            i = int(bad[0])
-            raise ParameterError(f"run {i} draws {s.name} = {values[i, j]:.4g} < 0 "
-                                 f"(factor {factors[i, j]:.4g}); narrow the spread")
+    spreads, factors, run_seeds = _draws(get_case(case).truth, spreads, samples, seed)
     jobs = [range(b0, min(b0 + batch, samples)) for b0 in range(0, samples, batch)]
     # (Dask's submit has a keyword of its own called workers: pass the thread count as threads)
     task = dict(case=case, scenario=scenario, mode=mode, t_final=t_final, threads=workers,
@@ -348,8 +333,163 @@ def _run_batch(run_ids: list[int], factors: np.ndarray, seeds: list[int], *, cas
         row["divergence_time"] = res.metadata.get("divergence_time")
         return row
 
-    if threads == 1 or len(run_ids) == 1:
-        return [one(j) for j in range(len(run_ids))]
-    # the compiled loop runs without the GIL (ctypes), so threads run it in parallel
-    with ThreadPoolExecutor(max_workers=min(threads, len(run_ids))) as pool:
-        return list(pool.map(one, range(len(run_ids))))
+    return _map_runs(one, len(run_ids), threads)
+
+
+def _map_runs(one: Callable[[int], dict], n: int, threads: int) -> list[dict]:
+    """``[one(0), ..., one(n - 1)]`` on ``threads`` threads (the compiled loop runs without
+    the GIL, so the threads run it in parallel)."""
+    if threads == 1 or n == 1:
+        return [one(j) for j in range(n)]
+    with ThreadPoolExecutor(max_workers=min(threads, n)) as pool:
+        return list(pool.map(one, range(n)))
+
+
+def _draws(plant, spreads, samples: int, seed: int):
+    """``(spreads, factors (samples, len(spreads)), run seeds)``, checked against ``plant``.
+
+    Run ``i`` draws its factors and its fault seed from child ``i`` of
+    ``SeedSequence(seed)``, so a run does not depend on how the runs are batched.
+    """
+    spreads = tuple(parse_spread(x) if isinstance(x, str) else x for x in spreads)
+    params = plant.parameters
+    unknown = [x.name for x in spreads if x.name not in params]
+    if unknown:
+        raise ParameterError(f"unknown parameter(s) {', '.join(unknown)} of {plant.name}; "
+                             f"known: {', '.join(params)}")
+    children = np.random.SeedSequence(seed).spawn(samples)
+    factors = np.ones((samples, len(spreads)))
+    for i, child in enumerate(children):
+        rng = np.random.default_rng(child)
+        factors[i] = [x.draw(rng) for x in spreads]
+    run_seeds = [int(child.generate_state(1)[0]) for child in children]
+    values = np.array([params[x.name].value for x in spreads]) * factors
+    for j, x in enumerate(spreads):
+        bad = np.flatnonzero(values[:, j] < 0) if params[x.name].nonnegative else []
+        if len(bad):
+            i = int(bad[0])
+            raise ParameterError(f"run {i} draws {x.name} = {values[i, j]:.4g} < 0 "
+                                 f"(factor {factors[i, j]:.4g}); narrow the spread")
+    return spreads, factors, run_seeds
+
+
+# ------------------------------------------------------------------ a user's design
+def _per_output(v, p: int, what: str) -> np.ndarray | None:
+    """``v`` (a number or one value per measured output) as shape ``(p,)``, or None."""
+    if v is None:
+        return None
+    a = np.asarray(v, dtype=float).reshape(-1)
+    if a.size == 1:
+        a = np.repeat(a, p)
+    if a.size != p or not np.all(np.isfinite(a)) or np.any(a < 0):
+        raise ParameterError(f"{what}: expected one finite value >= 0 per measured output "
+                             f"({p}), found {np.asarray(v).tolist()!r}")
+    return a
+
+
+def design_metrics(res) -> dict:
+    """The default metrics of a run of a user's design (first measured output).
+
+    ``rms_error`` and ``peak_error``: RMS and peak of ``y - y_l`` (the plant against its
+    reference model, the unit of the output); ``rms_u``, ``peak_u`` (unit of the input);
+    ``peak_u_ad``; NaN where the run diverged.
+    """
+    if res.diverged:
+        return dict.fromkeys(("rms_error", "peak_error", "rms_u", "peak_u", "peak_u_ad"),
+                             float("nan"))
+    y = np.asarray(res["y"]).reshape(len(res.t), -1)[:, 0]
+    e = y - np.asarray(res["y_l"]).reshape(len(res.t), -1)[:, 0]
+    u, u_ad = np.asarray(res["u"]), np.asarray(res["u_ad"])
+    return {"rms_error": float(np.sqrt(np.mean(e ** 2))), "peak_error": float(np.abs(e).max()),
+            "rms_u": float(np.sqrt(np.mean(u ** 2))), "peak_u": float(np.abs(u).max()),
+            "peak_u_ad": float(np.abs(u_ad).max())}
+
+
+def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=0.0,
+                d=0.0, x0=None, bounds=None, noise=None, quanta=None,
+                mode: str = "adaptive", seed: int = 0, workers: int = 1,
+                metrics: Callable | None = None, name: str | None = None,
+                progress: Callable[[int, int], None] | None = None) -> Campaign:
+    """A campaign of a user's design: ``plant`` with spread parameters under ``design``.
+
+    Parameters
+    ----------
+    design : AugmentedDesign
+        The (fixed, nominal) design.
+    plant : SymbolicPlant
+        The plant the runs simulate (its truth model); its parameters are spread.
+    samples : int
+    t_final : float
+        Last sample time, s (runs start at 0 from ``x0``, default the origin).
+    spreads : sequence of :class:`Spread` or ``"NAME=dist(a,b)"``
+        Factors on parameters of ``plant`` (names of ``plant.parameters``).
+    y_c : float or callable ``t (N,) -> (N,)``
+        Command of the regulated output.
+    d : float or callable ``t -> (N,)`` or ``(N, n_d)``
+        Disturbance input(s) of the plant.
+    bounds : mapping, optional
+        Divergence bounds (see :meth:`adaug.sim.Simulator.run`).
+    noise : array_like (p,), optional
+        Standard deviation of white sensor noise on each measured output (its unit); a new
+        realisation per run, from the run's seed.
+    quanta : array_like (p,), optional
+        Encoder quantum of each measured output (its unit).
+    metrics : callable ``SimResult -> dict``, optional
+        Default :func:`design_metrics`.
+    name : str, optional
+        Name in the table's metadata (default the plant's).
+
+    Returns
+    -------
+    Campaign
+        ``scenario = "custom"``; one row per run: factors, metrics, diverged.
+
+    Raises
+    ------
+    ParameterError
+        Unknown parameter names, a negative draw, a wrong number of noise or quanta values.
+    """
+    from adaug.sim.faults import fault_inputs, fault_loop, fault_state, parameter_vector
+
+    for nm, v in (("samples", samples), ("workers", workers)):
+        if isinstance(v, bool) or not (isinstance(v, int) and v >= 1):
+            raise DimensionError(f"{nm} must be a positive integer, got {v!r}")
+    spreads, factors, run_seeds = _draws(plant, spreads, samples, seed)
+    sc, sim = fault_loop(design, plant, mode)
+    p, T, nd = sc.design.reference.p, sc.T, len(plant.disturbances)
+    noise_std, q = (_per_output(v, p, what) for v, what in ((noise, "noise"),
+                                                             (quanta, "quanta")))
+    N = int(np.floor(t_final / T + 1e-9)) + 1
+    t = T * np.arange(N)
+    cmd = np.broadcast_to(y_c(t) if callable(y_c) else np.asarray(y_c, dtype=float), (N,))
+    D = (np.reshape(d(t) if callable(d) else np.broadcast_to(np.asarray(d, float), (N, nd)),
+                    (N, nd)) if nd else np.zeros((N, 0)))
+    x0 = np.zeros(plant.n) if x0 is None else np.asarray(x0, dtype=float)
+    c0 = fault_state(sc, plant, x0)
+    names = [x.name for x in spreads]
+    nominal = np.array([plant.parameters[n].value for n in names])
+    metrics = metrics or design_metrics
+    done, lock = [0], threading.Lock()
+
+    def one(j: int) -> dict:
+        rng = np.random.default_rng(run_seeds[j])
+        W = fault_inputs(cmd, np.ones(N), p, quanta=q,
+                         noise=None if noise_std is None
+                         else rng.standard_normal((N, p)) * noise_std)
+        pv = parameter_vector(plant, dict(zip(names, nominal * factors[j], strict=True)))
+        res = sim.run(x0, c0=c0, n_samples=N, y_c=W, d=D, p=pv if pv.size else None,
+                      bounds=bounds, on_divergence="record")
+        row = {"run": j} | {f"factor_{n}": float(factors[j, k]) for k, n in enumerate(names)}
+        row |= {k: v for k, v in metrics(res).items() if np.isscalar(v)}
+        row["diverged"] = bool(res.diverged)
+        row["divergence_time"] = res.metadata.get("divergence_time")
+        with lock:
+            done[0] += 1
+            if progress:
+                progress(done[0], samples)
+        return row
+
+    rows = _map_runs(one, samples, workers)
+    labels = tuple(f"{what}={','.join(f'{x:g}' for x in v)}"
+                   for what, v in (("noise_std", noise_std), ("quanta", q)) if v is not None)
+    return Campaign(name or plant.name, "custom", mode, seed, spreads, labels, tuple(rows))
