@@ -43,11 +43,13 @@ class UnobservableError(AdaugError, ValueError):
 
 class UnassignableSpectrumError(AdaugError, ValueError):
     """A requested spectrum cannot be assigned (uncontrollable mode, multiplicity > rank(B),
-    spectrum not closed under conjugation, or an infeasible pole region).
+    spectrum not closed under conjugation, or an infeasible pole region)."""
 
-    Defined here because the synthesis subpackage may not edit :mod:`adaug.errors`; it
-    subclasses :class:`adaug.errors.AdaugError` and ``ValueError`` like the others there.
-    """
+
+class DesignInfeasible(AdaugError, ValueError):
+    """A design problem (an LMI) has no solution for the given data; the message says which
+    data to change."""
+
 
 class CompilationError(AdaugError, RuntimeError):
     """The C compiler failed on generated code (a bug to report, with the compiler output)."""

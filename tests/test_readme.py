@@ -23,7 +23,7 @@ def test_quickstart_runs_as_written(tmp_path):
                          text=True, timeout=600)
     assert res.returncode == 0, res.stderr
     lines = res.stdout.strip().splitlines()
-    assert lines[0] == "['holds', 'holds', 'holds', 'holds', 'holds']"
+    assert lines[0] == "['holds', 'holds', 'holds', 'holds', 'holds', 'holds']"
     assert lines[1] == "holds"
     y, yl = map(float, re.findall(r"(-?\d+\.\d+) rad", lines[2]))
     assert abs(yl - 0.5) < 1e-3 and abs(y - yl) < 0.02

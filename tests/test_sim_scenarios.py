@@ -326,7 +326,7 @@ def test_middle_disk_diagnosis_holds_on_its_own_model():
     """The reason given for the middle disk: the weight law integrates the wrong way even on the
     linear model the design was made for (no uncertainty at all), while the bottom disk's does
     not; the DC gains of the adaptation signal say why."""
-    from adaug.sim.metrics import adaptation_dc_gain
+    from adaug.synthesis.adaptation import adaptation_dc_gain
 
     true_m, seen_m = adaptation_dc_gain(design_for_case("torsional-middle"))
     true_b, seen_b = adaptation_dc_gain(design_for_case("torsional-bottom"))

@@ -79,3 +79,65 @@ def test_verify_command_exit_status_and_json(capsys):
     assert main(["verify", "torsional-bottom"]) == 1
     out = capsys.readouterr().out
     assert "assumption 2" in out and "violated" in out
+
+
+# ------------------------------------------------------------------ adaptation sign
+def _dc_gains_by_hand(design):
+    """The two DC gains from their definition, with SciPy's LU (independent of the check)."""
+    import scipy.linalg as sla
+
+    ref, obs = design.reference, design.observer
+    b = np.asarray(ref.bbar, dtype=float).reshape(-1)
+    E = -sla.lu_solve(sla.lu_factor(ref.Abar), b)
+    m = obs.error_matrix.shape[0]
+    E_hat = E.copy()
+    E_hat[:m] += sla.lu_solve(sla.lu_factor(obs.error_matrix), b[:m])
+    Pb = design.P @ b
+    return E @ Pb, E_hat @ Pb
+
+
+@pytest.mark.parametrize("case, status", [("torsional-bottom", "holds"),
+                                          ("torsional-middle", "violated"),
+                                          ("cart-pendulum", "holds")])
+def test_adaptation_sign_check(case, status):
+    from adaug.verify.design_checks import adaptation_sign
+
+    d = design_for_case(case)
+    c = adaptation_sign(d)
+    true, seen = _dc_gains_by_hand(d)
+    assert c.status == status
+    assert c.numbers["true_dc_gain"] == pytest.approx(true, rel=1e-9)
+    assert c.numbers["observed_dc_gain"] == pytest.approx(seen, rel=1e-9)
+    assert c.numbers["true_dc_gain"] > 0  # E^T Q E / 2 by (16)
+    if status == "violated":
+        assert "integrates the wrong way" in c.detail and "sign_preserving_weight" in c.detail
+
+
+def test_sign_preserving_weight_repairs_the_middle_disk_sign():
+    from adaug.synthesis import adaptation_dc_gain, augmented_design, cases, sign_preserving_weight
+    from adaug.verify.design_checks import adaptation_sign
+
+    d = design_for_case("torsional-middle")
+    Q = sign_preserving_weight(d.reference, d.observer, ratio=0.5)
+    assert np.allclose(Q, Q.T) and np.linalg.eigvalsh(Q).min() > 0
+    t = cases.numbers("torsional-middle")
+    d2 = augmented_design(d.model, d.controller, d.C_meas, nn=d.nn, observer="reduced-order",
+                          observer_poles=t["observer_poles"].value, Q=Q, T=d.T, name="m")
+    assert np.linalg.norm(d2.P, 2) == pytest.approx(1.0, rel=1e-9)
+    true, seen = adaptation_dc_gain(d2)
+    assert seen >= 0.5 * true * (1 - 1e-6) and adaptation_sign(d2).holds
+
+
+def test_sign_preserving_weight_errors():
+    from adaug.errors import DesignInfeasible, NotHurwitzError
+    from adaug.synthesis import sign_preserving_weight
+
+    d = design_for_case("torsional-middle")
+    with pytest.raises(DesignInfeasible, match="no weight Q of .16. keeps the observed DC gain"
+                                               ".*move the observer poles or lower ratio"):
+        sign_preserving_weight(d.reference, d.observer, ratio=1.0)
+    bad = design_for_case("torsional-middle", "as-printed")
+    with pytest.raises(NotHurwitzError, match="Abar is not Hurwitz"):
+        sign_preserving_weight(bad.reference, bad.observer)
+    with pytest.raises(ValueError, match=r"ratio must be in \(0, 1\]"):
+        sign_preserving_weight(d.reference, d.observer, ratio=0.0)

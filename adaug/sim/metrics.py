@@ -156,26 +156,6 @@ def dominant_frequency(res: SimResult, window: np.ndarray) -> float:
 
 
 # ------------------------------------------------------------------ design diagnostics
-def adaptation_dc_gain(design) -> tuple[float, float]:
-    """DC gain from a constant residual ``u_ad - Delta_1`` to the adaptation signal of (22).
-
-    Returns ``(true, observed)``: ``E_ss^T P bbar`` with the true error ``E_ss = -Abar^-1 bbar``
-    of (14), and ``E_hat_ss^T P bbar`` with the estimate of the design's observer, whose model
-    part is biased by ``eps_ss = -(A - K C)^-1 bbar_m`` (the residual is an unmeasured input of
-    the observer). Both are positive on the model (Lyapunov), so the weight law (22) pushes
-    ``u_nn`` to cancel a constant residual; a negative ``observed`` gain means it integrates the
-    wrong way.
-    """
-    ref = design.reference
-    bb = np.asarray(ref.bbar, dtype=float).reshape(-1)
-    E = -np.linalg.solve(ref.Abar, bb)
-    Pb = design.P @ bb
-    m = design.observer.error_matrix.shape[0]
-    eps = np.zeros_like(E)
-    eps[:m] = -np.linalg.solve(design.observer.error_matrix, bb[:m])
-    return float(E @ Pb), float((E - eps) @ Pb)
-
-
 def linear_truth_abscissa(case: str, design) -> float:
     """Largest real part (1/s) of the linear controller on the case's frictionless truth.
 

@@ -375,7 +375,9 @@ def _design(case: str, variant: str | None = None):
 
 
 def _dc_gain_note(case: str) -> str:
-    true, seen = mt.adaptation_dc_gain(_design(case))
+    from adaug.synthesis.adaptation import adaptation_dc_gain
+
+    true, seen = adaptation_dc_gain(_design(case))
     if seen > 0:
         return ""
     return (f"; diagnosis: the DC gain from a constant residual u_ad - Delta_1 to the "

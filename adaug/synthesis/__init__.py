@@ -7,6 +7,7 @@ Pipeline: :class:`LinearController` -> :class:`ReferenceModel` -> :func:`solve_l
 :func:`design_for_case` (the paper's three).
 """
 
+from adaug.synthesis.adaptation import adaptation_dc_gain, sign_preserving_weight
 from adaug.synthesis.cases import DESIGN_NUMBERS, DesignNumber
 from adaug.synthesis.compensator import (
     ErrorCompensator,
@@ -41,9 +42,10 @@ from adaug.synthesis.report import design_dict, design_report, design_text
 __all__ = [
     "DESIGN_NUMBERS", "AugmentedDesign", "ControlSolution", "DesignNumber", "ErrorCompensator",
     "ErrorObserver", "LQGWeights", "LinearController", "LyapunovSolution", "NNSettings",
-    "PoleRegion", "ReferenceModel", "UnassignableSpectrumError", "augmented_design",
-    "design_dict", "design_for_case", "design_report", "design_text", "error_dynamics_matrix",
-    "eta", "full_order_observer", "lmi_observer_gain", "lqg_compensator", "lyapunov_residual",
-    "measurement_matrix", "nn_output", "reduced_observer", "sigmoid", "sigmoid_derivative",
+    "PoleRegion", "ReferenceModel", "UnassignableSpectrumError", "adaptation_dc_gain",
+    "augmented_design", "design_dict", "design_for_case", "design_report", "design_text",
+    "error_dynamics_matrix", "eta", "full_order_observer", "lmi_observer_gain",
+    "lqg_compensator", "lyapunov_residual", "measurement_matrix", "nn_output",
+    "reduced_observer", "sigmoid", "sigmoid_derivative", "sign_preserving_weight",
     "solve_control", "solve_lyapunov", "weight_derivatives",
 ]

@@ -47,8 +47,46 @@ def relative_degree_on_region(case) -> CheckResult:
         detail=f"dh/du in [{lo.lower:.6g}, {hi.upper:.6g}] over Omega")
 
 
+def adaptation_sign(design) -> CheckResult:
+    """The observer keeps the sign of the adaptation signal ``E_hat^T P bbar`` at DC.
+
+    For a constant residual ``u_ad - Delta_1`` the true error of (14) drives the weight law
+    (22) with the gain ``E_ss^T P bbar > 0``; the observer's estimate, biased by the residual
+    it does not see, with ``(E_ss - eps_ss)^T P bbar`` (see :mod:`adaug.synthesis.adaptation`).
+    Both are evaluated at 50 digits on the design's float64 matrices, so the sign is exact for
+    that data. Margin: observed / true (1: no bias; negative: the law integrates the wrong way
+    at low frequency).
+    """
+    import mpmath
+
+    ref, obs = design.reference, design.observer
+    m = obs.error_matrix.shape[0]
+    with mpmath.workdps(50):
+        A, Ao = mpmath.matrix(ref.Abar.tolist()), mpmath.matrix(obs.error_matrix.tolist())
+        P = mpmath.matrix(np.asarray(design.P, dtype=float).tolist())
+        b = mpmath.matrix(np.asarray(ref.bbar, dtype=float).reshape(-1).tolist())
+        E = -mpmath.lu_solve(A, b)
+        eps = -mpmath.lu_solve(Ao, mpmath.matrix([b[i] for i in range(m)]))
+        E_hat = E.copy()
+        for i in range(m):
+            E_hat[i] -= eps[i]
+        Pb = P * b
+        true = float(sum(E[i] * Pb[i] for i in range(len(E))))
+        seen = float(sum(E_hat[i] * Pb[i] for i in range(len(E))))
+    status = "holds" if seen > 0 else "violated"
+    return CheckResult(
+        name="observer keeps the sign of the adaptation signal at DC", status=status,
+        margin=seen / true, numbers={"true_dc_gain": true, "observed_dc_gain": seen},
+        method="DC gains E_ss^T P bbar and E_hat_ss^T P bbar at 50 digits (mpmath)",
+        detail=(f"observed {seen:+.4g} against true {true:+.4g}" + (
+            "" if seen > 0 else "; the weight law (22) integrates the wrong way at low "
+            "frequency: move the observer poles or choose Q with "
+            "adaug.synthesis.sign_preserving_weight")))
+
+
 def design_checks(design) -> list[CheckResult]:
-    """Abar Hurwitz, observability, observer and (26) stable, the P certificate, gamma_1 max."""
+    """Abar Hurwitz, observability, observer and (26) stable, the P certificate, gamma_1 max,
+    the sign of the adaptation signal."""
     ref = design.reference
     out = [_named(hurwitz(ref.Abar), "Abar Hurwitz (9)")]
     names = [f"xi{i + 1}" for i in range(design.model.r)] + [
@@ -63,6 +101,7 @@ def design_checks(design) -> list[CheckResult]:
         sol = lyapunov_lmi(ref.Abar, design.Q)
         out.append(_named(sol.check_scipy, "P of (16): SciPy solution re-checked"))
         out.append(_named(sol.check_lmi, "P of (16): LMI solution re-checked"))
+        out.append(adaptation_sign(design))
     return out
 
 
