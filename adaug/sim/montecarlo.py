@@ -326,14 +326,19 @@ def _run_batch(run_ids: list[int], factors: np.ndarray, seeds: list[int], *, cas
         res = simulate_faults(case, scn, faults, t_final=t_final, seed=seeds[j],
                               mode=run.mode, variant=run.variant,
                               parameters=dict(zip(names, nominal * factors[j], strict=True)))
-        row = {"run": run_ids[j]}
-        row |= {f"factor_{n}": float(factors[j, k]) for k, n in enumerate(names)}
-        row |= {k: v for k, v in run_metrics(scn, res).items() if np.isscalar(v)}
-        row["diverged"] = bool(res.diverged)
-        row["divergence_time"] = res.metadata.get("divergence_time")
-        return row
+        return _row(run_ids[j], names, factors[j], run_metrics(scn, res), res)
 
     return _map_runs(one, len(run_ids), threads)
+
+
+def _row(run: int, names: list[str], factors: np.ndarray, metrics: dict, res) -> dict:
+    """One row of a table: the run, its factors, its scalar metrics, whether it diverged (and
+    when; None when it did not)."""
+    row = {"run": run} | {f"factor_{n}": float(f) for n, f in zip(names, factors, strict=True)}
+    row |= {k: v for k, v in metrics.items() if np.isscalar(v)}
+    row["diverged"] = bool(res.diverged)
+    row["divergence_time"] = res.metadata.get("divergence_time")
+    return row
 
 
 def _map_runs(one: Callable[[int], dict], n: int, threads: int) -> list[dict]:
@@ -479,10 +484,7 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
         pv = parameter_vector(plant, dict(zip(names, nominal * factors[j], strict=True)))
         res = sim.run(x0, c0=c0, n_samples=N, y_c=W, d=D, p=pv if pv.size else None,
                       bounds=bounds, on_divergence="record")
-        row = {"run": j} | {f"factor_{n}": float(factors[j, k]) for k, n in enumerate(names)}
-        row |= {k: v for k, v in metrics(res).items() if np.isscalar(v)}
-        row["diverged"] = bool(res.diverged)
-        row["divergence_time"] = res.metadata.get("divergence_time")
+        row = _row(j, names, factors[j], metrics(res), res)
         with lock:
             done[0] += 1
             if progress:
