@@ -236,6 +236,12 @@ def test_linear_loop_matches_solve_ivp_of_the_truth():
     assert np.abs(X[:, 2]).max() > 0.01  # the loop really moved (a 20 deg step)
 
 
+def test_case_substeps_of_an_unknown_case_is_an_error():
+    assert case_substeps(None) == CHOICES["simulation"]["substeps"].value
+    with pytest.raises(UnknownNameError, match="unknown case 'torsional'.*None: a user's plant"):
+        case_substeps("torsional")
+
+
 @pytest.mark.parametrize("case", ["torsional-bottom", "torsional-middle", "cart-pendulum"])
 def test_case_substeps_keep_the_rk4_error_below_a_tenth_of_a_quantum(case):
     """The criterion of CHOICES['simulation'][*_substeps]: on every closed-loop run of the

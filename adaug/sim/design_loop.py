@@ -11,8 +11,8 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from adaug.errors import AssumptionViolated, DimensionError
-from adaug.modeling.cases import CHOICES
+from adaug.errors import AssumptionViolated, DimensionError, UnknownNameError
+from adaug.modeling.cases import CASE_NAMES, CHOICES
 from adaug.modeling.plant import SymbolicPlant
 from adaug.sim.augmented import SampledController, controller_function, sampled_controller
 from adaug.sim.loop import ClosedLoop, Simulator, plant_loop
@@ -28,6 +28,9 @@ def case_substeps(case: str | None = None) -> int:
     sim = CHOICES["simulation"]
     if case is None:
         return int(sim["substeps"].value)
+    if case not in CASE_NAMES:
+        raise UnknownNameError(f"unknown case {case!r}; the built-in cases are "
+                               f"{', '.join(CASE_NAMES)} (None: a user's plant)")
     return int(sim["cart_substeps" if case == "cart-pendulum" else "torsional_substeps"].value)
 
 
