@@ -70,6 +70,7 @@ def test_parquet_table_equals_the_rows(campaign, tmp_path):
     table = pq.read_table(path)
     assert table.column_names == campaign.columns
     assert table.to_pylist() == [{c: r.get(c) for c in campaign.columns} for r in campaign.rows]
+    assert str(table.schema.field("divergence_time").type) == "double"  # all null here
     meta = {k.decode(): v.decode() for k, v in table.schema.metadata.items()}
     assert meta["adaug.case"] == "torsional-bottom" and meta["adaug.seed"] == "11"
     assert meta["adaug.spreads"] == "J3=normal(1,0.1);f_c3=uniform(0.5,2)"

@@ -121,6 +121,11 @@ class Campaign:
                               "or save the table as .csv") from None
         cols = self.columns
         table = pa.Table.from_pylist([{c: r.get(c) for c in cols} for r in self.rows])
+        # a column with no value in any row (divergence_time when no run diverged) is a
+        # number column all the same, so that tables of several campaigns concatenate
+        for i, f in enumerate(table.schema):
+            if pa.types.is_null(f.type):
+                table = table.set_column(i, f.name, table.column(i).cast(pa.float64()))
         meta = {"case": self.case, "scenario": self.scenario, "mode": self.mode,
                 "seed": str(self.seed), "spreads": ";".join(map(str, self.spreads)),
                 "faults": ";".join(self.faults)}
