@@ -279,10 +279,22 @@ def test_native_loop_checks_its_arrays():
         nl.run([1.0, 2.0], [], np.zeros((5, 1)), np.zeros((5, 1)))
     with pytest.raises(DimensionError, match=r"D must have shape \(5, 1\), found \(4, 1\)"):
         nl.run([1.0], [], np.zeros((5, 1)), np.zeros((4, 1)))
+    with pytest.raises(DimensionError, match=r"p must have shape \(0,\)"):
+        nl.run([1.0], [], np.zeros((5, 1)), np.zeros((5, 1)), p=[1.0])
     out = nl.run([1.0], [], np.zeros((5, 1)), np.zeros((5, 1)))
     assert out.violation is None and out.records.shape == (5, sim.loop.step.numel_out(2))
     assert not out.records.flags.writeable
     assert out.x_final[0] == pytest.approx(math.exp(0.05), rel=1e-9)  # x' = x over 5 samples
+
+
+def test_native_loop_with_parameters_needs_them():
+    ctrl = input_sequence_controller(1)
+    loop = plant_loop(TB, ctrl, 1e-3, parameters_as_input=True)
+    sim = Simulator(loop)
+    if sim.native is None:
+        pytest.skip("no C compiler")
+    with pytest.raises(DimensionError, match=r"takes \d+ plant parameters p"):
+        sim.native.run(np.zeros(6), [], np.zeros((3, 1)), np.zeros((3, 1)))
 
 
 def test_bad_options_are_rejected():
