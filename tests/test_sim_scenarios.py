@@ -13,6 +13,7 @@ from adaug.cli import main
 from adaug.errors import SimulationDiverged, UnknownNameError
 from adaug.modeling.cases import CHOICES, STATED, get_case
 from adaug.sim import Simulator, plant_loop
+from adaug.sim import metrics as mt
 from adaug.sim.augmented import controller_function, controller_step_numpy, sampled_controller
 from adaug.sim.design_loop import case_substeps, design_simulator
 from adaug.sim.faults import encoder_quanta
@@ -145,9 +146,13 @@ def test_pendulum(results):
     assert math.degrees(m["adaptive"]["peak_theta"]) < 1.0
     nn_off = _find(sr, "switching the NN off")
     assert nn_off.passed and off < m["adaptive"]["divergence_time"] < scn_end(sr)
-    # not reproduced: the (chosen) high-bandwidth design is unstable on the linearised truth
+    # reproduced: the high-bandwidth LQG (observer 4x faster) alone holds the pendulum, and it
+    # is stable on the frictionless linearised truth, as the low-bandwidth one
     hb = _find(sr, "high-bandwidth LQG alone stabilises")
-    assert not hb.passed and "real part +0.895" in hb.reason
+    assert hb.passed and not m["linear-high-bandwidth"]["diverged"]
+    assert hb.measured < 1.0  # peak |theta| after the transient, deg
+    assert mt.linear_truth_abscissa("cart-pendulum",
+                                    design_for_case("cart-pendulum", "high-bandwidth")) < 0
     sq = results[("cart-pendulum", "square-wave")]
     c = _find(sq, "pendulum stabilised")
     assert c.passed and not sq.metrics["adaptive"]["diverged"]
@@ -180,11 +185,18 @@ def test_divergence_is_recorded_at_the_first_sample_out_of_bounds(results):
     run = scn.runs[0]
     from adaug.sim.scenarios import _simulator
 
+    # the same loop without encoders (another run: it may cross a sample earlier or later),
+    # recorded and raised: both stop at its first sample out of bounds
     sc, sim = _simulator(scn.case, run.variant, run.mode)
+    kw = dict(c0=sc.initial_state(), t0=scn.t0, t_final=scn.t_final,
+              y_c=scn.controller_input, bounds=dict(scn.bounds))
+    rec = sim.run(np.asarray(scn.x0), on_divergence="record", **kw)
+    xr = rec["y"][:, 0]
+    assert abs(xr[-1]) > half and np.all(np.abs(xr[:-1]) <= half)
     with pytest.raises(SimulationDiverged) as info:
-        sim.run(np.asarray(scn.x0), c0=sc.initial_state(), t0=scn.t0, t_final=scn.t_final,
-                y_c=scn.controller_input, bounds=dict(scn.bounds))
-    assert info.value.time == pytest.approx(res.t[-1]) and info.value.signal == "x[x]"
+        sim.run(np.asarray(scn.x0), **kw)
+    assert info.value.time == pytest.approx(rec.t[-1]) and info.value.signal == "x[x]"
+    assert abs(info.value.time - res.t[-1]) < 0.05  # and close to the run with encoders
 
 
 # ------------------------------------------------------------------ independent check

@@ -160,12 +160,21 @@ DESIGN_NUMBERS: dict[str, dict[str, DesignNumber]] = {
             tuple(w for w in STATED_SPECTRA["abar_pendulum"][0]
                   if w.imag != 0 and w.real != -4.9), "1/s", _SPLIT),
         "high_bandwidth_regulator_poles": DesignNumber(
-            (-3.0, -8.0 + 3.0j, -8.0 - 3.0j, -31.6), "1/s",
-            "chosen: 'a high bandwidth design is stabilizing' (text before eq. (47)), no "
-            "numbers: cart mode 10x faster, pendulum pair about 1.7x faster"),
+            tuple(w for w in STATED_SPECTRA["abar_pendulum"][0] if w.imag == 0 or w.real == -4.9),
+            "1/s", "chosen: 'a high bandwidth design is stabilizing' (text before eq. (47)) "
+            "gives no numbers; the regulator of the low-bandwidth design, the bandwidth is the "
+            "observer's (next entry)"),
         "high_bandwidth_observer_poles": DesignNumber(
-            (-16.4 + 11.8j, -16.4 - 11.8j, -20.6 + 4.8j, -20.6 - 4.8j), "1/s",
-            "chosen: the low-bandwidth observer poles doubled"),
+            tuple(4 * w for w in STATED_SPECTRA["abar_pendulum"][0]
+                  if w.imag != 0 and w.real != -4.9), "1/s",
+            "chosen: the low-bandwidth observer poles x 4. A sweep on the truth model "
+            "(2026-12-12; regulation run, friction and encoders, linear controller alone): "
+            "observer x 1 diverges at 17.6 s, x 2, 3, 4, 6 hold the pendulum for the whole "
+            "60 s (peak |theta| after 5 s 2.1, 0.61, 0.24, 0.33 deg), x 4 the best; speeding "
+            "up the regulator instead makes the loop unstable on the frictionless linearised "
+            "truth (regulator x 2 with observer x 2: real part +0.04 1/s; the earlier choice, "
+            "cart mode x 10 and pendulum pair x 1.7, +0.89 1/s), because model (45) omits the "
+            "rod inertia and damping"),
         "observer_poles": _spectrum("observer_pendulum"),
         "Q": DesignNumber(None, "1", _Q16_CART),
         "nn_hidden": DesignNumber(6, "1", "text before eq. (47)"),

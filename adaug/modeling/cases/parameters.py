@@ -303,9 +303,9 @@ CHOICES: dict[str, dict[str, Choice]] = {
                                      "V_d, which no encoder reads, 0.48 quantum = 1.9e-4 rad; "
                                      "h*lambda <= 0.04 (friction slope ~72 1/s, flexible modes "
                                      "<= 31 rad/s)"),
-        "cart_substeps": Choice(4, "1", "RK4 steps per sample (0.25 ms) of the cart truth "
-                                "model: error <= 0.04 quantum in every run (2 steps: 0.15, "
-                                "high-bandwidth LQG); h*lambda <= 0.2 for the friction slope "
+        "cart_substeps": Choice(2, "1", "RK4 steps per sample (0.5 ms) of the cart truth "
+                                "model: error <= 0.02 quantum in every run (1 step: 0.43; 4 "
+                                "steps: 0.002); h*lambda <= 0.4 for the friction slope "
                                 "~780 1/s"),
         "torsional_square_period": Choice(20.0, "s", "the paper's '20 Hz' square wave cannot be "
                                           "right for a 3 rad/s loop (it would not move); read "
