@@ -168,7 +168,8 @@ DESIGN_NUMBERS: dict[str, dict[str, DesignNumber]] = {
             tuple(4 * w for w in STATED_SPECTRA["abar_pendulum"][0]
                   if w.imag != 0 and w.real != -4.9), "1/s",
             "chosen: the low-bandwidth observer poles x 4. A sweep on the truth model "
-            "(2026-12-12; regulation run, friction and encoders, linear controller alone): "
+            "(2026-12-12; regulation run, friction and encoders, 4 RK4 sub-steps, linear "
+            "controller alone): "
             "observer x 1 diverges at 17.6 s, x 2, 3, 4, 6 hold the pendulum for the whole "
             "60 s (peak |theta| after 5 s 2.1, 0.61, 0.24, 0.33 deg), x 4 the best; speeding "
             "up the regulator instead makes the loop unstable on the frictionless linearised "
