@@ -191,3 +191,20 @@ def test_cli_seed_of_the_fault_sequences(tmp_path, capsys):
     res = subprocess.run([sys.executable, "-m", "adaug.cli", "run", CASE, SCN, "--seed", "3",
                           "--out", str(tmp_path / "x")], capture_output=True, text=True)
     assert res.returncode == 2 and "takes no seed" in res.stderr
+
+
+def test_a_scenario_with_another_design():
+    """design=: the paper's experiment with a redesigned controller. The case's own design
+    passed explicitly gives the run of the default; a design reading other outputs is refused
+    with the reason."""
+    from adaug.errors import DimensionError
+    from adaug.sim.faults import simulate_faults
+    from adaug.synthesis.design import design_for_case
+
+    own = simulate_faults("torsional-bottom", "tracking", ["quantisation"], t_final=2.0)
+    again = simulate_faults("torsional-bottom", "tracking", ["quantisation"], t_final=2.0,
+                            design=design_for_case("torsional-bottom"))
+    np.testing.assert_array_equal(own["y"], again["y"])
+    with pytest.raises(DimensionError, match="the design reads 2 measured output.*has 1"):
+        simulate_faults("torsional-bottom", "tracking", t_final=0.1,
+                        design=design_for_case("cart-pendulum"))

@@ -34,6 +34,17 @@ def case_substeps(case: str | None = None) -> int:
     return int(sim["cart_substeps" if case == "cart-pendulum" else "torsional_substeps"].value)
 
 
+def check_outputs(design, plant: SymbolicPlant) -> None:
+    """Raise :class:`DimensionError` unless ``plant`` measures the outputs ``design`` reads."""
+    p = design.reference.p
+    if len(plant.outputs) != p:
+        raise DimensionError(
+            f"the design reads {p} measured output(s) but plant {plant.name!r} has "
+            f"{len(plant.outputs)} ({', '.join(plant.output_names)}); give the plant exactly the "
+            "outputs of the design's C_meas, regulated output first"
+        )
+
+
 def design_closed_loop(design, plant: SymbolicPlant, mode: str = "adaptive", *,
                        tunable: bool = False, substeps: int | None = None,
                        parameters_as_input: bool = False
@@ -51,13 +62,7 @@ def design_closed_loop(design, plant: SymbolicPlant, mode: str = "adaptive", *,
     DimensionError
         When the plant measures another number of outputs than the design reads.
     """
-    p = design.reference.p
-    if len(plant.outputs) != p:
-        raise DimensionError(
-            f"the design reads {p} measured output(s) but plant {plant.name!r} has "
-            f"{len(plant.outputs)} ({', '.join(plant.output_names)}); give the plant exactly the "
-            "outputs of the design's C_meas, regulated output first"
-        )
+    check_outputs(design, plant)
     sc = sampled_controller(design)
     steps = case_substeps() if substeps is None else substeps
     loop = plant_loop(plant, controller_function(sc, mode, tunable=tunable), design.T,

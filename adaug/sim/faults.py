@@ -245,9 +245,10 @@ def fault_loop(design, plant, mode: str = "adaptive", *, substeps: int | None = 
     :func:`~adaug.sim.design_loop.case_substeps` of a user's plant.
     """
     from adaug.sim.augmented import sampled_controller
-    from adaug.sim.design_loop import case_substeps
+    from adaug.sim.design_loop import case_substeps, check_outputs
     from adaug.sim.loop import Simulator, plant_loop
 
+    check_outputs(design, plant)
     sc = sampled_controller(design)
     p = sc.design.reference.p
     loop = plant_loop(plant, fault_controller(sc, mode), sc.T,
@@ -312,7 +313,8 @@ def _window(t: np.ndarray, start: float, length: float) -> np.ndarray:
 def simulate_faults(case: str, scenario, faults: Sequence[Fault | str] = (), *,
                     t_final: float | None = None, seed: int | None = None,
                     mode: str = "adaptive", variant: str | None = None,
-                    parameters: Mapping[str, float] | None = None) -> SimResult:
+                    parameters: Mapping[str, float] | None = None,
+                    design=None) -> SimResult:
     """Simulate one run of a scenario on the truth model with ``faults`` injected.
 
     Parameters
@@ -331,6 +333,9 @@ def simulate_faults(case: str, scenario, faults: Sequence[Fault | str] = (), *,
     parameters : mapping of str to float, optional
         Truth-model parameter values (by name, as in ``adaug derive CASE``) that replace the
         nominal ones; the design stays nominal (a Monte-Carlo run).
+    design : AugmentedDesign, optional
+        Another design for the case's plant (default ``design_for_case(case, variant)``):
+        the paper's experiment run with a redesigned controller.
 
     Returns
     -------
@@ -353,7 +358,12 @@ def simulate_faults(case: str, scenario, faults: Sequence[Fault | str] = (), *,
     if not (math.isfinite(t_end) and t_end > scn.t0):
         raise ParameterError(f"t_final must be finite and after the scenario's start "
                              f"t0 = {scn.t0:g} s, found {t_final!r}")
-    sc, sim = _fault_simulator(case, variant, mode)
+    if design is None:
+        sc, sim = _fault_simulator(case, variant, mode)
+    else:
+        from adaug.sim.design_loop import case_substeps
+
+        sc, sim = fault_loop(design, get_case(case).truth, mode, substeps=case_substeps(case))
     truth = get_case(case).truth
     T, p = sc.T, sc.design.reference.p
     N = _n_samples(None, t_end, scn.t0, T)
