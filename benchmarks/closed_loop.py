@@ -268,6 +268,7 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
+    libm_before = libm_seconds()
     ctx = adaug_run(a.seconds, a.repeat)
     y_ref = ctx["result"]["y"].reshape(-1)
     per_step = ctx["wall_s"] / ctx["n_steps"]
@@ -286,7 +287,9 @@ def main(argv=None) -> int:
     # on y_c (not so for y here), the samples at command jumps would differ by design
     dy["fmpy"] = float(np.max(np.abs(fm[1] - y_ref[:len(fm[1])])))
     counts = op_counts(ctx["step"])
-    libm = libm_seconds()
+    # the best of a measurement before and one after the runs: a slow spell of a shared
+    # machine must not raise the floor
+    libm = {k: min(v, libm_before[k]) for k, v in libm_seconds().items()}
     n_calls = {k: counts.get(k, 0) for k in LIBRARY_CALLS if counts.get(k, 0)}
     t_calls = sum(n * libm[k] for k, n in n_calls.items())
     n_moves = sum(counts.get(k, 0) for k in DATA_MOVES)
