@@ -12,7 +12,7 @@ scenario's metrics at once, so memory does not grow with the number of runs.
 On one machine the runs of a batch go to a pool of threads: the compiled loop
 (:mod:`adaug.sim.native`) runs without the GIL, so the threads use all cores, and only the
 metrics of a run hold the GIL. (This replaces CasADi's ``map(..., "thread")`` of the chunked
-``mapaccum`` function: one run of it costs 1.6 times the native loop's, see
+``mapaccum`` function: one run of it costs 1.5 to 2.2 times the native loop's, see
 :mod:`adaug.sim.native`.) With a Dask distributed scheduler the batches run on its workers
 instead (``scheduler="tcp://..."``).
 """

@@ -3,7 +3,7 @@
 CasADi's ``mapaccum`` returns every intermediate accumulator, so a chunked run writes the plant
 and controller state of every sample (for the adaptive torsional loop 125 doubles, against 19
 of record) and copies them between the nested maps; compiled, it runs the torsional tracking
-loop at about 1.6 times the time of this loop (``python -m benchmarks.closed_loop`` measures
+loop in 1.5 to 2.2 times the time of this loop (``python -m benchmarks.closed_loop`` measures
 both). Here the CasADi-generated C of ``step`` is compiled together with a small driver
 (:data:`_DRIVER`) that keeps the state in two alternating buffers, writes only the records,
 and stops at the first sample whose record is non-finite or outside its bounds. The library
