@@ -69,16 +69,15 @@ def _progress_bar(what: str, width: int = 30) -> Callable[[int, int], None]:
 
 def _montecarlo(args: argparse.Namespace) -> tuple[object, str]:
     from adaug.io import check_writable_dir
-    from adaug.sim.montecarlo import parquet_available, parse_spec, run_campaign
+    from adaug.sim.montecarlo import parse_spec, require_parquet, run_campaign
 
     specs = [parse_spec(x) for x in args.spec or ()]  # bad text fails before the runs
     out = Path(args.out)
     if out.suffix.lower() not in (".csv", ".parquet"):
         raise AdaugError(f"--out {out}: the table is written as .csv or .parquet; name the "
                          "file with one of these suffixes")
-    if out.suffix.lower() == ".parquet" and not parquet_available():
-        raise AdaugError(f"--out {out}: writing Parquet needs pyarrow: pip install "
-                         "'adaug[parquet]', or write the table as .csv")
+    if out.suffix.lower() == ".parquet":
+        require_parquet()  # before the runs, not after
     check_writable_dir(out.parent)
     camp = run_campaign(args.case, args.scenario, samples=args.samples, seed=args.seed,
                         spreads=args.param or (), faults=args.fault or (), mode=args.mode,

@@ -77,6 +77,13 @@ def parquet_available() -> bool:
     return importlib.util.find_spec("pyarrow") is not None
 
 
+def require_parquet() -> None:
+    """Raise :class:`ExportError` (naming the extra to install) unless Parquet can be written."""
+    if not parquet_available():
+        raise ExportError("writing Parquet needs pyarrow: pip install 'adaug[parquet]', or "
+                          "save the table as .csv")
+
+
 @dataclass(frozen=True, eq=False)
 class Campaign:
     """The table of a campaign: one row per run (factors, metrics, diverged)."""
@@ -113,12 +120,13 @@ class Campaign:
         ExportError
             pyarrow is not installed (``pip install 'adaug[parquet]'``).
         """
+        require_parquet()
         try:
             import pyarrow as pa
             import pyarrow.parquet as pq
-        except ImportError:
-            raise ExportError("writing Parquet needs pyarrow: pip install 'adaug[parquet]', "
-                              "or save the table as .csv") from None
+        except ImportError:  # found but not importable
+            raise ExportError("writing Parquet needs a working pyarrow: pip install "
+                              "'adaug[parquet]', or save the table as .csv") from None
         cols = self.columns
         table = pa.Table.from_pylist([{c: r.get(c) for c in cols} for r in self.rows])
         # a column with no value in any row (divergence_time when no run diverged) is a
