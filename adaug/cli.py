@@ -20,6 +20,10 @@ from adaug.io import write_atomic  # noqa: F401  (re-exported for scripts)
 
 Handler = Callable[[argparse.Namespace], tuple[object, str]]
 
+#: ``adaug.sim.augmented.MODES``, spelled here so that ``--help`` does not import CasADi
+#: (tests/test_cli.py checks that the two agree)
+RUN_MODES = ("adaptive", "nn-frozen", "linear", "open")
+
 
 # ----------------------------------------------------------------------------- verbs
 def _cases(args: argparse.Namespace) -> tuple[object, str]:
@@ -193,8 +197,9 @@ def build_parser() -> argparse.ArgumentParser:
              "the augmented design of a case: controller, Abar, P, observer, NN, u_dc")
     _case_argument(p)
     p.add_argument("--variant", default=None,
-                   help="'as-printed' (torsional-middle: controller (40) as printed) or "
-                        "'high-bandwidth' (cart-pendulum)")
+                   help="'printed-A_c' (torsional-middle: controller (40) with the printed "
+                        "A_c[2,3] = 128.7), 'as-printed' (torsional-middle: (40) entirely as "
+                        "printed) or 'high-bandwidth' (cart-pendulum)")
     p = _add(sub, "verify", _verify,
              "check every assumption and certificate of a case's design (exit 1 unless all "
              "required checks hold)")
@@ -237,7 +242,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenario", metavar="SCENARIO",
                    help="tracking, disturbance (torsional cases); regulation, square-wave "
                         "(cart-pendulum)")
-    p.add_argument("--mode", choices=("adaptive", "linear", "open"), default=None,
+    p.add_argument("--mode", choices=RUN_MODES, default=None,
                    help="run only this controller mode (default: every mode the scenario "
                         "compares)")
     p.add_argument("--out", default="results/sim",

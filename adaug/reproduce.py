@@ -45,7 +45,7 @@ def reproduce(out: Path, *, progress: bool = True) -> tuple[dict, str]:
     ident = identify_torsional()
     sim_md, sim_summary = simulation_report(out, progress=progress)
     fault_md, fault_rows = _fault_section(progress)
-    md = ["# adaug reproduce", "",
+    md = ["# adaug reproduce", ""] + _summary(sim_summary, verified) + [
           "## Not yet reproduced", "",
           ("This version of adaug does not yet contain: " + "; ".join(NOT_YET) + "."
            if NOT_YET else "Every experiment and claim of the paper is attempted; the claims "
@@ -98,6 +98,56 @@ def reproduce(out: Path, *, progress: bool = True) -> tuple[dict, str]:
                 for n, c in verified.items()) + "\n"
             + (f"not in this version: {'; '.join(NOT_YET)}" if NOT_YET else ""))
     return summary, text
+
+
+def _summary(sim: dict, verified: dict) -> list[str]:
+    """The report's opening: every claim of the experiments (paper, measured, passed), the
+    runs linear / NN frozen / adaptive side by side, and the assumptions the paper's own data
+    violate beside the experiments that work anyway."""
+    from adaug.sim.scenarios import get_scenario, run_summary_metric
+
+    claims = [(s, c) for s in sim["scenarios"] for c in s["claims"]]
+    paper = [c for _, c in claims if c.get("kind", "paper") == "paper"]
+    abl = [c for _, c in claims if c.get("kind") == "ablation"]
+    md = ["## Summary", "",
+          f"{sum(c['passed'] for c in paper)} of {len(paper)} claims of the paper's experiments "
+          "reproduce on the truth models; in "
+          f"{sum(c['passed'] for c in abl)} of {len(abl)} torsional experiments the adaptive "
+          "run beats the same design with the NN frozen at its initial weights by the required "
+          "margin (the ablation: what the NN itself adds).", "",
+          "| experiment | claim | paper | measured | passed |", "|---|---|---|---|---|"]
+    for s, c in claims:
+        meas = "n/a" if c["measured"] is None else f"{c['measured']:.4g}"
+        cells = [f"{s['case']} / {s['scenario']}", c["claim"], c["required"], meas,
+                 "yes" if c["passed"] else "**no**"]
+        md.append("| " + " | ".join(x.replace("|", "\\|") for x in cells) + " |")
+    md += ["", "Linear / NN frozen / adaptive, each run on the truth model with encoders:", "",
+           "| experiment | metric | linear | NN frozen | adaptive |", "|---|---|---|---|---|"]
+    for s in sim["scenarios"]:
+        scn = get_scenario(s["case"], s["scenario"])
+        name, unit, scale = run_summary_metric(scn)
+        cells = []
+        for mode in ("linear", "nn-frozen", "adaptive"):
+            m = s["metrics"].get(mode)
+            if m is None:
+                cells.append("= linear (u_dc = 0, M_0 = 0)" if mode == "nn-frozen" else "-")
+                continue
+            v = m.get(name)
+            txt = "-" if v is None else f"{v * scale:.4g}"
+            if m.get("diverged"):
+                txt += f" (diverged at {m['divergence_time']:.2f} s)"
+            cells.append(txt)
+        md.append(f"| {s['case']} / {s['scenario']} | {name} [{unit}] | " + " | ".join(cells)
+                  + " |")
+    md += ["", "NN frozen: the adaptive design with its weights held at M_0 = 0, N_0 (u_dc "
+           "kept); without u_dc it is the linear loop itself.", ""]
+    broken = [(n, c) for n, checks in verified.items() for c, req in checks
+              if req and c.status == "violated"]
+    if broken:
+        md += ["Assumptions the paper's own data violate, for experiments that work anyway:", ""]
+        md += [f"- {n}: {c.name}: {c.detail}" for n, c in broken]
+        md += [""]
+    return md
 
 
 def _fault_section(progress: bool) -> tuple[list[str], dict[str, list[dict]]]:

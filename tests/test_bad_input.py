@@ -146,8 +146,8 @@ def _non_hurwitz():
 
 
 def _unobservable():
-    lmi_observer_gain(np.diag([-1.0, -2.0]), np.array([[1.0, 0.0]]),
-                      PoleRegion(alpha=1.0, radius=100.0))
+    lmi_observer_gain(np.diag([0.99, 0.98]), np.array([[1.0, 0.0]]),
+                      PoleRegion(alpha=1.0, radius=100.0), 1e-3)
 
 
 def _rd_not_defined():
@@ -202,8 +202,8 @@ ENTRY_CASES = [
     ("relative degree infinite", _rd_infinite, RelativeDegreeError,
      r"relative degree is infinite.*choose another output"),
     ("sample time too long", _sample_time_too_long, ParameterError,
-     r"T = 0.01 s is too long for the fastest eigenvalue of the observer error matrix.*"
-     r"T \|lambda\| = 3.1 > 1; use T <= 0.00323 s"),
+     r"observer poles -310, -300 are too fast for the sample time T = 0.01 s: "
+     r"T \|lambda\| = 3.1 > 1; use T <= 0.00323 s or slower observer poles"),
     ("plant outputs do not match the design", _outputs_mismatch, DimensionError,
      r"reads 1 measured output\(s\) but plant .* has 2"),
     ("initial state of the wrong size", _x0_mismatch, DimensionError,
@@ -225,15 +225,7 @@ def test_entry_point_bad_input(label, call, exc, pattern):
 # ------------------------------------------------------------------------ properties
 def _linear_plant(model: LinearNormalForm) -> SymbolicPlant:
     """The model itself as a symbolic truth: ``x' = A x + B u``, ``y = C x``."""
-    m = model.m
-    xs = sp.symbols(f"s0:{m}", real=True)
-    uu = sp.Symbol("u", real=True)
-    X = sp.Matrix(xs)
-    f = sp.Matrix(model.A) * X + sp.Matrix(model.B.reshape(m, 1)) * uu
-    y = (sp.Matrix(model.C.reshape(1, m)) * X)[0]
-    return SymbolicPlant(name="random", states=tuple(xs), state_units=("1",) * m, input=uu,
-                         input_unit="1", dynamics=sp.ImmutableMatrix(f),
-                         outputs=(("y", y),), regulated="y", parameters=ParameterSet.of([]))
+    return model.to_linear_system().to_plant("random")
 
 
 @st.composite

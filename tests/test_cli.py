@@ -53,13 +53,32 @@ def test_every_verb_has_help():
         assert res.returncode == 0 and "usage" in res.stdout
 
 
+def test_run_modes_are_the_simulators():
+    from adaug.cli import RUN_MODES
+    from adaug.sim.augmented import MODES
+
+    assert RUN_MODES == MODES
+
+
 def test_reproduce_writes_report(tmp_path, capsys):
     assert main(["reproduce", "--out", str(tmp_path / "r"), "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)
     report = (tmp_path / "r" / "report.md").read_text()
-    for section in ("## Parameter decisions", "## Assumption checks (adaug verify)",
-                    "## Paper audit (adaug paper-check)", "## Simulation of the experiments"):
-        assert section in report
+    # the summary opens the report, before the parameter tables
+    sections = ("## Summary", "## Parameter decisions", "## Assumption checks (adaug verify)",
+                "## Paper audit (adaug paper-check)", "## Simulation of the experiments")
+    at = [report.index(s) for s in sections]
+    assert at == sorted(at)
+    summ = report[at[0]:at[1]]
+    assert "| experiment | claim | paper | measured | passed |" in summ
+    assert "| experiment | metric | linear | NN frozen | adaptive |" in summ
+    assert "condition (17)" in summ  # named beside the experiments that work anyway
+    # every figure shows y_l and y_c over the whole horizon; the archives are compressed
+    import zipfile
+
+    for npz in (tmp_path / "r" / "sim").rglob("*.npz"):
+        with zipfile.ZipFile(npz) as z:
+            assert all(i.compress_type == zipfile.ZIP_DEFLATED for i in z.infolist())
     assert "cart-typos" in report
     assert set(json.loads((tmp_path / "r" / "derivations.json").read_text())) == set(CASE_NAMES)
     sim = json.loads((tmp_path / "r" / "simulation.json").read_text())

@@ -124,7 +124,9 @@ def test_plant_and_adaptation_faults(runs):
     nom, ms = runs["nominal"], runs["mass-step"]
     before = ms.t < T_EVENT - 1e-12
     np.testing.assert_array_equal(ms["y"][before], nom["y"][before])
-    assert np.max(np.abs(ms["y"][~before] - nom["y"][~before])) > 1e-6
+    # bit-identical before the event, so what differs after it is the step's doing (the disk is
+    # at rest on its 20 deg level then, and the adaptive loop holds it: 1e-7 rad, not more)
+    assert np.max(np.abs(ms["x"][~before] - nom["x"][~before])) > 1e-9
     g = runs["gate"]
     off = _win(g.t, T_EVENT, 0.5)
     assert np.all(g["u_ad"][off] == 0) and np.any(g["u_ad"][~off] != 0)

@@ -7,9 +7,10 @@ import sympy as sp
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from adaug.errors import DimensionError, NormalFormError, RelativeDegreeError
+from adaug.errors import DimensionError, ModelError, NormalFormError, RelativeDegreeError
 from adaug.modeling import (
     LinearNormalForm,
+    LinearSystem,
     Parameter,
     ParameterSet,
     SymbolicPlant,
@@ -230,3 +231,29 @@ def test_parameters_validate():
         ps.replace({"K": 2.0})
     with pytest.raises(ParameterError, match="defined twice"):
         ParameterSet.of([Parameter(s, 1.0, "kg", "a"), Parameter(s, 2.0, "kg", "b")])
+
+
+# ------------------------------------------------------------- linear systems as plants
+def test_linear_system_as_plant_linearises_back_to_itself():
+    rng = np.random.default_rng(4)
+    A, B, C = rng.normal(size=(3, 3)), rng.normal(size=(3, 2)), rng.normal(size=(2, 3))
+    sys_ = LinearSystem(A, B, C, np.zeros((2, 2)), ("a", "b", "c"), ("u", "d"), ("y", "z"))
+    plant = sys_.to_plant("lin")
+    assert [str(s) for s in plant.disturbances] == ["d"] and plant.regulated == "y"
+    back = linearize(plant)
+    for M, N in ((back.A, A), (back.B, B), (back.C, C)):
+        np.testing.assert_allclose(M, N, rtol=1e-14, atol=1e-14)
+    again = LinearSystem.from_control(sys_.to_control())
+    assert again.state_names == ("a", "b", "c") and again.output_names == ("y", "z")
+    np.testing.assert_array_equal(again.A, A)
+
+
+def test_linear_system_as_plant_errors():
+    sys_ = LinearSystem(np.eye(1), np.ones((1, 1)), np.ones((1, 1)), np.ones((1, 1)), ("x",),
+                        ("u",), ("y",))
+    with pytest.raises(ModelError, match="to_plant needs D = 0"):
+        sys_.to_plant()
+    with pytest.raises(DimensionError, match="must be continuous-time; found dt = 0.1"):
+        LinearSystem.from_control(control.ss(0.5, 1, 1, 0, 0.1))
+    with pytest.raises(DimensionError, match="expected a control.StateSpace; found str"):
+        LinearSystem.from_control("G")

@@ -27,5 +27,6 @@ def test_quickstart_runs_as_written(tmp_path):
     assert lines[1] == "holds"
     y, yl = map(float, re.findall(r"(-?\d+\.\d+) rad", lines[2]))
     assert abs(yl - 0.5) < 1e-3 and abs(y - yl) < 0.02
-    # the campaign: RMS(y - y_l) grows with the load inertia, so part of the spread fails
-    assert 0.3 < float(lines[3]) < 0.95
+    # the campaign: the adaptive loop keeps RMS(y - y_l) below 25 mrad for every load inertia
+    # from half to twice the nominal one (about 18-20 mrad, transient included)
+    assert float(lines[3]) == 1.0

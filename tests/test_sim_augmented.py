@@ -15,9 +15,9 @@ from adaug.sim.augmented import (
     controller_function,
     controller_step_numpy,
     sampled_controller,
-    zoh,
 )
 from adaug.synthesis.design import design_for_case
+from adaug.synthesis.sampled import zoh
 
 CASES = ("torsional-bottom", "torsional-middle", "cart-pendulum")
 

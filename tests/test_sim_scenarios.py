@@ -94,18 +94,20 @@ def test_level_windows_are_the_last_half_of_each_level():
 # ------------------------------------------------------------------ claims
 def test_bottom_tracking(results):
     sr = results[("torsional-bottom", "tracking")]
-    a, lin = sr.metrics["adaptive"], sr.metrics["linear"]
-    assert not a["diverged"] and not lin["diverged"]
+    a, frz, lin = (sr.metrics[k] for k in ("adaptive", "nn-frozen", "linear"))
+    assert not (a["diverged"] or frz["diverged"] or lin["diverged"])
     # reproduced: the friction-induced steady-state error (about 1.2 deg) is removed
     ss = _find(sr, "steady-state error")
     assert ss.passed and ss.measured < 0.1
     assert math.degrees(lin["steady_state_error"]) > 1.0
     assert math.degrees(a["steady_state_error"]) < 0.05
-    # not reproduced: the RMS reduction is about 3.5x, not >= 5x (a 16 rad/s mode rings)
-    rms = _find(sr, "RMS(y - y_l)")
-    assert 2.5 < rms.measured < 5 and not rms.passed and "not 5x" in rms.reason
-    assert 14 < a["dominant_error_frequency"] < 20  # the first flexible mode, 16 rad/s
-    assert a["peak_u_nn"] < 0.2 * a["peak_u_dc"]
+    rms = _find(sr, "RMS(y - y_l) after the transient")
+    assert rms.passed and rms.measured >= 5
+    # u_dc = 0 and M_0 = 0: with the NN frozen the design is the linear loop, sample by sample
+    np.testing.assert_array_equal(sr.results["nn-frozen"]["u"], sr.results["linear"]["u"])
+    abl = _find(sr, "ablation")
+    assert abl.kind == "ablation" and abl.passed and abl.measured <= 0.67
+    assert a["peak_u_dc"] == 0 and a["peak_u_nn"] > 0  # the NN does the work
 
 
 def test_bottom_disturbance(results):
@@ -114,8 +116,13 @@ def test_bottom_disturbance(results):
     assert m["adaptive"]["rms_y"] < m["linear"]["rms_y"] < m["open"]["rms_y"]
     lin_open = _find(sr, "linear-only / open loop")
     assert lin_open.passed and lin_open.measured < 0.1
+    # not reproduced: about 0.5x, not 0.25x; the reason is the linearised loop's prediction
     ada = _find(sr, "adaptive / linear-only")
-    assert 0.25 < ada.measured < 0.75 and not ada.passed and "reduces it to" in ada.reason
+    assert 0.25 < ada.measured < 0.75 and not ada.passed
+    assert "reduces it to" in ada.reason and "predicts" in ada.reason
+    pred = float(ada.reason.split("predicts ")[1].split("x")[0])
+    assert pred == pytest.approx(ada.measured, rel=0.15)  # first order explains the run
+    assert _find(sr, "ablation").passed
 
 
 def test_middle_disk(results):
@@ -123,13 +130,13 @@ def test_middle_disk(results):
     stuck = _find(sr, "stuck by stiction")
     assert stuck.passed and stuck.measured > 0.05
     removed = _find(sr, "removes the steady-state error")
-    a = sr.metrics["adaptive"]
-    assert a["diverged"] and a["divergence_time"] < 1.0
-    assert not removed.passed and "diverged at t = " in removed.reason
-    assert "DC gain" in removed.reason and "-124.9" in removed.reason
+    assert not sr.metrics["adaptive"]["diverged"]
+    assert removed.passed and removed.measured < 0.1
+    assert _find(sr, "ablation").passed
     sd = results[("torsional-middle", "disturbance")]
     c = _find(sd, "linear-only / adaptive")
-    assert not c.passed and "diverged" in c.reason
+    assert c.passed and c.measured >= 2
+    assert _find(sd, "ablation").passed
     assert sd.metrics["linear"]["rms_y"] < sd.metrics["open"]["rms_y"]
 
 
@@ -168,7 +175,8 @@ def test_every_claim_is_a_number_with_a_reason_when_it_fails(results):
     for sr in results.values():
         for c in sr.claims:
             d = c.as_dict()
-            assert set(d) == {"claim", "measured", "required", "passed", "reason"}
+            assert set(d) == {"claim", "measured", "required", "passed", "reason", "kind"}
+            assert d["kind"] in ("paper", "ablation")
             assert isinstance(d["passed"], bool)
             assert c.passed == (c.reason == "")
 
@@ -305,7 +313,7 @@ def test_run_every_mode_and_claims_json(tmp_path, capsys):
     assert main(["run", "torsional-bottom", "disturbance", "--out", str(tmp_path),
                  "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
-    assert set(data["metrics"]) == {"open", "linear", "adaptive"}
+    assert set(data["metrics"]) == {"open", "linear", "nn-frozen", "adaptive"}
     for c in data["claims"]:
         assert set(c) >= {"claim", "measured", "required", "passed"}
         assert isinstance(c["passed"], bool)
@@ -331,6 +339,20 @@ def test_simulation_report_lists_every_claim(tmp_path):
     assert len(list((tmp_path / "sim").rglob("*.png"))) == len(all_scenarios())
 
 
+def test_figure_draws_the_command_over_the_whole_horizon(results):
+    """A run that diverges early (the cart's linear loop at 17.6 s) does not cut the command
+    and y_l short: they come from the longest run."""
+    from adaug.sim.plots import scenario_figure
+
+    sr = results[("cart-pendulum", "square-wave")]
+    assert sr.metrics["linear"]["diverged"]
+    fig = scenario_figure(sr)
+    lines = {ln.get_label(): ln for ln in fig.axes[0].get_lines()}
+    longest = max(len(r) for r in sr.results.values())
+    for label in ("command y_c", "reference model y_l"):
+        assert len(lines[label].get_xdata()) == longest
+
+
 def test_short_horizon_changes_nothing_before_it():
     scn = get_scenario("torsional-bottom", "tracking")
     full = simulate_run(scn, scn.runs[1])
@@ -340,27 +362,29 @@ def test_short_horizon_changes_nothing_before_it():
     np.testing.assert_array_equal(short["y"], full["y"][:len(short)])
 
 
-def test_middle_disk_diagnosis_holds_on_its_own_model():
-    """The reason given for the middle disk: the weight law integrates the wrong way even on the
-    linear model the design was made for (no uncertainty at all), while the bottom disk's does
-    not; the DC gains of the adaptation signal say why."""
-    from adaug.synthesis.adaptation import adaptation_dc_gain
-
-    true_m, seen_m = adaptation_dc_gain(design_for_case("torsional-middle"))
-    true_b, seen_b = adaptation_dc_gain(design_for_case("torsional-bottom"))
-    assert true_m > 0 > seen_m and true_b > 0 and seen_b > 0
-    scn = get_scenario("torsional-middle", "tracking")
-    for name, diverges in (("torsional-middle", True), ("torsional-bottom", False)):
-        model = get_case(name).model_plant
-        design = design_for_case(name)
+@pytest.mark.parametrize("name", ["torsional-middle", "cart-pendulum"])
+def test_a_plant_equal_to_its_model_follows_the_reference_model(name):
+    """The reference model is the sampled loop of the model and the controller, so on the
+    model itself (no uncertainty) y = y_l at the samples up to the plant's RK4 error, and the
+    NN, seeing no error, stays at rest (with it on, the loop stays on the reference)."""
+    model = get_case(name).model_linearization  # the linear model (3) as a plant
+    design = design_for_case(name)
+    scn = all_scenarios()[[s.case for s in all_scenarios()].index(name)]
+    amp = 0.1 if name == "cart-pendulum" else math.radians(20.0)
+    for mode in ("linear", "adaptive"):
         sc = sampled_controller(design)
-        loop = plant_loop(model, controller_function(sc, "adaptive"), design.T,
+        loop = plant_loop(model, controller_function(sc, mode), design.T, substeps=8,
                           record=list(sc.record_layout))
-        res = Simulator(loop, chunk=500).run(np.zeros(model.n), c0=sc.initial_state(),
-                                             t_final=2.0, y_c=scn.controller_input,
-                                             d=np.zeros(0), bounds={"x": 10.0},
-                                             on_divergence="record")
-        assert res.diverged is diverges, name
+        x0 = np.zeros(model.n)
+        res = Simulator(loop, chunk=500).run(
+            x0, c0=sc.initial_state(), t_final=3.0,
+            y_c=lambda t: np.stack([np.full_like(t, amp), np.ones_like(t)], axis=1),
+            d=lambda t: np.zeros((len(t), len(model.disturbances))))
+        y = np.asarray(res["y"]).reshape(len(res.t), -1)
+        y_l = np.asarray(res["y_l"]).reshape(len(res.t), -1)
+        assert np.abs(y - y_l).max() < 1e-8 * amp, (mode, np.abs(y - y_l).max())
+        assert np.abs(y[:, 0]).max() > 0.1 * amp  # it moved
+    assert scn.case == name
 
 
 def test_scenario_runs_read_quantised_encoders():

@@ -7,6 +7,7 @@ import json
 import control
 import numpy as np
 import pytest
+import scipy.linalg as sla
 
 from adaug.errors import DimensionError, UnknownNameError
 from adaug.modeling.linear_normal_form import LinearNormalForm
@@ -38,11 +39,24 @@ def test_case_designs_are_consistent(name, variant):
     assert d.usable
     Ab = d.reference.Abar
     assert np.all(np.linalg.eigvals(Ab).real < 0)
+    # P solves (16) for Abar, or with u_dc the Lyapunov equation of L (26)
+    A = Ab if d.compensator is None else d.compensator.L
+    assert A is d.A_error or np.array_equal(A, d.A_error)
     P = d.P
     assert np.linalg.eigvalsh(P).min() > 0
-    assert np.linalg.norm(Ab.T @ P + P @ Ab + d.Q) <= 1e-12 * np.linalg.norm(Ab) * np.linalg.norm(P)
-    w = np.linalg.eigvals(d.model.A - d.observer.K @ d.C_meas)
-    assert spectrum_distance(w, PAPER_OBSERVER[name]) < 1e-8 * 500
+    assert np.linalg.norm(A.T @ P + P @ A + d.Q) <= 1e-10 * np.linalg.norm(A) * np.linalg.norm(P)
+    assert d.lyapunov.relative_difference < 1e-5  # cvxpy/Clarabel against SciPy
+    # Q = q_scale I in the coordinates of Q_coordinates: E^T Q E = q_scale |S^-1 E|^2
+    rng = np.random.default_rng(0)
+    S = d.coordinates
+    E = rng.normal(size=S.shape[0])
+    own = np.linalg.solve(S, E)
+    assert E @ d.Q @ E == pytest.approx(d.q_scale * own @ d.Q_shape @ own, rel=1e-9)
+    # the observer is designed in discrete time: exp(lambda T) of the paper's poles
+    Ad = sla.expm(d.model.A * d.T)
+    w = np.linalg.eigvals(Ad - d.observer.K @ d.C_meas)
+    z = np.exp(np.asarray(PAPER_OBSERVER[name]) * d.T)
+    assert spectrum_distance(w, z) < 1e-8
     assert d.nn.delay_steps(d.T) >= 1
     if d.compensator is not None:
         assert np.all(np.linalg.eigvals(d.compensator.L).real < 0)
@@ -79,8 +93,9 @@ def test_as_printed_middle_is_reported_not_refused():
 def test_report_keys_and_json(name):
     rep = design_report(name)
     json.dumps(rep)
-    for key in ("Abar_eigenvalues", "observer_eigenvalues", "P_eigenvalues",
-                "lyapunov_residual", "controller", "nn"):
+    for key in ("Abar_eigenvalues", "observer_eigenvalues_z", "P_eigenvalues",
+                "observer_equivalent_eigenvalues", "q_scale", "q_scale_source",
+                "sampled_adaptive_loop", "lyapunov_residual", "controller", "nn"):
         assert key in rep
     assert set(rep["controller"]) >= {"A_c", "b_c", "c_c", "d_c"}
     assert all(len(pair) == 2 for pair in rep["Abar_eigenvalues"])
@@ -104,8 +119,8 @@ def test_user_plant_and_python_control_controller():
     assert d.usable and d.compensator is not None
     lmi = augmented_design(model, ctl, nn=nn, observer_region=PoleRegion(alpha=8.0,
                                                                           radius=100.0))
-    assert np.all(lmi.observer.eigenvalues.real < -8.0)
-    assert np.all(np.abs(lmi.observer.eigenvalues) < 100.0)
+    assert np.all(lmi.observer.equivalent_eigenvalues.real < -8.0)
+    assert np.all(np.abs(lmi.observer.equivalent_eigenvalues) < 100.0)
     full = augmented_design(model, ctl, nn=nn, observer="full-order",
                             observer_poles=[-20.0, -21.0, -22.0])
     assert full.observer.K.shape == (3, 2)
@@ -127,3 +142,49 @@ def test_design_error_paths():
     with pytest.raises(UnknownNameError, match="unknown observer 'kalman'"):
         augmented_design(model, ctl, nn=NNSettings(n_hidden=2), observer="kalman",
                          observer_poles=[-30.0, -31.0])
+
+
+def test_q_scale_and_coordinates_error_paths():
+    from adaug.errors import ParameterError
+
+    model = LinearNormalForm.from_transfer_function(control.tf([2.0], [1.0, 1.0, 0.0]))
+    ctl = LinearController.lead(1.0, 10.0, 1.0)
+    nn = NNSettings(n_hidden=2, delay=0.01)
+    kw = dict(nn=nn, observer_poles=[-30.0, -31.0])
+    for bad in (0.0, -1.0, float("nan"), "1"):
+        with pytest.raises(ParameterError, match="q_scale must be a finite number > 0"):
+            augmented_design(model, ctl, q_scale=bad, **kw)
+    with pytest.raises(ParameterError, match=r"edge_fraction must be in \(0, 1\); found 1"):
+        augmented_design(model, ctl, edge_fraction=1, **kw)
+    with pytest.raises(UnknownNameError, match="unknown Q_coordinates 'physical'; use one of "
+                                               "own, normal"):
+        augmented_design(model, ctl, Q_coordinates="physical", q_scale=1.0, **kw)
+    with pytest.raises(DimensionError, match=r"incompatible dimensions of Q; expected \(3, 3\) "
+                                             r"but found \(2, 2\)"):
+        augmented_design(model, ctl, Q=np.eye(2), q_scale=1.0, **kw)
+    from adaug.errors import NormalFormError
+
+    with pytest.raises(NormalFormError, match="T must be an invertible change of coordinates"):
+        LinearNormalForm([0.0, -1.0], 2.0, np.zeros((0, 0)), np.zeros((0, 2)), np.zeros(0),
+                         T=np.zeros((2, 2)))
+    with pytest.raises(DimensionError, match="x_names given without T"):
+        LinearNormalForm([0.0, -1.0], 2.0, np.zeros((0, 0)), np.zeros((0, 2)), np.zeros(0),
+                         x_names=("a", "b"))
+    with pytest.raises(DimensionError, match="controller's T must be an invertible"):
+        LinearController([[-1.0]], [[1.0]], [1.0], [0.0], T=[[0.0]])
+
+
+def test_default_q_scale_is_half_the_edge_and_says_so():
+    from adaug.synthesis import adaptation_edge
+
+    model = LinearNormalForm.from_transfer_function(control.tf([2.0], [1.0, 1.0, 0.0]))
+    ctl = LinearController.lead(3.0, 10.0, 1.0)
+    d = augmented_design(model, ctl, nn=NNSettings(n_hidden=3, delay=0.01),
+                         observer_poles=[-30.0, -31.0])
+    edge = adaptation_edge(d).edge
+    assert d.q_scale == pytest.approx(0.5 * edge, rel=2e-3)
+    assert d.q_scale_source.startswith("0.5 x the largest stable scale")
+    given = augmented_design(model, ctl, nn=NNSettings(n_hidden=3, delay=0.01),
+                             observer_poles=[-30.0, -31.0], q_scale=0.1)
+    assert given.q_scale == 0.1 and given.q_scale_source == "given"
+    np.testing.assert_allclose(given.P, d.P * 0.1 / d.q_scale, rtol=1e-10)  # P is linear in Q

@@ -12,6 +12,7 @@ from adaug.errors import (
     DimensionError,
     ModelError,
     NotHurwitzError,
+    ParameterError,
     UnknownNameError,
     UnobservableError,
 )
@@ -208,14 +209,47 @@ def test_middle_as_printed_controller_is_observer_based_with_flipped_output_sign
     """Lead's analysis: A_c(40) = A_m39 - b_m39 c_c^T + b_c c_m39^T (to the printed digits)."""
     t = design_cases.numbers("torsional-middle")
     Am, bm = STATED_MATRICES["A_m39"][0], STATED_MATRICES["b_m39"][0]
-    Ac, bc, cc = t["A_c"].value, t["b_c"].value, t["c_c"].value
+    Ac, bc, cc = t["A_c_printed"].value, t["b_c"].value, t["c_c"].value
     pred = Am - np.outer(bm, cc) + np.outer(bc, [1.0, 0, 0, 0])
     diff = np.abs(pred - Ac)
     assert abs(diff[1, 2] - 1.2) < 1e-9  # the one misprint: 128.7 for 127.5
     diff[1, 2] = 0.0
     assert diff.max() < 0.35
+    # the default design's A_c is the printed one with that entry corrected, nothing else
+    fixed = t["A_c"].value
+    assert fixed[1, 2] == Am[1, 2] == 127.5
+    changed = np.argwhere(fixed != Ac)
+    assert changed.tolist() == [[1, 2]]
     # with u = +c_c^T x_c (eq. (7)) the plus-sign combination would be A_m + b_m c_c^T
     assert np.abs(Am + np.outer(bm, cc) + np.outer(bc, [1.0, 0, 0, 0]) - Ac).max() > 100
+
+
+def _step_overshoot(ref: ReferenceModel) -> float:
+    """Overshoot of the unit step response y_l of the reference model (8), by scipy.signal."""
+    import scipy.signal
+
+    t = np.linspace(0.0, 80.0, 80001)
+    _, y = scipy.signal.step((ref.Abar, ref.bbar_r.reshape(-1, 1), ref.cbar_y.reshape(1, -1),
+                              np.zeros((1, 1))), T=t)
+    return float(y.max() - 1.0)
+
+
+def test_middle_misprint_decides_the_reference_models_ringing():
+    """With the printed 128.7 the reference model (39)+(40) has a pole pair -0.22 +- 0.99i and
+    overshoots 59 %; with 127.5 the pair is -0.86 +- 0.89i (and -0.11) and it does not."""
+    model = get_case("torsional-middle").model
+    printed = ReferenceModel(model, design_cases.middle_controller("printed-A_c"), model.C)
+    fixed = ReferenceModel(model, design_cases.middle_controller(), model.C)
+
+    def near(w, z):
+        return float(np.min(np.abs(np.asarray(w) - z)))
+
+    assert near(printed.eigenvalues, -0.22 + 0.99j) < 0.01
+    assert near(fixed.eigenvalues, -0.86 + 0.89j) < 0.01
+    assert near(fixed.eigenvalues, -0.11) < 0.01
+    assert _step_overshoot(printed) == pytest.approx(0.59, abs=0.01)
+    assert _step_overshoot(fixed) < 1e-3
+    assert abs(fixed.dc_gain() - 1.0) < 1e-9 and abs(printed.dc_gain() - 1.0) < 1e-9
 
 
 def test_middle_coordinate_map_reproduces_printed_model_39():
@@ -303,68 +337,115 @@ def test_lyapunov_errors_and_reported_solver_failure(monkeypatch):
 
 
 # ------------------------------------------------------------------------------ observers
+T_S = 1e-3
+
+
+def _zoh_independent(A, B, T):
+    """x(T) = e^{AT} x0 + int_0^T e^{As} ds B v, by the series of the augmented exponential."""
+    A, B = np.asarray(A, float), np.asarray(B, float).reshape(A.shape[0], -1)
+    n, k = A.shape[0], B.shape[1]
+    M = np.zeros((n + k, n + k))
+    M[:n, :n], M[:n, n:] = A * T, B * T
+    E, term = np.eye(n + k), np.eye(n + k)
+    for j in range(1, 60):  # Taylor series, ||M|| < 1 for these cases
+        term = term @ M / j
+        E = E + term
+    return E[:n, :n], E[:n, n:]
+
+
 @pytest.mark.parametrize("name,C,poles", [
     ("torsional-bottom", None, [-46.2 + 46.2j, -46.2 - 46.2j]),
     ("torsional-middle", None, [-182.3 + 440.5j, -182.3 - 440.5j, -440.1 + 182.5j,
                                 -440.1 - 182.5j]),
     ("cart-pendulum", PENDULUM_C, [-1.0, -99.9, -26.5 + 24.0j, -26.5 - 24.0j]),
 ])
-def test_reduced_observer_has_the_papers_poles(name, C, poles):
+def test_reduced_observer_has_the_papers_poles_mapped_to_the_z_plane(name, C, poles):
     model = get_case(name).model
     Cm = model.C if C is None else C
     ctl = {"torsional-bottom": lead, "torsional-middle": design_cases.middle_controller,
            "cart-pendulum": design_cases.pendulum_controller}[name]()
-    obs = reduced_observer(ReferenceModel(model, ctl, Cm), poles=poles)
+    obs = reduced_observer(ReferenceModel(model, ctl, Cm), T=T_S, poles=poles)
+    Ad, _ = _zoh_independent(model.A, model.B, T_S)
     assert obs.K.shape == (model.m, Cm.shape[0])
-    same_spectrum(np.linalg.eigvals(model.A - obs.K @ Cm), poles, rtol=1e-8)
+    same_spectrum(np.linalg.eigvals(Ad - obs.K @ Cm), np.exp(np.asarray(poles) * T_S),
+                  rtol=1e-8)
+    # log(z)/T amplifies the z-plane placement error (about 1e-9) by 1/(|z| T)
+    same_spectrum(obs.equivalent_eigenvalues, poles, rtol=1e-6)
 
 
-def test_reduced_observer_error_obeys_a_minus_kc():
+def test_reduced_observer_error_obeys_phi_minus_kc():
     model = get_case("cart-pendulum").model
     ref = ReferenceModel(model, design_cases.pendulum_controller(), PENDULUM_C)
-    obs = reduced_observer(ref, poles=[-1.0, -99.9, -26.5 + 24.0j, -26.5 - 24.0j])
+    obs = reduced_observer(ref, T=T_S, poles=[-1.0, -99.9, -26.5 + 24.0j, -26.5 - 24.0j])
+    Ad, Bd = _zoh_independent(model.A, model.B, T_S)
     rng = np.random.default_rng(3)
     e, ehat, du = rng.normal(size=4), rng.normal(size=4), 0.7
-    de = model.A @ e + model.B[:, 0] * du  # true model-part error dynamics, Delta = 0
-    dehat = obs.derivative(ehat, PENDULUM_C @ e, du)
-    assert_allclose(dehat - de, (model.A - obs.K @ PENDULUM_C) @ (ehat - e), atol=1e-10)
+    e_next = Ad @ e + Bd[:, 0] * du  # the sampled model-part error, Delta = 0
+    ehat_next = obs.update(ehat, PENDULUM_C @ e, du)
+    assert_allclose(ehat_next - e_next, (Ad - obs.K @ PENDULUM_C) @ (ehat - e), atol=1e-12)
 
 
 def test_full_order_observer_poles():
     model = get_case("torsional-bottom").model
     ref = ReferenceModel(model, lead(), model.C)
     poles = [-20.0, -30 + 5j, -30 - 5j]
-    obs = full_order_observer(ref, poles=poles)
-    same_spectrum(np.linalg.eigvals(ref.Abar - obs.K @ ref.Cbar), poles, rtol=1e-8)
+    obs = full_order_observer(ref, T=T_S, poles=poles)
+    # the sampled loop of the model and the lead, assembled here from their own ZOHs
+    ctl = lead()
+    Ad, Bd = _zoh_independent(model.A, model.B, T_S)
+    Pc, Gc = _zoh_independent(ctl.A_c, ctl.b_c, T_S)
+    C = model.C
+    Abar_d = np.block([[Ad - Bd @ ctl.d_c.reshape(1, -1) @ C, Bd @ ctl.c_c.reshape(1, -1)],
+                       [-Gc @ C, Pc]])
+    same_spectrum(np.linalg.eigvals(Abar_d - obs.K @ ref.Cbar), np.exp(np.asarray(poles) * T_S),
+                  rtol=1e-8)
 
 
 def test_lmi_observer_places_spectrum_in_region():
     model = get_case("cart-pendulum").model
     ref = ReferenceModel(model, design_cases.pendulum_controller(), PENDULUM_C)
     region = PoleRegion(alpha=5.0, cone_angle=np.pi / 4, radius=200.0)
-    obs = reduced_observer(ref, region=region)
-    w = np.linalg.eigvals(model.A - obs.K @ PENDULUM_C)
+    obs = reduced_observer(ref, T=T_S, region=region)
+    Ad, _ = _zoh_independent(model.A, model.B, T_S)
+    z = np.linalg.eigvals(Ad - obs.K @ PENDULUM_C)
+    w = np.log(z.astype(complex)) / T_S  # continuous equivalents
     assert np.all(w.real < -5.0)
     assert np.all(-w.real / np.abs(w) >= np.cos(np.pi / 4) - 1e-9)  # damping >= 0.707
     assert np.all(np.abs(w) < 200.0)
+    q, rho = region.z_disk(T_S)
+    assert np.all(np.abs(z - q) < rho)
+
+
+def test_z_disk_of_a_decay_region_is_the_image_disk():
+    """exp(T {Re < -alpha}) is the disk |z| < exp(-alpha T): its largest inscribed disk centred
+    on the real axis is, to the boundary sampling, centred near 0 with that radius."""
+    q, rho = PoleRegion(alpha=10.0).z_disk(T_S)
+    assert rho + abs(q) <= np.exp(-10.0 * T_S) + 1e-12
+    assert rho > 0.49 * np.exp(-10.0 * T_S)
 
 
 def test_observer_error_paths():
     dec = LinearNormalForm([0.0, -1.0], 1.0, [[-2.0]], [[0.0, 0.0]], [0.0])
     ctl = LinearController.lead(1.0, 5.0, 0.5)
     ref = ReferenceModel(dec, ctl, dec.C)
+    with pytest.raises(UnobservableError, match=r"not observable: the modes"):
+        reduced_observer(ref, T=T_S, poles=[-10.0, -11.0, -12.0])
     with pytest.raises(UnobservableError, match=r"not observable: the modes -2"):
-        reduced_observer(ref, poles=[-10.0, -11.0, -12.0])
-    with pytest.raises(UnobservableError, match=r"not observable: the modes -2"):
-        lmi_observer_gain(dec.A, dec.C, PoleRegion(alpha=1.0))
+        lmi_observer_gain(_zoh_independent(dec.A, dec.B, T_S)[0], dec.C, PoleRegion(alpha=1.0),
+                          T_S)
     model = get_case("torsional-bottom").model
     ref = ReferenceModel(model, lead(), model.C)
     with pytest.raises(UnassignableSpectrumError, match="3 reduced-order observer poles"):
-        reduced_observer(ref, poles=[-1.0, -2.0, -3.0])
+        reduced_observer(ref, T=T_S, poles=[-1.0, -2.0, -3.0])
     with pytest.raises(DimensionError, match="exactly one of poles"):
-        reduced_observer(ref)
-    with pytest.raises(UnassignableSpectrumError, match=r"LMI for the pole region.*infeasible"):
-        lmi_observer_gain(model.A, model.C, PoleRegion(alpha=10.0, radius=10.001))
+        reduced_observer(ref, T=T_S)
+    with pytest.raises(ParameterError, match=r"too fast for the sample time T = 0.001 s: "
+                                             r"T \|lambda\| = 2 > 1"):
+        reduced_observer(ref, T=T_S, poles=[-2000.0, -1500.0])
+    Ad, _ = _zoh_independent(model.A, model.B, T_S)
+    with pytest.raises(UnassignableSpectrumError, match=r"has no disk of the z-plane inside its "
+                                                        r"image at T = 0.001 s; widen"):
+        lmi_observer_gain(Ad, model.C, PoleRegion(alpha=10.0, radius=10.001), T_S)
     with pytest.raises(DimensionError, match="radius must be finite and larger than alpha"):
         PoleRegion(alpha=10.0, radius=5.0)
 

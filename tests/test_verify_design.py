@@ -29,9 +29,13 @@ def test_as_printed_middle_controller_fails_the_hurwitz_check():
 
 
 def test_corrected_middle_controller_passes_the_hurwitz_check():
-    checks = _by_name(design_checks(design_for_case("torsional-middle")))
+    d = design_for_case("torsional-middle")
+    checks = _by_name(design_checks(d))
     assert checks["Abar Hurwitz (9)"].holds
-    assert checks["reduced-order observer error dynamics stable"].margin == pytest.approx(182.3)
+    # the slowest observer pole -182.3 +- 440.5i lies at |z| = exp(-182.3 T)
+    c = checks["sampled reduced-order observer error dynamics stable"]
+    # (pole placement puts z to about 1e-8)
+    assert c.holds and c.margin == pytest.approx(1 - np.exp(-182.3 * d.T), rel=1e-7)
 
 
 def test_relative_degree_region_matches_closed_form():
@@ -64,7 +68,7 @@ def test_cart_design_passes_every_required_check():
     # gamma_1 = 0.9 gamma_1,max from the bounded-real lemma it does not close
     d = design_for_case("cart-pendulum")
     ub = info["ultimate bound"]
-    PB = np.linalg.norm(d.P @ d.reference.B_unmatched, 2)
+    PB = np.linalg.norm(d.P @ d.B_error_unmatched, 2)
     lam_Q = np.linalg.eigvalsh(d.Q).min()
     assert 2 * PB * ub.numbers["gamma1"] > lam_Q
     assert ub.status == "inconclusive" and "too large" in ub.detail
@@ -81,63 +85,53 @@ def test_verify_command_exit_status_and_json(capsys):
     assert "assumption 2" in out and "violated" in out
 
 
-# ------------------------------------------------------------------ adaptation sign
-def _dc_gains_by_hand(design):
-    """The two DC gains from their definition, with SciPy's LU (independent of the check)."""
-    import scipy.linalg as sla
-
-    ref, obs = design.reference, design.observer
-    b = np.asarray(ref.bbar, dtype=float).reshape(-1)
-    E = -sla.lu_solve(sla.lu_factor(ref.Abar), b)
-    m = obs.error_matrix.shape[0]
-    E_hat = E.copy()
-    E_hat[:m] += sla.lu_solve(sla.lu_factor(obs.error_matrix), b[:m])
-    Pb = design.P @ b
-    return E @ Pb, E_hat @ Pb
-
-
-@pytest.mark.parametrize("case, status", [("torsional-bottom", "holds"),
-                                          ("torsional-middle", "violated"),
-                                          ("cart-pendulum", "holds")])
-def test_adaptation_sign_check(case, status):
-    from adaug.verify.design_checks import adaptation_sign
+# ------------------------------------------------------------- sampled adaptive loop
+@pytest.mark.parametrize("case", ["torsional-bottom", "torsional-middle", "cart-pendulum"])
+def test_sampled_adaptive_loop_check_holds_with_the_edge_it_reports(case):
+    from adaug.synthesis import adaptation_edge, adaptive_loop_matrix
+    from adaug.synthesis.design import LINEAR_PHYSICS
 
     d = design_for_case(case)
-    c = adaptation_sign(d)
-    true, seen = _dc_gains_by_hand(d)
-    assert c.status == status
-    assert c.numbers["true_dc_gain"] == pytest.approx(true, rel=1e-9)
-    assert c.numbers["observed_dc_gain"] == pytest.approx(seen, rel=1e-9)
-    assert c.numbers["true_dc_gain"] > 0  # E^T Q E / 2 by (16)
-    if status == "violated":
-        assert "integrates the wrong way" in c.detail and "sign_preserving_weight" in c.detail
+    checks = _by_name(c for c, _ in verify_case(case, d))
+    model = checks["sampled adaptive loop (NN linearised) on the model"]
+    truth = checks[f"sampled adaptive loop (NN linearised) on the {LINEAR_PHYSICS}"]
+    for c, plant in ((model, None), (truth, get_case(case).physics_linear)):
+        assert c.holds
+        e = adaptation_edge(d, plant=plant)
+        assert c.numbers["q_scale_edge"] == pytest.approx(e.edge, rel=2e-3)
+        assert c.margin == pytest.approx(e.edge / d.q_scale - 1.0, rel=2e-3)
+        # the spectral radius it reports is numpy's, to the enclosure's width
+        rho = np.abs(np.linalg.eigvals(adaptive_loop_matrix(d, plant=plant))).max()
+        assert c.numbers["spectral_radius"] == pytest.approx(rho, abs=1e-12)
+    # the design's scale is half the smaller edge: margin 1 on the limiting plant
+    assert min(model.margin, truth.margin) == pytest.approx(1.0, rel=5e-3)
 
 
-def test_sign_preserving_weight_repairs_the_middle_disk_sign():
-    from adaug.synthesis import adaptation_dc_gain, augmented_design, cases, sign_preserving_weight
-    from adaug.verify.design_checks import adaptation_sign
+def test_sampled_adaptive_loop_check_is_violated_past_the_edge():
+    from adaug.synthesis import augmented_design
+    from adaug.verify.design_checks import sampled_adaptive_loop
 
-    d = design_for_case("torsional-middle")
-    Q = sign_preserving_weight(d.reference, d.observer, ratio=0.5)
-    assert np.allclose(Q, Q.T) and np.linalg.eigvalsh(Q).min() > 0
-    t = cases.numbers("torsional-middle")
-    d2 = augmented_design(d.model, d.controller, d.C_meas, nn=d.nn, observer="reduced-order",
-                          observer_poles=t["observer_poles"].value, Q=Q, T=d.T, name="m")
-    assert np.linalg.norm(d2.P, 2) == pytest.approx(1.0, rel=1e-9)
-    true, seen = adaptation_dc_gain(d2)
-    assert seen >= 0.5 * true * (1 - 1e-6) and adaptation_sign(d2).holds
+    d = design_for_case("cart-pendulum")
+    edge = sampled_adaptive_loop(d).numbers["q_scale_edge"]
+    t = d.observer.requested
+    past = augmented_design(d.model, d.controller, d.C_meas, nn=d.nn, observer_poles=t,
+                            Q_coordinates="normal", q_scale=1.5 * edge, T=d.T)
+    c = sampled_adaptive_loop(past)
+    assert c.status == "violated" and c.margin < 0
+    assert "stable up to" in c.detail
 
 
-def test_sign_preserving_weight_errors():
-    from adaug.errors import DesignInfeasible, NotHurwitzError
-    from adaug.synthesis import sign_preserving_weight
+def test_udc_that_destabilises_the_linear_physics_is_refused():
+    """The bottom disk with the middle disk's u_dc weights: the loop with the NN frozen is
+    unstable on the identified plant (28), so no scale of Q is stable there."""
+    from adaug.errors import DesignInfeasible
+    from adaug.synthesis import augmented_design
+    from adaug.synthesis import cases as dc
 
-    d = design_for_case("torsional-middle")
-    with pytest.raises(DesignInfeasible, match="no weight Q of .16. keeps the observed DC gain"
-                                               ".*move the observer poles or lower ratio"):
-        sign_preserving_weight(d.reference, d.observer, ratio=1.0)
-    bad = design_for_case("torsional-middle", "as-printed")
-    with pytest.raises(NotHurwitzError, match="Abar is not Hurwitz"):
-        sign_preserving_weight(bad.reference, bad.observer)
-    with pytest.raises(ValueError, match=r"ratio must be in \(0, 1\]"):
-        sign_preserving_weight(d.reference, d.observer, ratio=0.0)
+    d = design_for_case("torsional-bottom")
+    weights = dc.numbers("torsional-middle")["u_dc"].value
+    with pytest.raises(DesignInfeasible, match=r"unstable at every scale of Q: unstable at "
+                                               r"every q_scale .* on the plant"):
+        augmented_design(d.model, d.controller, nn=d.nn, observer_poles=d.observer.requested,
+                         u_dc=weights, T=d.T,
+                         edge_plants={"plant": get_case("torsional-bottom").physics_linear})

@@ -12,6 +12,7 @@ from adaug.verify import (
     lyapunov_lmi,
     max_gamma1_bounded_real,
     observable,
+    schur,
 )
 
 
@@ -160,3 +161,28 @@ def test_common_lyapunov_for_a_stable_polytope_and_not_for_an_unstable_one():
     # a vertex with a positive eigenvalue: no common certificate can exist
     res, _ = common_lyapunov([verts[0], np.array([[0.1, 0.0], [0.0, -1.0]])])
     assert res.status != "holds"
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_schur_and_hurwitz_agree_with_numpy_away_from_the_boundary(seed):
+    """Rigorous enclosures: the verdict is numpy's whenever the spectrum is not within 1e-6
+    of the boundary; a non-normal matrix (Jordan-like chain) gets a conclusive answer too."""
+    rng = np.random.default_rng(seed)
+    n = 8
+    A = rng.normal(size=(n, n)) / np.sqrt(n)
+    rho = np.abs(np.linalg.eigvals(A)).max()
+    for s in (0.9 / rho, 1.1 / rho):
+        r = schur(s * A)
+        assert r.status == ("holds" if s * rho < 1 else "violated")
+        assert r.numbers["spectral_radius"] == pytest.approx(s * rho, abs=1e-9)
+    top = np.linalg.eigvals(A).real.max()
+    assert hurwitz(A - (top + 0.1) * np.eye(n)).status == "holds"
+    assert hurwitz(A - (top - 0.1) * np.eye(n)).status == "violated"
+    # far from normal (a chain with gain 50 per step): a Lyapunov matrix of this A has a
+    # condition number beyond float64, the enclosures still decide
+    J = np.diag(0.999 - 1e-4 * np.arange(n)) + np.diag(np.full(n - 1, 50.0), 1)
+    assert schur(J).status == "holds"
+    assert schur(J).margin == pytest.approx(1e-3, rel=1e-6)
+    # an exactly defective block cannot be isolated: said so, not guessed
+    r = schur(0.999 * np.eye(n) + np.diag(np.full(n - 1, 50.0), 1))
+    assert r.status == "inconclusive" and "could not be isolated" in r.detail

@@ -10,6 +10,7 @@ import scipy.linalg as sla
 import sympy as sp
 
 from adaug.errors import DimensionError, ModelError
+from adaug.modeling.parameters import ParameterSet
 from adaug.modeling.plant import SymbolicPlant
 from adaug.modeling.symbolic import tidy
 
@@ -85,6 +86,43 @@ class LinearSystem:
         o = self._index(self.output_names, output, "output")
         return LinearSystem(self.A, self.B[:, [i]], self.C[[o], :], self.D[[o]][:, [i]],
                             self.state_names, (self.input_names[i],), (self.output_names[o],))
+
+    @classmethod
+    def from_control(cls, sys: control.StateSpace) -> LinearSystem:
+        """A continuous-time ``control.StateSpace`` (its signal names kept)."""
+        if not isinstance(sys, control.StateSpace):
+            raise DimensionError(f"expected a control.StateSpace; found {type(sys).__name__}")
+        if sys.dt not in (None, 0):
+            raise DimensionError(f"the system must be continuous-time; found dt = {sys.dt}")
+        return cls(np.asarray(sys.A, float), np.asarray(sys.B, float),
+                   np.asarray(sys.C, float), np.asarray(sys.D, float),
+                   tuple(sys.state_labels), tuple(sys.input_labels), tuple(sys.output_labels))
+
+    def to_plant(self, name: str = "linear", *, units: str = "1") -> SymbolicPlant:
+        """The system as a :class:`SymbolicPlant` (numbers, no parameters) to simulate a
+        design on, e.g. an identified model of the real plant.
+
+        The first input is the control ``u``, the others are disturbances; every output is
+        measured and the first is regulated. ``D`` must be zero (the paper's plants are
+        strictly proper).
+        """
+        if np.any(self.D != 0):
+            raise ModelError("to_plant needs D = 0 (a strictly proper plant); this system "
+                             "feeds its inputs through to its outputs")
+        if not self.input_names or not self.output_names:
+            raise DimensionError("to_plant needs at least one input (u) and one output")
+        xs = tuple(sp.Symbol(n, real=True) for n in self.state_names)
+        ins = [sp.Symbol(n, real=True) for n in self.input_names]
+        X, W = sp.Matrix(xs), sp.Matrix(ins)
+        dyn = sp.Matrix(self.A.tolist()) * X + sp.Matrix(self.B.tolist()) * W
+        outs = tuple((nm, (sp.Matrix([self.C[i].tolist()]) * X)[0])
+                     for i, nm in enumerate(self.output_names))
+        return SymbolicPlant(name=name, states=xs, state_units=(units,) * self.n,
+                             input=ins[0], input_unit=units,
+                             dynamics=sp.ImmutableMatrix(dyn), outputs=outs,
+                             regulated=self.output_names[0], parameters=ParameterSet.of([]),
+                             disturbances=tuple(ins[1:]), disturbance_units=(units,) * (
+                                 len(ins) - 1), description="from a LinearSystem")
 
     def to_control(self) -> control.StateSpace:
         """As a ``control.StateSpace`` with the signal names."""

@@ -34,7 +34,12 @@ class LinearNormalForm:
     G0 : ndarray, shape (m - r, r)
     h0 : ndarray, shape (m - r,)
     T : ndarray, shape (m, m) or None
-        ``(xi, z) = T x`` from the coordinates the model was given in, if any.
+        ``(xi, z) = T x`` from the coordinates ``x`` the model was given in (a plant's own
+        states: angles, velocities, ...), if any; None when the normal coordinates are the only
+        ones the model has (a transfer function). The weight ``Q`` of (16) is chosen in the
+        coordinates ``x`` (:func:`adaug.synthesis.augmented_design`).
+    x_names : tuple of str
+        Names of the coordinates ``x`` (empty when ``T`` is None).
     """
 
     a: np.ndarray
@@ -43,6 +48,7 @@ class LinearNormalForm:
     G0: np.ndarray
     h0: np.ndarray
     T: np.ndarray | None = None
+    x_names: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         a = np.asarray(self.a, dtype=float).reshape(-1)
@@ -66,9 +72,21 @@ class LinearNormalForm:
         object.__setattr__(self, "F0", F0)
         object.__setattr__(self, "G0", G0)
         object.__setattr__(self, "h0", h0)
+        m = r + q
+        names = tuple(str(x) for x in self.x_names)
         if self.T is not None:
-            m = r + q
-            object.__setattr__(self, "T", _as_matrix("T", self.T, (m, m)))
+            T = _as_matrix("T", self.T, (m, m))
+            if np.linalg.matrix_rank(T) < m:
+                raise NormalFormError("T must be an invertible change of coordinates "
+                                      f"(xi, z) = T x; found rank {np.linalg.matrix_rank(T)} < {m}")
+            object.__setattr__(self, "T", T)
+            if names and len(names) != m:
+                raise DimensionError(f"x_names must name the {m} coordinates of x; found "
+                                     f"{len(names)}")
+        elif names:
+            raise DimensionError("x_names given without T: name coordinates only together with "
+                                 "the map (xi, z) = T x")
+        object.__setattr__(self, "x_names", names)
 
     # dimensions ---------------------------------------------------------------------------
     @property
@@ -123,6 +141,11 @@ class LinearNormalForm:
     def C(self) -> np.ndarray:
         return np.concatenate([self.c_m, np.zeros(self.m - self.r)]).reshape(1, -1)
 
+    @property
+    def coordinates(self) -> np.ndarray:
+        """``T`` of ``(xi, z) = T x``, the identity when the model has no other coordinates."""
+        return np.eye(self.m) if self.T is None else self.T
+
     def to_linear_system(self) -> LinearSystem:
         names = tuple(f"xi{i + 1}" for i in range(self.r)) + tuple(
             f"z{j + 1}" for j in range(self.m - self.r))
@@ -158,7 +181,8 @@ class LinearNormalForm:
         Ad = Tn @ self.A @ np.linalg.inv(Tn)
         new = _from_normal_matrices(Ad, Tn @ self.B[:, 0], r)
         T = Tn if self.T is None else Tn @ self.T
-        return LinearNormalForm(new.a, new.b, new.F0, new.G0, new.h0, T)
+        return LinearNormalForm(new.a, new.b, new.F0, new.G0, new.h0, T,
+                                self.x_names or tuple(f"x{i}" for i in range(m)))
 
     @classmethod
     def from_statespace(cls, A, b, c, *, z_rows=None, canonical: bool = True
@@ -203,16 +227,21 @@ class LinearNormalForm:
             )
         Ti = np.linalg.inv(T)
         new = _from_normal_matrices(T @ A @ Ti, T @ b, r)
-        out = cls(new.a, new.b, new.F0, new.G0, new.h0, T)
+        out = cls(new.a, new.b, new.F0, new.G0, new.h0, T, tuple(f"x{i}" for i in range(m)))
         return out.canonical() if (canonical and z_rows is None) else out
 
     @classmethod
     def from_transfer_function(cls, tf: control.TransferFunction) -> LinearNormalForm:
-        """Normal form of a strictly proper SISO ``control.TransferFunction``."""
+        """Normal form of a strictly proper SISO ``control.TransferFunction``.
+
+        A transfer function has no state coordinates of its own (``tf2ss``'s realisation is not
+        physical), so the result keeps ``T = None``: its normal coordinates are its coordinates.
+        """
         if tf.ninputs != 1 or tf.noutputs != 1:
             raise DimensionError(f"need a SISO transfer function, got {tf.noutputs}x{tf.ninputs}")
         ss = control.tf2ss(tf)
-        return cls.from_statespace(ss.A, ss.B[:, 0], ss.C[0])
+        nf = cls.from_statespace(ss.A, ss.B[:, 0], ss.C[0])
+        return cls(nf.a, nf.b, nf.F0, nf.G0, nf.h0)
 
     @classmethod
     def from_normal_form(cls, nf: NormalForm) -> LinearNormalForm:
@@ -222,8 +251,13 @@ class LinearNormalForm:
                for k, v in coeffs.items()}
         r = nf.r
         q = len(nf.z_symbols)
+        states = list(nf.plant.states)
+        maps = sp.Matrix([nf.plant.subs_values(e) for e in (*nf.xi_map, *nf.z_map)])
+        J = maps.jacobian(sp.Matrix(states))
+        T = np.array(J.xreplace({x: 0 for x in states}).evalf(), dtype=float)
         return cls(num["a"].reshape(r), float(num["b"].reshape(())), num["F0"].reshape(q, q),
-                   num["G0"].reshape(q, r), num["h0"].reshape(q))
+                   num["G0"].reshape(q, r), num["h0"].reshape(q), T,
+                   tuple(str(x) for x in states))
 
 
 def _from_normal_matrices(A: np.ndarray, bvec: np.ndarray, r: int) -> LinearNormalForm:

@@ -10,17 +10,23 @@ Every sample ``k`` (period ``T``), with the measured outputs ``y_k`` and the com
     eta     = (1, u(t), u(t - d), ..., y(t), y(t - d), ...)       (19)
     u_nn    = M^T sigma(N^T eta)           (20)
     u       = u_lc - g (u_nn + u_dc)       (11), (23); g = 1 while the adaptive element is on
+    w       = (E_hat, x_dc)^T P b_error    the adaptation signal of (22) (P of L with u_dc)
 
-then the linear parts advance by their exact zero-order-hold discretisations (inputs held over
-the sample, as a digital controller holds them) and the weights by one forward-Euler step of
-the corrected law (22) (``T Gamma k`` is at most 0.18 for the paper's settings, far inside
-Euler's stability limit of 2). The buffers of (19) keep every sample, so ``u(t - j d)`` is
-``u_(k - j D)`` with ``D = d / T``; ``u(t)`` itself is the previous sample's input
+then the reference model, the controller and u_dc advance by the sampled matrices of the
+design (:mod:`adaug.synthesis.sampled`: the reference model is the sampled loop of the model
+and the controller, so a plant equal to its model gives ``y = y_l`` at the samples), the error
+observer exactly as designed in discrete time (:mod:`adaug.synthesis.observer`), and the
+weights by one forward-Euler step of the corrected law (22) (``T Gamma k`` is at most 0.18 for
+the paper's settings, far inside Euler's stability limit of 2). The buffers of (19) keep every
+sample, so ``u(t - j d)`` is ``u_(k - j D)`` with ``D = d / T``; ``u(t)`` itself is the
+previous sample's input
 (``u_in_eta = "previous"``) or the converged fixed point (``"fixed-point"``, unrolled
 ``fixed_point_maxiter`` times; the last step is recorded and checked after the run).
 
-Modes: ``"adaptive"`` (as above), ``"linear"`` (``u = u_lc``, weights frozen) and ``"open"``
-(``u = 0``); in every mode the reference model and the observer run, so ``y_l`` is recorded.
+Modes: ``"adaptive"`` (as above), ``"nn-frozen"`` (the same controller with the weights frozen
+at their initial values: ``u = u_lc - g (u_nn(M_0, N_0) + u_dc)``, the ablation that shows what
+the NN itself adds), ``"linear"`` (``u = u_lc``, weights frozen) and ``"open"`` (``u = 0``); in
+every mode the reference model and the observer run, so ``y_l`` is recorded.
 The command input of the controller is ``w = (y_c, g)``; with ``tunable=True`` it is
 ``w = (y_c, g, Gamma_M, Gamma_N, k)`` so that the adaptation gains and the sigma-modification
 are run-time parameters (FMU parameters ``Gamma_M``, ``Gamma_N``, ``k_sigma``).
@@ -32,29 +38,16 @@ from dataclasses import dataclass
 
 import casadi
 import numpy as np
-import scipy.linalg as sla
 
 from adaug.errors import DimensionError, UnknownNameError
 from adaug.synthesis.design import AugmentedDesign
 from adaug.synthesis.nn import nn_output, solve_control, weight_derivatives
+from adaug.synthesis.sampled import sample_compensator
 
-MODES = ("adaptive", "linear", "open")
+MODES = ("adaptive", "nn-frozen", "linear", "open")
 
 #: names (and widths, filled in per design) of what the controller records each sample
 RECORD = ("u_lc", "u_ad", "u_nn", "u_dc", "y_l", "norm_M", "norm_N", "w", "fp_step")
-
-
-def zoh(A: np.ndarray, B: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact zero-order-hold discretisation: ``x+ = Phi x + Gamma v`` for ``x' = A x + B v``."""
-    A = np.atleast_2d(np.asarray(A, dtype=float))
-    n = A.shape[0]
-    B = np.asarray(B, dtype=float).reshape(n, -1)
-    k = B.shape[1]
-    big = np.zeros((n + k, n + k))
-    big[:n, :n] = A
-    big[:n, n:] = B
-    E = sla.expm(big * T)
-    return E[:n, :n], E[:n, n:]
 
 
 @dataclass(frozen=True)
@@ -64,9 +57,10 @@ class SampledController:
     Attributes
     ----------
     design : AugmentedDesign
-    Phi_l, Gam_l : reference model (8): ``x_l+ = Phi_l x_l + Gam_l y_c``
+    Phi_l, Gam_l : sampled reference model (8): ``x_l+ = Phi_l x_l + Gam_l y_c``
     Phi_c, Gam_c : controller (7): ``x_c+ = Phi_c x_c + Gam_c (r - y)``
-    Phi_o, Gam_o : observer: ``o+ = Phi_o o + Gam_o (known, measured error)``
+    Phi_o, Gam_o : observer: ``o+ = Phi_o o + Gam_o (known, measured error)`` with
+        ``Phi_o = Phi - K C_o`` and ``Gam_o = [Gamma, K]`` of the discrete design
     Phi_dc, Gam_dc : compensator (24): ``x_dc+ = Phi_dc x_dc + Gam_dc z``
     D : int
         NN delay ``d`` in samples.
@@ -120,15 +114,14 @@ class SampledController:
 
 def sampled_controller(design: AugmentedDesign) -> SampledController:
     """Discretise a design at its sample time ``design.T``."""
-    ref, obs, nn, T = design.reference, design.observer, design.nn, design.T
+    ref, obs, nn, T, smp = design.reference, design.observer, design.nn, design.T, design.sampled
     ctl = design.controller
-    Phi_l, Gam_l = zoh(ref.Abar, ref.bbar_r, T)
-    Phi_c, Gam_c = zoh(ctl.A_c, ctl.b_c, T)
-    B_known = obs.B_o.reshape(-1, 1) if obs.kind == "reduced-order" else np.zeros((obs.n, 1))
-    Phi_o, Gam_o = zoh(obs.error_matrix, np.hstack([B_known, obs.K]), T)
+    Phi_l, Gam_l = smp.Abar_d, smp.bbar_r_d.reshape(-1, 1)
+    Phi_c, Gam_c = smp.Phi_c, smp.Gam_c
+    Phi_o, Gam_o = obs.error_matrix, np.hstack([obs.Gamma.reshape(-1, 1), obs.K])
     comp = design.compensator
     if comp is not None:
-        Phi_dc, Gam_dc = zoh(comp.A_dc, comp.B_dc, T)
+        Phi_dc, Gam_dc = sample_compensator(comp, T)
     else:
         Phi_dc, Gam_dc = np.zeros((0, 0)), np.zeros((0, ref.Cbar.shape[0]))
     D = nn.delay_steps(T)
@@ -181,8 +174,8 @@ def controller_function(sc: SampledController, mode: str = "adaptive", *,
     comp = d.compensator
     udc = (casadi.mtimes(SX(comp.c_dc.reshape(1, -1)), xdc)
            + casadi.mtimes(SX(np.asarray(comp.d_dc).reshape(1, -1)), z)) if comp else SX(0)
-    on = 1.0 if mode == "adaptive" else 0.0
-    g = gate * on
+    g = gate if mode in ("adaptive", "nn-frozen") else 0.0 * gate
+    learn = 1.0 if mode == "adaptive" else 0.0
     D, a = sc.D, nn.slope
 
     def eta_of(u_now):
@@ -215,17 +208,17 @@ def controller_function(sc: SampledController, mode: str = "adaptive", *,
         unn, et, sN, sig = net(u_prev)
         fp_step = SX(0)
     uad = g * (unn + udc)
-    u = {"adaptive": ulc - uad, "linear": ulc, "open": SX(0)}[mode]
-    # corrected (22), one Euler step while the element is on
-    Pb = SX(d.P @ ref.bbar) if d.P is not None else SX.zeros(ref.n, 1)
-    ws = casadi.dot(E_hat, Pb)
+    u = {"adaptive": ulc - uad, "nn-frozen": ulc - uad, "linear": ulc, "open": SX(0)}[mode]
+    # corrected (22), one Euler step while the element is on and learning
+    Pb = SX(d.adaptation_vector) if d.P is not None else SX.zeros(d.n_error, 1)
+    ws = casadi.dot(casadi.vertcat(E_hat, xdc), Pb)
     dsig = a * sig * (1 - sig)
     gM, gN, ks = (w[2], w[3], w[4]) if tunable else (nn.gamma_M, nn.gamma_N, nn.k)
     Mdot = -gM * ((sig - dsig * sN) * ws + ks * Mv)
     Ndot = -gN * (casadi.mtimes(et, (dsig * Mv).T) * ws + ks * Nm)
-    M_next = Mv + d.T * g * Mdot
-    N_next = Nm + d.T * g * Ndot
-    known = ulc_l - ulc + g * udc
+    M_next = Mv + d.T * learn * g * Mdot
+    N_next = Nm + d.T * learn * g * Ndot
+    known = (ulc_l - ulc + g * udc) if obs.kind == "reduced-order" else g * udc
     xl_next = casadi.mtimes(SX(sc.Phi_l), xl) + SX(sc.Gam_l) * yc
     xc_next = casadi.mtimes(SX(sc.Phi_c), xc) + casadi.mtimes(SX(sc.Gam_c), e)
     o_next = casadi.mtimes(SX(sc.Phi_o), o) + casadi.mtimes(SX(sc.Gam_o),
@@ -244,7 +237,7 @@ def controller_function(sc: SampledController, mode: str = "adaptive", *,
                             casadi.reshape(N_next, -1, 1), ubuf_next, ybuf_next)
     rec = casadi.vertcat(ulc, uad, unn, udc, yl, casadi.norm_2(M_next),
                          casadi.norm_fro(N_next), ws, fp_step)
-    return casadi.Function(f"adaug_ctrl_{mode}", [c, y, w], [u, c_next, rec],
+    return casadi.Function(f"adaug_ctrl_{mode.replace('-', '_')}", [c, y, w], [u, c_next, rec],
                            ["c", "y", "w"], ["u", "c_next", "record"])
 
 
@@ -271,7 +264,8 @@ def controller_step_numpy(sc: SampledController, c, y, w, mode: str = "adaptive"
     N = c[s["N"]].reshape(nn.n_eta, nn.n_hidden, order="F")
     ubuf, ybuf = c[s["ubuf"]], c[s["ybuf"]]
     yc, gate = float(w[0]), float(w[1])
-    g = gate if mode == "adaptive" else 0.0
+    g = gate if mode in ("adaptive", "nn-frozen") else 0.0
+    learn = 1.0 if mode == "adaptive" else 0.0
     r = np.zeros(p)
     r[0] = yc
     yl = d.C_meas @ xl[:m]
@@ -295,18 +289,19 @@ def controller_step_numpy(sc: SampledController, c, y, w, mode: str = "adaptive"
     sol = solve_control(ulc, g * udc, M, N, u_past, Y, nn, u_previous=float(ubuf[0]))
     unn = nn_output(M, N, sol.eta, nn.slope)
     uad = g * (unn + udc)
-    u = {"adaptive": ulc - uad, "linear": ulc, "open": 0.0}[mode]
+    u = {"adaptive": ulc - uad, "nn-frozen": ulc - uad, "linear": ulc, "open": 0.0}[mode]
+    E_a = np.concatenate([E_hat, xdc])
     if d.P is not None:
-        Md, Nd = weight_derivatives(M, N, sol.eta, E_hat, d.P, ref.bbar, nn)
+        Md, Nd = weight_derivatives(M, N, sol.eta, E_a, d.P, d.b_error, nn)
     else:
         Md, Nd = np.zeros_like(M), np.zeros_like(N)
-    M2, N2 = M + d.T * g * Md, N + d.T * g * Nd
-    ws = float(E_hat @ d.P @ ref.bbar) if d.P is not None else 0.0
-    known = ulc_l - ulc + g * udc
+    M2, N2 = M + d.T * learn * g * Md, N + d.T * learn * g * Nd
+    ws = float(E_a @ d.adaptation_vector) if d.P is not None else 0.0
+    known = (ulc_l - ulc + g * udc) if obs.kind == "reduced-order" else g * udc
     c2 = np.empty_like(c)
-    c2[s["x_l"]] = sc.Phi_l @ xl + sc.Gam_l[:, 0] * yc
-    c2[s["x_c"]] = sc.Phi_c @ xc + sc.Gam_c @ e
-    c2[s["obs"]] = sc.Phi_o @ o + sc.Gam_o @ np.concatenate([[known], meas])
+    c2[s["x_l"]] = d.sampled.Abar_d @ xl + d.sampled.bbar_r_d * yc
+    c2[s["x_c"]] = d.sampled.Phi_c @ xc + d.sampled.Gam_c @ e
+    c2[s["obs"]] = obs.update(o, meas, known)
     c2[s["x_dc"]] = sc.Phi_dc @ xdc + sc.Gam_dc @ z if comp else xdc
     c2[s["M"]] = M2
     c2[s["N"]] = N2.reshape(-1, order="F")

@@ -230,7 +230,7 @@ def fault_controller(sc, mode: str = "adaptive") -> casadi.Function:
     u_sat = casadi.fmin(casadi.fmax(u_cmd, -u_max), u_max)
     u_rl = u_last + casadi.fmin(casadi.fmax(u_sat - u_last, -rate * T), rate * T)
     u = (1 - a) * u_rl + a * u_last
-    return casadi.Function(f"adaug_ctrl_fault_{mode}", [cf, y, w],
+    return casadi.Function(f"adaug_ctrl_fault_{mode.replace('-', '_')}", [cf, y, w],
                            [u, casadi.vertcat(c_next, y_meas, u_rl),
                             casadi.vertcat(rec, u_cmd, y_meas)],
                            ["c", "y", "w"], ["u", "c_next", "record"])

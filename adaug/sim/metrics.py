@@ -31,6 +31,9 @@ class Claim:
     passed : bool
     reason : str
         Why the claim does not reproduce (empty when it does).
+    kind : ``"paper"`` or ``"ablation"``
+        A claim the paper makes, or the ablation that shows what the NN itself adds (the same
+        run with the NN frozen at its initial weights).
     """
 
     claim: str
@@ -38,10 +41,12 @@ class Claim:
     required: str
     passed: bool
     reason: str = ""
+    kind: str = "paper"
 
     def as_dict(self) -> dict:
         return {"claim": self.claim, "measured": jsonable(self.measured),
-                "required": self.required, "passed": bool(self.passed), "reason": self.reason}
+                "required": self.required, "passed": bool(self.passed), "reason": self.reason,
+                "kind": self.kind}
 
 
 def jsonable(v):

@@ -1,8 +1,10 @@
 """Figures of the scenarios, styled like the paper's (matplotlib Agg, PNG).
 
 Line styles follow the paper: the run with the adaptive element solid, the linear controller
-alone dash-dotted, the open loop dotted, the reference-model output ``y_l`` dashed; angles in
-degrees. A run that diverged ends with a cross at its divergence time.
+alone dash-dotted, the open loop dotted, the reference-model output ``y_l`` dashed (the same
+design with the NN frozen, which the paper does not show, dashed in another colour); angles in
+degrees. A run that diverged ends with a cross at its divergence time; the command and ``y_l``
+are drawn over the whole horizon (from the longest run).
 """
 
 from __future__ import annotations
@@ -12,8 +14,10 @@ from pathlib import Path
 
 from adaug.sim.metrics import column
 
-_STYLE = {"adaptive": "-", "linear": "-.", "open": ":", "linear-high-bandwidth": "--"}
-_COLOUR = {"adaptive": "C0", "linear": "C1", "open": "C2", "linear-high-bandwidth": "C3"}
+_STYLE = {"adaptive": "-", "linear": "-.", "open": ":", "linear-high-bandwidth": "--",
+          "nn-frozen": "--"}
+_COLOUR = {"adaptive": "C0", "linear": "C1", "open": "C2", "linear-high-bandwidth": "C3",
+           "nn-frozen": "C4"}
 
 
 def _draw(ax, res, key: str, i: int, scale: float, label: str) -> None:
@@ -27,20 +31,27 @@ def _draw(ax, res, key: str, i: int, scale: float, label: str) -> None:
 
 def plot_scenario(sr, path: str | Path) -> Path:
     """Draw a :class:`~adaug.sim.scenarios.ScenarioResult` and save it as PNG at ``path``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    scn = sr.scenario
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    scenario_figure(sr).savefig(path, dpi=110)
+    return path
+
+
+def scenario_figure(sr):
+    """The figure of :func:`plot_scenario` as a ``matplotlib.figure.Figure``.
+
+    Built without pyplot, so it neither changes the session's backend nor joins pyplot's
+    figure list (a notebook shows it with ``display(fig)``).
+    """
+    from matplotlib.figure import Figure
+
+    scn = sr.scenario
     cart = scn.case == "cart-pendulum"
     outputs = [("x [m]", 0, 1.0), ("theta [deg]", 1, 180 / math.pi)] if cart else [
         ("angle [deg]", 0, 180 / math.pi)]
-    fig, axes = plt.subplots(len(outputs), 1, figsize=(8, 3.2 * len(outputs)), sharex=True,
-                             squeeze=False)
-    ref = sr.results.get("adaptive") or next(iter(sr.results.values()))
+    fig = Figure(figsize=(8, 3.2 * len(outputs)))
+    axes = fig.subplots(len(outputs), 1, sharex=True, squeeze=False)
+    ref = max(sr.results.values(), key=len)  # y_l, y_c over the whole horizon
     for ax, (ylabel, i, scale) in zip(axes[:, 0], outputs, strict=True):
         for key, res in sr.results.items():
             label = res.metadata.get("label") or key
@@ -61,6 +72,4 @@ def plot_scenario(sr, path: str | Path) -> Path:
     fig.suptitle(f"{scn.case} / {scn.name} ({scn.figure} of the paper, truth model)",
                  fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return fig

@@ -106,8 +106,9 @@ class SimResult:
     def save(self, directory: str | os.PathLike, stem: str) -> Path:
         """Write ``<directory>/<stem>.npz`` atomically (temporary file, then rename).
 
-        The archive holds one array per signal under its name, ``t``, and the metadata as JSON
-        under ``_metadata``. Read it back with :meth:`load`.
+        The archive (zip-deflated, ``numpy.savez_compressed``) holds one array per signal
+        under its name, ``t``, and the metadata as JSON under ``_metadata``. Read it back with
+        :meth:`load`.
 
         Returns
         -------
@@ -121,7 +122,8 @@ class SimResult:
         fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{stem}.", suffix=".npz.tmp")
         try:
             with os.fdopen(fd, "wb") as fh:
-                np.savez(fh, t=self.t, **dict(self.signals), **{_METADATA_KEY: meta})
+                np.savez_compressed(fh, t=self.t, **dict(self.signals),
+                                    **{_METADATA_KEY: meta})
             os.chmod(tmp, 0o644)
             os.replace(tmp, target)
         except BaseException:

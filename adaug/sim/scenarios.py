@@ -72,7 +72,7 @@ class Run:
     ----------
     key : str
         Name of the run in results and files (``<scenario>-<key>.npz``).
-    mode : {"adaptive", "linear", "open"}
+    mode : {"adaptive", "nn-frozen", "linear", "open"}
     variant : str or None
         Design variant of :func:`adaug.synthesis.design.design_for_case`.
     label : str
@@ -160,18 +160,19 @@ def _torsional(case: str, figs: tuple[str, str]) -> dict[str, Scenario]:
     period = _c("torsional_square_period")
     cmd = functools.partial(square_wave, t0=0.0, period=period, low=low, high=amp)
     bounds = _torsional_bounds(case)
-    a, lin, opn = (Run("adaptive", "adaptive", None, "with adaptive element"),
-                   Run("linear", "linear", None, "linear controller only"),
-                   Run("open", "open", None, "open loop"))
+    a, frz, lin, opn = (Run("adaptive", "adaptive", None, "with adaptive element"),
+                        Run("nn-frozen", "nn-frozen", None, "adaptive element, NN frozen"),
+                        Run("linear", "linear", None, "linear controller only"),
+                        Run("open", "open", None, "open loop"))
     return {
         "tracking": Scenario(
             case, "tracking", figs[0], 0.0, _c("torsional_tracking_horizon"), cmd, _zero,
-            (0.0,) * n, (a, lin), bounds, settle=0.0, square_period=period,
+            (0.0,) * n, (a, frz, lin), bounds, settle=0.0, square_period=period,
             description=f"square wave {math.degrees(low):g} <-> {math.degrees(amp):g} deg, "
                         f"period {period:g} s, from rest; no disturbance"),
         "disturbance": Scenario(
             case, "disturbance", figs[1], 0.0, _c("torsional_disturbance_horizon"), _zero,
-            disturbance_35, (0.0,) * n, (opn, lin, a), bounds,
+            disturbance_35, (0.0,) * n, (opn, lin, frz, a), bounds,
             settle=_c("torsional_disturbance_settle"),
             description="y_c = 0, V_d of eq. (35) on the top disk through K_d, from rest"),
     }
@@ -356,9 +357,10 @@ def run_scenario(scn: Scenario, modes: str | None = None, *,
 
 
 # ------------------------------------------------------------------------ claims
-def _claim(text: str, measured: float, required: str, ok: bool, why_not: str) -> mt.Claim:
+def _claim(text: str, measured: float, required: str, ok: bool, why_not: str,
+           kind: str = "paper") -> mt.Claim:
     passed = bool(ok) and math.isfinite(measured)
-    return mt.Claim(text, float(measured), required, passed, "" if passed else why_not)
+    return mt.Claim(text, float(measured), required, passed, "" if passed else why_not, kind)
 
 
 def _ratio(a: float, b: float) -> float:
@@ -371,28 +373,66 @@ def _div(m: dict) -> str:
 
 
 def _design(case: str, variant: str | None = None):
-    return _simulator(case, variant, "linear")[0].design
+    from adaug.synthesis.design import design_for_case
+
+    return design_for_case(case, variant)
 
 
-def _dc_gain_note(case: str) -> str:
-    from adaug.synthesis.adaptation import adaptation_dc_gain
+#: the largest settled RMS error of the adaptive run, as a fraction of the NN-frozen run's,
+#: for "the NN itself helps" (the issue's "clear margin")
+NN_FROZEN_RATIO = 0.67
 
-    true, seen = adaptation_dc_gain(_design(case))
-    if seen > 0:
-        return ""
-    return (f"; diagnosis: the DC gain from a constant residual u_ad - Delta_1 to the "
-            f"adaptation signal E_hat^T P bbar of (22) is {seen:+.4g} with the observer's "
-            f"estimate against {true:+.4g} with the true error (the reduced observer's "
-            "steady-state bias under that unmeasured input), so at low frequency the weight law "
-            "integrates the wrong way; the adaptive loop diverges on the case's own linear "
-            "model too (no uncertainty), with or without u_dc")
+
+def _ablation(scn: Scenario, a: dict | None, frz: dict | None) -> list[mt.Claim]:
+    """Adaptive against the same design with the NN frozen at its initial weights."""
+    if not (a and frz):
+        return []
+    r = _ratio(a["rms_error_settled"], frz["rms_error_settled"])
+    return [_claim(f"ablation ({scn.figure}): settled RMS(y - y_l), adaptive / NN frozen "
+                   "(u_dc kept)", r, f"<= {NN_FROZEN_RATIO:g}", r <= NN_FROZEN_RATIO,
+                   _div(a) or _div(frz) or f"the NN changes it to {r:.2f}x of the frozen run",
+                   kind="ablation")]
+
+
+def _disturbance_mechanism(case: str, measured: float, target: float) -> str:
+    """Why the attenuation stops where it does: the linearised adaptive loop under (35)."""
+    from adaug.synthesis.adaptive_loop import adaptation_edge, adaptive_loop_system
+    from adaug.synthesis.design import LINEAR_PHYSICS
+
+    d = _design(case)
+    plant = get_case(case).physics_linear
+    s = STATED["disturbance35"]
+    amp = np.array([s[f"a{i}"].value for i in range(1, 6)])
+    w = np.array([s[f"w{i}"].value for i in range(1, 6)])
+
+    def rms(q: float) -> float:
+        sysd = adaptive_loop_system(d, plant=plant, q_scale=q)
+        g = np.array([abs(complex(sysd(np.exp(1j * wi * d.T))[0, 0])) for wi in w])
+        return float(np.sqrt(np.sum((amp * g) ** 2) / 2))
+
+    edge = adaptation_edge(d, plant=plant, plant_name=LINEAR_PHYSICS).edge
+    base = rms(1e-9 * d.q_scale)
+    pred = rms(d.q_scale) / base
+    ratios = {f: rms(f * edge) / base for f in np.linspace(0.05, 0.999, 60)}
+    need = next((f for f, r in ratios.items() if r <= target), None)
+    tail = (f"it reaches {target:g} only at {need:.2f} of the edge, a gain margin of "
+            f"{1 / need:.2f}" if need is not None else
+            f"no stable scale reaches {target:g} (best {min(ratios.values()):.2f})")
+    return (f"the adaptive element reduces it to {measured:.2f}x. Mechanism: to first order the "
+            "NN is a leaky integral feedback of E_hat^T P bbar, and its attenuation is bounded "
+            "by the stability edge of that loop. The sampled adaptive loop with the NN "
+            "linearised, on the linear physics, predicts {:.2f}x for V_d of (35) at the "
+            "design's Q scale ({:.3g}, half its edge {:.3g}); ".format(pred, d.q_scale, edge)
+            + tail)
 
 
 def check_claims(scn: Scenario, mets: Mapping[str, dict]) -> list[mt.Claim]:
-    """The paper's claims for ``scn`` that the simulated runs in ``mets`` allow to check."""
+    """The paper's claims for ``scn`` that the simulated runs in ``mets`` allow to check, and
+    the NN ablation where the NN-frozen run is there."""
     out: list[mt.Claim] = []
     deg = math.degrees
     a, lin, opn = mets.get("adaptive"), mets.get("linear"), mets.get("open")
+    frz = mets.get("nn-frozen")
     key = (scn.case, scn.name)
     if key == ("torsional-bottom", "tracking") and a and lin:
         r = _ratio(lin["rms_error_settled"], a["rms_error_settled"])
@@ -400,9 +440,7 @@ def check_claims(scn: Scenario, mets: Mapping[str, dict]) -> list[mt.Claim]:
                           " linear-only / adaptive", r, ">= 5", r >= 5,
                           _div(a) or f"the adaptive element reduces it {r:.2f}x, not 5x; "
                           "the remaining error rings at "
-                          f"{a['dominant_error_frequency']:.3g} rad/s (a flexible mode), and "
-                          f"u_nn stays below {a['peak_u_nn']:.2g} V against u_dc "
-                          f"{a['peak_u_dc']:.2g} V: u_dc does the work"))
+                          f"{a['dominant_error_frequency']:.3g} rad/s"))
         r = _ratio(a["steady_state_error"], lin["steady_state_error"])
         out.append(_claim("Fig. 4: steady-state error (worst level end) removed: adaptive / "
                           f"linear-only (linear-only {deg(lin['steady_state_error']):.3f} deg)",
@@ -418,14 +456,14 @@ def check_claims(scn: Scenario, mets: Mapping[str, dict]) -> list[mt.Claim]:
         r = _ratio(a["steady_state_error"], ss)
         out.append(_claim("Fig. 7: adaptive removes the steady-state error: adaptive / "
                           "linear-only", r, "<= 0.1", r <= 0.1,
-                          (_div(a) + _dc_gain_note(scn.case)) if a["diverged"]
-                          else f"adaptive keeps {deg(a['steady_state_error']):.3f} deg"))
+                          _div(a) or f"adaptive keeps {deg(a['steady_state_error']):.3f} deg"))
     if scn.name == "disturbance" and a and lin:
         if scn.case == "torsional-bottom" and opn:
             r = _ratio(a["rms_y"], lin["rms_y"])
             out.append(_claim("Fig. 5: RMS(y) under V_d of (35), adaptive / linear-only", r,
                               "<= 0.25", r <= 0.25,
-                              _div(a) or f"the adaptive element reduces it to {r:.2f}x"))
+                              _div(a) or (_disturbance_mechanism(scn.case, r, 0.25)
+                                          if math.isfinite(r) else "not measured")))
             r = _ratio(lin["rms_y"], opn["rms_y"])
             out.append(_claim("Fig. 5: RMS(y), linear-only / open loop", r, "< 1", r < 1,
                               _div(lin) or "the linear controller does not reduce it"))
@@ -433,8 +471,9 @@ def check_claims(scn: Scenario, mets: Mapping[str, dict]) -> list[mt.Claim]:
             r = _ratio(lin["rms_y"], a["rms_y"])
             out.append(_claim("Fig. 8: RMS(y) under V_d of (35), linear-only / adaptive", r,
                               ">= 2", r >= 2,
-                              (_div(a) + _dc_gain_note(scn.case)) if a["diverged"]
-                              else f"the adaptive element reduces it {r:.2f}x, not 2x"))
+                              _div(a) or f"the adaptive element reduces it {r:.2f}x, not 2x"))
+    if scn.case.startswith("torsional"):
+        out += _ablation(scn, a, frz)
     if key == ("cart-pendulum", "regulation"):
         xb, thb = _e("cart_x_bound"), math.radians(_e("cart_theta_bound"))
         if a:
@@ -539,14 +578,19 @@ def simulation_report(out: str | Path, *, progress: bool = True) -> tuple[list[s
         summary.append({**sr.as_dict(), "seconds": time.perf_counter() - t_start})
         md += [f"### {scn.case} / {scn.name} ({scn.figure})", "", scn.description + ".", "",
                f"![{scn.case} {scn.name}]({files['figure'].relative_to(out).as_posix()})", ""]
+        name, unit, scale = run_summary_metric(scn)
+        md += [f"| run | outcome | {name} [{unit}] |", "|---|---|---|"]
         for k, m in sr.metrics.items():
             state = (f"diverged at t = {m['divergence_time']:.3f} s" if m["diverged"]
                      else "stays within its bounds")
-            md.append(f"- {k}: {state}")
+            v = m.get(name, math.nan)
+            md.append(f"| {k} | {state} | {v * scale:.4g} |" if math.isfinite(v) else
+                      f"| {k} | {state} | - |")
         md.append("")
         rows += [(scn, c) for c in sr.claims]
     n_pass = sum(c.passed for _, c in rows)
-    md += ["### Claims", "", f"{n_pass} of {len(rows)} claims reproduce.", "",
+    md += ["### Claims", "", f"{n_pass} of {len(rows)} claims reproduce (paper's claims and the "
+           "NN ablations).", "",
            "| scenario | claim | measured | required | result | why not |",
            "|---|---|---|---|---|---|"]
     for scn, c in rows:
@@ -555,3 +599,14 @@ def simulation_report(out: str | Path, *, progress: bool = True) -> tuple[list[s
                  "pass" if c.passed else "**fail**", c.reason]
         md.append("| " + " | ".join(x.replace("|", "\\|") for x in cells) + " |")
     return md + [""], {"passed": n_pass, "total": len(rows), "scenarios": summary}
+
+
+def run_summary_metric(scn: Scenario) -> tuple[str, str, float]:
+    """``(metric, unit, scale)`` that compares the runs of a scenario in the report: the
+    settled RMS of ``y - y_l`` (deg for the disks, m for the cart), or RMS(y) under the
+    disturbance (``y_l = 0`` there)."""
+    if scn.case == "cart-pendulum":
+        return ("rms_x_error", "m", 1.0) if scn.name == "regulation" else (
+            "rms_error_settled", "m", 1.0)
+    key = "rms_y" if scn.name == "disturbance" else "rms_error_settled"
+    return key, "deg", math.degrees(1.0)

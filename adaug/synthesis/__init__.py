@@ -1,13 +1,20 @@
 """Synthesis: linear controller (7), reference model (8)-(15), P (16), error observers (21) and
 (33)/(34), the NN (18)-(22), the optional u_dc (23)-(26), and the complete design.
 
-Pipeline: :class:`LinearController` -> :class:`ReferenceModel` -> :func:`solve_lyapunov` ->
-:func:`reduced_observer` / :func:`full_order_observer` -> :class:`NNSettings` ->
-:func:`lqg_compensator` -> :func:`augmented_design` (a user's plant) or
-:func:`design_for_case` (the paper's three).
+Pipeline: :class:`LinearController` -> :class:`ReferenceModel` -> :func:`sample_reference`
+(the digital implementation at ``T``) -> :func:`reduced_observer` / :func:`full_order_observer`
+(designed in discrete time) -> :class:`NNSettings` -> :func:`lqg_compensator` ->
+:func:`solve_lyapunov` -> :func:`augmented_design` (a user's plant) or
+:func:`design_for_case` (the paper's three). :func:`adaptation_edge` gives the largest stable
+adaptation gain of the sampled loop with the NN linearised.
 """
 
-from adaug.synthesis.adaptation import adaptation_dc_gain, sign_preserving_weight
+from adaug.synthesis.adaptive_loop import (
+    AdaptationEdge,
+    adaptation_edge,
+    adaptive_loop_matrix,
+    adaptive_loop_system,
+)
 from adaug.synthesis.cases import DESIGN_NUMBERS, DesignNumber
 from adaug.synthesis.compensator import (
     ErrorCompensator,
@@ -16,7 +23,12 @@ from adaug.synthesis.compensator import (
     lqg_compensator,
 )
 from adaug.synthesis.controller import LinearController
-from adaug.synthesis.design import AugmentedDesign, augmented_design, design_for_case
+from adaug.synthesis.design import (
+    AugmentedDesign,
+    augmented_design,
+    design_for_case,
+    error_coordinates,
+)
 from adaug.synthesis.lyapunov import LyapunovSolution, lyapunov_residual, solve_lyapunov
 from adaug.synthesis.nn import (
     ControlSolution,
@@ -38,14 +50,17 @@ from adaug.synthesis.observer import (
 from adaug.synthesis.poles import UnassignableSpectrumError
 from adaug.synthesis.reference_model import ReferenceModel, measurement_matrix
 from adaug.synthesis.report import design_dict, design_report, design_text
+from adaug.synthesis.sampled import SampledReference, sample_compensator, sample_reference, zoh
 
 __all__ = [
-    "DESIGN_NUMBERS", "AugmentedDesign", "ControlSolution", "DesignNumber", "ErrorCompensator",
-    "ErrorObserver", "LQGWeights", "LinearController", "LyapunovSolution", "NNSettings",
-    "PoleRegion", "ReferenceModel", "UnassignableSpectrumError", "adaptation_dc_gain",
-    "augmented_design", "design_dict", "design_for_case", "design_report", "design_text",
-    "error_dynamics_matrix", "eta", "full_order_observer", "lmi_observer_gain",
-    "lqg_compensator", "lyapunov_residual", "measurement_matrix", "nn_output",
-    "reduced_observer", "sigmoid", "sigmoid_derivative", "sign_preserving_weight",
-    "solve_control", "solve_lyapunov", "weight_derivatives",
+    "DESIGN_NUMBERS", "AdaptationEdge", "AugmentedDesign", "ControlSolution", "DesignNumber",
+    "ErrorCompensator", "ErrorObserver", "LQGWeights", "LinearController", "LyapunovSolution",
+    "NNSettings", "PoleRegion", "ReferenceModel", "SampledReference",
+    "UnassignableSpectrumError", "adaptation_edge", "adaptive_loop_matrix",
+    "adaptive_loop_system", "augmented_design", "design_dict", "design_for_case",
+    "design_report", "design_text", "error_coordinates", "error_dynamics_matrix", "eta",
+    "full_order_observer", "lmi_observer_gain", "lqg_compensator", "lyapunov_residual",
+    "measurement_matrix", "nn_output", "reduced_observer", "sample_compensator",
+    "sample_reference", "sigmoid", "sigmoid_derivative", "solve_control", "solve_lyapunov",
+    "weight_derivatives", "zoh",
 ]

@@ -14,8 +14,14 @@ LQG controller ``x_hat' = A x_hat + B u + L (y - C x_hat)`` with ``L = -b_c`` an
 ``u = -c_c^T x_hat``. In the convention (7), ``u_lc = +c_c^T x_c``, so the printed ``c_c`` has
 the wrong sign: with it ``Abar`` has an eigenvalue at about +0.89 (reported for
 ``variant="as-printed"``); with ``c_c -> -c_c`` (the default) ``Abar`` is Hurwitz and the
-reference model has unit DC gain. (Entry ``A_c[1, 2] = 128.7`` is, by the same identity,
-127.5 misprinted; it is kept as printed.)
+reference model has unit DC gain. Entry ``A_c[1, 2] = 128.7`` (row 2, column 3) is, by the
+same identity, a misprint of ``A_m39[1, 2] = 127.5``: every other entry of rows 1 and 3 of
+(40) is the row of ``A_m39`` plus ``b_c c_m39^T`` (``A_c[1, 0] = -128.7 = -127.5 - 1.20``).
+With 128.7 the reference model (39)+(40) has the pole pair ``-0.22 +- 0.99i`` and its step
+response overshoots 59 %; with 127.5 that pair moves to ``-0.86 +- 0.89i`` (and a pole at
+-0.11) and it does not overshoot (tests/test_synthesis_cases.py). The default design uses
+127.5; variant ``"printed-A_c"`` keeps 128.7 (with ``c_c`` sign-corrected) and variant
+``"as-printed"`` keeps all of (40) as printed.
 
 The pendulum controller
 -----------------------
@@ -61,6 +67,16 @@ class DesignNumber:
 _L32 = STATED["lead32"]
 
 
+def _corrected_a_c40() -> np.ndarray:
+    A = np.array(STATED_MATRICES["A_c40"][0], dtype=float)
+    A[1, 2] = STATED_MATRICES["A_m39"][0][1, 2]  # 127.5, the entry of A_m39 it repeats
+    A.setflags(write=False)
+    return A
+
+
+_A_C40_CORRECTED = _corrected_a_c40()
+
+
 def _printed(key: str, unit: str, note: str = "") -> DesignNumber:
     """A matrix printed in the paper, from the one table of printed numbers."""
     value, where = STATED_MATRICES[key]
@@ -77,26 +93,40 @@ _T = DesignNumber(CHOICES["simulation"]["T"].value, "s",
 _U_DC_TORSIONAL = ("chosen: the paper says only 'an LQG controller'; tracking-error weight "
                    "q_y = 0.1 against r = 1, the disturbance modelled along bbar (w_b = 1, where "
                    "u_nn - Delta_1 enters (14)), small regularising q_E, w_E; L of (26) is "
-                   "checked Hurwitz. q_y >= 1 makes the augmented bottom-disk loop unstable on "
-                   "the truth model (u_dc is designed on the error dynamics of the model, which "
-                   "has neither the flexible modes nor the truth's 3x higher input gain)")
+                   "checked Hurwitz; q_E and w_E act in the error's own coordinates, as Q of "
+                   "(16). For the middle disk u_dc widens the stable range of the adaptive loop "
+                   "on the identified plant (36): largest stable Q scale 0.0695 with it "
+                   "against 0.0077 without (adaptation_edge on the linear physics, "
+                   "2026-12-16)")
+_U_DC_BOTTOM = ("chosen: u_dc = 0 (the paper uses one, 'designed as an LQG'; its weights are "
+                "not given). With the middle disk's weights (q_y = 0.1) the loop with the NN "
+                "frozen is unstable on the identified plant (28): the 16.9 rad/s flexible mode "
+                "grows at 0.064 1/s, and the adaptive loop is unstable at every Q scale. Lower "
+                "weights keep it stable but narrow the adaptive loop's stable range (largest Q "
+                "scale 0.038 at q_y = 0.03, 0.073 at 0.01, against 0.097 without u_dc; "
+                "adaptation_edge on the linear physics, 2026-12-16): on this plant u_dc only "
+                "costs adaptation margin")
 _SPLIT = ("chosen: split of the Abar eigenvalues of the text before eq. (47): both real poles "
           "and the slowest pair to the regulator, the two faster pairs to the observer (module "
           "docstring)")
-_Q16 = ("chosen: Q = I / lambda_max(P_I), P_I the solution of (16) with Q = I, so that "
-        "lambda_max(P) = 1. The paper gives Gamma but no Q. P enters (22) twice: through "
-        "Gamma P bbar, the speed of adaptation, and, with the sigma-modification, through the "
-        "equilibrium sigma E_hat^T P bbar + k M = 0, the size of the weights. Evidence for this "
-        "case: with Q = I (lambda_max(P) = 78) the adaptive bottom-disk loop on the truth model "
-        "diverges within 3 s; with the unit-norm P it tracks (adaug run torsional-bottom "
-        "tracking). A choice made once for the case, not per scenario")
-_Q16_CART = ("chosen: Q = I in (16) (lambda_max(P) = 61.8), not the unit-norm P of the torsional "
-             "cases. With the sigma-modification of (22) the weights settle where "
-             "Gamma (sigma E_hat^T P bbar + k M) = 0, so |u_nn| scales with P itself and not "
-             "with Gamma P: with the unit-norm P the NN stays below 0.09 V against |u| ~ 10 V and "
-             "the augmented loop falls like the linear one (t = 19.4 s on the truth model); "
-             "with Q = I it keeps |x| < 0.02 m, |theta| < 0.9 deg until the NN is switched off "
-             "(adaug run cart-pendulum regulation). A choice made once for the case")
+_Q_SHAPE = ("chosen: the paper gives no Q; Q of (16) (of L in (26) with u_dc) is the identity in "
+            "the coordinates of Q_coordinates (and the same again for x_dc). In the normal "
+            "coordinates of the middle disk the identity would weigh th2'' and th2''' like the "
+            "angle itself (adaug.synthesis.design.error_coordinates)")
+_Q_COORDS = ("chosen: the coordinates the paper writes the plant model in: (31) theta3, "
+             "theta3' (bottom disk), (39) s_l = [th2, th2', th3, th3'] (middle disk), with the "
+             "controller's own states (the lead's, those of (40))")
+_Q_COORDS_CART = ("chosen: the coordinates the paper writes the model in, (45): x, x', theta, "
+                  "z_l2 = x'/l_p + theta' (its normal coordinates), with the controller's "
+                  "states as estimates of them. Measured alternative (adaug run cart-pendulum "
+                  "regulation, 2026-12-16): the identity in (x, theta, x', theta') weighs the "
+                  "cart position error 3.5x less in P bbar and the augmented cart settles into "
+                  "a 2.1 rad/s limit cycle of 2.4 deg at every stable scale tried (q = 1 to 3)")
+_Q_SCALE = ("chosen: half the largest scale of Q for which the sampled adaptive loop with the "
+            "NN linearised is stable, the smaller of that on the model and on the linear "
+            "physics (for the torsional cases the identified (28)/(36)): a gain margin of 2 on "
+            "the plant the paper's designers had (adaptation_edge; the check 'sampled adaptive "
+            "loop (NN linearised)' of adaug verify). Derived at design time, not copied")
 _SLOPE = "chosen: unit slope of the sigmoid (the paper gives no activation parameters)"
 _INIT = ("chosen: M(0) = 0 (u_nn = 0 at start, the linear design acts alone) and N(0) uniform "
          "in [-0.1, 0.1], seed 0 (the paper gives no initial weights)")
@@ -107,7 +137,9 @@ DESIGN_NUMBERS: dict[str, dict[str, DesignNumber]] = {
         "a1": DesignNumber(_L32["a1"].value, _L32["a1"].unit, _L32["a1"].where),
         "b1": DesignNumber(_L32["b1"].value, _L32["b1"].unit, _L32["b1"].where),
         "observer_poles": _spectrum("observer_bottom"),
-        "Q": DesignNumber("unit-P", "1", _Q16),
+        "Q_shape": DesignNumber(None, "1", _Q_SHAPE),
+        "Q_coordinates": DesignNumber("own", "-", _Q_COORDS),
+        "q_scale": DesignNumber(None, "V^2/(error unit)^2", _Q_SCALE),
         "nn_hidden": DesignNumber(5, "1", "text after eq. (34) ('5 hidden layers': neurons)"),
         "nn_n_y": DesignNumber(5, "1", "text after eq. (34): 5 delayed y; = n1 of (19)"),
         "nn_n_u": DesignNumber(3, "1", "text after eq. (34): 3 delayed u; = n1 - r of (19)"),
@@ -120,12 +152,15 @@ DESIGN_NUMBERS: dict[str, dict[str, DesignNumber]] = {
                               "4 d = 40 ms window is 1/10 of the first flexible mode's period"),
         "slope": DesignNumber(1.0, "1", _SLOPE),
         "init_scale": DesignNumber(0.1, "1", _INIT),
-        "u_dc": DesignNumber(LQGWeights(q_y=0.1, q_E=1e-3, r=1.0, w_b=1.0, w_E=1e-3, v=1e-2),
-                             "-", _U_DC_TORSIONAL),
+        "u_dc": DesignNumber(None, "-", _U_DC_BOTTOM),
         "T": _T,
     },
     "torsional-middle": {
-        "A_c": _printed("A_c40", "1/s", ", coordinates s_l = [th2, th2', th3, th3'] of (39)"),
+        "A_c": DesignNumber(_A_C40_CORRECTED, "1/s", "eq. (40) with A_c[1, 2] = 127.5 for the "
+                            "printed 128.7 (a misprint: module docstring), coordinates "
+                            "s_l = [th2, th2', th3, th3'] of (39)"),
+        "A_c_printed": _printed("A_c40", "1/s", ", as printed (variants 'printed-A_c' and "
+                                "'as-printed')"),
         "b_c": _printed("b_c40", "1/s"),
         "c_c": _printed("c_c40", "V/rad", " as printed (sign: see module docstring)"),
         "d_c": DesignNumber(float(STATED_MATRICES["d_c40"][0][0]), "V/rad",
@@ -133,7 +168,9 @@ DESIGN_NUMBERS: dict[str, dict[str, DesignNumber]] = {
         "c_c_sign": DesignNumber(-1.0, "1", "chosen: c_c -> -c_c, the sign of (7) (evidence in "
                                  "the module docstring); variant 'as-printed' uses +1"),
         "observer_poles": _spectrum("observer_middle"),
-        "Q": DesignNumber("unit-P", "1", _Q16),
+        "Q_shape": DesignNumber(None, "1", _Q_SHAPE),
+        "Q_coordinates": DesignNumber("own", "-", _Q_COORDS),
+        "q_scale": DesignNumber(None, "V^2/(error unit)^2", _Q_SCALE),
         "nn_hidden": DesignNumber(5, "1", "chosen: 'in the similar manner as in the bottom "
                                   "disk' (text after eq. (40)): the same numbers"),
         "nn_n_y": DesignNumber(5, "1", "chosen: as the bottom disk"),
@@ -146,7 +183,7 @@ DESIGN_NUMBERS: dict[str, dict[str, DesignNumber]] = {
         "slope": DesignNumber(1.0, "1", _SLOPE),
         "init_scale": DesignNumber(0.1, "1", _INIT),
         "u_dc": DesignNumber(LQGWeights(q_y=0.1, q_E=1e-3, r=1.0, w_b=1.0, w_E=1e-3, v=1e-2),
-                             "-", _U_DC_TORSIONAL + "; the same weights as the bottom disk"),
+                             "-", _U_DC_TORSIONAL),
         "T": _T,
     },
     "cart-pendulum": {
@@ -177,7 +214,9 @@ DESIGN_NUMBERS: dict[str, dict[str, DesignNumber]] = {
             "cart mode x 10 and pendulum pair x 1.7, +0.89 1/s), because model (45) omits the "
             "rod inertia and damping"),
         "observer_poles": _spectrum("observer_pendulum"),
-        "Q": DesignNumber(None, "1", _Q16_CART),
+        "Q_shape": DesignNumber(None, "1", _Q_SHAPE),
+        "Q_coordinates": DesignNumber("normal", "-", _Q_COORDS_CART),
+        "q_scale": DesignNumber(None, "V^2/(error unit)^2", _Q_SCALE),
         "nn_hidden": DesignNumber(6, "1", "text before eq. (47)"),
         "nn_n_y": DesignNumber(2, "1", "eq. (47) text: x, x(t-d), theta, theta(t-d)"),
         "nn_n_u": DesignNumber(1, "1", "eq. (47) text: u"),
@@ -196,7 +235,7 @@ DESIGN_NUMBERS: dict[str, dict[str, DesignNumber]] = {
 
 VARIANTS: dict[str, tuple[str | None, ...]] = {
     "torsional-bottom": (None,),
-    "torsional-middle": (None, "as-printed"),
+    "torsional-middle": (None, "printed-A_c", "as-printed"),
     "cart-pendulum": (None, "high-bandwidth"),
 }
 
@@ -266,10 +305,12 @@ def middle_controller(variant: str | None = None) -> LinearController:
     """
     t = numbers("torsional-middle")
     sign = 1.0 if variant == "as-printed" else t["c_c_sign"].value
-    ctl = LinearController(t["A_c"].value, t["b_c"].value.reshape(-1, 1),
-                           sign * t["c_c"].value, [t["d_c"].value])
-    desc = ("controller (40) as printed" if variant == "as-printed"
-            else "controller (40) with c_c -> -c_c (sign of (7))")
+    A_c = t["A_c" if variant is None else "A_c_printed"].value
+    ctl = LinearController(A_c, t["b_c"].value.reshape(-1, 1), sign * t["c_c"].value,
+                           [t["d_c"].value])
+    desc = {"as-printed": "controller (40) as printed",
+            "printed-A_c": "controller (40) with c_c -> -c_c (sign of (7)), A_c as printed",
+            None: "controller (40) with c_c -> -c_c (sign of (7)) and A_c[1, 2] = 127.5"}[variant]
     return ctl.transformed(middle_coordinates_39()).with_description(
         desc + ", state in normal coordinates x_c = T39 s_l")
 

@@ -33,13 +33,14 @@ class LQGWeights:
     q_y : float
         State weight ``Q = q_y cbar_y cbar_y^T + q_E I`` on the tracking error ``y_l - y``.
     q_E : float
-        Small weight on the whole error vector (makes ``Q > 0``).
+        Small weight on the whole error vector (makes ``Q > 0``), in the design's error
+        coordinates.
     r : float
         Weight of ``u_dc^2`` (1/units of u^2).
     w_b : float
         Process-noise intensity along ``bbar`` (the channel of ``u_nn - Delta_1``).
     w_E : float
-        Process-noise intensity on every error state.
+        Process-noise intensity on every error state (in the design's error coordinates).
     v : float
         Measurement-noise intensity on every entry of ``z``.
     """
@@ -109,8 +110,15 @@ def error_dynamics_matrix(reference: ReferenceModel, A_dc, B_dc, c_dc, d_dc) -> 
     return np.block([[Ab + b @ d @ Cb, b @ c], [np.asarray(B_dc) @ Cb, np.asarray(A_dc)]])
 
 
-def lqg_compensator(reference: ReferenceModel, weights: LQGWeights) -> ErrorCompensator:
+def lqg_compensator(reference: ReferenceModel, weights: LQGWeights, *, coordinates=None
+                    ) -> ErrorCompensator:
     """LQG design of ``u_dc`` on ``(Abar, bbar, Cbar)`` (``control.lqr``, ``control.lqe``).
+
+    ``coordinates``: ``S`` of ``E = S E_own`` (the design's error coordinates, default the
+    identity); the regularising weights ``q_E`` and ``w_E`` act on every state of ``E_own``
+    (``q_E S^-T S^-1`` and ``w_E S S^T`` in the coordinates of ``Abar``), so that a badly
+    scaled normal form does not make the filter's gains and the Lyapunov matrix of (26)
+    ill-conditioned.
 
     Raises
     ------
@@ -121,9 +129,11 @@ def lqg_compensator(reference: ReferenceModel, weights: LQGWeights) -> ErrorComp
     n, q = Ab.shape[0], Cb.shape[0]
     b = reference.bbar.reshape(-1, 1)
     cy = reference.cbar_y.reshape(-1, 1)
-    Q = weights.q_y * (cy @ cy.T) + weights.q_E * np.eye(n)
-    K, _, _ = control.lqr(Ab, b, Q, np.array([[weights.r]]))
-    W = weights.w_b * (b @ b.T) + weights.w_E * np.eye(n)
+    S = np.eye(n) if coordinates is None else as_matrix("coordinates", coordinates, (n, n))
+    Si = np.linalg.inv(S)
+    Q = weights.q_y * (cy @ cy.T) + weights.q_E * (Si.T @ Si)
+    K, _, _ = control.lqr(Ab, b, 0.5 * (Q + Q.T), np.array([[weights.r]]))
+    W = weights.w_b * (b @ b.T) + weights.w_E * (S @ S.T)
     Lk, _, _ = control.lqe(Ab, np.eye(n), Cb, W, weights.v * np.eye(q))
     K, Lk = np.asarray(K), np.asarray(Lk)
     A_dc = Ab - b @ K - Lk @ Cb

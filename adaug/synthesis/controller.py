@@ -47,6 +47,11 @@ class LinearController:
         Feedthrough of the error (units of ``u`` per unit of ``y_meas``).
     description : str
         Where the controller comes from (paper equation, design method).
+    T : ndarray, shape (n_c, n_c) or None
+        ``x_c = T x_c,own``: the map from the coordinates the controller was given in (its own
+        states; for an observer-based controller, estimates of the model's coordinates ``x``)
+        to those it is stored in; None: the same. The weight ``Q`` of (16) is chosen in the
+        controller's own coordinates.
     """
 
     A_c: np.ndarray
@@ -54,6 +59,7 @@ class LinearController:
     c_c: np.ndarray
     d_c: np.ndarray
     description: str = ""
+    T: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         A_c = np.asarray(self.A_c, dtype=float)
@@ -70,6 +76,17 @@ class LinearController:
         object.__setattr__(self, "b_c", b_c)
         object.__setattr__(self, "c_c", c_c)
         object.__setattr__(self, "d_c", d_c)
+        if self.T is not None:
+            T = as_matrix("T", self.T, (n_c, n_c))
+            if n_c and np.linalg.matrix_rank(T) < n_c:
+                raise DimensionError("the controller's T must be an invertible change of "
+                                     "coordinates x_c = T x_c,own")
+            object.__setattr__(self, "T", T)
+
+    @property
+    def coordinates(self) -> np.ndarray:
+        """``T`` of ``x_c = T x_c,own`` (the identity when None)."""
+        return np.eye(self.n_c) if self.T is None else self.T
 
     @property
     def n_c(self) -> int:
@@ -93,10 +110,11 @@ class LinearController:
         T = as_matrix("T", T, (self.n_c, self.n_c))
         Ti = np.linalg.inv(T)
         return LinearController(T @ self.A_c @ Ti, T @ self.b_c, Ti.T @ self.c_c, self.d_c,
-                                self.description + " (state coordinates transformed)")
+                                self.description + " (state coordinates transformed)",
+                                T @ self.coordinates)
 
     def with_description(self, description: str) -> LinearController:
-        return LinearController(self.A_c, self.b_c, self.c_c, self.d_c, description)
+        return LinearController(self.A_c, self.b_c, self.c_c, self.d_c, description, self.T)
 
     # python-control -----------------------------------------------------------------------
     def to_control(self, sign: Sign = "negative-error") -> control.StateSpace:
@@ -202,7 +220,8 @@ class LinearController:
         L = np.asarray(L, dtype=float)
         L = as_matrix("L", L.reshape(m, p) if (L.ndim == 1 and L.size == m * p) else L, (m, p))
         A_c = model.A - model.B @ K.reshape(1, -1) - L @ C
-        return cls(A_c, -L, -K, np.zeros(p), description)
+        # x_c estimates the model's normal coordinates; its own coordinates are the model's x
+        return cls(A_c, -L, -K, np.zeros(p), description, model.T)
 
     @classmethod
     def lqg(cls, model: LinearNormalForm, C_meas, Q, R, W, V) -> LinearController:

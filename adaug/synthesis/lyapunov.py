@@ -9,6 +9,7 @@ trusted by its status: its residual is recomputed, and a solver failure is repor
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import cvxpy as cp
@@ -76,9 +77,13 @@ class LyapunovSolution:
         return self.P_cvxpy is not None
 
 
-def solve_lyapunov(Abar, Q=None, *, use_cvxpy: bool = True, eps: float = 1e-9
-                   ) -> LyapunovSolution:
+def solve_lyapunov(Abar, Q=None, *, use_cvxpy: bool = True, eps: float = 1e-9,
+                   coordinates=None) -> LyapunovSolution:
     """Solve eq. (16) for ``P = P^T > 0``.
+
+    With ``coordinates`` ``S`` (``E = S E_S``) both solvers work on ``S^-1 Abar S`` and
+    ``S^T Q S`` (a design's physical coordinates, where a badly scaled normal form is well
+    conditioned) and ``P = S^-T P_S S^-1`` is returned; residuals are those of (16) itself.
 
     Parameters
     ----------
@@ -90,6 +95,8 @@ def solve_lyapunov(Abar, Q=None, *, use_cvxpy: bool = True, eps: float = 1e-9
         Also solve with cvxpy/Clarabel (the cross-check).
     eps : float
         Margin of the LMI ``P >= eps ||Q|| I`` in the cvxpy problem.
+    coordinates : array_like, shape (n, n), optional
+        ``S`` (invertible).
 
     Returns
     -------
@@ -110,8 +117,16 @@ def solve_lyapunov(Abar, Q=None, *, use_cvxpy: bool = True, eps: float = 1e-9
     _check_spd("Q", Q)
     check_hurwitz("Abar", A, "eq. (16) has a positive definite solution only for a Hurwitz "
                              "Abar; fix the linear controller first")
-    P = sla.solve_continuous_lyapunov(A.T, -Q)
-    P = 0.5 * (P + P.T)
+    S = np.eye(n) if coordinates is None else as_matrix("coordinates", coordinates, (n, n))
+    Si = np.linalg.inv(S)
+    Ao, Qo = Si @ A @ S, S.T @ Q @ S
+    Qo = 0.5 * (Qo + Qo.T)
+
+    def back(Po: np.ndarray) -> np.ndarray:
+        Pn = Si.T @ Po @ Si
+        return 0.5 * (Pn + Pn.T)
+
+    P = back(sla.solve_continuous_lyapunov(Ao.T, -Qo))
     wP = np.linalg.eigvalsh(P)
     if wP[0] <= 0.0:
         raise NotHurwitzError(f"P of eq. (16) is not positive definite (eigenvalues {wP}); "
@@ -120,7 +135,8 @@ def solve_lyapunov(Abar, Q=None, *, use_cvxpy: bool = True, eps: float = 1e-9
     Pc, status, res_c, wPc = None, "not run", float("nan"), None
     diff = ediff = float("nan")
     if use_cvxpy:
-        Pc, status = _cvxpy_lyapunov(A, Q, eps)
+        Pc, status = _cvxpy_lyapunov(Ao, Qo, eps)
+        Pc = None if Pc is None else back(Pc)
         if Pc is not None:
             res_c = lyapunov_residual(A, Pc, Q)
             wPc = np.linalg.eigvalsh(Pc)
@@ -152,7 +168,9 @@ def _cvxpy_lyapunov(A: np.ndarray, Q: np.ndarray, eps: float) -> tuple[np.ndarra
     cons = [As.T @ Ps + Ps @ As + Qs == 0, Ps >> eps * np.eye(n)]
     prob = cp.Problem(cp.Minimize(0), cons)
     try:
-        prob.solve(solver=cp.CLARABEL)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # "may be inaccurate": checked below
+            prob.solve(solver=cp.CLARABEL)
     except cp.error.SolverError as exc:  # reported, not raised: scipy's P stands
         return None, f"solver error: {exc}"
     status = str(prob.status)

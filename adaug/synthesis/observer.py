@@ -1,23 +1,32 @@
-"""Error observers: the full-order observer (21) and the reduced-order observer (33)/(34).
+"""Error observers, designed in discrete time: the full-order observer (21) and the reduced
+observer (33)/(34) as the controller runs them, every ``T`` seconds.
 
-Full order (21), state ``E_hat`` (m + n_c)::
+The controller samples its measurements and holds its output (zero order), so the error it
+estimates obeys, at the sample instants, the sampled dynamics of
+:mod:`adaug.synthesis.sampled` exactly. The observers are designed on those matrices
+(predictor form, ``o_k`` from the data up to ``k - 1``)::
 
-    E_hat' = Abar E_hat + K (z - Cbar E_hat),         error dynamics Abar - K Cbar.
+    o_(k+1) = Phi o_k + Gamma v_k + K (zeta_k - C_o o_k),      error dynamics Phi - K C_o,
 
-Reduced order (33), state ``e_hat`` (m) estimating only the model part
-``e = (xi_l - xi, z_l - z)``; the controller-state error ``x_cl - x_c`` is known::
+reduced order (33): ``o = e_hat`` (m) estimates the model part ``e = (xi_l - xi, z_l - z)``;
+``Phi = Ad``, ``Gamma = Bd``, ``C_o = C_meas``, the known input
+``v = u_lc(y_l) - u_lc(y) + u_dc`` and ``zeta = (y_l - y)_meas``; the NN uses
+``E_hat = [e_hat; x_cl - x_c]`` (34). Full order (21): ``o = E_hat`` (m + n_c),
+``Phi = Abar_d``, ``Gamma = bbar_d``, ``C_o = Cbar``, ``v = u_dc`` and ``zeta = z`` of (15).
+In both, ``u_nn`` is not a known input: ``u_nn - Delta_1`` is the residual the observer sees
+through the measurements, as in (14).
 
-    e_hat' = A e_hat + B [u_lc(y_l) - u_lc(y)] + B u_dc + K ((y_l - y)_meas - C_meas e_hat),
+The requested continuous poles ``lambda`` are mapped to ``exp(lambda T)``, so that the observer
+error decays as the continuous design would, and the observer is exact at the samples: for a
+trajectory of the model, its estimate converges to the sampled error itself. (The zero-order
+hold of the *continuous* observer (21)/(33), with the measurement held over the sample, is
+not: with the middle disk's gains its estimate of the highest derivative is biased by about
+``-K_r T^2 / 12`` times the rate of ``e_1``, tests/test_synthesis_observer.py.)
 
-with error dynamics ``A - K C_meas`` (the paper's ``K (e_1 - e_hat_1)``; an innovation written
-``K (C_meas e_hat - (y_l - y)_meas)`` would give ``A + K C_meas``). The NN then uses
-``E_hat = [e_hat; x_cl - x_c]`` (34).
-
-The gain ``K`` comes from pole placement (``scipy.signal.place_poles``) or from an LMI
-(cvxpy + Clarabel) that places the spectrum in a region: decay rate ``alpha``
-(``Re < -alpha``), a damping cone of half-angle ``cone_angle`` about the negative real axis
-(damping ratio ``>= cos(cone_angle)``) and a disk of radius ``radius`` (Chilali and Gahinet's
-LMI regions, with ``Y = P K``).
+The gain comes from pole placement (``scipy.signal.place_poles`` on ``(Phi^T, C_o^T)``) or from
+an LMI (cvxpy + Clarabel) that puts the spectrum of ``Phi - K C_o`` in a disk of the z-plane
+inscribed in the image ``exp(T S)`` of a continuous pole region ``S`` (:class:`PoleRegion`:
+decay rate, damping cone, bandwidth), with ``Y = P K`` (the disk LMI of Chilali and Gahinet).
 """
 
 from __future__ import annotations
@@ -30,11 +39,12 @@ from typing import Literal
 import cvxpy as cp
 import numpy as np
 
-from adaug.errors import DimensionError, UnknownNameError, UnobservableError
+from adaug.errors import DimensionError, ParameterError, UnknownNameError, UnobservableError
 from adaug.synthesis.poles import (
     UnassignableSpectrumError,
     as_matrix,
     as_vector,
+    conjugate_closed,
     eigenvalues,
     fmt_eigs,
     place_observer,
@@ -42,14 +52,20 @@ from adaug.synthesis.poles import (
     unobservable_modes,
 )
 from adaug.synthesis.reference_model import ReferenceModel
+from adaug.synthesis.sampled import SampledReference, sample_reference
 
 ObserverKind = Literal["full-order", "reduced-order"]
 KINDS = ("full-order", "reduced-order")
 
+#: a design's sample time must satisfy ``T |lambda| <= T_LAMBDA_MAX`` for every requested
+#: observer pole (and for Abar): at least one sample per time constant of the fastest mode,
+#: and far from the aliasing limit ``|Im lambda| T = pi``
+T_LAMBDA_MAX = 1.0
+
 
 @dataclass(frozen=True)
 class PoleRegion:
-    """An LMI region for the observer error spectrum.
+    """A region ``S`` of the s-plane for the observer error spectrum (continuous equivalents).
 
     Attributes
     ----------
@@ -77,7 +93,7 @@ class PoleRegion:
                                  f"found {self.radius}")
 
     def contains(self, w, *, slack: float = 1e-9) -> np.ndarray:
-        """Boolean array: which eigenvalues lie in the region (within a relative ``slack``)."""
+        """Boolean array: which s-plane eigenvalues lie in the region (relative ``slack``)."""
         w = np.asarray(w, dtype=complex)
         scale = max(1.0, float(np.abs(w).max(initial=0.0)))
         ok = w.real < -self.alpha + slack * scale
@@ -88,38 +104,86 @@ class PoleRegion:
             ok &= np.abs(w) < self.radius * (1 + slack)
         return ok
 
+    def z_disk(self, T: float) -> tuple[float, float]:
+        """Centre ``q`` (real) and radius ``rho`` of a disk ``|z - q| < rho`` inside
+        ``exp(T S)``, the largest centred on the real axis (``S`` cut at ``|Im| < pi/T``).
+
+        The boundary of ``S`` is sampled densely, mapped by ``exp(T .)``, and the radius is
+        the distance from ``q`` to the nearest mapped point less the sampling spacing, so the
+        disk lies inside the image.
+        """
+        W = math.pi / T
+        n = 4000
+        pieces = [-self.alpha + 1j * np.linspace(-W, W, n)]  # the decay line
+        if self.cone_angle is not None:
+            t = np.linspace(0.0, W / math.sin(self.cone_angle), n)
+            ray = t * (-math.cos(self.cone_angle) + 1j * math.sin(self.cone_angle))
+            pieces += [ray, ray.conj()]
+        if self.radius is not None:
+            pieces.append(self.radius * np.exp(1j * np.linspace(math.pi / 2, 3 * math.pi / 2, n)))
+        x = -self.alpha - np.geomspace(1e-9, 60.0, n)[::-1] / T  # aliasing lines Im = +-pi/T
+        pieces += [x + 1j * W, x - 1j * W]
+        zb, step = [], 0.0
+        for lam in pieces:
+            keep = (lam.real <= -self.alpha + 1e-9 * W) & (np.abs(lam.imag) <= W * (1 + 1e-12))
+            if self.cone_angle is not None:
+                keep &= np.abs(lam.imag) * math.cos(self.cone_angle) <= (
+                    -lam.real * math.sin(self.cone_angle) + 1e-9 * W)
+            if self.radius is not None:
+                keep &= np.abs(lam) <= self.radius * (1 + 1e-9)
+            z = np.exp(T * lam[keep])
+            if z.size > 1:
+                step = max(step, float(np.abs(np.diff(z)).max()))
+            zb.append(z)
+        zb = np.concatenate(zb)
+        lo = -(self.radius if self.radius is not None else 60.0 / T)
+        q = np.exp(T * np.linspace(lo, -self.alpha, 2000)[1:-1])
+        r = np.array([np.abs(zb - qq).min() for qq in q]) - step
+        i = int(np.argmax(r))
+        if not r[i] > 0:
+            raise UnassignableSpectrumError(
+                f"the pole region {self.as_dict()} has no disk of the z-plane inside its image "
+                f"at T = {T:g} s; widen the region or place poles")
+        return float(q[i]), float(r[i])
+
     def as_dict(self) -> dict:
         return {"alpha": self.alpha, "cone_angle": self.cone_angle, "radius": self.radius}
 
 
 @dataclass(frozen=True)
 class ErrorObserver:
-    """A designed error observer.
+    """A designed, sampled error observer (module docstring).
 
     Attributes
     ----------
     kind : ``"full-order"`` (eq. (21)) or ``"reduced-order"`` (eq. (33))
+    T : float
+        Sample time (s) the observer was designed for.
     A_o : ndarray, shape (n_o, n_o)
-        ``Abar`` (full) or the model's ``A`` (reduced).
+        The continuous matrix it samples: ``Abar`` (full) or the model's ``A`` (reduced).
     C_o : ndarray, shape (p_o, n_o)
         ``Cbar`` (full) or ``C_meas`` (reduced).
-    B_o : ndarray, shape (n_o,)
-        Where the known input enters: ``bbar`` (full, not used by (21)) or ``B`` (reduced).
+    Phi : ndarray, shape (n_o, n_o)
+        ``Abar_d`` (full) or ``Ad`` (reduced).
+    Gamma : ndarray, shape (n_o,)
+        Where the known input ``v`` enters: ``bbar_d`` (full) or ``Bd`` (reduced).
     K : ndarray, shape (n_o, p_o)
-        Observer gain.
+        Discrete observer gain (dimensionless per sample).
     eigenvalues : ndarray of complex, sorted
-        Of the error dynamics ``A_o - K C_o``.
+        Of the error dynamics ``Phi - K C_o`` (z-plane).
     method : ``"poles"`` or ``"lmi"``
     requested : ndarray of complex or None
-        The requested poles (method ``"poles"``).
+        The requested continuous poles (method ``"poles"``), 1/s.
     region : PoleRegion or None
-        The LMI region (method ``"lmi"``).
+        The continuous pole region (method ``"lmi"``).
     """
 
     kind: str
+    T: float
     A_o: np.ndarray
     C_o: np.ndarray
-    B_o: np.ndarray
+    Phi: np.ndarray
+    Gamma: np.ndarray
     K: np.ndarray
     eigenvalues: np.ndarray
     method: str
@@ -129,12 +193,13 @@ class ErrorObserver:
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
             raise UnknownNameError(f"unknown observer kind {self.kind!r}; use {KINDS}")
-        n = self.A_o.shape[0]
+        n = np.asarray(self.A_o).shape[0]
         A = as_matrix("A_o", self.A_o, (n, n))
         C = as_matrix("C_o", self.C_o, (None, n))
         object.__setattr__(self, "A_o", A)
         object.__setattr__(self, "C_o", C)
-        object.__setattr__(self, "B_o", as_vector("B_o", self.B_o, n))
+        object.__setattr__(self, "Phi", as_matrix("Phi", self.Phi, (n, n)))
+        object.__setattr__(self, "Gamma", as_vector("Gamma", self.Gamma, n))
         object.__setattr__(self, "K", as_matrix("K", self.K, (n, C.shape[0])))
 
     @property
@@ -144,120 +209,137 @@ class ErrorObserver:
 
     @property
     def error_matrix(self) -> np.ndarray:
-        """``A_o - K C_o``: the estimation-error dynamics."""
-        return self.A_o - self.K @ self.C_o
+        """``Phi - K C_o``: the estimation error from one sample to the next."""
+        return self.Phi - self.K @ self.C_o
 
-    def derivative(self, state, measured_error, known_input: float = 0.0) -> np.ndarray:
-        """Right-hand side of the observer.
+    @property
+    def spectral_radius(self) -> float:
+        """``max |eig(Phi - K C_o)|`` (< 1: the estimation error decays)."""
+        return float(np.abs(self.eigenvalues).max(initial=0.0))
+
+    @property
+    def equivalent_eigenvalues(self) -> np.ndarray:
+        """``log(z) / T`` of the error eigenvalues: the continuous poles they realise (1/s)."""
+        return sort_eigenvalues(np.log(self.eigenvalues.astype(complex)) / self.T)
+
+    def update(self, state, measured_error, known_input: float = 0.0) -> np.ndarray:
+        """The next observer state ``Phi o + Gamma v + K (zeta - C_o o)``.
 
         Parameters
         ----------
         state : (n_o,)
-            ``E_hat`` (full) or ``e_hat`` (reduced).
+            ``e_hat`` (reduced) or ``E_hat`` (full) at sample ``k``.
         measured_error : (p_o,)
-            ``z`` of (15) (full) or ``(y_l - y)_meas`` (reduced).
+            ``(y_l - y)_meas`` (reduced) or ``z`` of (15) (full) at sample ``k``.
         known_input : float
-            Reduced observer only: ``u_lc(y_l) - u_lc(y) + u_dc`` (units of ``u``).
+            ``v_k``: ``u_lc(y_l) - u_lc(y) + u_dc`` (reduced) or ``u_dc`` (full), units of u.
         """
         x = np.asarray(state, dtype=float)
         zz = np.asarray(measured_error, dtype=float)
-        out = self.A_o @ x + self.K @ (zz - self.C_o @ x)
-        if self.kind == "reduced-order":
-            out = out + self.B_o * known_input
-        return out
+        return self.Phi @ x + self.Gamma * known_input + self.K @ (zz - self.C_o @ x)
 
 
-def _observer(kind: str, A, C, Bv, *, poles, region) -> ErrorObserver:
+def _observer(kind: str, A, C, Phi, Gamma, T: float, *, poles, region) -> ErrorObserver:
     if (poles is None) == (region is None):
         raise DimensionError("give exactly one of poles=... (pole placement) or region=... "
                              "(LMI pole region)")
+    name = f"{kind} observer poles"
     if poles is not None:
-        K = place_observer(A, C, poles, name=f"{kind} observer poles")
-        return ErrorObserver(kind, A, C, Bv, K, eigenvalues(A - K @ C), "poles",
-                             requested=sort_eigenvalues(poles))
-    K = lmi_observer_gain(A, C, region)
-    return ErrorObserver(kind, A, C, Bv, K, eigenvalues(A - K @ C), "lmi", region=region)
+        p = conjugate_closed(name, poles)
+        fast = float(np.abs(p).max(initial=0.0))
+        if T * fast > T_LAMBDA_MAX:
+            raise ParameterError(
+                f"the {name} {fmt_eigs(p)} are too fast for the sample time T = {T:g} s: "
+                f"T |lambda| = {T * fast:.3g} > {T_LAMBDA_MAX:g}; use T <= "
+                f"{T_LAMBDA_MAX / fast:.3g} s or slower observer poles")
+        K = place_observer(Phi, C, np.exp(p * T), name=f"{name} (mapped to exp(lambda T))")
+        return ErrorObserver(kind, T, A, C, Phi, Gamma, K, eigenvalues(Phi - K @ C), "poles",
+                             requested=p)
+    K = lmi_observer_gain(Phi, C, region, T)
+    return ErrorObserver(kind, T, A, C, Phi, Gamma, K, eigenvalues(Phi - K @ C), "lmi",
+                         region=region)
 
 
-def full_order_observer(reference: ReferenceModel, *, poles=None,
-                        region: PoleRegion | None = None) -> ErrorObserver:
-    """The full-order error observer (21) for ``(Abar, Cbar)``; ``m + n_c`` poles or a region.
+def full_order_observer(reference: ReferenceModel, *, T: float, poles=None,
+                        region: PoleRegion | None = None,
+                        sampled: SampledReference | None = None) -> ErrorObserver:
+    """The full-order error observer (21), sampled at ``T`` (s), for ``(Abar_d, Cbar)``.
+
+    ``poles``: ``m + n_c`` continuous poles (1/s), placed at ``exp(lambda T)``; or a
+    ``region``. ``sampled``: the reference sampled at ``T`` when already at hand.
 
     Raises
     ------
     UnobservableError
-        ``(Abar, Cbar)`` not observable (the modes are named).
+        ``(Abar_d, Cbar)`` not observable (the modes are named).
     UnassignableSpectrumError
         Wrong number of poles, not conjugate-closed, or an infeasible region.
+    ParameterError
+        Poles too fast for ``T``.
     """
-    return _observer("full-order", reference.Abar, reference.Cbar, reference.bbar,
+    s = sample_reference(reference, T) if sampled is None else sampled
+    return _observer("full-order", reference.Abar, reference.Cbar, s.Abar_d, s.bbar_d, T,
                      poles=poles, region=region)
 
 
-def reduced_observer(reference: ReferenceModel, *, poles=None,
-                     region: PoleRegion | None = None) -> ErrorObserver:
-    """The reduced-order error observer (33) for ``(A, C_meas)`` of the model; ``m`` poles.
+def reduced_observer(reference: ReferenceModel, *, T: float, poles=None,
+                     region: PoleRegion | None = None,
+                     sampled: SampledReference | None = None) -> ErrorObserver:
+    """The reduced-order error observer (33), sampled at ``T`` (s), for ``(Ad, C_meas)``.
+
+    ``poles``: ``m`` continuous poles (1/s), placed at ``exp(lambda T)``; or a ``region``.
 
     Raises
     ------
     UnobservableError
-        ``(A, C_meas)`` not observable (the modes are named).
+        ``(Ad, C_meas)`` not observable (the modes are named).
     UnassignableSpectrumError
         Wrong number of poles, not conjugate-closed, or an infeasible region.
+    ParameterError
+        Poles too fast for ``T``.
     """
-    mdl = reference.model
-    return _observer("reduced-order", mdl.A, reference.C_meas, mdl.B[:, 0],
+    s = sample_reference(reference, T) if sampled is None else sampled
+    return _observer("reduced-order", reference.model.A, reference.C_meas, s.Ad, s.Bd, T,
                      poles=poles, region=region)
 
 
-def lmi_observer_gain(A, C, region: PoleRegion, *, margin: float = 1e-6,
-                      p_max: float = 1e3) -> np.ndarray:
-    """Gain ``K`` (n, p) that puts ``eig(A - K C)`` in ``region``, by an LMI (cvxpy + Clarabel).
+def lmi_observer_gain(Phi, C, region: PoleRegion, T: float, *, margin: float = 1e-7,
+                      p_max: float = 1e6) -> np.ndarray:
+    """Gain ``K`` (n, p) that puts ``eig(Phi - K C)`` in a z-plane disk inside ``exp(T S)``.
 
-    Variables ``P = P^T >= I`` and ``Y = P K``; with ``M = P A - Y C`` the constraints are
-    ``M + M^T + 2 alpha P < 0`` (decay), ``[[-rho P, M], [M^T, -rho P]] < 0`` (disk) and
-    ``[[sin(t)(M + M^T), cos(t)(M - M^T)], [cos(t)(M^T - M), sin(t)(M + M^T)]] < 0`` (cone),
-    each with the strictness ``margin`` on the problem scaled by ``||A||``, and ``P <= p_max I``
-    (bounds the gain). It is a feasibility problem: the interior-point solver returns a point
-    well inside the feasible set, so the spectrum is not pushed onto the region's boundary (as
-    minimising the gain would). The result is a certificate that is checked, whatever the
-    solver status: the eigenvalues of ``A - K C`` must lie in the region.
+    The disk ``|z - q| < rho`` is :meth:`PoleRegion.z_disk`. Variables ``P = P^T >= I`` and
+    ``Y = P K``; with ``M = P Phi - Y C`` the disk LMI is
+    ``[[-rho P, M - q P], [(M - q P)^T, -rho P]] < 0`` with the strictness ``margin``, and
+    ``P <= p_max I`` bounds the gain. A feasibility problem: the interior-point solver returns
+    a point inside the feasible set, not on its boundary. The result is checked as a
+    certificate, whatever the solver status: ``eig(Phi - K C)`` must lie in the disk and their
+    continuous equivalents ``log(z)/T`` in the region.
 
     Raises
     ------
     UnobservableError
-        ``(A, C)`` not observable.
+        ``(Phi, C)`` not observable.
     UnassignableSpectrumError
-        Infeasible LMI, solver failure, or a solution that fails the eigenvalue check.
+        Infeasible LMI, solver failure, or a solution that fails the check.
     """
-    A = np.asarray(A, dtype=float)
-    n = A.shape[0]
-    A = as_matrix("A", A, (n, n))
+    Phi = np.asarray(Phi, dtype=float)
+    n = Phi.shape[0]
+    Phi = as_matrix("Phi", Phi, (n, n))
     C = as_matrix("C", C, (None, n))
-    bad = unobservable_modes(A, C)
+    bad = unobservable_modes(Phi, C)
     if bad.size:
-        raise UnobservableError(f"the pair (A, C) is not observable: the modes {fmt_eigs(bad)} "
-                                "cannot be moved by an observer gain; measure more outputs")
+        raise UnobservableError(f"the pair (Phi, C) is not observable: the modes "
+                                f"{fmt_eigs(np.log(bad.astype(complex)) / T)} (continuous "
+                                "equivalents) cannot be moved by an observer gain; measure "
+                                "more outputs")
+    q, rho = region.z_disk(T)
     p = C.shape[0]
-    s = max(1.0, float(np.linalg.norm(A, 2)))
-    As = A / s  # scaled problem: eigenvalues of A/s, region scaled by 1/s
     P = cp.Variable((n, n), symmetric=True)
     Y = cp.Variable((n, p))
-    M = P @ As - Y @ C
+    M = P @ Phi - Y @ C - q * P
     I = np.eye(n)
-
-    def sym(X):
-        return 0.5 * (X + X.T)
-
-    cons = [P >> I, sym(M + M.T + 2 * (region.alpha / s) * P) << -margin * I]
-    if region.radius is not None:
-        rho = region.radius / s
-        cons.append(sym(cp.bmat([[-rho * P, M], [M.T, -rho * P]])) << -margin * np.eye(2 * n))
-    if region.cone_angle is not None:
-        st, ct = math.sin(region.cone_angle), math.cos(region.cone_angle)
-        cons.append(sym(cp.bmat([[st * (M + M.T), ct * (M - M.T)],
-                                 [ct * (M.T - M), st * (M + M.T)]])) << -margin * np.eye(2 * n))
-    cons.append(P << p_max * I)
+    big = cp.bmat([[-rho * P, M], [M.T, -rho * P]])
+    cons = [P >> I, 0.5 * (big + big.T) << -margin * np.eye(2 * n), P << p_max * I]
     prob = cp.Problem(cp.Minimize(0), cons)
     try:
         with warnings.catch_warnings():
@@ -269,12 +351,15 @@ def lmi_observer_gain(A, C, region: PoleRegion, *, margin: float = 1e-6,
     if prob.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or P.value is None:
         raise UnassignableSpectrumError(
             f"the LMI for the pole region {region.as_dict()} is not solved (status "
-            f"{prob.status}; the region conditions with one common P are sufficient, not "
-            "necessary); enlarge the radius, widen the cone, lower alpha, or place poles")
-    K = s * np.linalg.solve(P.value, Y.value)  # A - K C = s (As - P^-1 Y C)
-    w = eigenvalues(A - K @ C)
-    if not np.all(region.contains(w)):
+            f"{prob.status}; the z-plane disk |z - {q:.4g}| < {rho:.4g} inside its image at "
+            f"T = {T:g} s is sufficient, not necessary); enlarge the radius, widen the cone, "
+            "lower alpha, or place poles")
+    K = np.linalg.solve(P.value, Y.value)
+    w = eigenvalues(Phi - K @ C)
+    ws = np.log(w.astype(complex)) / T
+    if not (np.all(np.abs(w - q) < rho) and np.all(region.contains(ws))):
         raise UnassignableSpectrumError(
-            f"the LMI solver reported {prob.status} but eig(A - K C) = {fmt_eigs(w)} is not in "
-            f"the region {region.as_dict()}: the certificate fails; relax the region")
+            f"the LMI solver reported {prob.status} but the observer's continuous equivalents "
+            f"{fmt_eigs(ws)} are not in the region {region.as_dict()}: the certificate fails; "
+            "relax the region")
     return K

@@ -42,8 +42,14 @@ def design_dict(d: AugmentedDesign) -> dict:
         "observer_kind": obs.kind,
         "observer_method": obs.method,
         "observer_requested": None if obs.requested is None else as_pairs(obs.requested),
-        "observer_gain": obs.K.tolist(),
-        "observer_eigenvalues": as_pairs(obs.eigenvalues),
+        "observer_gain_discrete": obs.K.tolist(),
+        "observer_eigenvalues_z": as_pairs(obs.eigenvalues),
+        "observer_equivalent_eigenvalues": as_pairs(obs.equivalent_eigenvalues),
+        "Q_coordinates": d.Q_coordinates,
+        "Q_shape": d.Q_shape.tolist(),
+        "q_scale": d.q_scale,
+        "q_scale_source": d.q_scale_source,
+        "lyapunov_equation": "(16) for Abar" if d.compensator is None else "(26) for L",
         "Q": d.Q.tolist(),
         "P_eigenvalues": None if ly is None else ly.P_eigenvalues.tolist(),
         "lyapunov_residual": None if ly is None else ly.residual,
@@ -60,13 +66,36 @@ def design_dict(d: AugmentedDesign) -> dict:
         "T": d.T,
         "notes": list(d.notes),
     }
+    if d.usable:
+        out["sampled_adaptive_loop"] = {"model": _edges(d)}
     return out
+
+
+def _edges(d: AugmentedDesign, plant=None, name: str | None = None) -> dict:
+    """Spectral radius and stability edges of the sampled adaptive loop (NN linearised)."""
+    from adaug.synthesis.adaptive_loop import adaptation_edge
+
+    eq = adaptation_edge(d, plant=plant, plant_name=name)
+    eg = adaptation_edge(d, parameter="gamma_M", plant=plant, plant_name=name)
+    return {"spectral_radius": eq.rho, "stable": eq.stable, "q_scale": eq.value,
+            "q_scale_edge": _finite(eq.edge), "gamma_M": eg.value,
+            "gamma_M_edge": _finite(eg.edge), "detail": eq.detail}
+
+
+def _finite(x: float) -> float | None:
+    return x if np.isfinite(x) else None
 
 
 def design_report(name: str, variant: str | None = None) -> dict:
     """:func:`design_dict` of the built-in design plus the table of its numbers and sources."""
+    from adaug.modeling.cases import get_case
+    from adaug.synthesis.design import LINEAR_PHYSICS
+
     d = design_for_case(name, variant)
     out = design_dict(d)
+    if d.usable:
+        out["sampled_adaptive_loop"][LINEAR_PHYSICS] = _edges(
+            d, get_case(name).physics_linear, LINEAR_PHYSICS)
     out["case"] = name
     out["variant"] = variant
     out["numbers"] = {k: {"value": _num(v.value), "unit": v.unit, "source": v.source}
@@ -92,17 +121,25 @@ def design_text(d: dict) -> str:
     ]
     if d.get("reference_dc_gain") is not None:
         lines.append(f"  reference model DC gain y_l/y_c: {d['reference_dc_gain']:.6g}")
+    lines.append(f"  Q = q_scale I in the {d['Q_coordinates']} coordinates, q_scale = "
+                 f"{d['q_scale']:.4g} ({d['q_scale_source']})")
     if d["P_eigenvalues"] is not None:
         lines += [
-            f"  P (16): eigenvalues {', '.join(f'{v:.4g}' for v in d['P_eigenvalues'])}",
+            f"  P of {d['lyapunov_equation']}: eigenvalues "
+            f"{', '.join(f'{v:.4g}' for v in d['P_eigenvalues'])}",
             f"    residual scipy {d['lyapunov_residual']:.2e}, cvxpy "
             f"{d['lyapunov_residual_cvxpy']:.2e} ({d['lyapunov_cvxpy_status']}), "
             f"|P - P_cvxpy|/|P| = {d['P_relative_difference_scipy_cvxpy']:.2e}",
         ]
     else:
         lines.append("  P (16): none (Abar not Hurwitz)")
-    lines.append(f"  observer: {d['observer_kind']} ({d['observer_method']}), eigenvalues "
-                 f"{eig(d['observer_eigenvalues'])}")
+    lines.append(f"  observer: {d['observer_kind']} ({d['observer_method']}), designed in "
+                 f"discrete time: eigenvalues z = {eig(d['observer_eigenvalues_z'])} "
+                 f"(log(z)/T = {eig(d['observer_equivalent_eigenvalues'])})")
+    for where, e in d.get("sampled_adaptive_loop", {}).items():
+        edge = "inf" if e["q_scale_edge"] is None else f"{e['q_scale_edge']:.4g}"
+        lines.append(f"  sampled adaptive loop (NN linearised) on the {where}: spectral radius "
+                     f"{e['spectral_radius']:.8f}, largest stable q_scale {edge}")
     nn = d["nn"]
     lines.append(f"  NN: {nn['n_hidden']} neurons, eta of length {nn['n_eta']} "
                  f"(bias {nn['bias']}, {nn['n_u']} u and {nn['n_y']} samples of outputs "
@@ -116,6 +153,9 @@ def design_text(d: dict) -> str:
     lines.append(f"  sample time T = {d['T']} s")
     for note in d.get("notes", []):
         lines.append(f"  note: {note}")
+    if "Q_shape" in d and len(d["Q_shape"]) and not np.allclose(d["Q_shape"],
+                                                                np.eye(len(d["Q_shape"]))):
+        lines.append("  Q_shape: (matrix, see --json)")
     if "numbers" in d:
         lines.append("  design numbers:")
         for k, v in d["numbers"].items():

@@ -1,8 +1,11 @@
 """Verification: rigorous bounds, re-checked certificates and the paper's assumptions.
 
 * :mod:`~adaug.verify.interval` -- arb-ball enclosures and branch-and-bound maxima;
-* :mod:`~adaug.verify.lyapunov` -- Lyapunov certificates (16), Hurwitz / observability
-  tests, the bounded-real ``gamma_1``;
+* :mod:`~adaug.verify.lyapunov` -- Lyapunov certificates (16), Hurwitz / Schur /
+  observability tests, the bounded-real ``gamma_1``;
+* :mod:`~adaug.verify.spectrum` -- rigorous eigenvalue enclosures (ball arithmetic);
+* :mod:`~adaug.verify.design_checks` -- the checks of a design, among them the sampled
+  adaptive loop with the NN linearised;
 * :mod:`~adaug.verify.assumptions` -- Assumption 1, condition (17), Assumption 3.
 
 Every check returns a :class:`CheckResult`; solver answers are re-checked, never trusted.
@@ -25,6 +28,7 @@ from adaug.verify.design_checks import (
     design_checks,
     gamma1_tolerance,
     relative_degree_on_region,
+    sampled_adaptive_loop,
     verify_case,
     verify_text,
 )
@@ -39,12 +43,15 @@ from adaug.verify.lyapunov import (
     lyapunov_lmi,
     max_gamma1_bounded_real,
     observable,
+    schur,
 )
 from adaug.verify.paper_check import Claim, paper_check, paper_check_text
 from adaug.verify.result import CheckResult
+from adaug.verify.spectrum import SpectrumEnclosure, enclose_eigenvalues
 from adaug.verify.ultimate import reference_state_gain, ultimate_bound
 
 __all__ = [
+    "SpectrumEnclosure", "enclose_eigenvalues", "sampled_adaptive_loop", "schur",
     "reference_state_gain", "ultimate_bound",
     "Claim", "all_required_hold", "design_checks", "gamma1_tolerance", "paper_check",
     "paper_check_text", "relative_degree_on_region", "verify_case", "verify_text",

@@ -10,7 +10,13 @@ import numpy as np
 
 from adaug.verify.assumptions import check_case
 from adaug.verify.interval import maximize, minimize
-from adaug.verify.lyapunov import hurwitz, lyapunov_lmi, max_gamma1_bounded_real, observable
+from adaug.verify.lyapunov import (
+    hurwitz,
+    lyapunov_lmi,
+    max_gamma1_bounded_real,
+    observable,
+    schur,
+)
 from adaug.verify.result import CheckResult
 from adaug.verify.ultimate import ultimate_bound
 
@@ -47,71 +53,82 @@ def relative_degree_on_region(case) -> CheckResult:
         detail=f"dh/du in [{lo.lower:.6g}, {hi.upper:.6g}] over Omega")
 
 
-def adaptation_sign(design) -> CheckResult:
-    """The observer keeps the sign of the adaptation signal ``E_hat^T P bbar`` at DC.
+ADAPTIVE_LOOP = "sampled adaptive loop (NN linearised)"
 
-    For a constant residual ``u_ad - Delta_1`` the true error of (14) drives the weight law
-    (22) with the gain ``E_ss^T P bbar > 0``; the observer's estimate, biased by the residual
-    it does not see, with ``(E_ss - eps_ss)^T P bbar`` (see :mod:`adaug.synthesis.adaptation`).
-    Both are evaluated at 50 digits on the design's float64 matrices, so the sign is exact for
-    that data. Margin: observed / true (1: no bias; negative: the law integrates the wrong way
-    at low frequency).
+
+def sampled_adaptive_loop(design, *, plant=None, plant_name: str | None = None
+                          ) -> CheckResult:
+    """The sampled closed loop with the NN linearised about its initial weights is stable.
+
+    The loop of :mod:`adaug.synthesis.adaptive_loop` (plant, controller (7), reference model,
+    the discrete error observer, ``u_dc``, and the laws (22) linearised about ``M_0 = 0``,
+    where the NN is a leaky integrator of ``E_hat^T P bbar``), on the model or on ``plant``.
+    Status: the Schur test of its one-sample matrix at the design's gains (:func:`schur`).
+    Margin: ``q_edge / q_scale - 1``, with ``q_edge`` the largest stable scale of Q found by
+    bisection (:func:`~adaug.synthesis.adaptation_edge`; ``numbers`` also give the largest
+    stable ``Gamma_M``). Past the edge the weights grow from any error the model does not
+    describe.
     """
-    import mpmath
+    from adaug.synthesis.adaptive_loop import adaptation_edge, adaptive_loop_matrix
 
-    ref, obs = design.reference, design.observer
-    m = obs.error_matrix.shape[0]
-    with mpmath.workdps(50):
-        A, Ao = mpmath.matrix(ref.Abar.tolist()), mpmath.matrix(obs.error_matrix.tolist())
-        P = mpmath.matrix(np.asarray(design.P, dtype=float).tolist())
-        b = mpmath.matrix(np.asarray(ref.bbar, dtype=float).reshape(-1).tolist())
-        E = -mpmath.lu_solve(A, b)
-        eps = -mpmath.lu_solve(Ao, mpmath.matrix([b[i] for i in range(m)]))
-        E_hat = E.copy()
-        for i in range(m):
-            E_hat[i] -= eps[i]
-        Pb = P * b
-        true = float(sum(E[i] * Pb[i] for i in range(len(E))))
-        seen = float(sum(E_hat[i] * Pb[i] for i in range(len(E))))
-    status = "holds" if seen > 0 else "violated"
+    where = plant_name or ("model" if plant is None else "given plant")
+    name = f"{ADAPTIVE_LOOP} on the {where}"
+    if design.P is None:
+        return CheckResult(name=name, status="inconclusive", margin=float("nan"),
+                           method="spectral radius of the linearised sampled loop",
+                           detail="no P (Abar is not Hurwitz): there is no adaptive loop")
+    sch = schur(adaptive_loop_matrix(design, plant=plant))
+    eq = adaptation_edge(design, plant=plant, plant_name=where)
+    eg = adaptation_edge(design, parameter="gamma_M", plant=plant, plant_name=where)
+    numbers = {"q_scale": design.q_scale, "q_scale_edge": eq.edge, "q_scale_lower": eq.lower,
+               "gamma_M": design.nn.gamma_M, "gamma_M_edge": eg.edge,
+               "gamma_M_lower": eg.lower, "spectral_radius": sch.numbers["spectral_radius"],
+               "schur": sch.numbers}
+    margin = eq.margin - 1.0 if sch.status != "violated" else -1.0 + (
+        eq.edge / design.q_scale if eq.edge > 0 else 0.0)
+    gam = ("beyond the searched range" if np.isinf(eg.edge) else f"{eg.edge:.4g}")
     return CheckResult(
-        name="observer keeps the sign of the adaptation signal at DC", status=status,
-        margin=seen / true, numbers={"true_dc_gain": true, "observed_dc_gain": seen},
-        method="DC gains E_ss^T P bbar and E_hat_ss^T P bbar at 50 digits (mpmath)",
-        detail=(f"observed {seen:+.4g} against true {true:+.4g}" + (
-            "" if seen > 0 else "; the weight law (22) integrates the wrong way at low "
-            "frequency: move the observer poles or choose Q with "
-            "adaug.synthesis.sign_preserving_weight")))
+        name=name, status=sch.status, margin=margin, numbers=numbers,
+        method="Schur test of the one-sample matrix of the sampled loop with the NN linearised "
+               "about M_0 = 0; edges by bisection of the spectral radius",
+        detail=f"{eq.detail}; largest stable Gamma_M {gam} (design {design.nn.gamma_M:g}); "
+               + sch.detail)
 
 
-def design_checks(design) -> list[CheckResult]:
-    """Abar Hurwitz, observability, observer and (26) stable, the P certificate, gamma_1 max,
-    the sign of the adaptation signal."""
+def design_checks(design, *, plants=None) -> list[CheckResult]:
+    """Abar Hurwitz, observability, the sampled observer and (26) stable, the P certificate,
+    and the sampled adaptive loop (NN linearised) on the model and on each of ``plants``
+    (a mapping name -> LinearSystem or control.StateSpace)."""
     ref = design.reference
     out = [_named(hurwitz(ref.Abar), "Abar Hurwitz (9)")]
     names = [f"xi{i + 1}" for i in range(design.model.r)] + [
         f"z{j + 1}" for j in range(design.model.m - design.model.r)]
     out.append(_named(observable(design.model.A, design.C_meas, state_names=names),
                       "(A_m, C_meas) observable"))
-    out.append(_named(hurwitz(design.observer.error_matrix),
-                      f"{design.observer.kind} observer error dynamics stable"))
+    out.append(_named(schur(design.observer.error_matrix),
+                      f"sampled {design.observer.kind} observer error dynamics stable"))
     if design.compensator is not None:
         out.append(_named(hurwitz(design.compensator.L), "L of (26) Hurwitz (u_dc)"))
     if ref.hurwitz:
-        sol = lyapunov_lmi(ref.Abar, design.Q)
-        out.append(_named(sol.check_scipy, "P of (16): SciPy solution re-checked"))
-        out.append(_named(sol.check_lmi, "P of (16): LMI solution re-checked"))
-        out.append(adaptation_sign(design))
+        eq = "(16)" if design.compensator is None else "(26)"
+        sol = lyapunov_lmi(design.A_error, design.Q, coordinates=design.coordinates)
+        out.append(_named(sol.check_scipy, f"P of {eq}: SciPy solution re-checked"))
+        out.append(_named(sol.check_lmi, f"P of {eq}: LMI solution re-checked"))
+        out.append(sampled_adaptive_loop(design))
+        for nm, pl in dict(plants or {}).items():
+            out.append(sampled_adaptive_loop(design, plant=pl, plant_name=nm))
     return out
 
 
 def gamma1_tolerance(design) -> CheckResult | None:
-    """Largest gamma_1 of Assumption 3 the error dynamics (14) tolerate (bounded-real lemma)."""
+    """Largest gamma_1 of Assumption 3 the error dynamics (14) (or (25) with u_dc) tolerate
+    (bounded-real lemma)."""
     ref = design.reference
     if not ref.hurwitz or ref.B_unmatched.shape[1] == 0:
         return None
-    g = max_gamma1_bounded_real(ref.Abar, ref.B_unmatched)
-    return _named(g.check, "gamma_1 tolerated by (14) (bounded-real lemma)")
+    g = max_gamma1_bounded_real(design.A_error, design.B_error_unmatched)
+    eq = "(14)" if design.compensator is None else "(25)"
+    return _named(g.check, f"gamma_1 tolerated by {eq} (bounded-real lemma)")
 
 
 def verify_case(name: str, design=None) -> list[tuple[CheckResult, bool]]:
@@ -122,11 +139,12 @@ def verify_case(name: str, design=None) -> list[tuple[CheckResult, bool]]:
     non-minimum-phase plants when the model captures the zeros).
     """
     from adaug.modeling.cases import get_case
-    from adaug.synthesis.design import design_for_case
+    from adaug.synthesis.design import LINEAR_PHYSICS, design_for_case
 
     case = get_case(name)
     design = design_for_case(name) if design is None else design
-    checks: list[tuple[CheckResult, bool]] = [(c, True) for c in design_checks(design)]
+    checks: list[tuple[CheckResult, bool]] = [
+        (c, True) for c in design_checks(design, plants={LINEAR_PHYSICS: case.physics_linear})]
     checks.append((relative_degree_on_region(case), True))
     tol = gamma1_tolerance(design)
     gmax = None if tol is None else float(tol.numbers.get("gamma1_lmi", float("nan")))

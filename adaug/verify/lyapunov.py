@@ -21,6 +21,7 @@ import scipy.optimize as so
 
 from adaug.errors import DimensionError, NotHurwitzError
 from adaug.verify.result import CheckResult
+from adaug.verify.spectrum import arb_matrix, enclose_eigenvalues
 
 EPS = float(np.finfo(float).eps)
 _SOLVER = "CLARABEL"
@@ -53,29 +54,38 @@ def _allowance(n: int, *norms: float) -> float:
 
 
 def check_lyapunov_certificate(A, P, Q, *, margin: float | None = None,
-                               sym_tol: float = 1e-10) -> CheckResult:
+                               sym_tol: float = 1e-10, coordinates=None) -> CheckResult:
     """Re-check that ``P`` certifies ``A^T P + P A + Q <= 0`` with ``P > 0`` (eq. (16)).
+
+    The matrices are taken as exact float64 data and every test is decided on rigorous
+    eigenvalue enclosures (ball arithmetic, :mod:`adaug.verify.spectrum`) of their congruent
+    images ``S^T P S``, ``S^T (A^T P + P A) S`` and ``S^T Q S`` by the ``coordinates`` ``S``
+    (default the identity). A congruence keeps definiteness, so the conclusion is about ``P``
+    itself; it only chooses the coordinates in which the margins are read, e.g. a design's
+    physical coordinates, where a badly scaled normal form is well conditioned.
 
     Parameters
     ----------
     A, P, Q : array_like, shape (n, n)
         ``A`` the (closed-loop) matrix (``A_bar`` of eq. (9)); ``P`` the candidate; ``Q > 0``.
     margin : float, optional
-        Slack allowed in the inequality: the check passes when
-        ``lambda_max(A^T P + P A + Q) <= margin`` (minus the rounding allowance) with
-        ``margin < lambda_min(Q)``, so that ``A^T P + P A <= -(Q - margin I) < 0``.
-        Default ``1e-6 lambda_min(Q)``: a solution of the equality (16) sits on the boundary
-        ``S = 0`` and passes when its residual is below that.
+        Slack allowed in the inequality (in the coordinates ``S``): the check passes when
+        ``lambda_max(S^T (A^T P + P A + Q) S) <= margin`` with ``margin <
+        lambda_min(S^T Q S)``. Default ``1e-6 lambda_min(S^T Q S)``: a solution of the equality
+        (16) sits on the boundary and passes when its residual is below that.
     sym_tol : float
         Largest accepted ``||P - P^T||_F / ||P||_F``.
+    coordinates : array_like, shape (n, n), optional
+        ``S`` (invertible).
 
     Returns
     -------
     CheckResult
-        ``margin`` is the guaranteed decay ``mu = -lambda_max(A^T P + P A)`` minus the rounding
-        allowance (``V' <= -mu |E|^2`` for ``V = E^T P E``); ``numbers`` hold
-        ``lambda_min_P``, ``lambda_max_P``, ``lambda_max_S`` (``S = A^T P + P A + Q``),
-        ``backward_residual = ||S||_F / (2 ||A||_F ||P||_F + ||Q||_F)``, ``cond_P``.
+        ``margin`` is the guaranteed decay ``mu = -lambda_max(S^T (A^T P + P A) S)`` (``V' <=
+        -mu |S^-1 E|^2`` for ``V = E^T P E``); ``numbers`` hold ``lambda_min_P``,
+        ``lambda_max_P``, ``lambda_max_S``, ``lambda_min_Q`` (in the coordinates ``S``),
+        ``backward_residual = ||A^T P + P A + Q||_F / (2 ||A||_F ||P||_F + ||Q||_F)``,
+        ``cond_P``.
 
     Raises
     ------
@@ -86,54 +96,67 @@ def check_lyapunov_certificate(A, P, Q, *, margin: float | None = None,
     n = A.shape[0]
     P = _square("P", P, n)
     Q = _square("Q", Q, n)
+    S = np.eye(n) if coordinates is None else _square("coordinates", coordinates, n)
     asym = float(np.linalg.norm(P - P.T) / max(np.linalg.norm(P), np.finfo(float).tiny))
     Ps = 0.5 * (P + P.T)
     Qs = 0.5 * (Q + Q.T)
-    lp = np.linalg.eigvalsh(Ps)
-    lq = np.linalg.eigvalsh(Qs)
+
+    def congruent(which: str):
+        def make(prec: int):
+            a, p, q, t = (arb_matrix(M) for M in (A, Ps, Qs, S))
+            inner = {"P": p, "Q": q, "L": a.transpose() * p + p * a,
+                     "S": a.transpose() * p + p * a + q}[which]
+            return t.transpose() * inner * t
+        return enclose_eigenvalues(make)
+
+    eP, eQ, eL, eS = (congruent(w) for w in ("P", "Q", "L", "S"))
+    resid = float(np.linalg.norm(A.T @ Ps + Ps @ A + Qs) / max(
+        2 * np.linalg.norm(A) * np.linalg.norm(Ps) + np.linalg.norm(Qs), np.finfo(float).tiny))
+    if not all(e.ok for e in (eP, eQ, eL, eS)):
+        return CheckResult(name="Lyapunov certificate (16)", status="inconclusive",
+                           margin=float("nan"), numbers={"backward_residual": resid},
+                           method=_CERT_METHOD, detail="eigenvalues not isolated at 1024 bits")
+    lp_lo, lp_hi = float(eP.real[:, 0].min()), float(eP.real[:, 1].max())
+    lq_lo = float(eQ.real[:, 0].min())
+    lS_lo, lS_hi = float(eS.real[:, 0].max()), float(eS.real[:, 1].max())
+    lL_hi = float(eL.real[:, 1].max())
     if margin is None:
-        margin = 1e-6 * float(lq[0])
-    L = A.T @ Ps + Ps @ A
-    S = L + Qs
-    lS = float(np.linalg.eigvalsh(0.5 * (S + S.T))[-1])
-    lL = float(np.linalg.eigvalsh(0.5 * (L + L.T))[-1])
-    nA, nP, nQ = (float(np.linalg.norm(M, 2)) for M in (A, Ps, Qs))
-    tol_eig = _allowance(n, 2 * nA * nP, nQ)
-    tol_P = _allowance(n, nP)
-    resid = float(np.linalg.norm(S) / max(2 * np.linalg.norm(A) * np.linalg.norm(Ps)
-                                          + np.linalg.norm(Qs), np.finfo(float).tiny))
-    mu = -lL - tol_eig
+        margin = 1e-6 * lq_lo
+    mu = -lL_hi
     numbers: dict[str, Any] = {
-        "asymmetry": asym, "lambda_min_P": float(lp[0]), "lambda_max_P": float(lp[-1]),
-        "cond_P": float(lp[-1] / lp[0]) if lp[0] > 0 else float("inf"),
-        "lambda_min_Q": float(lq[0]), "lambda_max_S": lS, "lambda_max_ATP_PA": lL,
-        "rounding_allowance": tol_eig, "backward_residual": resid, "margin_requested": margin,
+        "asymmetry": asym, "lambda_min_P": lp_lo, "lambda_max_P": lp_hi,
+        "cond_P": lp_hi / lp_lo if lp_lo > 0 else float("inf"),
+        "lambda_min_Q": lq_lo, "lambda_max_S": lS_hi, "lambda_max_ATP_PA": lL_hi,
+        "backward_residual": resid, "margin_requested": margin,
+        "precision_bits": max(e.precision for e in (eP, eQ, eL, eS)),
     }
     problems = []
     if asym > sym_tol:
         problems.append(f"P is not symmetric (||P - P^T||/||P|| = {asym:.2e} > {sym_tol:.0e})")
-    if lq[0] <= margin:
-        problems.append(f"the slack margin {margin:g} is not below lambda_min(Q) = {lq[0]:.3e}")
-    definite = lp[0] > tol_P
-    decays = lS <= margin - tol_eig and mu > 0
-    fails = lp[0] < -tol_P or lS > margin + tol_eig
-    if problems or fails:
+    if lq_lo <= margin:
+        problems.append(f"the slack margin {margin:g} is not below lambda_min(Q) = {lq_lo:.3e}")
+    p_upper_min = float(eP.real[:, 1].min())
+    if problems or p_upper_min < 0 or lS_lo > margin:
         status = "violated"
         detail = "; ".join(problems + [
-            f"lambda_min(P) = {lp[0]:.3e}", f"lambda_max(A^T P + P A + Q) = {lS:.3e} "
-            f"vs margin {margin:g} (rounding allowance {tol_eig:.1e})"])
-    elif definite and decays:
+            f"lambda_min(P) <= {p_upper_min:.3e}", f"lambda_max(A^T P + P A + Q) >= "
+            f"{lS_lo:.3e} vs margin {margin:g}"])
+    elif lp_lo > 0 and lS_hi <= margin and mu > 0:
         status, detail = "holds", (
-            f"P > 0 (lambda_min {lp[0]:.3e}, cond {numbers['cond_P']:.2e}) and "
-            f"A^T P + P A + Q <= {margin:g} (lambda_max {lS:.3e}); backward residual of (16) "
-            f"{resid:.1e}")
+            f"P > 0 (lambda_min >= {lp_lo:.3e}, cond <= {numbers['cond_P']:.2e}) and "
+            f"A^T P + P A + Q <= {margin:.3g} (lambda_max <= {lS_hi:.3e}); backward residual "
+            f"of (16) {resid:.1e}")
     else:
         status, detail = "inconclusive", (
-            f"the tests are inside the rounding allowance: lambda_min(P) = {lp[0]:.3e} "
-            f"(allowance {tol_P:.1e}), lambda_max(S) = {lS:.3e} (allowance {tol_eig:.1e})")
+            f"lambda_min(P) >= {lp_lo:.3e}, lambda_max(A^T P + P A + Q) in [{lS_lo:.3e}, "
+            f"{lS_hi:.3e}] vs margin {margin:.3g}: the float64 solution's residual exceeds the "
+            "margin")
     return CheckResult(name="Lyapunov certificate (16)", status=status, margin=mu,
-                       numbers=numbers, method="float64 eigenvalues with rounding allowance",
-                       detail=detail)
+                       numbers=numbers, method=_CERT_METHOD, detail=detail)
+
+
+_CERT_METHOD = ("rigorous eigenvalue enclosures (ball arithmetic) of P, A^T P + P A + Q, "
+                "congruent to the coordinates of Q")
 
 
 @dataclass(frozen=True)
@@ -164,7 +187,7 @@ class LyapunovSolutions:
     relative_difference: float
 
 
-def lyapunov_lmi(A, Q, *, margin: float | None = None) -> LyapunovSolutions:
+def lyapunov_lmi(A, Q, *, margin: float | None = None, coordinates=None) -> LyapunovSolutions:
     """Solve (16) ``A^T P + P A + Q = 0`` as an LMI (cvxpy/Clarabel) and with SciPy.
 
     Parameters
@@ -175,6 +198,10 @@ def lyapunov_lmi(A, Q, *, margin: float | None = None) -> LyapunovSolutions:
         Symmetric positive definite.
     margin : float, optional
         Passed to :func:`check_lyapunov_certificate`.
+    coordinates : array_like, shape (n, n), optional
+        ``S`` of ``E = S E_S``: both problems are solved for ``S^-1 A S`` and ``S^T Q S`` (a
+        badly scaled normal form becomes well conditioned in a design's physical coordinates),
+        ``P = S^-T P_S S^-1`` is returned, and the certificates are re-checked in ``S``.
 
     Raises
     ------
@@ -184,16 +211,24 @@ def lyapunov_lmi(A, Q, *, margin: float | None = None) -> LyapunovSolutions:
     A = _square("A", A)
     n = A.shape[0]
     Q = _square("Q", Q, n)
+    S = np.eye(n) if coordinates is None else _square("coordinates", coordinates, n)
+    Si = np.linalg.inv(S)
     Qs = 0.5 * (Q + Q.T)
-    P_sp = sla.solve_continuous_lyapunov(A.T, -Qs)
-    P_sp = 0.5 * (P_sp + P_sp.T)
+    Ao, Qo = Si @ A @ S, S.T @ Qs @ S
+    Qo = 0.5 * (Qo + Qo.T)
+
+    def back(Po):
+        Pn = Si.T @ Po @ Si
+        return 0.5 * (Pn + Pn.T)
+
+    P_sp = back(sla.solve_continuous_lyapunov(Ao.T, -Qo))
     Pv = cp.Variable((n, n), symmetric=True)
-    scale = max(float(np.linalg.norm(Qs, 2)), np.finfo(float).tiny)
-    Lyap = A.T @ Pv + Pv @ A + Qs / scale
+    scale = max(float(np.linalg.norm(Qo, 2)), np.finfo(float).tiny)
+    Lyap = Ao.T @ Pv + Pv @ Ao + Qo / scale
     prob = cp.Problem(cp.Minimize(cp.trace(Pv)), [0.5 * (Lyap + Lyap.T) << 0, Pv >> 0])
     status = solve_sdp(prob)
-    P_lmi = None if Pv.value is None else scale * 0.5 * (Pv.value + Pv.value.T)
-    chk_sp = check_lyapunov_certificate(A, P_sp, Qs, margin=margin)
+    P_lmi = None if Pv.value is None else back(scale * np.asarray(Pv.value))
+    chk_sp = check_lyapunov_certificate(A, P_sp, Qs, margin=margin, coordinates=S)
     if P_lmi is None:
         chk_lmi = CheckResult(name="Lyapunov certificate (16), LMI", status="inconclusive",
                               margin=float("nan"), numbers={"sdp_status": status},
@@ -201,7 +236,7 @@ def lyapunov_lmi(A, Q, *, margin: float | None = None) -> LyapunovSolutions:
                               detail=f"the SDP returned no P (status {status})")
         rel = float("nan")
     else:
-        c = check_lyapunov_certificate(A, P_lmi, Qs, margin=margin)
+        c = check_lyapunov_certificate(A, P_lmi, Qs, margin=margin, coordinates=S)
         # a solver answer that fails its re-check says nothing about A: inconclusive
         st = "inconclusive" if c.status == "violated" else c.status
         pre = "the SDP's P fails the re-check: " if c.status == "violated" else ""
@@ -214,50 +249,74 @@ def lyapunov_lmi(A, Q, *, margin: float | None = None) -> LyapunovSolutions:
                              check_scipy=chk_sp, relative_difference=rel)
 
 
+def _spectrum_check(name: str, A, what: str, value, bound: float, margin_of, describe
+                    ) -> CheckResult:
+    """A test ``value(eigenvalue) < bound`` for every eigenvalue, on rigorous enclosures."""
+    A = _square("A", A)
+    enc = enclose_eigenvalues(A)
+    w = enc.midpoints
+    order = np.argsort(-np.abs(w)) if what == "modulus" else np.argsort(-w.real)
+    worst = ", ".join(f"{z:.6g}" for z in w[order][:3])
+    numbers: dict[str, Any] = {"eigenvalues": w[order], "precision_bits": enc.precision}
+    if not enc.ok:
+        return CheckResult(name=name, status="inconclusive", margin=float("nan"),
+                           numbers=numbers, method=_SPECTRUM_METHOD,
+                           detail="the eigenvalues could not be isolated at 1024 bits")
+    lo, hi = value(enc)
+    top_hi, top_lo = float(hi.max(initial=-np.inf)), float(lo.max(initial=-np.inf))
+    status = ("holds" if top_hi < bound else "violated" if top_lo > bound else "inconclusive")
+    numbers |= {f"max_{what}_upper": top_hi, f"max_{what}_lower": top_lo}
+    return CheckResult(name=name, status=status, margin=margin_of(top_hi), numbers=numbers,
+                       method=_SPECTRUM_METHOD,
+                       detail=describe(top_lo, top_hi) + f"; extreme eigenvalues {worst}")
+
+
+_SPECTRUM_METHOD = "rigorous eigenvalue enclosures (python-flint acb_mat.eig, ball arithmetic)"
+
+
 def hurwitz(A, *, margin: float = 0.0) -> CheckResult:
     """Are all eigenvalues of ``A`` left of ``-margin``? (``A_bar`` is Hurwitz by design.)
 
-    ``CheckResult.margin = -max Re(lambda) - margin``; inside the rounding allowance
-    ``4 n eps ||A||`` the result is inconclusive. Eigenvalues of non-normal matrices can be far
-    more sensitive than that, so ``holds`` also needs a Lyapunov certificate of
-    ``A + margin I`` after exact diagonal balancing (``P`` from SciPy with ``Q = I``,
-    re-checked by :func:`check_lyapunov_certificate`); without one the result is inconclusive.
+    Decided on rigorous enclosures of the eigenvalues of the float64 matrix
+    (:func:`~adaug.verify.spectrum.enclose_eigenvalues`): ``holds`` when every real part is
+    provably below ``-margin``, ``violated`` when one is provably above.
+    ``CheckResult.margin = -max Re(lambda) - margin`` (upper bound of the real parts).
 
     Raises
     ------
     DimensionError
         When ``A`` is not square.
     """
-    A = _square("A", A)
-    n = A.shape[0]
-    w = np.linalg.eigvals(A) if n else np.zeros(0, dtype=complex)
-    top = float(np.max(w.real)) if n else -np.inf
-    m = -top - margin
-    tol = _allowance(n, float(np.linalg.norm(A, 2)) if n else 0.0)
-    status = "holds" if m > tol else ("violated" if m < -tol else "inconclusive")
-    order = np.argsort(-w.real)
-    worst = ", ".join(f"{z:.4g}" for z in w[order][:3])
-    detail = f"max Re(lambda) = {top:.4g} vs -{margin:g}; rightmost eigenvalues {worst}"
-    cert = None
-    if status == "holds" and n:
-        # balance first: a diagonal similarity by powers of two is exact in floating point,
-        # so a certificate of the balanced matrix certifies A (P_A = D^-T P D^-1), and it is
-        # far better conditioned for lightly damped, badly scaled matrices
-        Am, _ = sla.matrix_balance(A + margin * np.eye(n), permute=False)
-        P = sla.solve_continuous_lyapunov(Am.T, -np.eye(n))
-        cert = check_lyapunov_certificate(Am, 0.5 * (P + P.T), np.eye(n))
-        if cert.status != "holds":
-            status = "inconclusive"
-            detail += f"; but no Lyapunov certificate of A + {margin:g} I: {cert.detail}"
-        else:
-            detail += "; Lyapunov certificate re-checked"
-    return CheckResult(
-        name="Hurwitz", status=status, margin=m,
-        numbers={"eigenvalues": w[order], "max_real_part": top, "margin_requested": margin,
-                 "rounding_allowance": tol,
-                 "lyapunov": None if cert is None else cert.numbers},
-        method="numpy eigenvalues + Lyapunov certificate (float64, re-checked)",
-        detail=detail)
+    def real(enc):
+        return enc.real[:, 0], enc.real[:, 1]
+
+    out = _spectrum_check(
+        "Hurwitz", A, "real_part", real, -margin, lambda top: -top - margin,
+        lambda lo, hi: f"max Re(lambda) in [{lo:.6g}, {hi:.6g}] vs -{margin:g}")
+    out.numbers["max_real_part"] = out.numbers.get("max_real_part_upper", float("nan"))
+    return out
+
+
+def schur(A, *, margin: float = 0.0) -> CheckResult:
+    """Are all eigenvalues of the one-sample matrix ``A`` inside ``|z| < 1 - margin``?
+
+    Decided on rigorous enclosures (as :func:`hurwitz`): ``holds`` when the spectral radius is
+    provably below ``1 - margin``. ``CheckResult.margin = 1 - margin - rho(A)`` (upper bound
+    of ``rho``).
+
+    Raises
+    ------
+    DimensionError
+        When ``A`` is not square.
+    """
+    def modulus(enc):
+        return enc.modulus[:, 0], enc.modulus[:, 1]
+
+    out = _spectrum_check(
+        "Schur stable", A, "modulus", modulus, 1.0 - margin, lambda top: 1.0 - margin - top,
+        lambda lo, hi: f"spectral radius in [{lo:.10g}, {hi:.10g}] vs {1 - margin:g}")
+    out.numbers["spectral_radius"] = out.numbers.get("max_modulus_upper", float("nan"))
+    return out
 
 
 def observable(A, C, *, state_names=None, rtol: float = 1e-9) -> CheckResult:

@@ -5,7 +5,8 @@ The estimate follows the standard sigma-modification argument, for the output la
 ``E``, so the observer error is not part of it). Write ``u_nn - Delta_1 = M~^T s + d`` with
 ``M~ = M_hat - M``, ``s = sigma(N^T eta) in (0, 1)^n_h`` and ``|d| <= dbar = 2 sqrt(n_h) Mbar +
 eps*`` (``Mbar`` a bound of the ideal weights and ``eps*`` the reconstruction error of
-Theorem 1). With ``V = E^T P E + M~^T M~ / Gamma_M``, the error dynamics (14), the law (22)
+Theorem 1). With ``V = E^T P E + M~^T M~ / Gamma_M``, the error dynamics (14) (with u_dc: (25),
+``E`` then ``(E, x_dc)`` and ``P`` that of ``L``), the law (22)
 and Assumption 3 for ``x = x_l - E`` (``||Delta_2|| <= gamma_1 ||E|| + gamma_1 X_l + gamma_2``,
 ``X_l`` a bound of the reference-model state)::
 
@@ -66,8 +67,9 @@ def ultimate_bound(design, *, M_bar: float, eps_star: float, y_c_max: float,
     P, Q = design.P, design.Q
     lam_P = np.linalg.eigvalsh(0.5 * (P + P.T))
     lam_Q = float(np.linalg.eigvalsh(0.5 * (Q + Q.T)).min())
-    Pb = float(np.linalg.norm(P @ ref.bbar))
-    PB = float(np.linalg.norm(P @ ref.B_unmatched, 2)) if ref.B_unmatched.size else 0.0
+    Pb = float(np.linalg.norm(design.adaptation_vector))
+    B = design.B_error_unmatched
+    PB = float(np.linalg.norm(P @ B, 2)) if B.size else 0.0
     X_l = reference_state_gain(ref.Abar, ref.bbar_r) * y_c_max
     dbar = 2 * np.sqrt(nn.n_hidden) * M_bar + eps_star
     lam = lam_Q - 2 * PB * gamma1

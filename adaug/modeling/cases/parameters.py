@@ -298,15 +298,18 @@ CHOICES: dict[str, dict[str, Choice]] = {
         # outputs without encoders against 32 steps per sample, every closed-loop run of the
         # case's scenarios, tests/test_sim_scenarios.py) stays below 0.1 encoder quantum.
         "torsional_substeps": Choice(2, "1", "RK4 steps per sample (0.5 ms) of the torsional "
-                                     "truth models: error <= 0.06 quantum in every closed-loop "
-                                     "run (1 step: 0.13; 4 steps: 0.01); the open-loop run under "
+                                     "truth models: error <= 0.024 quantum in every closed-loop "
+                                     "run (1 step: 0.14; 4 steps: 0.006; measured 2026-12-16); "
+                                     "the open-loop run under "
                                      "V_d, which no encoder reads, 0.48 quantum = 1.9e-4 rad; "
                                      "h*lambda <= 0.04 (friction slope ~72 1/s, flexible modes "
                                      "<= 31 rad/s)"),
-        "cart_substeps": Choice(2, "1", "RK4 steps per sample (0.5 ms) of the cart truth "
-                                "model: error <= 0.02 quantum in every run (1 step: 0.43; 4 "
-                                "steps: 0.002); h*lambda <= 0.4 for the friction slope "
-                                "~780 1/s"),
+        "cart_substeps": Choice(4, "1", "RK4 steps per sample (0.25 ms) of the cart truth "
+                                "model: error <= 0.095 quantum in every closed-loop run, the "
+                                "worst the adaptive square-wave run 6 s after the command "
+                                "falls (2 steps: 0.33 there; measured 2026-12-16 with the "
+                                "sampled-data observer); h*lambda <= 0.2 for the friction "
+                                "slope ~780 1/s"),
         "torsional_square_period": Choice(20.0, "s", "the paper's '20 Hz' square wave cannot be "
                                           "right for a 3 rad/s loop (it would not move); read "
                                           "as a 20 s period, 10 s per level, several settling "
@@ -354,9 +357,6 @@ CHOICES: dict[str, dict[str, Choice]] = {
         "fault_weight_factor": Choice(3.0, "1", "pass criterion: peak ||M|| + ||N||_F <= 3 x "
                                       "max(fault-free peak, initial norm): sigma-modification "
                                       "keeps the weights in a bounded set"),
-        "T_lambda_max": Choice(1.0, "1", "a design's sample time must satisfy T |lambda| <= 1 "
-                               "for the fastest eigenvalue of Abar and of the observer: at "
-                               "least one sample per time constant of the fastest mode"),
         "torsional_square_low": Choice(0.0, "deg", "the 20 deg square wave read as levels 0 and "
                                        "20 deg (a step of 20 deg from rest), not +-20 deg: the "
                                        "paper says '20 deg' and Fig. 4 starts from rest"),
