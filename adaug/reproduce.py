@@ -84,7 +84,7 @@ def reproduce(out: Path, *, progress: bool = True) -> tuple[dict, str]:
     write_atomic(out / "faults.json", json.dumps(fault_rows, indent=2, default=str))
     summary = {"out": str(out), "report": str(out / "report.md"), "cases": list(CASE_NAMES),
                "paper_check": {"agree": sum(c.agrees for c in claims), "total": len(claims)},
-               "simulation": {"passed": sim_summary["passed"], "total": sim_summary["total"]},
+               "simulation": {k: v for k, v in sim_summary.items() if k != "scenarios"},
                "verify": {n: all_required_hold(c) for n, c in verified.items()},
                "faults": {k: {"passed": sum(r["passed"] for r in v[1:]), "total": len(v) - 1}
                           for k, v in fault_rows.items()},
@@ -92,8 +92,9 @@ def reproduce(out: Path, *, progress: bool = True) -> tuple[dict, str]:
     text = (f"wrote {out / 'report.md'} and {out / 'derivations.json'}\n"
             f"reproduced: modeling of {', '.join(CASE_NAMES)}; paper audit "
             f"({sum(c.agrees for c in claims)} of {len(claims)} claims agree); simulation of "
-            f"the experiments ({sim_summary['passed']} of {sim_summary['total']} claims "
-            "reproduce); assumption checks: " + ", ".join(
+            f"the experiments ({sim_summary['paper_passed']} of {sim_summary['paper_total']} "
+            f"claims reproduce; the NN beats its frozen self in {sim_summary['ablation_passed']} "
+            f"of {sim_summary['ablation_total']} ablations); assumption checks: " + ", ".join(
                 f"{n} {'hold' if all_required_hold(c) else 'do NOT all hold'}"
                 for n, c in verified.items()) + "\n"
             + (f"not in this version: {'; '.join(NOT_YET)}" if NOT_YET else ""))

@@ -82,7 +82,9 @@ def test_reproduce_writes_report(tmp_path, capsys):
     assert "cart-typos" in report
     assert set(json.loads((tmp_path / "r" / "derivations.json").read_text())) == set(CASE_NAMES)
     sim = json.loads((tmp_path / "r" / "simulation.json").read_text())
-    assert summary["simulation"] == {"passed": sim["passed"], "total": sim["total"]}
+    assert summary["simulation"] == {k: v for k, v in sim.items() if k != "scenarios"}
+    assert summary["simulation"]["paper_total"] == 13  # the claims of Figs. 4-13
+    assert summary["simulation"]["ablation_total"] == 4  # one per torsional experiment
     assert summary["paper_check"]["total"] == 22
     assert summary["not_yet_reproduced"] == []
 

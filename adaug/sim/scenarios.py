@@ -598,7 +598,10 @@ def simulation_report(out: str | Path, *, progress: bool = True) -> tuple[list[s
         cells = [f"{scn.case} / {scn.name}", c.claim, meas, c.required,
                  "pass" if c.passed else "**fail**", c.reason]
         md.append("| " + " | ".join(x.replace("|", "\\|") for x in cells) + " |")
-    return md + [""], {"passed": n_pass, "total": len(rows), "scenarios": summary}
+    kinds = {k: [c for _, c in rows if c.kind == k] for k in ("paper", "ablation")}
+    counts = {f"{k}_{w}": (sum(c.passed for c in v) if w == "passed" else len(v))
+              for k, v in kinds.items() for w in ("passed", "total")}
+    return md + [""], {"passed": n_pass, "total": len(rows), **counts, "scenarios": summary}
 
 
 def run_summary_metric(scn: Scenario) -> tuple[str, str, float]:
