@@ -1,7 +1,8 @@
 """The ``adaug`` command.
 
 Each verb is a function ``(args) -> (data, text)``: ``--json`` prints ``data`` as one JSON
-object, otherwise ``text`` is printed. Errors raised on purpose (:class:`AdaugError`) become
+object, otherwise ``text`` is printed. Each verb imports what it needs inside its function, so
+that ``adaug --help`` and ``adaug cases`` start without loading CasADi, cvxpy or matplotlib. Errors raised on purpose (:class:`AdaugError`) become
 one line on stderr and exit status 2; ``--debug`` shows the traceback instead.
 """
 
@@ -27,7 +28,7 @@ RUN_MODES = ("adaptive", "nn-frozen", "linear", "open")
 
 # ----------------------------------------------------------------------------- verbs
 def _cases(args: argparse.Namespace) -> tuple[object, str]:
-    from adaug.modeling.cases import CASE_NAMES, get_case
+    from adaug.paper import CASE_NAMES, get_case
 
     rows = [{"name": n, "title": get_case(n).title, "section": get_case(n).section}
             for n in CASE_NAMES]
@@ -36,29 +37,28 @@ def _cases(args: argparse.Namespace) -> tuple[object, str]:
 
 
 def _derive(args: argparse.Namespace) -> tuple[object, str]:
-    from adaug.modeling.cases.report import derive, derive_text
+    from adaug.paper.derive import derive, derive_text
 
     d = derive(args.case)
     return d, derive_text(d)
 
 
 def _design(args: argparse.Namespace) -> tuple[object, str]:
-    from adaug.synthesis.report import design_report, design_text
+    from adaug.paper.designs import design_report
+    from adaug.synthesis.report import design_text
 
     d = design_report(args.case, args.variant)
     return d, design_text(d)
 
 
 def _verify(args: argparse.Namespace) -> tuple[object, str]:
-    from adaug.synthesis.design import design_for_case
-    from adaug.verify.design_checks import all_required_hold, verify_case, verify_text
+    from adaug.paper.designs import design_for_case
+    from adaug.paper.verify import verify_case
 
     checks = verify_case(args.case, design_for_case(args.case, args.variant))
-    ok = all_required_hold(checks)
-    args.exit_status = 0 if ok else 1
-    data = {"case": args.case, "variant": args.variant, "all_required_hold": ok,
-            "checks": [c.as_dict() | {"required": req} for c, req in checks]}
-    return data, verify_text(args.case + (f" ({args.variant})" if args.variant else ""), checks)
+    args.exit_status = 0 if checks.all_required_hold else 1
+    data = {"case": args.case, "variant": args.variant} | checks.to_json()
+    return data, checks.text()
 
 
 def _progress_bar(what: str, width: int = 30) -> Callable[[int, int], None]:
@@ -73,7 +73,8 @@ def _progress_bar(what: str, width: int = 30) -> Callable[[int, int], None]:
 
 def _montecarlo(args: argparse.Namespace) -> tuple[object, str]:
     from adaug.io import check_writable_dir
-    from adaug.sim.montecarlo import parse_spec, require_parquet, run_campaign
+    from adaug.paper.campaigns import run_campaign
+    from adaug.sim.montecarlo import parse_spec, require_parquet
 
     specs = [parse_spec(x) for x in args.spec or ()]  # bad text fails before the runs
     out = Path(args.out)
@@ -104,7 +105,7 @@ def _montecarlo(args: argparse.Namespace) -> tuple[object, str]:
 
 
 def _paper_check(args: argparse.Namespace) -> tuple[object, str]:
-    from adaug.verify.paper_check import paper_check, paper_check_text
+    from adaug.paper.audit import paper_check, paper_check_text
 
     claims = paper_check()
     return [c.as_dict() for c in claims], paper_check_text(claims)
@@ -112,22 +113,17 @@ def _paper_check(args: argparse.Namespace) -> tuple[object, str]:
 
 def _run(args: argparse.Namespace) -> tuple[object, str]:
     from adaug.io import check_writable_dir
-    from adaug.sim.scenarios import get_scenario, run_scenario, scenario_text
+    from adaug.paper.faults import check_faults
+    from adaug.paper.scenarios import get_scenario, run_scenario, scenario_text
 
     scn = get_scenario(args.case, args.scenario)
-    if args.fault:
-        from adaug.sim.faults import check_faults, run_scenario_with_faults
-
-        faults = check_faults(args.fault, args.case)
+    faults = check_faults(args.fault or (), args.case)
+    if args.seed is not None and not faults:
+        raise AdaugError("--seed sets the random sequences of --fault (noise, jitter, "
+                         "nn-init); without a fault the run is deterministic and takes no "
+                         "seed")
     check_writable_dir(Path(args.out))
-    if args.fault:
-        sr = run_scenario_with_faults(scn, faults, args.mode, seed=args.seed)
-    else:
-        if args.seed is not None:
-            raise AdaugError("--seed sets the random sequences of --fault (noise, jitter, "
-                             "nn-init); without a fault the run is deterministic and takes no "
-                             "seed")
-        sr = run_scenario(scn, args.mode)
+    sr = run_scenario(scn, args.mode, faults=faults, seed=args.seed)
     files = sr.save(Path(args.out))
     data = sr.as_dict()
     data["files"] = {k: str(v) for k, v in files.items()}
@@ -135,15 +131,15 @@ def _run(args: argparse.Namespace) -> tuple[object, str]:
 
 
 def _reproduce(args: argparse.Namespace) -> tuple[object, str]:
-    from adaug.reproduce import reproduce
+    from adaug.paper.reproduce import reproduce
 
     return reproduce(Path(args.out), progress=not args.json)
 
 
 def _export_fmu(args: argparse.Namespace) -> tuple[object, str]:
-    from adaug.sim.fmu import export_fmu
+    from adaug.paper.exports import export_case_fmu
 
-    e = export_fmu(args.case, Path(args.output), what=args.what, fmi=args.fmi)
+    e = export_case_fmu(args.case, Path(args.output), what=args.what, fmi=args.fmi)
     text = (f"wrote {e.path} ({e.size} bytes): FMI {e.fmi}.0 Co-Simulation, {e.what} of "
             f"{e.case}, model identifier {e.identifier}\n"
             + "  " + ", ".join(f"{n} (vr {vr})" for n, vr in e.variables.items()))
@@ -151,9 +147,11 @@ def _export_fmu(args: argparse.Namespace) -> tuple[object, str]:
 
 
 def _codegen(args: argparse.Namespace) -> tuple[object, str]:
-    from adaug.sim.codegen_c import write_controller_code
+    from adaug.export.c_code import write_controller_code
+    from adaug.paper.exports import case_controller_code
 
-    code, paths = write_controller_code(args.case, Path(args.output))
+    code = case_controller_code(args.case)
+    paths = write_controller_code(code, Path(args.output))
     data = code.as_dict() | {"paths": [str(p) for p in paths]}
     text = (f"wrote {', '.join(str(p) for p in paths)}: {code.prefix}_init/_step/_reset, "
             f"T = {code.T:g} s, measured outputs {', '.join(code.output_names)}")
@@ -170,7 +168,7 @@ def _add(sub, name: str, handler: Handler, help: str, *, json_flag: bool = True)
 
 
 def _case_argument(p: argparse.ArgumentParser) -> None:
-    from adaug.modeling.cases.registry import CASE_NAMES
+    from adaug.paper.cases import CASE_NAMES
 
     p.add_argument("case", choices=CASE_NAMES, metavar="CASE",
                    help=f"one of {', '.join(CASE_NAMES)}")
@@ -255,7 +253,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="inject a fault (repeatable): noise, quantisation, saturation, "
                         "rate-limit, delay, jitter, dropout, mass-step, nn-init, gate; the "
                         "default value is CHOICES['simulation']['fault_*'] (see "
-                        "adaug.sim.faults)")
+                        "adaug.paper.faults)")
     p = _add(sub, "export-fmu", _export_fmu,
              "export a case as an FMI 2.0/3.0 Co-Simulation FMU (closed loop or controller), "
              "with its C sources")

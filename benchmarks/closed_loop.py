@@ -33,10 +33,9 @@ import time
 
 import numpy as np
 
-from adaug.modeling.cases import get_case
+from adaug.paper import case_substeps, design_for_case, get_case
 from adaug.sim.augmented import controller_step_numpy
-from adaug.sim.design_loop import case_substeps, design_simulator
-from adaug.synthesis.design import design_for_case
+from adaug.sim.design_loop import design_simulator
 
 CASE = "torsional-bottom"
 SUBSTEPS = case_substeps(CASE)  # RK4 steps per sample, as adaug run simulates the case
@@ -245,7 +244,7 @@ def fmpy_run(ctx, seconds: float):
     """The exported closed-loop co-simulation FMU (FMI 2.0) stepped by ``fmpy.simulate_fmu``."""
     from fmpy import simulate_fmu
 
-    from adaug.sim.fmu import export_fmu
+    from adaug.paper.exports import export_case_fmu
 
     T = ctx["design"].T
     n = int(round(seconds / T)) + 1
@@ -253,7 +252,7 @@ def fmpy_run(ctx, seconds: float):
     sig = np.zeros(n, dtype=[("time", float), ("y_c", float), ("d", float)])
     sig["time"], sig["y_c"] = t, command(t)[:, 0]
     with tempfile.TemporaryDirectory() as tmp:
-        path = export_fmu(CASE, f"{tmp}/loop.fmu", what="closed-loop", fmi=2).path
+        path = export_case_fmu(CASE, f"{tmp}/loop.fmu", what="closed-loop", fmi=2).path
         t0 = time.perf_counter()
         res = simulate_fmu(str(path), stop_time=(n - 1) * T, output_interval=T, input=sig,
                            output=["y"])

@@ -19,8 +19,9 @@ import sys
 import tempfile
 from pathlib import Path
 
-from adaug.modeling.cases import CASE_NAMES
-from adaug.sim.codegen_c import write_controller_code
+from adaug.export.c_code import write_controller_code
+from adaug.paper import CASE_NAMES
+from adaug.paper.exports import case_controller_code
 
 HARNESS = r"""
 #define _POSIX_C_SOURCE 199309L
@@ -60,7 +61,8 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         for case in CASE_NAMES:
             d = Path(tmp) / case
-            code, _ = write_controller_code(case, d)
+            code = case_controller_code(case)
+            write_controller_code(code, d)
             P = code.prefix
             (d / "bench.c").write_text(HARNESS.replace("@PU@", P.upper()).replace("@P@", P))
             flags = shlex.split(a.flags)

@@ -16,8 +16,8 @@ import json
 import sys
 import time
 
-from adaug.sim.montecarlo import run_campaign
-from adaug.sim.scenarios import get_scenario
+from adaug.paper.campaigns import run_campaign
+from adaug.paper.scenarios import get_scenario
 
 CASE, SCENARIO = "torsional-bottom", "tracking"
 

@@ -29,11 +29,11 @@ from adaug.errors import (
     UnobservableError,
 )
 from adaug.modeling import Parameter, ParameterSet, SymbolicPlant
-from adaug.modeling.cases import get_case
 from adaug.modeling.linear_normal_form import LinearNormalForm
 from adaug.modeling.relative_degree import relative_degree
+from adaug.paper import design_for_case, get_case
 from adaug.synthesis import LinearController, PoleRegion, lmi_observer_gain
-from adaug.synthesis.design import augmented_design, design_for_case
+from adaug.synthesis.design import augmented_design
 from adaug.synthesis.nn import NNSettings
 from adaug.synthesis.poles import spectrum_distance
 
@@ -178,13 +178,13 @@ def _x0_mismatch():
 
 
 def _unknown_scenario_case():
-    from adaug.sim.scenarios import get_scenario
+    from adaug.paper.scenarios import get_scenario
 
     get_scenario("crane", "tracking")
 
 
 def _unknown_mode():
-    from adaug.sim.faults import simulate_faults
+    from adaug.paper.faults import simulate_faults
 
     simulate_faults(CASE, "tracking", (), t_final=0.01, mode="fast")
 

@@ -7,7 +7,7 @@ import sys
 import pytest
 
 from adaug.cli import main
-from adaug.modeling.cases import CASE_NAMES
+from adaug.paper import CASE_NAMES
 
 
 def run(*args):

@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+from adaug.export.c_code import write_controller_code
+from adaug.paper.exports import case_controller_code, case_loop
 from adaug.sim import Simulator, find_compiler
-from adaug.sim.codegen_c import controller_code, write_controller_code
-from adaug.sim.fmu import case_loop
 
 CASE = "cart-pendulum"
 P = "adaug_cart_pendulum"
@@ -90,7 +90,8 @@ def _run(cmd):
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
     folder = tmp_path_factory.mktemp("codegen")
-    code, paths = write_controller_code(CASE, folder)
+    code = case_controller_code(CASE)
+    paths = write_controller_code(code, folder)
     (folder / "main.c").write_text(HARNESS)
     cc = find_compiler()
     obj = folder / f"{P}.o"
@@ -162,4 +163,4 @@ def test_unknown_case_is_refused():
     from adaug.errors import UnknownNameError
 
     with pytest.raises(UnknownNameError, match="unknown design case"):
-        controller_code("pendulum")
+        case_controller_code("pendulum")

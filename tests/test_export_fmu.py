@@ -1,7 +1,7 @@
 """FMI 2.0 / 3.0 Co-Simulation FMUs of the cart-pendulum case (the smallest controller).
 
 The FMUs run the CasADi-generated C of the same sample function the native simulation
-compiles (:func:`adaug.sim.fmu.case_loop`), so their outputs are compared with
+compiles (:func:`adaug.paper.exports.case_loop`), so their outputs are compared with
 :meth:`Simulator.run` to 1e-9 (they agree to the last bit on x86-64: same operations in the
 same order, no FMA contraction without ``-march``). The plant of the controller-FMU test is
 the same RK4 flow evaluated by CasADi in Python.
@@ -22,9 +22,10 @@ from fmpy.validation import validate_fmu
 from numpy.testing import assert_allclose
 
 from adaug.errors import UnknownNameError
-from adaug.modeling.cases import get_case
+from adaug.export.fmu import ExportError
+from adaug.paper import get_case
+from adaug.paper.exports import case_fmu_model, case_loop, export_case_fmu
 from adaug.sim import Simulator, find_compiler, plant_function, rk4_step
-from adaug.sim.fmu import ExportError, case_loop, export_fmu, fmu_model
 
 CASE = "cart-pendulum"
 TOL = 1e-9
@@ -41,7 +42,7 @@ def loop_sc():
 @pytest.fixture(scope="module")
 def fmus(tmp_path_factory):
     folder = tmp_path_factory.mktemp("fmus")
-    return {(w, f): export_fmu(CASE, folder / f"{w}_{f}.fmu", what=w, fmi=f) for w, f in KINDS}
+    return {(w, f): export_case_fmu(CASE, folder / f"{w}_{f}.fmu", what=w, fmi=f) for w, f in KINDS}
 
 
 @pytest.fixture(scope="module")
@@ -156,27 +157,27 @@ def test_model_description_keeps_the_contract(fmus, loop_sc, what, fmi):
 
 def test_direct_dependencies_are_structural():
     """Declared dependencies follow the feedthrough ``d_c`` of the linear controller (7)."""
-    cl = fmu_model(CASE, "closed-loop")
+    cl = case_fmu_model(CASE, "closed-loop")
     vr = {v.name: v.vr for v in cl.reals}
     # y and y_l are functions of the state; the cart controller is strictly proper (d_c = 0),
     # so the command reaches u only one sample later (through x_c and the reference model)
     assert cl.dependencies[vr["y[1]"]] == () and cl.dependencies[vr["y_l[2]"]] == ()
     assert cl.dependencies[vr["u"]] == ()
-    ctl = fmu_model(CASE, "controller")
+    ctl = case_fmu_model(CASE, "controller")
     vr = {v.name: v.vr for v in ctl.reals}
     assert ctl.dependencies[vr["u"]] == (vr["x"], vr["theta"])  # through the NN input eta
-    tb = fmu_model("torsional-bottom", "closed-loop")  # d_c = 0.67: y_c reaches u at once
+    tb = case_fmu_model("torsional-bottom", "closed-loop")  # d_c = 0.67: y_c reaches u at once
     vr = {v.name: v.vr for v in tb.reals}
     assert tb.dependencies[vr["u"]] == (vr["y_c"],) and tb.dependencies[vr["y"]] == ()
 
 
 def test_unknown_kind_version_or_name_is_refused(tmp_path):
     with pytest.raises(UnknownNameError, match="closed-loop, controller"):
-        export_fmu(CASE, tmp_path / "a.fmu", what="plant")
+        export_case_fmu(CASE, tmp_path / "a.fmu", what="plant")
     with pytest.raises(ExportError, match="use 2 or 3"):
-        export_fmu(CASE, tmp_path / "a.fmu", fmi=1)
+        export_case_fmu(CASE, tmp_path / "a.fmu", fmi=1)
     with pytest.raises(ExportError, match=r"must end in \.fmu"):
-        export_fmu(CASE, tmp_path / "a.zip")
+        export_case_fmu(CASE, tmp_path / "a.zip")
     assert not list(tmp_path.iterdir())
 
 
@@ -352,7 +353,7 @@ def test_fmpy_compile_rebuilds_the_binary_from_the_listed_sources(fmus, tmp_path
 def test_direct_feedthrough_of_the_command_torsional_bottom(tmp_path):
     """torsional-bottom has d_c = 0.67: u at t_k sees the command set at t_k (FMI 2)."""
     loop, sc = case_loop("torsional-bottom")
-    path = export_fmu("torsional-bottom", tmp_path / "tb.fmu", what="closed-loop", fmi=2).path
+    path = export_case_fmu("torsional-bottom", tmp_path / "tb.fmu", what="closed-loop", fmi=2).path
     assert validate_fmu(str(path)) == []
     n = 300
     k = np.arange(n)

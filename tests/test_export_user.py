@@ -6,8 +6,8 @@ from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
 from adaug.errors import ExportError
+from adaug.export.fmu import export_fmu
 from adaug.sim.design_loop import simulate_design
-from adaug.sim.fmu import export_fmu
 from adaug.synthesis import NNSettings, augmented_design
 from adaug.synthesis.controller import LinearController
 
@@ -15,7 +15,7 @@ from adaug.synthesis.controller import LinearController
 @pytest.fixture(scope="module")
 def user():
     # the model of torsional-bottom with its truth plant, assembled through the public API
-    from adaug.modeling.cases import get_case
+    from adaug.paper import get_case
 
     case = get_case("torsional-bottom")
     model = case.model
@@ -41,5 +41,6 @@ def test_user_design_needs_its_plant(user, tmp_path):
     design, _ = user
     with pytest.raises(ExportError, match="needs its plant"):
         export_fmu(design, tmp_path / "x.fmu")
-    with pytest.raises(ExportError, match="goes with a design"):
+    with pytest.raises(ExportError, match=r"expected an AugmentedDesign to export; found str "
+                                          r"'cart-pendulum'.*adaug.paper.export_case_fmu"):
         export_fmu("cart-pendulum", tmp_path / "x.fmu", plant=user[1])

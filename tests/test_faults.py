@@ -10,8 +10,8 @@ import pytest
 
 from adaug.cli import main
 from adaug.errors import ParameterError, UnknownNameError
-from adaug.modeling.cases import CHOICES
-from adaug.sim.faults import (
+from adaug.paper import CHOICES
+from adaug.paper.faults import (
     FAULT_NAMES,
     Fault,
     default_value,
@@ -80,7 +80,7 @@ def test_encoder_quanta_are_the_stated_resolutions():
 
 
 def test_fault_free_wrapper_is_the_plain_loop(runs):
-    from adaug.sim.scenarios import get_scenario, simulate_run
+    from adaug.paper.scenarios import get_scenario, simulate_run
 
     scn = get_scenario(CASE, SCN)
     plain = simulate_run(scn, scn.runs[0], t_final=T_END, encoders=False)
@@ -171,10 +171,10 @@ def test_cli_run_with_faults(tmp_path, capsys):
 
 
 def test_reproduce_fault_section():
-    from adaug.reproduce import FAULT_RUNS, _fault_section
+    from adaug.paper.reproduce import FAULT_RUNS, _fault_section
 
     md, rows = _fault_section(False)
-    assert md[0] == "## Faults (adaug.sim.faults)"
+    assert md[0] == "## Faults (adaug.paper.faults)"
     assert set(rows) == {f"{c}/{s}" for c, s in FAULT_RUNS}
     for r in rows.values():
         assert [x["fault"] for x in r] == ["none", *FAULT_NAMES] and r[0]["passed"]
@@ -200,8 +200,8 @@ def test_a_scenario_with_another_design():
     passed explicitly gives the run of the default; a design reading other outputs is refused
     with the reason."""
     from adaug.errors import DimensionError
-    from adaug.sim.faults import simulate_faults
-    from adaug.synthesis.design import design_for_case
+    from adaug.paper import design_for_case
+    from adaug.paper.faults import simulate_faults
 
     own = simulate_faults("torsional-bottom", "tracking", ["quantisation"], t_final=2.0)
     again = simulate_faults("torsional-bottom", "tracking", ["quantisation"], t_final=2.0,

@@ -6,10 +6,10 @@ import pytest
 import sympy as sp
 
 from adaug.modeling import factor, linearize, normal_form, rigid_body_model
-from adaug.modeling.cases import STATED, get_case, identify_torsional
-from adaug.modeling.cases.parameters import STATED_MATRICES
 from adaug.modeling.friction import stribeck, tooth_ripple
 from adaug.modeling.symbolic import is_identically_zero
+from adaug.paper import STATED, get_case, identify_torsional
+from adaug.paper.parameters import STATED_MATRICES
 
 TF28_KEYS = ["K_a", "c", "zeta_z1", "omega_z1", "zeta_z2", "omega_z2", "zeta_p1", "omega_p1",
              "zeta_p2", "omega_p2"]

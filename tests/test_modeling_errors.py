@@ -18,7 +18,7 @@ from adaug.modeling import (
     low_frequency_gain,
     rigid_body_model,
 )
-from adaug.modeling.cases import get_case
+from adaug.paper import get_case
 
 x, v, a, u = sp.symbols("x v a u", real=True)
 k = sp.Symbol("k", positive=True)

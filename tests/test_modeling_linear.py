@@ -204,7 +204,7 @@ def test_linear_normal_form_errors():
     A = np.diag([-1.0, -2.0])
     with pytest.raises(NormalFormError, match="orthogonal to b"):
         LinearNormalForm.from_statespace(A, [1.0, 1.0], [1.0, 0.0], z_rows=[[1.0, 0.0]])
-    with pytest.raises(DimensionError, match="expected shape"):
+    with pytest.raises(DimensionError, match="incompatible dimensions of"):
         LinearNormalForm.from_statespace(A, [1.0, 1.0, 1.0], [1.0, 0.0])
 
 

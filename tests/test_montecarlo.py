@@ -9,7 +9,8 @@ import pytest
 
 from adaug.cli import main
 from adaug.errors import DimensionError, ParameterError
-from adaug.sim.montecarlo import parse_spec, parse_spread, run_campaign
+from adaug.paper.campaigns import run_campaign
+from adaug.sim.montecarlo import parse_spec, parse_spread
 
 # 11 s: the first level's settled window (5-10 s) is inside the horizon, so the metrics are
 # numbers, not NaN
@@ -36,7 +37,7 @@ def test_each_run_equals_its_own_single_run(campaign):
 def test_a_run_is_the_scenario_run_of_adaug_run():
     """Factor 1 on every parameter: the row's metrics are those of the scenario's own run
     (same loop, same encoders), so a campaign perturbs exactly what adaug run simulates."""
-    from adaug.sim.scenarios import get_scenario, run_metrics, simulate_run
+    from adaug.paper.scenarios import get_scenario, run_metrics, simulate_run
 
     scn = get_scenario("torsional-bottom", "tracking")
     run = {r.key: r for r in scn.runs}["adaptive"]
@@ -92,7 +93,7 @@ def test_parquet_without_pyarrow_names_the_extra(campaign, monkeypatch, tmp_path
     ({"J3": float("nan")}, "J3 = nan is not a finite number"),
 ])
 def test_bad_parameter_overrides_of_a_run(params, pattern):
-    from adaug.sim.faults import simulate_faults
+    from adaug.paper.faults import simulate_faults
 
     with pytest.raises(ParameterError, match=pattern):
         simulate_faults("torsional-bottom", "tracking", t_final=0.1, parameters=params)

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from adaug.cli import main
-from adaug.modeling.cases import STATED
-from adaug.verify.paper_check import close, half_unit, paper_check
+from adaug.paper import STATED
+from adaug.paper.audit import close, half_unit, paper_check
 
 IDS = [f"P{i:02d}" for i in range(1, 23)]
 

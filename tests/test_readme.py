@@ -23,10 +23,11 @@ def test_quickstart_runs_as_written(tmp_path):
                          text=True, timeout=600)
     assert res.returncode == 0, res.stderr
     lines = res.stdout.strip().splitlines()
-    assert lines[0] == "['holds', 'holds', 'holds', 'holds', 'holds', 'holds']"
-    assert lines[1] == "holds"
-    y, yl = map(float, re.findall(r"(-?\d+\.\d+) rad", lines[2]))
+    # every design check holds (the sampled adaptive loop among them), and Assumption 1 is
+    # the one required check the verifier cannot prove (f2 is nonlinear in z2)
+    assert lines[0] == "(\"assumption 1 (unmodelled dynamics z2' = f2(0, z2, 0))\",)"
+    y, yl = map(float, re.findall(r"(-?\d+\.\d+) rad", lines[1]))
     assert abs(yl - 0.5) < 1e-3 and abs(y - yl) < 0.02
     # the campaign: the adaptive loop keeps RMS(y - y_l) below 25 mrad for every load inertia
     # from half to twice the nominal one (about 18-20 mrad, transient included)
-    assert float(lines[3]) == 1.0
+    assert float(lines[2]) == 1.0

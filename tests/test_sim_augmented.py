@@ -8,7 +8,7 @@ import sympy as sp
 
 from adaug.errors import UnknownNameError
 from adaug.modeling import SymbolicPlant
-from adaug.modeling.cases import get_case
+from adaug.paper import design_for_case, get_case
 from adaug.sim import Simulator, plant_loop
 from adaug.sim.augmented import (
     MODES,
@@ -16,7 +16,6 @@ from adaug.sim.augmented import (
     controller_step_numpy,
     sampled_controller,
 )
-from adaug.synthesis.design import design_for_case
 from adaug.synthesis.sampled import zoh
 
 CASES = ("torsional-bottom", "torsional-middle", "cart-pendulum")

@@ -9,7 +9,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 import adaug.sim.compile as comp
-from adaug.modeling.cases.registry import get_case
+from adaug.paper.cases import get_case
 from adaug.sim import CompilationError, cache_dir, compile_function, plant_function
 
 needs_cc = pytest.mark.skipif(comp.find_compiler() is None, reason="no C compiler")

@@ -4,9 +4,8 @@ import numpy as np
 import pytest
 
 from adaug.errors import DimensionError
-from adaug.modeling.cases import get_case
+from adaug.paper import design_for_case, get_case
 from adaug.sim.design_loop import simulate_design
-from adaug.synthesis.design import design_for_case
 
 
 @pytest.fixture(scope="module")

@@ -21,7 +21,7 @@ from numpy.testing import assert_allclose, assert_array_equal
 from scipy.integrate import solve_ivp
 
 from adaug.errors import DimensionError, ModelError, SimulationDiverged
-from adaug.modeling.cases.registry import get_case
+from adaug.paper.cases import get_case
 from adaug.sim import (
     Simulator,
     closed_loop,

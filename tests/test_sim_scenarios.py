@@ -11,24 +11,23 @@ from scipy.integrate import solve_ivp
 
 from adaug.cli import main
 from adaug.errors import SimulationDiverged, UnknownNameError
-from adaug.modeling.cases import CHOICES, STATED, get_case
-from adaug.sim import Simulator, plant_loop
-from adaug.sim import metrics as mt
-from adaug.sim.augmented import controller_function, controller_step_numpy, sampled_controller
-from adaug.sim.design_loop import case_substeps, design_simulator
-from adaug.sim.faults import encoder_quanta
-from adaug.sim.metrics import level_windows
-from adaug.sim.scenarios import (
+from adaug.paper import CHOICES, STATED, case_substeps, design_for_case, get_case
+from adaug.paper.faults import encoder_quanta
+from adaug.paper.scenarios import (
     SCENARIO_NAMES,
     all_scenarios,
     disturbance_35,
     get_scenario,
+    linear_truth_abscissa,
     run_scenario,
     scenario_names,
     simulate_run,
     simulation_report,
 )
-from adaug.synthesis.design import design_for_case
+from adaug.sim import Simulator, plant_loop
+from adaug.sim.augmented import controller_function, controller_step_numpy, sampled_controller
+from adaug.sim.design_loop import design_simulator
+from adaug.sim.metrics import level_windows
 
 SIM = CHOICES["simulation"]
 
@@ -158,7 +157,7 @@ def test_pendulum(results):
     hb = _find(sr, "high-bandwidth LQG alone stabilises")
     assert hb.passed and not m["linear-high-bandwidth"]["diverged"]
     assert hb.measured < 1.0  # peak |theta| after the transient, deg
-    assert mt.linear_truth_abscissa("cart-pendulum",
+    assert linear_truth_abscissa("cart-pendulum",
                                     design_for_case("cart-pendulum", "high-bandwidth")) < 0
     sq = results[("cart-pendulum", "square-wave")]
     c = _find(sq, "pendulum stabilised")
@@ -191,7 +190,7 @@ def test_divergence_is_recorded_at_the_first_sample_out_of_bounds(results):
     assert res.metadata["divergence_time"] == pytest.approx(res.t[-1])
     scn = get_scenario("cart-pendulum", "regulation")
     run = scn.runs[0]
-    from adaug.sim.scenarios import _simulator
+    from adaug.paper.scenarios import _simulator
 
     # the same loop without encoders (another run: it may cross a sample earlier or later),
     # recorded and raised: both stop at its first sample out of bounds
@@ -257,8 +256,8 @@ def test_linear_loop_matches_solve_ivp_of_the_truth():
 
 
 def test_case_substeps_of_an_unknown_case_is_an_error():
-    assert case_substeps(None) == CHOICES["simulation"]["substeps"].value
-    with pytest.raises(UnknownNameError, match="unknown case 'torsional'.*None: a user's plant"):
+    assert case_substeps("cart-pendulum") == CHOICES["simulation"]["cart_substeps"].value
+    with pytest.raises(UnknownNameError, match="unknown case 'torsional'; the built-in cases"):
         case_substeps("torsional")
 
 
@@ -342,7 +341,7 @@ def test_simulation_report_lists_every_claim(tmp_path):
 def test_figure_draws_the_command_over_the_whole_horizon(results):
     """A run that diverges early (the cart's linear loop at 17.6 s) does not cut the command
     and y_l short: they come from the longest run."""
-    from adaug.sim.plots import scenario_figure
+    from adaug.paper.plots import scenario_figure
 
     sr = results[("cart-pendulum", "square-wave")]
     assert sr.metrics["linear"]["diverged"]
@@ -388,8 +387,8 @@ def test_a_plant_equal_to_its_model_follows_the_reference_model(name):
 
 
 def test_scenario_runs_read_quantised_encoders():
-    from adaug.sim.faults import encoder_quanta
-    from adaug.sim.scenarios import simulate_run
+    from adaug.paper.faults import encoder_quanta
+    from adaug.paper.scenarios import simulate_run
 
     scn = get_scenario("cart-pendulum", "regulation")
     res = simulate_run(scn, scn.runs[0], t_final=scn.t0 + 1.0)

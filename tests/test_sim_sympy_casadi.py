@@ -7,7 +7,7 @@ import sympy as sp
 from numpy.testing import assert_allclose
 
 from adaug.errors import ModelError
-from adaug.modeling.cases.registry import CASE_NAMES, get_case
+from adaug.paper.cases import CASE_NAMES, get_case
 from adaug.sim import output_function, plant_function, to_casadi
 
 
@@ -118,6 +118,6 @@ def test_complex_number_rejected():
 
 @pytest.mark.parametrize("name", ["torsional-bottom", "a--b", "3-disk", "_x_", "-"])
 def test_function_names_are_valid_casadi_names(name):
-    from adaug.sim.sympy_casadi import _c_name
+    from adaug.sim.sympy_casadi import c_name
 
-    casadi.Function(_c_name(name), [casadi.SX.sym("x")], [casadi.SX.sym("x") * 0])
+    casadi.Function(c_name(name), [casadi.SX.sym("x")], [casadi.SX.sym("x") * 0])

@@ -14,6 +14,8 @@ import pytest
 
 from adaug.errors import ParameterError
 from adaug.modeling import LinearNormalForm, LinearSystem, SymbolicPlant
+from adaug.paper import design_for_case
+from adaug.paper import designs as design_cases
 from adaug.sim.augmented import controller_function, sampled_controller
 from adaug.sim.design_loop import design_simulator
 from adaug.synthesis import (
@@ -22,10 +24,8 @@ from adaug.synthesis import (
     adaptation_edge,
     adaptive_loop_matrix,
     augmented_design,
-    design_for_case,
     zoh,
 )
-from adaug.synthesis import cases as design_cases
 
 CASES = ("torsional-bottom", "torsional-middle", "cart-pendulum")
 #: the prediction must hold this far from the edge on each side
@@ -145,7 +145,7 @@ def test_edge_predicts_divergence_on_random_plants(seed):
 def test_edge_on_another_plant_and_the_gamma_edge():
     """On the linear physics of the bottom disk (3x the model's input gain at high frequency)
     the edge is lower than on the model; the Gamma_M edge scales the same loop."""
-    from adaug.modeling.cases import get_case
+    from adaug.paper import get_case
 
     d = design_for_case("torsional-bottom")
     on_model = adaptation_edge(d)

@@ -11,15 +11,14 @@ import scipy.linalg as sla
 
 from adaug.errors import DimensionError, UnknownNameError
 from adaug.modeling.linear_normal_form import LinearNormalForm
+from adaug.paper import design_for_case, design_report
+from adaug.paper.designs import DESIGN_NUMBERS
 from adaug.synthesis import (
-    DESIGN_NUMBERS,
     LinearController,
     LQGWeights,
     NNSettings,
     PoleRegion,
     augmented_design,
-    design_for_case,
-    design_report,
     design_text,
 )
 from adaug.synthesis.poles import spectrum_distance

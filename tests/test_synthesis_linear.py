@@ -16,9 +16,10 @@ from adaug.errors import (
     UnknownNameError,
     UnobservableError,
 )
-from adaug.modeling.cases.parameters import STATED, STATED_MATRICES
-from adaug.modeling.cases.registry import get_case
 from adaug.modeling.linear_normal_form import LinearNormalForm
+from adaug.paper import designs as design_cases
+from adaug.paper.cases import get_case
+from adaug.paper.parameters import STATED, STATED_MATRICES
 from adaug.synthesis import (
     LinearController,
     LQGWeights,
@@ -32,7 +33,6 @@ from adaug.synthesis import (
     reduced_observer,
     solve_lyapunov,
 )
-from adaug.synthesis import cases as design_cases
 from adaug.synthesis.poles import spectrum_distance
 
 PENDULUM_C = np.array([[1.0, 0, 0, 0], [0, 0, 1.0, 0]])

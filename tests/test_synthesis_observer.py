@@ -16,9 +16,9 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
-from adaug.modeling.cases import get_case
+from adaug.paper import designs as design_cases
+from adaug.paper import get_case
 from adaug.synthesis import ReferenceModel, reduced_observer
-from adaug.synthesis import cases as design_cases
 from adaug.synthesis.poles import place_observer
 
 T = 1e-3

@@ -21,12 +21,11 @@ from adaug.modeling import (
     normal_form,
     uncertainties,
 )
-from adaug.modeling.cases import get_case
+from adaug.paper import get_case
 from adaug.verify import (
     assumption1,
     assumption2,
     assumption3,
-    check_case,
     condition17,
     contraction_multi_input,
     contraction_over_box,
@@ -274,12 +273,17 @@ def test_region_must_cover_the_states_used(cart):
         assumption2(cart.uncertainties, cart.model.b, region)
 
 
-def test_case_results_serialise_to_json(bottom):
-    results = check_case(bottom)
-    assert set(results) == {"assumption1", "assumption2", "assumption3", "minimum_phase"}
-    for r in results.values():
-        d = json.loads(json.dumps(r.as_dict()))
-        assert d["status"] in ("holds", "violated", "inconclusive") and d["detail"]
+def test_verification_serialises_to_json(bottom):
+    from adaug.paper import verify_case
+
+    v = verify_case("torsional-bottom")
+    names = " ".join(c.name for c in v.checks)
+    for part in ("assumption 1", "assumption 2", "assumption 3", "minimum phase"):
+        assert part in names
+    d = json.loads(json.dumps(v.to_json()))
+    assert d["all_required_hold"] is v.all_required_hold and len(d["checks"]) == len(v)
+    for c in d["checks"]:
+        assert c["status"] in ("holds", "violated", "inconclusive") and c["detail"]
 
 
 def test_assumption3_chooses_gamma1_below_the_limit():

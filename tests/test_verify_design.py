@@ -6,14 +6,12 @@ import numpy as np
 import pytest
 
 from adaug.cli import main
-from adaug.modeling.cases import STATED, get_case
-from adaug.synthesis.design import design_for_case
+from adaug.paper import STATED, design_for_case, get_case
+from adaug.paper.verify import verify_case
 from adaug.verify.design_checks import (
-    all_required_hold,
     design_checks,
     gamma1_tolerance,
     relative_degree_on_region,
-    verify_case,
 )
 
 
@@ -44,7 +42,7 @@ def test_relative_degree_region_matches_closed_form():
     th = case.region["theta"][1]
     # dh/du = a1/(M + m(1 - 3/4 cos^2 theta)) is smallest where cos^2 is smallest
     expect = s["a1"] / (s["M"] + s["m"] * (1 - 0.75 * np.cos(th) ** 2))
-    r = relative_degree_on_region(case)
+    r = relative_degree_on_region(case.truth_nf, case.region)
     assert r.holds and r.margin == pytest.approx(expect, rel=1e-5)
 
 
@@ -61,7 +59,7 @@ def test_gamma1_tolerance_against_a_frequency_sweep():
 
 def test_cart_design_passes_every_required_check():
     checks = verify_case("cart-pendulum")
-    assert all_required_hold(checks)
+    assert checks.all_required_hold
     info = {c.name.split(" (")[0]: c for c, req in checks if not req}
     assert info["minimum phase"].status == "violated"  # non-minimum phase, as the paper says
     # the Lyapunov estimate needs lambda_min(Q) > 2 ||P B|| gamma_1; with this design's P and
@@ -88,8 +86,8 @@ def test_verify_command_exit_status_and_json(capsys):
 # ------------------------------------------------------------- sampled adaptive loop
 @pytest.mark.parametrize("case", ["torsional-bottom", "torsional-middle", "cart-pendulum"])
 def test_sampled_adaptive_loop_check_holds_with_the_edge_it_reports(case):
+    from adaug.paper.designs import LINEAR_PHYSICS
     from adaug.synthesis import adaptation_edge, adaptive_loop_matrix
-    from adaug.synthesis.design import LINEAR_PHYSICS
 
     d = design_for_case(case)
     checks = _by_name(c for c, _ in verify_case(case, d))
@@ -125,8 +123,8 @@ def test_udc_that_destabilises_the_linear_physics_is_refused():
     """The bottom disk with the middle disk's u_dc weights: the loop with the NN frozen is
     unstable on the identified plant (28), so no scale of Q is stable there."""
     from adaug.errors import DesignInfeasible
+    from adaug.paper import designs as dc
     from adaug.synthesis import augmented_design
-    from adaug.synthesis import cases as dc
 
     d = design_for_case("torsional-bottom")
     weights = dc.numbers("torsional-middle")["u_dc"].value

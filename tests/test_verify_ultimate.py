@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from adaug.synthesis.design import design_for_case
+from adaug.paper import design_for_case
 from adaug.verify.ultimate import reference_state_gain, ultimate_bound
 
 

@@ -4,7 +4,7 @@ The paper lists Coulomb friction, stiction and backlash (``f_ci`` in eq. (27), `
 eq. (41)) without values. The models here are smooth (``tanh`` instead of ``sign``) so that
 the relative degree, the normal form and the generated code are well defined; the smoothing
 velocity sets the width of the transition and is kept much smaller than any velocity of
-interest. Parameter values live with each case (``adaug.modeling.cases.parameters``).
+interest. Parameter values live with each case (``adaug.paper.parameters``).
 """
 
 from __future__ import annotations

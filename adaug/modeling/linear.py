@@ -9,23 +9,11 @@ import numpy as np
 import scipy.linalg as sla
 import sympy as sp
 
+from adaug.arrays import as_matrix
 from adaug.errors import DimensionError, ModelError
 from adaug.modeling.parameters import ParameterSet
 from adaug.modeling.plant import SymbolicPlant
 from adaug.modeling.symbolic import tidy
-
-
-def _as_matrix(name: str, a, shape: tuple[int, int]) -> np.ndarray:
-    arr = np.asarray(a, dtype=float)
-    if arr.ndim == 1 and 1 in shape:
-        arr = arr.reshape(shape)
-    if arr.shape != shape:
-        raise DimensionError(f"{name}: expected shape {shape} but found {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise DimensionError(f"{name} has non-finite entries")
-    arr = arr.copy()
-    arr.setflags(write=False)
-    return arr
 
 
 @dataclass(frozen=True)
@@ -58,10 +46,10 @@ class LinearSystem:
             raise DimensionError(
                 f"{len(self.state_names)} state names for an A of shape {np.shape(self.A)}"
             )
-        object.__setattr__(self, "A", _as_matrix("A", self.A, (n, n)))
-        object.__setattr__(self, "B", _as_matrix("B", self.B, (n, k)))
-        object.__setattr__(self, "C", _as_matrix("C", self.C, (p, n)))
-        object.__setattr__(self, "D", _as_matrix("D", self.D, (p, k)))
+        object.__setattr__(self, "A", as_matrix("A", self.A, (n, n), vector_ok=True))
+        object.__setattr__(self, "B", as_matrix("B", self.B, (n, k), vector_ok=True))
+        object.__setattr__(self, "C", as_matrix("C", self.C, (p, n), vector_ok=True))
+        object.__setattr__(self, "D", as_matrix("D", self.D, (p, k), vector_ok=True))
 
     @property
     def n(self) -> int:

@@ -9,8 +9,9 @@ import numpy as np
 import scipy.linalg as sla
 import sympy as sp
 
+from adaug.arrays import as_matrix
 from adaug.errors import DimensionError, NormalFormError, RelativeDegreeError
-from adaug.modeling.linear import LinearSystem, _as_matrix
+from adaug.modeling.linear import LinearSystem
 from adaug.modeling.normal_form import NormalForm
 from adaug.modeling.symbolic import is_identically_zero, tidy
 
@@ -57,9 +58,9 @@ class LinearNormalForm:
             raise DimensionError("a needs at least one coefficient (r >= 1)")
         F0 = np.asarray(self.F0, dtype=float)
         q = F0.shape[0] if F0.ndim == 2 else (0 if F0.size == 0 else -1)
-        F0 = _as_matrix("F0", F0.reshape(q, q) if F0.size == 0 else F0, (q, q))
-        G0 = _as_matrix("G0", np.asarray(self.G0, dtype=float).reshape(q, r), (q, r))
-        h0 = _as_matrix("h0", np.asarray(self.h0, dtype=float).reshape(q, 1), (q, 1)).reshape(q)
+        F0 = as_matrix("F0", F0.reshape(q, q) if F0.size == 0 else F0, (q, q))
+        G0 = as_matrix("G0", np.asarray(self.G0, dtype=float).reshape(q, r), (q, r))
+        h0 = as_matrix("h0", np.asarray(self.h0, dtype=float).reshape(q, 1), (q, 1)).reshape(q)
         b = float(self.b)
         if not np.isfinite(b) or b == 0.0:
             raise RelativeDegreeError(
@@ -75,7 +76,7 @@ class LinearNormalForm:
         m = r + q
         names = tuple(str(x) for x in self.x_names)
         if self.T is not None:
-            T = _as_matrix("T", self.T, (m, m))
+            T = as_matrix("T", self.T, (m, m))
             if np.linalg.matrix_rank(T) < m:
                 raise NormalFormError("T must be an invertible change of coordinates "
                                       f"(xi, z) = T x; found rank {np.linalg.matrix_rank(T)} < {m}")
@@ -200,9 +201,9 @@ class LinearNormalForm:
         """
         A = np.asarray(A, dtype=float)
         m = A.shape[0]
-        A = _as_matrix("A", A, (m, m))
-        b = _as_matrix("b", np.asarray(b, dtype=float).reshape(-1, 1), (m, 1))[:, 0]
-        c = _as_matrix("c", np.asarray(c, dtype=float).reshape(1, -1), (1, m))[0]
+        A = as_matrix("A", A, (m, m))
+        b = as_matrix("b", np.asarray(b, dtype=float).reshape(-1, 1), (m, 1))[:, 0]
+        c = as_matrix("c", np.asarray(c, dtype=float).reshape(1, -1), (1, m))[0]
         sys = LinearSystem(A, b.reshape(-1, 1), c.reshape(1, -1), np.zeros((1, 1)),
                            tuple(f"x{i}" for i in range(m)), ("u",), ("y",))
         r, _ = sys.markov_gain()
@@ -213,7 +214,7 @@ class LinearNormalForm:
         if z_rows is None:
             N = sla.null_space(np.vstack([b, T1[: r - 1]])).T if r < m else np.zeros((0, m))
         else:
-            N = _as_matrix("z_rows", z_rows, (m - r, m))
+            N = as_matrix("z_rows", z_rows, (m - r, m))
             if np.linalg.norm(N @ b) > 1e-10 * (1 + np.linalg.norm(N) * np.linalg.norm(b)):
                 raise NormalFormError(
                     f"z_rows @ b = {N @ b} is not zero: those internal coordinates would see the "

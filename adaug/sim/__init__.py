@@ -2,14 +2,21 @@
 
 Pipeline: a :class:`~adaug.modeling.plant.SymbolicPlant` becomes a CasADi function
 (:func:`plant_function`), a sample of it an RK4 flow (:func:`rk4_step`); with a discrete
-controller (any CasADi function ``ctrl(c, y, y_c) -> (u, c_next, record)``) it forms a
-:class:`ClosedLoop`, run by a :class:`Simulator` (its step compiled to C with a driver loop and
-cached, :func:`native_loop`; CasADi's virtual machine without a compiler) into a
-:class:`SimResult`. The paper's experiments are
-:class:`Scenario` objects (:func:`get_scenario`, :func:`run_scenario`), checked as
-:class:`Claim` numbers.
+controller (any CasADi function ``ctrl(c, y, y_c) -> (u, c_next, record)``; the augmented
+controller of a design is :func:`sampled_controller` and :func:`controller_function`) it forms
+a :class:`ClosedLoop`, run by a :class:`Simulator` (its step compiled to C with a driver loop
+and cached, :func:`native_loop`; CasADi's virtual machine without a compiler) into a
+:class:`SimResult`. :func:`simulate_design` runs a design on a plant; :func:`monte_carlo`
+runs it on many perturbed plants (sensors and actuator faults: :mod:`adaug.sim.sensors`).
+The paper's experiments are :mod:`adaug.paper`.
 """
 
+from adaug.sim.augmented import (
+    MODES,
+    SampledController,
+    controller_function,
+    sampled_controller,
+)
 from adaug.sim.compile import (
     CompilationError,
     cache_dir,
@@ -17,7 +24,12 @@ from adaug.sim.compile import (
     find_compiler,
     generate_c,
 )
-from adaug.sim.design_loop import case_substeps, design_simulator, simulate_design
+from adaug.sim.design_loop import (
+    DEFAULT_SUBSTEPS,
+    design_closed_loop,
+    design_simulator,
+    simulate_design,
+)
 from adaug.sim.integrator import rk4_step
 from adaug.sim.loop import (
     ClosedLoop,
@@ -27,53 +39,27 @@ from adaug.sim.loop import (
     plant_loop,
     simulate,
 )
-from adaug.sim.metrics import Claim
-from adaug.sim.montecarlo import Campaign, monte_carlo, run_campaign
+from adaug.sim.montecarlo import (
+    Campaign,
+    Spread,
+    design_metrics,
+    monte_carlo,
+    parquet_available,
+    parse_spec,
+    parse_spread,
+)
 from adaug.sim.native import NativeLoop, NativeRun, native_loop
 from adaug.sim.result import SimResult
-from adaug.sim.scenarios import (
-    Run,
-    Scenario,
-    ScenarioResult,
-    all_scenarios,
-    get_scenario,
-    run_scenario,
-    scenario_names,
-)
+from adaug.sim.sensors import fault_controller, fault_inputs, fault_loop, fault_state
 from adaug.sim.sympy_casadi import output_function, plant_function, to_casadi
 
 __all__ = [
-    "Campaign",
-    "Claim",
-    "NativeLoop",
-    "NativeRun",
-    "ClosedLoop",
-    "CompilationError",
-    "Run",
-    "Scenario",
-    "ScenarioResult",
-    "SimResult",
-    "Simulator",
-    "all_scenarios",
-    "cache_dir",
-    "case_substeps",
-    "closed_loop",
-    "compile_function",
-    "design_simulator",
-    "find_compiler",
-    "generate_c",
-    "get_scenario",
-    "input_sequence_controller",
-    "monte_carlo",
-    "native_loop",
-    "output_function",
-    "plant_function",
-    "plant_loop",
-    "rk4_step",
-    "run_campaign",
-    "run_scenario",
-    "scenario_names",
-    "simulate",
-    "simulate_design",
-    "to_casadi",
+    "Campaign", "ClosedLoop", "CompilationError", "DEFAULT_SUBSTEPS", "MODES", "NativeLoop",
+    "NativeRun", "SampledController", "SimResult", "Simulator", "Spread", "cache_dir",
+    "closed_loop", "compile_function", "controller_function", "design_closed_loop",
+    "design_metrics", "design_simulator", "fault_controller", "fault_inputs", "fault_loop",
+    "fault_state", "find_compiler", "generate_c", "input_sequence_controller", "monte_carlo",
+    "native_loop", "output_function", "parquet_available", "parse_spec", "parse_spread",
+    "plant_function", "plant_loop", "rk4_step", "sampled_controller", "simulate",
+    "simulate_design", "to_casadi",
 ]

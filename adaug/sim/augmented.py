@@ -134,7 +134,7 @@ def sampled_controller(design: AugmentedDesign) -> SampledController:
                              D, layout)
 
 
-def _check_mode(mode: str) -> None:
+def check_mode(mode: str) -> None:
     if mode not in MODES:
         raise UnknownNameError(f"unknown mode {mode!r}; use one of {', '.join(MODES)}")
 
@@ -146,7 +146,7 @@ def controller_function(sc: SampledController, mode: str = "adaptive", *,
 
     ``tunable=True``: ``w = (y_c, g, Gamma_M, Gamma_N, k)`` instead of ``(y_c, g)``.
     """
-    _check_mode(mode)
+    check_mode(mode)
     d = sc.design
     ref, nn, obs, ctl = d.reference, d.nn, d.observer, d.controller
     p, m = ref.p, d.model.m
@@ -250,7 +250,7 @@ def controller_step_numpy(sc: SampledController, c, y, w, mode: str = "adaptive"
     :func:`adaug.synthesis.nn.solve_control`, :func:`~adaug.synthesis.nn.nn_output` and
     :func:`~adaug.synthesis.nn.weight_derivatives` rather than the CasADi expressions.
     """
-    _check_mode(mode)
+    check_mode(mode)
     d = sc.design
     ref, nn, obs, ctl = d.reference, d.nn, d.observer, d.controller
     p, m = ref.p, d.model.m

@@ -11,8 +11,7 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from adaug.errors import AssumptionViolated, DimensionError, UnknownNameError
-from adaug.modeling.cases import CASE_NAMES, CHOICES
+from adaug.errors import AssumptionViolated, DimensionError
 from adaug.modeling.plant import SymbolicPlant
 from adaug.sim.augmented import SampledController, controller_function, sampled_controller
 from adaug.sim.loop import ClosedLoop, Simulator, plant_loop
@@ -21,17 +20,11 @@ from adaug.sim.result import SimResult
 Signal = float | np.ndarray | Callable[[np.ndarray], np.ndarray]
 
 
-def case_substeps(case: str | None = None) -> int:
-    """RK4 steps per sample of the truth model of a built-in ``case`` (``CHOICES["simulation"]``:
-    ``torsional_substeps``, ``cart_substeps``); the default ``substeps`` for None (a user's
-    plant)."""
-    sim = CHOICES["simulation"]
-    if case is None:
-        return int(sim["substeps"].value)
-    if case not in CASE_NAMES:
-        raise UnknownNameError(f"unknown case {case!r}; the built-in cases are "
-                               f"{', '.join(CASE_NAMES)} (None: a user's plant)")
-    return int(sim["cart_substeps" if case == "cart-pendulum" else "torsional_substeps"].value)
+#: RK4 steps per sample for a plant of the user's (0.25 ms at 1 kHz): the built-in cases choose
+#: theirs by an accuracy criterion (``adaug.paper.cases.case_substeps``); for a plant whose
+#: fastest mode ``lambda`` has ``T |lambda| <= 1`` four steps keep ``h |lambda| <= 0.25``, far
+#: inside RK4's stability region
+DEFAULT_SUBSTEPS = 4
 
 
 def check_outputs(design, plant: SymbolicPlant) -> None:
@@ -54,7 +47,7 @@ def design_closed_loop(design, plant: SymbolicPlant, mode: str = "adaptive", *,
     The plant's measured outputs must be those the design reads, in the order of the rows of
     ``design.C_meas`` (regulated output first). The loop's command input is ``w = (y_c, g)``,
     or ``(y_c, g, Gamma_M, Gamma_N, k)`` with ``tunable``; ``substeps`` defaults to
-    ``CHOICES["simulation"]["substeps"]``. ``parameters_as_input`` keeps the plant's
+    :data:`DEFAULT_SUBSTEPS`. ``parameters_as_input`` keeps the plant's
     parameters as a run input ``p`` (Monte-Carlo campaigns).
 
     Raises
@@ -64,7 +57,7 @@ def design_closed_loop(design, plant: SymbolicPlant, mode: str = "adaptive", *,
     """
     check_outputs(design, plant)
     sc = sampled_controller(design)
-    steps = case_substeps() if substeps is None else substeps
+    steps = DEFAULT_SUBSTEPS if substeps is None else substeps
     loop = plant_loop(plant, controller_function(sc, mode, tunable=tunable), design.T,
                       substeps=steps, record=list(sc.record_layout),
                       parameters_as_input=parameters_as_input)

@@ -30,7 +30,7 @@ from adaug.sim.compile import compile_function
 from adaug.sim.integrator import rk4_step
 from adaug.sim.native import native_loop
 from adaug.sim.result import SimResult
-from adaug.sim.sympy_casadi import _c_name, output_function, plant_function
+from adaug.sim.sympy_casadi import c_name, output_function, plant_function
 
 _ON_DIVERGENCE = ("raise", "record")
 
@@ -224,7 +224,7 @@ def closed_loop(f: casadi.Function, h: casadi.Function, ctrl: casadi.Function, T
     u, c_next, rec = ctrl(c, y, yc)
     x_next = phi(x, u, d, *extra)
     record_vec = casadi.vertcat(x, u, y, yc, rec)
-    ident = _c_name(name)
+    ident = c_name(name)
     step = casadi.Function(f"{ident}_step", [x, c, yc, d, *extra], [x_next, c_next, record_vec],
                            ["x", "c", "y_c", "d", *(["p"] if extra else [])],
                            ["x_next", "c_next", "record"])
@@ -405,7 +405,7 @@ class Simulator:
         if on_divergence not in _ON_DIVERGENCE:
             raise ValueError(f"on_divergence must be one of {_ON_DIVERGENCE}, got "
                              f"{on_divergence!r}")
-        N = _n_samples(n_samples, t_final, t0, loop.T)
+        N = sample_count(n_samples, t_final, t0, loop.T)
         x = _vector(x0, loop.n_x, "x0")
         c = _vector(np.zeros(loop.n_c) if c0 is None else c0, loop.n_c, "c0")
         extra = []
@@ -490,7 +490,8 @@ def simulate(loop: ClosedLoop, x0, *, chunk: int = 2000, compile: bool = True, c
     return Simulator(loop, chunk=chunk, compile=compile, cache=cache).run(x0, **run_options)
 
 
-def _n_samples(n_samples, t_final, t0, T) -> int:
+def sample_count(n_samples, t_final, t0, T) -> int:
+    """Number of samples: ``n_samples``, or ``floor((t_final - t0) / T) + 1``."""
     if (n_samples is None) == (t_final is None):
         raise ValueError("give exactly one of n_samples and t_final")
     if n_samples is None:

@@ -1,4 +1,4 @@
-"""Metrics of a simulation run and the paper's claims as pass/fail numbers.
+"""Metrics of a simulation run: RMS, peaks, steady-state errors over windows.
 
 Every metric is a plain float in SI units (rad, m, V, s) computed from a
 :class:`~adaug.sim.result.SimResult`; windows "after the transient" are boolean masks over the
@@ -9,44 +9,10 @@ diverged before the window) is ``nan``; :func:`jsonable` turns it into ``None``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from adaug.sim.result import SimResult
-
-
-@dataclass(frozen=True)
-class Claim:
-    """One claim of the paper checked against a simulation.
-
-    Attributes
-    ----------
-    claim : str
-        What the paper says, as a checkable statement.
-    measured : float
-        The measured number (units in ``claim``); ``nan`` when it cannot be measured.
-    required : str
-        The condition on ``measured`` that reproduces the claim (e.g. ``">= 5"``).
-    passed : bool
-    reason : str
-        Why the claim does not reproduce (empty when it does).
-    kind : ``"paper"`` or ``"ablation"``
-        A claim the paper makes, or the ablation that shows what the NN itself adds (the same
-        run with the NN frozen at its initial weights).
-    """
-
-    claim: str
-    measured: float
-    required: str
-    passed: bool
-    reason: str = ""
-    kind: str = "paper"
-
-    def as_dict(self) -> dict:
-        return {"claim": self.claim, "measured": jsonable(self.measured),
-                "required": self.required, "passed": bool(self.passed), "reason": self.reason,
-                "kind": self.kind}
 
 
 def jsonable(v):
@@ -161,17 +127,3 @@ def dominant_frequency(res: SimResult, window: np.ndarray) -> float:
 
 
 # ------------------------------------------------------------------ design diagnostics
-def linear_truth_abscissa(case: str, design) -> float:
-    """Largest real part (1/s) of the linear controller on the case's frictionless truth.
-
-    The continuous loop of :attr:`ModelingCase.physics_linear` (the truth without friction and
-    mechanism, linearised at the origin) with the design's controller (7).
-    """
-    from adaug.modeling.cases import get_case
-
-    sys_ = get_case(case).physics_linear
-    A, B, C = sys_.A, sys_.B[:, :1], sys_.C
-    ctl = design.controller
-    dc = ctl.d_c.reshape(1, -1)
-    Acl = np.block([[A - B @ dc @ C, B @ ctl.c_c.reshape(1, -1)], [-ctl.b_c @ C, ctl.A_c]])
-    return float(np.max(np.linalg.eigvals(Acl).real))

@@ -4,10 +4,10 @@ Each run draws multiplicative factors for some truth-model parameters (``NAME=no
 or ``NAME=uniform(lo,hi)``) and the seed of its fault sequences (sensor noise, jitter) from a
 seed sequence of its own (``SeedSequence(seed).spawn``), so the table is identical whatever
 the batch size, the number of threads or of Dask workers. The design stays nominal: a campaign
-measures the robustness of one controller. A run is the scenario's run as ``adaug run``
-simulates it (truth model, quantised encoders, the faults asked for: one compiled loop with
-the plant parameters as an input, :func:`adaug.sim.faults.simulate_faults`), reduced to the
-scenario's metrics at once, so memory does not grow with the number of runs.
+measures the robustness of one controller. A run is one compiled loop with the plant
+parameters as an input (:mod:`adaug.sim.sensors`), reduced to its metrics at once, so memory
+does not grow with the number of runs. :func:`monte_carlo` runs a design and a plant;
+:func:`adaug.paper.run_campaign` the paper's scenarios, into the same :class:`Campaign`.
 
 On one machine the runs of a batch go to a pool of threads: the compiled loop
 (:mod:`adaug.sim.native`) runs without the GIL, so the threads use all cores, and only the
@@ -20,6 +20,7 @@ instead (``scheduler="tcp://..."``).
 from __future__ import annotations
 
 import csv
+import importlib.util
 import io
 import re
 import threading
@@ -30,7 +31,9 @@ from pathlib import Path
 
 import numpy as np
 
-from adaug.errors import DimensionError, ExportError, ParameterError, UnknownNameError
+from adaug.errors import DimensionError, ExportError, ParameterError
+from adaug.io import write_atomic
+from adaug.sim.sensors import fault_inputs, fault_loop, fault_state, parameter_vector
 
 _SPREAD = re.compile(r"^\s*([A-Za-z_]\w*)\s*=\s*(normal|uniform)\(\s*([-+0-9.eE]+)\s*,"
                      r"\s*([-+0-9.eE]+)\s*\)\s*$")
@@ -72,8 +75,6 @@ def parse_spread(text: str) -> Spread:
 
 def parquet_available() -> bool:
     """Whether :meth:`Campaign.save` can write Parquet (pyarrow is installed)."""
-    import importlib.util
-
     return importlib.util.find_spec("pyarrow") is not None
 
 
@@ -122,7 +123,7 @@ class Campaign:
         """
         require_parquet()
         try:
-            import pyarrow as pa
+            import pyarrow as pa  # optional: adaug[parquet]
             import pyarrow.parquet as pq
         except ImportError:  # found but not importable
             raise ExportError("writing Parquet needs a working pyarrow: pip install "
@@ -144,8 +145,6 @@ class Campaign:
 
     def save(self, path: str | Path) -> Path:
         """Write the table (atomically): Parquet for a ``.parquet`` path, else CSV."""
-        from adaug.io import write_atomic
-
         path = Path(path)
         if path.suffix.lower() == ".parquet":
             write_atomic(path, self.to_parquet_bytes())
@@ -234,117 +233,7 @@ def parse_spec(text: str) -> Spec:
     return Spec(m.group(1), m.group(2), float(m.group(3)))
 
 
-def run_campaign(case: str, scenario: str, *, samples: int, seed: int = 0,
-                 spreads=(), faults=(), mode: str = "adaptive", workers: int = 1,
-                 batch: int = 16, t_final: float | None = None,
-                 scheduler: str | None = None,
-                 progress: Callable[[int, int], None] | None = None) -> Campaign:
-    """Run ``samples`` perturbed copies of a scenario run (see the module docstring).
-
-    Parameters
-    ----------
-    case, scenario : a built-in case and one of its scenarios (``adaug run`` names).
-    samples : int
-        Number of runs (>= 1).
-    spreads : sequence of :class:`Spread` or ``"NAME=dist(a,b)"`` strings
-        Factors on truth-model parameters (names as in ``adaug derive CASE``).
-    faults : sequence of str
-        Faults of :mod:`adaug.sim.faults` in every run (``"noise=1"``: sensor noise of one
-        encoder quantum, a new realisation per run). The encoders are on, as in
-        ``adaug run`` (``quantisation=1`` is added unless a quantisation is given).
-    mode : the run of the scenario to perturb (``adaptive``, ``linear``, ...).
-    workers : int
-        Threads on this machine (results do not depend on it).
-    batch : int
-        Runs per task (one progress update, one Dask task).
-    t_final : float, optional
-        Shorter horizon (s, absolute time); default the scenario's.
-    scheduler : str, optional
-        Address of a Dask distributed scheduler (``tcp://host:port``): the batches run on
-        its workers (each builds the loop from its disk cache); the table is the same.
-    progress : callable, optional
-        ``progress(done, samples)`` after each batch.
-
-    Raises
-    ------
-    ParameterError
-        Unknown parameter names, or a draw that makes a physical parameter negative.
-    UnknownNameError
-        Unknown case, scenario, mode or fault.
-    """
-    from adaug.modeling.cases import get_case
-    from adaug.sim.faults import check_faults
-    from adaug.sim.scenarios import get_scenario
-
-    for name, v in (("samples", samples), ("workers", workers), ("batch", batch)):
-        if isinstance(v, bool) or not (isinstance(v, int) and v >= 1):
-            raise DimensionError(f"{name} must be a positive integer, got {v!r}")
-    scn = get_scenario(case, scenario)
-    runs = {r.key: r for r in scn.runs}
-    if mode not in runs:
-        raise UnknownNameError(f"scenario {case}/{scenario} has no run {mode!r}; it has "
-                               f"{', '.join(runs)}")
-    fs = check_faults(faults, case)
-    if "quantisation" not in [f.name for f in fs]:  # the encoders of adaug run
-        fs = (*check_faults(["quantisation"], case), *fs)
-    fault_labels = tuple(f.label for f in fs)
-    spreads, factors, run_seeds = _draws(get_case(case).truth, spreads, samples, seed)
-    jobs = [range(b0, min(b0 + batch, samples)) for b0 in range(0, samples, batch)]
-    # (Dask's submit has a keyword of its own called workers: pass the thread count as threads)
-    task = dict(case=case, scenario=scenario, mode=mode, t_final=t_final, threads=workers,
-                names=[s.name for s in spreads], faults=fault_labels)
-
-    def args(job):
-        return list(job), factors[job.start:job.stop], run_seeds[job.start:job.stop]
-
-    parts, done = [], 0
-    if scheduler is None:
-        for job in jobs:
-            parts.append(_run_batch(*args(job), **task))
-            done += len(job)
-            if progress:
-                progress(done, samples)
-    else:
-        try:
-            from distributed import Client, as_completed
-        except ImportError:
-            raise DimensionError("--scheduler needs the Dask distributed package: pip install "
-                                 "'adaug[cluster]'") from None
-        with Client(scheduler) as client:
-            futs = [client.submit(_run_batch, *args(job), pure=False, **task) for job in jobs]
-            for fut in as_completed(futs):
-                done += len(jobs[futs.index(fut)])
-                if progress:
-                    progress(done, samples)
-            parts = client.gather(futs)
-    rows = [r for part in parts for r in part]
-    return Campaign(case, scenario, mode, seed, spreads, fault_labels, tuple(rows))
-
-
-def _run_batch(run_ids: list[int], factors: np.ndarray, seeds: list[int], *, case: str,
-               scenario: str, mode: str, t_final, threads: int, names: list[str],
-               faults: tuple[str, ...]) -> list[dict]:
-    """Rows of the runs ``run_ids`` (a batch; runs on any process or Dask worker)."""
-    from adaug.modeling.cases import get_case
-    from adaug.sim.faults import _fault_simulator, simulate_faults
-    from adaug.sim.scenarios import get_scenario, run_metrics
-
-    scn = get_scenario(case, scenario)
-    run = {r.key: r for r in scn.runs}[mode]
-    params = get_case(case).truth.parameters
-    nominal = np.array([params[n].value for n in names])
-    _fault_simulator(case, run.variant, run.mode)  # build (or load) the loop once, here
-
-    def one(j: int) -> dict:
-        res = simulate_faults(case, scn, faults, t_final=t_final, seed=seeds[j],
-                              mode=run.mode, variant=run.variant,
-                              parameters=dict(zip(names, nominal * factors[j], strict=True)))
-        return _row(run_ids[j], names, factors[j], run_metrics(scn, res), res)
-
-    return _map_runs(one, len(run_ids), threads)
-
-
-def _row(run: int, names: list[str], factors: np.ndarray, metrics: dict, res) -> dict:
+def campaign_row(run: int, names: list[str], factors: np.ndarray, metrics: dict, res) -> dict:
     """One row of a table: the run, its factors, its scalar metrics, whether it diverged (and
     when; None when it did not)."""
     row = {"run": run} | {f"factor_{n}": float(f) for n, f in zip(names, factors, strict=True)}
@@ -354,7 +243,7 @@ def _row(run: int, names: list[str], factors: np.ndarray, metrics: dict, res) ->
     return row
 
 
-def _map_runs(one: Callable[[int], dict], n: int, threads: int) -> list[dict]:
+def map_runs(one: Callable[[int], dict], n: int, threads: int) -> list[dict]:
     """``[one(0), ..., one(n - 1)]`` on ``threads`` threads (the compiled loop runs without
     the GIL, so the threads run it in parallel)."""
     if threads == 1 or n == 1:
@@ -363,7 +252,7 @@ def _map_runs(one: Callable[[int], dict], n: int, threads: int) -> list[dict]:
         return list(pool.map(one, range(n)))
 
 
-def _draws(plant, spreads, samples: int, seed: int):
+def draw_factors(plant, spreads, samples: int, seed: int):
     """``(spreads, factors (samples, len(spreads)), run seeds)``, checked against ``plant``.
 
     Run ``i`` draws its factors and its fault seed from child ``i`` of
@@ -467,12 +356,10 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
     ParameterError
         Unknown parameter names, a negative draw, a wrong number of noise or quanta values.
     """
-    from adaug.sim.faults import fault_inputs, fault_loop, fault_state, parameter_vector
-
     for nm, v in (("samples", samples), ("workers", workers)):
         if isinstance(v, bool) or not (isinstance(v, int) and v >= 1):
             raise DimensionError(f"{nm} must be a positive integer, got {v!r}")
-    spreads, factors, run_seeds = _draws(plant, spreads, samples, seed)
+    spreads, factors, run_seeds = draw_factors(plant, spreads, samples, seed)
     sc, sim = fault_loop(design, plant, mode)
     p, T, nd = sc.design.reference.p, sc.T, len(plant.disturbances)
     noise_std, q = (_per_output(v, p, what) for v, what in ((noise, "noise"),
@@ -497,14 +384,14 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
         pv = parameter_vector(plant, dict(zip(names, nominal * factors[j], strict=True)))
         res = sim.run(x0, c0=c0, n_samples=N, y_c=W, d=D, p=pv if pv.size else None,
                       bounds=bounds, on_divergence="record")
-        row = _row(j, names, factors[j], metrics(res), res)
+        row = campaign_row(j, names, factors[j], metrics(res), res)
         with lock:
             done[0] += 1
             if progress:
                 progress(done[0], samples)
         return row
 
-    rows = _map_runs(one, samples, workers)
+    rows = map_runs(one, samples, workers)
     labels = tuple(f"{what}={','.join(f'{x:g}' for x in v)}"
                    for what, v in (("noise_std", noise_std), ("quanta", q)) if v is not None)
     return Campaign(name or plant.name, "custom", mode, seed, spreads, labels, tuple(rows))

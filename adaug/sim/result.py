@@ -163,7 +163,7 @@ class SimResult:
             if n not in self.signals:
                 raise KeyError(f"no signal {n!r}; recorded: {sorted(self.signals)}")
         if ax is None:
-            import matplotlib.pyplot as plt
+            import matplotlib.pyplot as plt  # matplotlib is imported only to plot
 
             _, ax = plt.subplots()
         components = self.metadata.get("components", {})

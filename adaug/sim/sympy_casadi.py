@@ -207,7 +207,7 @@ def plant_function(plant: SymbolicPlant, *, parameters_as_input: bool = False) -
     else:
         dyn = plant.subs_values(plant.dynamics)
     xdot = casadi.vertcat(*to_casadi(list(dyn), symbols))
-    return casadi.Function(f"f_{_c_name(plant.name)}", inputs, [xdot], names, ["xdot"])
+    return casadi.Function(f"f_{c_name(plant.name)}", inputs, [xdot], names, ["xdot"])
 
 
 def output_function(plant: SymbolicPlant) -> casadi.Function:
@@ -222,10 +222,10 @@ def output_function(plant: SymbolicPlant) -> casadi.Function:
     x = casadi.SX.sym("x", plant.n)
     symbols = dict(zip(plant.states, casadi.vertsplit(x), strict=True))
     y = casadi.vertcat(*to_casadi([plant.subs_values(e) for _, e in plant.outputs], symbols))
-    return casadi.Function(f"h_{_c_name(plant.name)}", [x], [y], ["x"], ["y"])
+    return casadi.Function(f"h_{c_name(plant.name)}", [x], [y], ["x"], ["y"])
 
 
-def _c_name(name: str) -> str:
+def c_name(name: str) -> str:
     """A CasADi function name (a C identifier without ``__``) made from ``name``."""
     out = re.sub(r"[^0-9A-Za-z]+", "_", name).strip("_")
     return out if out and out[0].isalpha() else f"f_{out}".rstrip("_")

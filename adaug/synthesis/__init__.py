@@ -4,9 +4,9 @@
 Pipeline: :class:`LinearController` -> :class:`ReferenceModel` -> :func:`sample_reference`
 (the digital implementation at ``T``) -> :func:`reduced_observer` / :func:`full_order_observer`
 (designed in discrete time) -> :class:`NNSettings` -> :func:`lqg_compensator` ->
-:func:`solve_lyapunov` -> :func:`augmented_design` (a user's plant) or
-:func:`design_for_case` (the paper's three). :func:`adaptation_edge` gives the largest stable
-adaptation gain of the sampled loop with the NN linearised.
+:func:`solve_lyapunov` -> :func:`augmented_design`. :func:`adaptation_edge` gives the largest
+stable adaptation gain of the sampled loop with the NN linearised. (The paper's three designs
+are :func:`adaug.paper.design_for_case`.)
 """
 
 from adaug.synthesis.adaptive_loop import (
@@ -15,7 +15,6 @@ from adaug.synthesis.adaptive_loop import (
     adaptive_loop_matrix,
     adaptive_loop_system,
 )
-from adaug.synthesis.cases import DESIGN_NUMBERS, DesignNumber
 from adaug.synthesis.compensator import (
     ErrorCompensator,
     LQGWeights,
@@ -23,12 +22,7 @@ from adaug.synthesis.compensator import (
     lqg_compensator,
 )
 from adaug.synthesis.controller import LinearController
-from adaug.synthesis.design import (
-    AugmentedDesign,
-    augmented_design,
-    design_for_case,
-    error_coordinates,
-)
+from adaug.synthesis.design import AugmentedDesign, augmented_design, error_coordinates
 from adaug.synthesis.lyapunov import LyapunovSolution, lyapunov_residual, solve_lyapunov
 from adaug.synthesis.nn import (
     ControlSolution,
@@ -47,20 +41,19 @@ from adaug.synthesis.observer import (
     lmi_observer_gain,
     reduced_observer,
 )
-from adaug.synthesis.poles import UnassignableSpectrumError
+from adaug.synthesis.poles import UnassignableSpectrumError, place, place_observer
 from adaug.synthesis.reference_model import ReferenceModel, measurement_matrix
-from adaug.synthesis.report import design_dict, design_report, design_text
+from adaug.synthesis.report import design_dict, design_text
 from adaug.synthesis.sampled import SampledReference, sample_compensator, sample_reference, zoh
 
 __all__ = [
-    "DESIGN_NUMBERS", "AdaptationEdge", "AugmentedDesign", "ControlSolution", "DesignNumber",
-    "ErrorCompensator", "ErrorObserver", "LQGWeights", "LinearController", "LyapunovSolution",
-    "NNSettings", "PoleRegion", "ReferenceModel", "SampledReference",
-    "UnassignableSpectrumError", "adaptation_edge", "adaptive_loop_matrix",
-    "adaptive_loop_system", "augmented_design", "design_dict", "design_for_case",
-    "design_report", "design_text", "error_coordinates", "error_dynamics_matrix", "eta",
+    "AdaptationEdge", "AugmentedDesign", "ControlSolution", "ErrorCompensator",
+    "ErrorObserver", "LQGWeights", "LinearController", "LyapunovSolution", "NNSettings",
+    "PoleRegion", "ReferenceModel", "SampledReference", "UnassignableSpectrumError",
+    "adaptation_edge", "adaptive_loop_matrix", "adaptive_loop_system", "augmented_design",
+    "design_dict", "design_text", "error_coordinates", "error_dynamics_matrix", "eta",
     "full_order_observer", "lmi_observer_gain", "lqg_compensator", "lyapunov_residual",
-    "measurement_matrix", "nn_output", "reduced_observer", "sample_compensator",
-    "sample_reference", "sigmoid", "sigmoid_derivative", "solve_control", "solve_lyapunov",
-    "weight_derivatives", "zoh",
+    "measurement_matrix", "nn_output", "place", "place_observer", "reduced_observer",
+    "sample_compensator", "sample_reference", "sigmoid", "sigmoid_derivative", "solve_control",
+    "solve_lyapunov", "weight_derivatives", "zoh",
 ]

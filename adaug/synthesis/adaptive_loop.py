@@ -33,7 +33,7 @@ import numpy as np
 from adaug.errors import DimensionError, ParameterError
 from adaug.modeling.linear import LinearSystem
 from adaug.synthesis.nn import sigmoid
-from adaug.synthesis.sampled import zoh
+from adaug.synthesis.sampled import sample_compensator, zoh
 
 PARAMETERS = ("q_scale", "gamma_M")
 
@@ -126,8 +126,6 @@ def adaptive_loop_system(design, *, plant=None, q_scale: float | None = None,
     m, n, n_p, n_c = design.model.m, ref.n, Ap.shape[0], ctl.n_c
     n_dc = comp.n_dc if comp else 0
     if comp:
-        from adaug.synthesis.sampled import sample_compensator
-
         Phi_dc, Gam_dc = sample_compensator(comp, T)
     scale = 1.0 if q_scale is None else q_scale / design.q_scale
     v = scale * design.adaptation_vector

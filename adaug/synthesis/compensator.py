@@ -19,8 +19,9 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
+from adaug.arrays import as_matrix, as_vector
 from adaug.errors import DimensionError
-from adaug.synthesis.poles import as_matrix, as_vector, check_hurwitz
+from adaug.synthesis.poles import check_hurwitz
 from adaug.synthesis.reference_model import ReferenceModel
 
 

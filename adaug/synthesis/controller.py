@@ -17,15 +17,10 @@ from typing import Literal
 import control
 import numpy as np
 
+from adaug.arrays import as_matrix, as_vector
 from adaug.errors import DimensionError, UnknownNameError
 from adaug.modeling.linear_normal_form import LinearNormalForm
-from adaug.synthesis.poles import (
-    as_matrix,
-    as_vector,
-    eigenvalues,
-    place,
-    place_observer,
-)
+from adaug.synthesis.poles import eigenvalues, place, place_observer
 
 Sign = Literal["negative-error", "positive-feedback"]
 _SIGNS = ("negative-error", "positive-feedback")

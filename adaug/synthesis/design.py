@@ -1,13 +1,11 @@
 """The complete augmenting design: reference model, P, error observer, NN and optional u_dc.
 
-:func:`augmented_design` is the public entry point for a user's own plant model and linear
-controller; :func:`design_for_case` builds the paper's three designs from the table in
-:mod:`adaug.synthesis.cases`.
+:func:`augmented_design` is the entry point for a plant model and a linear controller (the
+paper's three designs, :func:`adaug.paper.design_for_case`, are built with it).
 """
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -16,9 +14,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from adaug.errors import DesignInfeasible, DimensionError, ParameterError, UnknownNameError
-from adaug.modeling.cases.registry import get_case
 from adaug.modeling.linear_normal_form import LinearNormalForm
-from adaug.synthesis import cases
 from adaug.synthesis.adaptive_loop import adaptation_edge
 from adaug.synthesis.compensator import ErrorCompensator, LQGWeights, lqg_compensator
 from adaug.synthesis.controller import LinearController
@@ -356,39 +352,3 @@ def augmented_design(model: LinearNormalForm, controller: LinearController, C_me
     return build(centre, f"the geometric centre of the stable scales {low.lower:.4g} to "
                          f"{top.edge:.4g} of the sampled adaptive loop with the NN linearised "
                          f"(adaptation_edge, {on}): the loop needs a least adaptation gain")
-
-
-#: the plant the built-in designs' adaptation gain is also checked on
-LINEAR_PHYSICS = "linear physics (the truth without friction: eq. (28)/(36) identified)"
-
-
-@functools.cache
-def design_for_case(name: str, variant: str | None = None) -> AugmentedDesign:
-    """The paper's design for a built-in case (numbers from :data:`cases.DESIGN_NUMBERS`).
-
-    Parameters
-    ----------
-    name : ``"torsional-bottom"``, ``"torsional-middle"`` or ``"cart-pendulum"``
-    variant : None; ``"printed-A_c"`` (middle disk: controller (40) with ``A_c`` as printed),
-        ``"as-printed"`` (middle disk: (40) entirely as printed, whose ``Abar`` is reported,
-        not refused) or ``"high-bandwidth"`` (pendulum).
-    """
-    cases.check_variant(name, variant)
-    t = cases.numbers(name)
-    model = get_case(name).model
-    notes: tuple[str, ...] = ()
-    if name == "torsional-bottom":
-        ctl, C = cases.bottom_controller(), None
-    elif name == "torsional-middle":
-        ctl, C = cases.middle_controller(variant), None
-        notes = (ctl.description,)
-    else:
-        ctl, C = cases.pendulum_controller(variant), t["C_meas"].value
-    full = f"{name}" + (f" ({variant})" if variant else "")
-    return augmented_design(
-        model, ctl, C, nn=cases.nn_settings(name), observer="reduced-order",
-        observer_poles=t["observer_poles"].value, Q=t["Q_shape"].value,
-        Q_coordinates=t["Q_coordinates"].value, q_scale=t["q_scale"].value,
-        edge_plants={LINEAR_PHYSICS: get_case(name).physics_linear}, u_dc=t["u_dc"].value,
-        T=t["T"].value,
-        allow_unstable=(variant == "as-printed"), name=full, notes=notes)

@@ -16,8 +16,9 @@ import cvxpy as cp
 import numpy as np
 import scipy.linalg as sla
 
+from adaug.arrays import as_matrix
 from adaug.errors import DimensionError, NotHurwitzError
-from adaug.synthesis.poles import as_matrix, check_hurwitz
+from adaug.synthesis.poles import check_hurwitz
 
 
 def lyapunov_residual(Abar: np.ndarray, P: np.ndarray, Q: np.ndarray) -> float:

@@ -36,8 +36,8 @@ from typing import Literal
 
 import numpy as np
 
+from adaug.arrays import as_matrix, as_vector
 from adaug.errors import AssumptionViolated, DimensionError, UnknownNameError
-from adaug.synthesis.poles import as_matrix, as_vector
 
 UInEta = Literal["previous", "fixed-point"]
 _U_IN_ETA = ("previous", "fixed-point")

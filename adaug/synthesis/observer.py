@@ -39,11 +39,10 @@ from typing import Literal
 import cvxpy as cp
 import numpy as np
 
+from adaug.arrays import as_matrix, as_vector
 from adaug.errors import DimensionError, ParameterError, UnknownNameError, UnobservableError
 from adaug.synthesis.poles import (
     UnassignableSpectrumError,
-    as_matrix,
-    as_vector,
     conjugate_closed,
     eigenvalues,
     fmt_eigs,

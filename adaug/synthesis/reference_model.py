@@ -17,10 +17,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from adaug.arrays import as_matrix
 from adaug.errors import DimensionError, ModelError
 from adaug.modeling.linear_normal_form import LinearNormalForm
 from adaug.synthesis.controller import LinearController
-from adaug.synthesis.poles import as_matrix, check_hurwitz, eigenvalues
+from adaug.synthesis.poles import check_hurwitz, eigenvalues
 
 
 def measurement_matrix(model: LinearNormalForm, C_meas=None) -> np.ndarray:

@@ -1,4 +1,4 @@
-"""``adaug design CASE [--json]``: the design of a built-in case as a dict and as text."""
+"""A design as a JSON-able dict (:func:`design_dict`) and as text (:func:`design_text`)."""
 
 from __future__ import annotations
 
@@ -6,19 +6,19 @@ from typing import Any
 
 import numpy as np
 
-from adaug.synthesis import cases
-from adaug.synthesis.design import AugmentedDesign, design_for_case
+from adaug.synthesis.adaptive_loop import adaptation_edge
+from adaug.synthesis.design import AugmentedDesign
 from adaug.synthesis.poles import as_pairs, fmt_eigs
 
 
-def _num(x: Any) -> Any:
-    """JSON-friendly copy of a table value."""
+def as_json_value(x: Any) -> Any:
+    """JSON-friendly copy of a design number (arrays, complex, tuples, ``as_dict`` objects)."""
     if isinstance(x, np.ndarray):
         return x.tolist()
     if isinstance(x, complex):
         return [x.real, x.imag]
     if isinstance(x, tuple | list):
-        return [_num(v) for v in x]
+        return [as_json_value(v) for v in x]
     if hasattr(x, "as_dict"):
         return x.as_dict()
     return x
@@ -59,7 +59,7 @@ def design_dict(d: AugmentedDesign) -> dict:
         "P_eigenvalue_difference_scipy_cvxpy": None if ly is None else ly.eigenvalue_difference,
         "nn": d.nn.as_dict(),
         "u_dc": None if d.compensator is None else {
-            "weights": _num(d.compensator.weights),
+            "weights": as_json_value(d.compensator.weights),
             "n_dc": d.compensator.n_dc,
             "L_eigenvalues": as_pairs(d.compensator.L_eigenvalues),
         },
@@ -67,14 +67,12 @@ def design_dict(d: AugmentedDesign) -> dict:
         "notes": list(d.notes),
     }
     if d.usable:
-        out["sampled_adaptive_loop"] = {"model": _edges(d)}
+        out["sampled_adaptive_loop"] = {"model": adaptive_loop_summary(d)}
     return out
 
 
-def _edges(d: AugmentedDesign, plant=None, name: str | None = None) -> dict:
+def adaptive_loop_summary(d: AugmentedDesign, plant=None, name: str | None = None) -> dict:
     """Spectral radius and stability edges of the sampled adaptive loop (NN linearised)."""
-    from adaug.synthesis.adaptive_loop import adaptation_edge
-
     eq = adaptation_edge(d, plant=plant, plant_name=name)
     eg = adaptation_edge(d, parameter="gamma_M", plant=plant, plant_name=name)
     return {"spectral_radius": eq.rho, "stable": eq.stable, "q_scale": eq.value,
@@ -84,23 +82,6 @@ def _edges(d: AugmentedDesign, plant=None, name: str | None = None) -> dict:
 
 def _finite(x: float) -> float | None:
     return x if np.isfinite(x) else None
-
-
-def design_report(name: str, variant: str | None = None) -> dict:
-    """:func:`design_dict` of the built-in design plus the table of its numbers and sources."""
-    from adaug.modeling.cases import get_case
-    from adaug.synthesis.design import LINEAR_PHYSICS
-
-    d = design_for_case(name, variant)
-    out = design_dict(d)
-    if d.usable:
-        out["sampled_adaptive_loop"][LINEAR_PHYSICS] = _edges(
-            d, get_case(name).physics_linear, LINEAR_PHYSICS)
-    out["case"] = name
-    out["variant"] = variant
-    out["numbers"] = {k: {"value": _num(v.value), "unit": v.unit, "source": v.source}
-                      for k, v in cases.numbers(name).items()}
-    return out
 
 
 def design_text(d: dict) -> str:

@@ -15,7 +15,6 @@ from adaug.verify.assumptions import (
     assumption1,
     assumption2,
     assumption3,
-    check_case,
     condition17,
     contraction_multi_input,
     contraction_over_box,
@@ -24,13 +23,12 @@ from adaug.verify.assumptions import (
     unmatched_bound,
 )
 from adaug.verify.design_checks import (
-    all_required_hold,
+    Verification,
     design_checks,
     gamma1_tolerance,
     relative_degree_on_region,
     sampled_adaptive_loop,
-    verify_case,
-    verify_text,
+    verify_design,
 )
 from adaug.verify.interval import Bound, compile_enclosure, enclose, maximize, minimize
 from adaug.verify.lyapunov import (
@@ -45,20 +43,17 @@ from adaug.verify.lyapunov import (
     observable,
     schur,
 )
-from adaug.verify.paper_check import Claim, paper_check, paper_check_text
 from adaug.verify.result import CheckResult
 from adaug.verify.spectrum import SpectrumEnclosure, enclose_eigenvalues
 from adaug.verify.ultimate import reference_state_gain, ultimate_bound
 
 __all__ = [
-    "SpectrumEnclosure", "enclose_eigenvalues", "sampled_adaptive_loop", "schur",
-    "reference_state_gain", "ultimate_bound",
-    "Claim", "all_required_hold", "design_checks", "gamma1_tolerance", "paper_check",
-    "paper_check_text", "relative_degree_on_region", "verify_case", "verify_text",
-    "Bound", "CheckResult", "Gamma1Result", "LyapunovSolutions", "assumption1", "assumption2",
-    "assumption3", "check_case", "check_lyapunov_certificate", "common_lyapunov",
-    "compile_enclosure",
-    "condition17", "contraction_multi_input", "contraction_over_box", "enclose", "hinf_norm",
-    "hurwitz", "in_original_coordinates", "lyapunov_lmi", "max_gamma1_bounded_real",
-    "maximize", "minimize", "minimum_phase", "observable", "unmatched_bound",
+    "Bound", "CheckResult", "Gamma1Result", "LyapunovSolutions", "SpectrumEnclosure",
+    "Verification", "assumption1", "assumption2", "assumption3", "check_lyapunov_certificate",
+    "common_lyapunov", "compile_enclosure", "condition17", "contraction_multi_input",
+    "contraction_over_box", "design_checks", "enclose", "enclose_eigenvalues",
+    "gamma1_tolerance", "hinf_norm", "hurwitz", "in_original_coordinates", "lyapunov_lmi",
+    "max_gamma1_bounded_real", "maximize", "minimize", "minimum_phase", "observable",
+    "reference_state_gain", "relative_degree_on_region", "sampled_adaptive_loop", "schur",
+    "ultimate_bound", "unmatched_bound", "verify_design",
 ]

@@ -597,17 +597,3 @@ def assumption3(unc: Uncertainties, region: Mapping[str, tuple[float, float]], *
         return unmatched_bound([], [], {}, gamma1=gamma1)
     exprs, box = in_original_coordinates(unc.truth, d2 + list(unc.xi + unc.z1), region)
     return unmatched_bound(exprs[:len(d2)], exprs[len(d2):], box, gamma1=gamma1, **kw)
-
-
-def check_case(case, *, region: Mapping[str, tuple[float, float]] | None = None,
-               gamma1: float | None = None) -> dict[str, CheckResult]:
-    """Assumptions 1-3 and minimum phase of a built-in case (``adaug.modeling.cases``).
-
-    ``b`` is the model's (``case.model.b``); ``region`` defaults to ``case.region``.
-    """
-    unc = case.uncertainties
-    omega = case.region if region is None else region
-    return {"assumption1": assumption1(unc, omega),
-            "assumption2": assumption2(unc, case.model.b, omega),
-            "assumption3": assumption3(unc, omega, gamma1=gamma1),
-            "minimum_phase": minimum_phase(case.truth_nf)}

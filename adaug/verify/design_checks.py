@@ -6,9 +6,14 @@ and re-check it with the certificate tools of :mod:`adaug.verify.lyapunov`; they
 
 from __future__ import annotations
 
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+
 import numpy as np
 
-from adaug.verify.assumptions import check_case
+from adaug.errors import DimensionError
+from adaug.synthesis.adaptive_loop import adaptation_edge, adaptive_loop_matrix
+from adaug.verify.assumptions import assumption1, assumption2, assumption3, minimum_phase
 from adaug.verify.interval import maximize, minimize
 from adaug.verify.lyapunov import (
     hurwitz,
@@ -26,13 +31,14 @@ def _named(result: CheckResult, name: str) -> CheckResult:
                        numbers=result.numbers, method=result.method, detail=result.detail)
 
 
-def relative_degree_on_region(case) -> CheckResult:
-    """The input coefficient ``dh/du`` keeps one sign on ``Omega`` (rigorous interval bound)."""
-    rd = case.truth_nf.rd
-    plant = case.truth
+def relative_degree_on_region(nf, region) -> CheckResult:
+    """The input coefficient ``dh/du`` of the normal form ``nf`` keeps one sign on ``Omega``
+    (``region``: variable name -> (lo, hi); a rigorous interval bound)."""
+    rd = nf.rd
+    plant = nf.plant
     syms = {str(s): s for s in (*plant.states, plant.input)}
     expr = plant.subs_values(rd.input_coefficient)
-    box = {syms[k]: v for k, v in case.region.items() if syms.get(k) in expr.free_symbols}
+    box = {syms[k]: v for k, v in region.items() if syms.get(k) in expr.free_symbols}
     if not expr.free_symbols:
         c = float(expr)
         return CheckResult(name=f"relative degree r = {rd.r} on Omega",
@@ -69,8 +75,6 @@ def sampled_adaptive_loop(design, *, plant=None, plant_name: str | None = None
     stable ``Gamma_M``). Past the edge the weights grow from any error the model does not
     describe.
     """
-    from adaug.synthesis.adaptive_loop import adaptation_edge, adaptive_loop_matrix
-
     where = plant_name or ("model" if plant is None else "given plant")
     name = f"{ADAPTIVE_LOOP} on the {where}"
     if design.P is None:
@@ -131,68 +135,123 @@ def gamma1_tolerance(design) -> CheckResult | None:
     return _named(g.check, f"gamma_1 tolerated by {eq} (bounded-real lemma)")
 
 
-def verify_case(name: str, design=None) -> list[tuple[CheckResult, bool]]:
-    """Every check of a built-in case, each with whether it is required to pass.
+@dataclass(frozen=True)
+class Verification:
+    """Every check of a design, each with whether it is required to pass.
 
-    Required: the design checks, relative degree, Assumptions 1-3 (with Assumption 3's gamma_1
-    against the tolerated one). Informational: minimum phase (the approach allows
+    Iterating yields ``(check, required)`` pairs.
+
+    Attributes
+    ----------
+    name : str
+    checks : tuple of CheckResult
+    required : tuple of bool
+    """
+
+    name: str
+    checks: tuple[CheckResult, ...]
+    required: tuple[bool, ...]
+
+    def __post_init__(self) -> None:
+        if len(self.checks) != len(self.required):
+            raise ValueError("checks and required must have the same length")
+
+    def __iter__(self) -> Iterator[tuple[CheckResult, bool]]:
+        return iter(zip(self.checks, self.required, strict=True))
+
+    def __len__(self) -> int:
+        return len(self.checks)
+
+    @property
+    def all_required_hold(self) -> bool:
+        return all(c.holds for c, req in self if req)
+
+    @property
+    def failed(self) -> tuple[str, ...]:
+        """Names of the required checks that do not hold."""
+        return tuple(c.name for c, req in self if req and not c.holds)
+
+    def by_name(self) -> dict[str, CheckResult]:
+        return {c.name: c for c in self.checks}
+
+    def to_json(self) -> dict:
+        """A JSON-serialisable dict (the CLI's ``adaug verify --json``)."""
+        return {"name": self.name, "all_required_hold": self.all_required_hold,
+                "checks": [c.as_dict() | {"required": req} for c, req in self]}
+
+    def text(self) -> str:
+        """A table: check, status, margin, method; then the verdict."""
+        lines = [f"verify {self.name}", f"{'check':58s} {'status':13s} {'margin':>11s}  method"]
+        for c, req in self:
+            m = f"{c.margin:11.4g}" if np.isfinite(c.margin) else f"{'-':>11s}"
+            tag = "" if req else " (info)"
+            lines.append(f"{(c.name + tag)[:58]:58s} {c.status:13s} {m}  {c.method[:60]}")
+        lines.append("all required checks hold" if not self.failed else
+                     "NOT all required checks hold: " + "; ".join(self.failed))
+        return "\n".join(lines)
+
+
+def verify_design(design, *, uncertainties=None, region=None, plants=None,
+                  ultimate: Mapping[str, float] | None = None,
+                  name: str | None = None) -> Verification:
+    """Every check of a design: the entry point of verification.
+
+    Parameters
+    ----------
+    design : AugmentedDesign
+    uncertainties : Uncertainties, optional
+        ``Delta_1``, ``Delta_2`` of the plant against the design's model
+        (:func:`adaug.modeling.uncertainties`); with ``region``, Assumptions 1-3, the relative
+        degree on the region and minimum phase are checked too.
+    region : mapping of variable name -> (lo, hi), optional
+        ``Omega`` of the assumption checks (the plant's states and ``u``).
+    plants : mapping of name -> LinearSystem or control.StateSpace, optional
+        Linear plants the sampled adaptive loop is also checked on (e.g. an identified model).
+    ultimate : mapping, optional
+        ``M_bar``, ``eps_star``, ``y_c_max`` of :func:`~adaug.verify.ultimate.ultimate_bound`
+        (informational).
+    name : str, optional
+        Label (default the design's name).
+
+    Required: the design checks (:func:`design_checks`), and with ``uncertainties``: the
+    relative degree on ``Omega``, Assumptions 1 and 2, the gamma_1 the error dynamics tolerate
+    and Assumption 3 at 0.9 of it (a finite gamma_2 then bounds the error ultimately).
+    Informational: the ultimate bound and minimum phase (the approach allows
     non-minimum-phase plants when the model captures the zeros).
     """
-    from adaug.modeling.cases import get_case
-    from adaug.synthesis.design import LINEAR_PHYSICS, design_for_case
-
-    case = get_case(name)
-    design = design_for_case(name) if design is None else design
-    checks: list[tuple[CheckResult, bool]] = [
-        (c, True) for c in design_checks(design, plants={LINEAR_PHYSICS: case.physics_linear})]
-    checks.append((relative_degree_on_region(case), True))
+    checks: list[tuple[CheckResult, bool]] = [(c, True) for c in design_checks(design,
+                                                                               plants=plants)]
     tol = gamma1_tolerance(design)
     gmax = None if tol is None else float(tol.numbers.get("gamma1_lmi", float("nan")))
-    # Assumption 3 is useful only with gamma_1 below what (14) tolerates: certify gamma_2 for
-    # gamma_1 = 0.9 gamma_1,max (a finite gamma_2 then bounds the error ultimately)
     use_g1 = 0.9 * gmax if (gmax is not None and np.isfinite(gmax) and gmax > 0) else None
-    a = check_case(case, gamma1=use_g1)
-    checks += [(a["assumption1"], True), (a["assumption2"], True)]
-    if tol is not None:
+    a3 = None
+    if uncertainties is not None:
+        if region is None:
+            raise DimensionError("verify_design: uncertainties need the region Omega of the "
+                                 "assumption checks: pass region={variable: (lo, hi), ...}")
+        nf = uncertainties.truth
+        checks.append((relative_degree_on_region(nf, region), True))
+        checks += [(assumption1(uncertainties, region), True),
+                   (assumption2(uncertainties, design.model.b, region), True)]
+        if tol is not None:
+            checks.append((tol, True))
+        a3 = assumption3(uncertainties, region, gamma1=use_g1)
+        if use_g1 is not None:
+            a3 = CheckResult(name=a3.name + f", gamma_1 = 0.9 gamma_1,max = {use_g1:.4g}",
+                             status=a3.status, margin=a3.margin,
+                             numbers=a3.numbers | {"gamma1_max": gmax}, method=a3.method,
+                             detail=a3.detail + f"; gamma_1,max = {gmax:.4g} from the "
+                             "bounded-real lemma on the error dynamics")
+        checks.append((a3, True))
+    elif tol is not None:
         checks.append((tol, True))
-    a3 = a["assumption3"]
-    if use_g1 is not None:
-        a3 = CheckResult(name=a3.name + f", gamma_1 = 0.9 gamma_1,max = {use_g1:.4g}",
-                         status=a3.status, margin=a3.margin,
-                         numbers=a3.numbers | {"gamma1_max": gmax}, method=a3.method,
-                         detail=a3.detail + f"; gamma_1,max = {gmax:.4g} from the "
-                         "bounded-real lemma on (Abar, B) of (14)")
-    checks.append((a3, True))
-    checks.append((_ultimate(case, design, a3, use_g1), False))
-    checks.append((a["minimum_phase"], False))
-    return checks
-
-
-def _ultimate(case, design, a3: CheckResult, gamma1: float | None) -> CheckResult:
-    from adaug.modeling.cases import CHOICES, STATED
-
-    ver = CHOICES["verification"]
-    exp = STATED["experiments"]
-    y_c_max = (exp["cart_square_amplitude"].value if case.name == "cart-pendulum"
-               else np.deg2rad(exp["torsional_square_amplitude"].value))
-    g2 = a3.numbers.get("gamma2", 0.0) if gamma1 is not None else 0.0
-    return ultimate_bound(design, M_bar=ver["M_bar"].value, eps_star=ver["eps_star"].value,
-                          y_c_max=float(y_c_max), gamma1=gamma1 or 0.0,
-                          gamma2=float(g2) if np.isfinite(float(g2)) else 0.0)
-
-
-def verify_text(name: str, checks: list[tuple[CheckResult, bool]]) -> str:
-    lines = [f"verify {name}", f"{'check':58s} {'status':13s} {'margin':>11s}  method"]
-    for c, req in checks:
-        m = f"{c.margin:11.4g}" if np.isfinite(c.margin) else f"{'-':>11s}"
-        tag = "" if req else " (info)"
-        lines.append(f"{(c.name + tag)[:58]:58s} {c.status:13s} {m}  {c.method[:60]}")
-    bad = [c.name for c, req in checks if req and not c.holds]
-    lines.append("all required checks hold" if not bad else
-                 "NOT all required checks hold: " + "; ".join(bad))
-    return "\n".join(lines)
-
-
-def all_required_hold(checks: list[tuple[CheckResult, bool]]) -> bool:
-    return all(c.holds for c, req in checks if req)
-
+    if ultimate is not None:
+        g2 = a3.numbers.get("gamma2", 0.0) if (a3 is not None and use_g1 is not None) else 0.0
+        checks.append((ultimate_bound(
+            design, M_bar=float(ultimate["M_bar"]), eps_star=float(ultimate["eps_star"]),
+            y_c_max=float(ultimate["y_c_max"]), gamma1=(use_g1 or 0.0) if a3 else 0.0,
+            gamma2=float(g2) if np.isfinite(float(g2)) else 0.0), False))
+    if uncertainties is not None:
+        checks.append((minimum_phase(uncertainties.truth), False))
+    return Verification(name or design.name, tuple(c for c, _ in checks),
+                        tuple(r for _, r in checks))

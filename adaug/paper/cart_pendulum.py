@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import sympy as sp
 
-from adaug.modeling.cases.parameters import cart_values
 from adaug.modeling.friction import stribeck, tooth_ripple
 from adaug.modeling.mechanical import from_mechanical
 from adaug.modeling.parameters import Parameter, ParameterSet
 from adaug.modeling.plant import SymbolicPlant
+from adaug.paper.parameters import cart_values
 
 x, theta, xd, thetad, xdd, thetadd = sp.symbols("x theta xdot thetadot xddot thetaddot",
                                                 real=True)

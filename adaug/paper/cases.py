@@ -11,15 +11,15 @@ import control
 import sympy as sp
 
 from adaug.errors import UnknownNameError
-from adaug.modeling.cases import cart_pendulum as cp
-from adaug.modeling.cases import torsional as tor
-from adaug.modeling.cases.parameters import STATED
 from adaug.modeling.linear import LinearSystem, linearize, symbolic_linearization
 from adaug.modeling.linear_normal_form import LinearNormalForm
 from adaug.modeling.normal_form import NormalForm, normal_form
 from adaug.modeling.plant import SymbolicPlant
 from adaug.modeling.transfer import from_factors
 from adaug.modeling.uncertainty import Uncertainties, uncertainties
+from adaug.paper import cart_pendulum as cp
+from adaug.paper import torsional as tor
+from adaug.paper.parameters import CHOICES, STATED
 
 
 @dataclass(frozen=True)
@@ -181,3 +181,11 @@ def get_case(name: str) -> ModelingCase:
             "(adaug cases lists them)"
         )
     return _BUILDERS[name]()
+
+
+def case_substeps(case: str) -> int:
+    """RK4 steps per sample of the truth model of a built-in ``case`` (``CHOICES["simulation"]``:
+    ``torsional_substeps``, ``cart_substeps``, each chosen by an accuracy criterion)."""
+    get_case(case)  # an unknown name is an error naming the known ones
+    sim = CHOICES["simulation"]
+    return int(sim["cart_substeps" if case == "cart-pendulum" else "torsional_substeps"].value)

@@ -42,18 +42,23 @@ weights in a bounded set).
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-import casadi
 import numpy as np
 
 from adaug.errors import ParameterError, UnknownNameError
-from adaug.modeling.cases import CHOICES, get_case
+from adaug.paper.cases import case_substeps, get_case
+from adaug.paper.designs import design_for_case
+from adaug.paper.experiments import get_scenario
+from adaug.paper.parameters import CHOICES
+from adaug.sim import metrics as mt
+from adaug.sim.augmented import check_mode
+from adaug.sim.loop import sample_count
 from adaug.sim.result import SimResult
+from adaug.sim.sensors import fault_inputs, fault_loop, fault_state, parameter_vector
 
 _SIM = CHOICES["simulation"]
 
@@ -93,8 +98,6 @@ FAULT_KINDS: dict[str, FaultKind] = {k.name: k for k in (
 FAULT_NAMES = tuple(FAULT_KINDS)
 
 #: the stepped parameter of ``mass-step`` per plant
-#: "no limit" for u_max and the rate (finite: the record of w must stay finite)
-_NO_LIMIT = 1e12
 _MASS = {"torsional-bottom": "J3", "torsional-middle": "J3", "cart-pendulum": "M"}
 
 
@@ -190,120 +193,12 @@ def encoder_quanta(case: str) -> np.ndarray:
     return np.array([q.get(o, _c("torsional_encoder")) for o in outs])
 
 
-# ------------------------------------------------------------------------ the wrapper
-def n_fault_inputs(p: int) -> int:
-    """Width of the command input ``w`` of :func:`fault_controller` for ``p`` outputs."""
-    return 6 + 2 * p
-
-
-def fault_controller(sc, mode: str = "adaptive") -> casadi.Function:
-    """The sampled controller of ``sc`` behind faulty sensors and a faulty actuator.
-
-    ``ctrl_fault(c_f, y, w_f) -> (u, c_f_next, record)`` with
-
-    - ``c_f = (c, y_held[p], u_last)``: the controller state, the last measurement used, the
-      last (saturated, rate-limited) input;
-    - ``w_f = (y_c, g, noise[p], quantum[p], drop, a, u_max, rate)``: ``quantum = 0`` means no
-      quantisation; ``drop = 1`` holds ``y_held``; ``a`` in [0, 1] is the delay fraction of
-      the input update (1: one sample of delay); ``u_max``, ``rate`` (V, V/s; a huge
-      value for none);
-    - ``record = (controller record, u_cmd, y_meas[p])``.
-
-    Measured: ``y_meas = drop y_held + (1 - drop) (q round(y / q) + noise)``. Applied:
-    ``u_rl = u_last + clip(clip(u_cmd, +-u_max) - u_last, +-rate T)``,
-    ``u = (1 - a) u_rl + a u_last``. The controller's own buffers keep ``u_cmd`` (it does not
-    measure the actuator).
-    """
-    from adaug.sim.augmented import controller_function
-
-    base = controller_function(sc, mode)
-    p, nc, T = sc.design.reference.p, sc.n_state, sc.T
-    SX = casadi.SX
-    cf, y, w = SX.sym("c", nc + p + 1), SX.sym("y", p), SX.sym("w", n_fault_inputs(p))
-    c, y_held, u_last = cf[:nc], cf[nc:nc + p], cf[nc + p]
-    noise, q = w[2:2 + p], w[2 + p:2 + 2 * p]
-    drop, a, u_max, rate = w[2 + 2 * p], w[3 + 2 * p], w[4 + 2 * p], w[5 + 2 * p]
-    yq = casadi.vertcat(*[casadi.if_else(q[i] > 0, q[i] * casadi.floor(y[i] / q[i] + 0.5), y[i])
-                          for i in range(p)])
-    y_meas = drop * y_held + (1 - drop) * (yq + noise)
-    u_cmd, c_next, rec = base(c, y_meas, w[0:2])
-    u_sat = casadi.fmin(casadi.fmax(u_cmd, -u_max), u_max)
-    u_rl = u_last + casadi.fmin(casadi.fmax(u_sat - u_last, -rate * T), rate * T)
-    u = (1 - a) * u_rl + a * u_last
-    return casadi.Function(f"adaug_ctrl_fault_{mode.replace('-', '_')}", [cf, y, w],
-                           [u, casadi.vertcat(c_next, y_meas, u_rl),
-                            casadi.vertcat(rec, u_cmd, y_meas)],
-                           ["c", "y", "w"], ["u", "c_next", "record"])
-
-
-def fault_loop(design, plant, mode: str = "adaptive", *, substeps: int | None = None):
-    """``(sc, Simulator)``: ``plant`` under ``design`` behind the fault wrapper.
-
-    Any design and plant (a user's too); the plant's parameters are a run input ``p``
-    (:func:`parameter_vector`), the command input is :func:`fault_inputs`, the controller
-    state :func:`fault_state`. ``substeps`` defaults to
-    :func:`~adaug.sim.design_loop.case_substeps` of a user's plant.
-    """
-    from adaug.sim.augmented import sampled_controller
-    from adaug.sim.design_loop import case_substeps, check_outputs
-    from adaug.sim.loop import Simulator, plant_loop
-
-    check_outputs(design, plant)
-    sc = sampled_controller(design)
-    p = sc.design.reference.p
-    loop = plant_loop(plant, fault_controller(sc, mode), sc.T,
-                      substeps=case_substeps() if substeps is None else substeps,
-                      record=[*sc.record_layout, ("u_cmd", 1), ("y_meas", p)],
-                      parameters_as_input=True)
-    return sc, Simulator(loop)
-
-
 @functools.cache
-def _fault_simulator(case: str, variant: str | None, mode: str):
-    from adaug.sim.design_loop import case_substeps
-    from adaug.synthesis.design import design_for_case
-
+def case_fault_simulator(case: str, variant: str | None, mode: str):
+    """``(sc, Simulator)`` of a built-in case behind the sensor and actuator wrapper (built
+    and compiled once per case, variant and mode)."""
     return fault_loop(design_for_case(case, variant), get_case(case).truth, mode,
                       substeps=case_substeps(case))
-
-
-def fault_inputs(command: np.ndarray, gate: np.ndarray, p: int, *,
-                 noise: np.ndarray | None = None,
-                 quanta: np.ndarray | None = None) -> np.ndarray:
-    """The command input ``w_f`` of :func:`fault_controller`, one row per sample.
-
-    Parameters
-    ----------
-    command, gate : (N,)
-        ``y_c`` (unit of the regulated output) and ``g`` (1: adaptive element on).
-    p : int
-        Number of measured outputs.
-    noise : (N, p), optional
-        Sensor noise added to each measurement (units of the outputs).
-    quanta : (p,), optional
-        Encoder quantum of each output (0: exact).
-
-    No dropout, no delay, no input limits: :func:`simulate_faults` sets those columns.
-    """
-    N = len(command)
-    W = np.zeros((N, n_fault_inputs(p)))
-    W[:, 0], W[:, 1] = command, gate
-    if noise is not None:
-        W[:, 2:2 + p] = noise
-    if quanta is not None:
-        W[:, 2 + p:2 + 2 * p] = quanta
-    W[:, 4 + 2 * p] = W[:, 5 + 2 * p] = _NO_LIMIT
-    return W
-
-
-def fault_state(sc, plant, x0, c0=None) -> np.ndarray:
-    """Initial state of the fault wrapper: ``(c0, y(x0), u_last = 0)`` (default
-    ``c0 = sc.initial_state()``)."""
-    c0 = sc.initial_state() if c0 is None else np.asarray(c0, dtype=float)
-    p = sc.design.reference.p
-    y0 = np.asarray(plant.numeric_outputs()(np.asarray(x0, dtype=float)),
-                    dtype=float).reshape(p)
-    return np.concatenate([c0, y0, [0.0]])
 
 
 def _window(t: np.ndarray, start: float, length: float) -> np.ndarray:
@@ -321,7 +216,7 @@ def simulate_faults(case: str, scenario, faults: Sequence[Fault | str] = (), *,
     ----------
     case : str
     scenario : str or Scenario
-        A scenario name (:func:`adaug.sim.scenarios.get_scenario`) or the scenario itself.
+        A scenario name (:func:`adaug.paper.scenarios.get_scenario`) or the scenario itself.
     faults : sequence of Fault or ``"NAME[=VALUE]"``
         Each name at most once; none: the fault-free loop (through the same wrapper).
     t_final : float, optional
@@ -344,12 +239,8 @@ def simulate_faults(case: str, scenario, faults: Sequence[Fault | str] = (), *,
         input before the actuator faults) and ``y_meas`` (what the controller read); ``u`` is
         the applied input and ``y`` the true outputs; ``metadata["faults"]``.
     """
-    from adaug.sim.augmented import _check_mode
-    from adaug.sim.loop import _n_samples
-    from adaug.sim.scenarios import get_scenario
-
     scn = get_scenario(case, scenario) if isinstance(scenario, str) else scenario
-    _check_mode(mode)
+    check_mode(mode)
     fs = _faults(faults, case)
     seed = int(_c("fault_seed")) if seed is None else seed
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
@@ -359,14 +250,12 @@ def simulate_faults(case: str, scenario, faults: Sequence[Fault | str] = (), *,
         raise ParameterError(f"t_final must be finite and after the scenario's start "
                              f"t0 = {scn.t0:g} s, found {t_final!r}")
     if design is None:
-        sc, sim = _fault_simulator(case, variant, mode)
+        sc, sim = case_fault_simulator(case, variant, mode)
     else:
-        from adaug.sim.design_loop import case_substeps
-
         sc, sim = fault_loop(design, get_case(case).truth, mode, substeps=case_substeps(case))
     truth = get_case(case).truth
     T, p = sc.T, sc.design.reference.p
-    N = _n_samples(None, t_end, scn.t0, T)
+    N = sample_count(None, t_end, scn.t0, T)
     t = scn.t0 + T * np.arange(N)
     W = fault_inputs(scn.command(t), scn.gate(t), p)
     Dist = np.asarray(scn.disturbance(t), dtype=float)[:, None]
@@ -424,31 +313,8 @@ def simulate_faults(case: str, scenario, faults: Sequence[Fault | str] = (), *,
     return SimResult(t_all, signals, meta)
 
 
-def parameter_vector(truth, overrides: Mapping[str, float] | None = None) -> np.ndarray:
-    """The truth model's parameter values in the order of its symbols, with ``overrides``.
-
-    Raises
-    ------
-    ParameterError
-        An override names no parameter of the model, or is not a finite number.
-    """
-    values = truth.parameters.values()
-    names = [str(s) for s in truth.parameters.symbols]
-    p0 = np.array([values[s] for s in truth.parameters.symbols], dtype=float)
-    for name, v in (overrides or {}).items():
-        if name not in names:
-            raise ParameterError(f"unknown truth-model parameter {name!r} for {truth.name}; "
-                                 f"known: {', '.join(names)}")
-        if not math.isfinite(float(v)):
-            raise ParameterError(f"parameter {name} = {v!r} is not a finite number")
-        p0[names.index(name)] = float(v)
-    return p0
-
-
 # ------------------------------------------------------------------------ the table
 def _peaks(res: SimResult) -> tuple[float, float]:
-    from adaug.sim import metrics as mt
-
     if res.diverged:
         return math.inf, math.inf
     e = mt.first_column(res, "y") - mt.first_column(res, "y_l")
@@ -458,8 +324,6 @@ def _peaks(res: SimResult) -> tuple[float, float]:
 
 def default_horizon(case: str, scenario: str) -> float:
     """The last sample time of a fault run: ``fault_*_horizon`` after the start, s."""
-    from adaug.sim.scenarios import get_scenario
-
     scn = get_scenario(case, scenario)
     h = _c("fault_cart_horizon" if case == "cart-pendulum" else "fault_torsional_horizon")
     return min(scn.t_final, scn.t0 + h)
@@ -535,32 +399,3 @@ def fault_table_markdown(case: str, scenario: str, rows: Sequence[dict]) -> list
                  "pass" if r["passed"] else "**fail**"]
         md.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
     return md + [""]
-
-
-def run_scenario_with_faults(scn, faults: Sequence[Fault | str], modes: str | None = None, *,
-                             t_final: float | None = None, seed: int | None = None):
-    """:func:`adaug.sim.scenarios.run_scenario` with ``faults`` injected into every run.
-
-    The claims are checked as for the fault-free scenario; the result's scenario is renamed
-    ``<name>+<fault>...`` so that its files do not overwrite the fault-free ones.
-    """
-    from adaug.sim.scenarios import ScenarioResult, check_claims, run_metrics
-
-    fs = _faults(faults, scn.case)
-    if not fs:
-        raise ParameterError("run_scenario_with_faults: no fault given; use run_scenario")
-    runs = scn.runs_for(modes)
-    if t_final is not None:
-        scn = dataclasses.replace(scn, t_final=float(t_final))
-    results = {}
-    for r in runs:
-        res = simulate_faults(scn.case, scn.name, fs, t_final=scn.t_final, seed=seed,
-                              mode=r.mode, variant=r.variant)
-        results[r.key] = SimResult(res.t, dict(res.signals),
-                                   dict(res.metadata, run=r.key, label=r.label))
-    mets = {k: run_metrics(scn, r) for k, r in results.items()}
-    claims = tuple(check_claims(scn, mets))
-    tag = "+".join(f.label for f in fs)
-    named = dataclasses.replace(scn, name=f"{scn.name}+{tag}",
-                                description=f"{scn.description}; faults: {tag}")
-    return ScenarioResult(named, results, mets, claims)

@@ -13,17 +13,19 @@ import sys
 from pathlib import Path
 
 from adaug.io import write_atomic
-from adaug.modeling.cases import CASE_NAMES, CHOICES, DECISIONS, identify_torsional
-from adaug.modeling.cases.report import derive, derive_text
-from adaug.sim.scenarios import simulation_report
-from adaug.verify.design_checks import all_required_hold, verify_case
-from adaug.verify.paper_check import paper_check
+from adaug.paper import faults
+from adaug.paper.audit import paper_check
+from adaug.paper.cases import CASE_NAMES
+from adaug.paper.derive import derive, derive_text
+from adaug.paper.parameters import CHOICES, DECISIONS, identify_torsional
+from adaug.paper.scenarios import get_scenario, run_summary_metric, simulation_report
+from adaug.paper.verify import verify_case
 
 #: parts of the paper's results this version does not reproduce (empty: all are attempted;
 #: what does not reproduce is reported claim by claim with the reason)
 NOT_YET: tuple[str, ...] = ()
 
-#: the fault tables of ``adaug reproduce`` (short horizons, adaug.sim.faults)
+#: the fault tables of ``adaug reproduce`` (short horizons, adaug.paper.faults)
 FAULT_RUNS = (("torsional-bottom", "tracking"), ("cart-pendulum", "regulation"))
 
 
@@ -62,7 +64,7 @@ def reproduce(out: Path, *, progress: bool = True) -> tuple[dict, str]:
         md += [f"- {plant}.{k} = {c.value} {c.unit}: {c.reason}" for k, c in ch.items()]
     md += ["", "## Assumption checks (adaug verify)", ""]
     for name, checks in verified.items():
-        ok = all_required_hold(checks)
+        ok = checks.all_required_hold
         verdict = "all required checks hold" if ok else "NOT all required checks hold"
         md += [f"### {name}: {verdict}",
                "", "| check | status | margin | method |", "|---|---|---|---|"]
@@ -85,7 +87,7 @@ def reproduce(out: Path, *, progress: bool = True) -> tuple[dict, str]:
     summary = {"out": str(out), "report": str(out / "report.md"), "cases": list(CASE_NAMES),
                "paper_check": {"agree": sum(c.agrees for c in claims), "total": len(claims)},
                "simulation": {k: v for k, v in sim_summary.items() if k != "scenarios"},
-               "verify": {n: all_required_hold(c) for n, c in verified.items()},
+               "verify": {n: c.all_required_hold for n, c in verified.items()},
                "faults": {k: {"passed": sum(r["passed"] for r in v[1:]), "total": len(v) - 1}
                           for k, v in fault_rows.items()},
                "not_yet_reproduced": list(NOT_YET)}
@@ -95,7 +97,7 @@ def reproduce(out: Path, *, progress: bool = True) -> tuple[dict, str]:
             f"the experiments ({sim_summary['paper_passed']} of {sim_summary['paper_total']} "
             f"claims reproduce; the NN beats its frozen self in {sim_summary['ablation_passed']} "
             f"of {sim_summary['ablation_total']} ablations); assumption checks: " + ", ".join(
-                f"{n} {'hold' if all_required_hold(c) else 'do NOT all hold'}"
+                f"{n} {'hold' if c.all_required_hold else 'do NOT all hold'}"
                 for n, c in verified.items()) + "\n"
             + (f"not in this version: {'; '.join(NOT_YET)}" if NOT_YET else ""))
     return summary, text
@@ -105,8 +107,6 @@ def _summary(sim: dict, verified: dict) -> list[str]:
     """The report's opening: every claim of the experiments (paper, measured, passed), the
     runs linear / NN frozen / adaptive side by side, and the assumptions the paper's own data
     violate beside the experiments that work anyway."""
-    from adaug.sim.scenarios import get_scenario, run_summary_metric
-
     claims = [(s, c) for s in sim["scenarios"] for c in s["claims"]]
     paper = [c for _, c in claims if c.get("kind", "paper") == "paper"]
     abl = [c for _, c in claims if c.get("kind") == "ablation"]
@@ -153,19 +153,16 @@ def _summary(sim: dict, verified: dict) -> list[str]:
 
 def _fault_section(progress: bool) -> tuple[list[str], dict[str, list[dict]]]:
     """The fault tables of :data:`FAULT_RUNS` (Markdown lines, rows by ``case/scenario``)."""
-    from adaug.sim.faults import __doc__ as faults_doc
-    from adaug.sim.faults import default_horizon, fault_table, fault_table_markdown
-
-    md = ["## Faults (adaug.sim.faults)", "",
+    md = ["## Faults (adaug.paper.faults)", "",
           "Each fault at its default value (CHOICES['simulation']['fault_*']) injected into the "
           "adaptive loop on the truth model, against the fault-free run over the same short "
-          "horizon. " + faults_doc.split("\n\n")[-1].replace("\n", " ").strip(), ""]
+          "horizon. " + faults.__doc__.split("\n\n")[-1].replace("\n", " ").strip(), ""]
     rows = {}
     for case, scenario in FAULT_RUNS:
         if progress:
             print(f"faults: {case} / {scenario} ...", file=sys.stderr, flush=True)
-        r = fault_table(case, scenario)
+        r = faults.fault_table(case, scenario)
         rows[f"{case}/{scenario}"] = r
-        md += [f"Horizon: t = {default_horizon(case, scenario):g} s.", ""]
-        md += fault_table_markdown(case, scenario, r)
+        md += [f"Horizon: t = {faults.default_horizon(case, scenario):g} s.", ""]
+        md += faults.fault_table_markdown(case, scenario, r)
     return md, rows

@@ -1,4 +1,4 @@
-"""Plain C code of a case's controller: ``adaug_<case>.c/.h`` with ``init``, ``step``, ``reset``.
+"""Plain C code of a design's controller: ``adaug_<name>.c/.h`` with ``init``, ``step``, ``reset``.
 
 The sample function is the CasADi-generated C of
 :func:`adaug.sim.augmented.controller_function` (adaptive mode, tunable gains); a small
@@ -25,7 +25,10 @@ from pathlib import Path
 import casadi
 import numpy as np
 
-from adaug.sim.fmu import _c_array, c_identifier
+from adaug.export.fmu import c_array, c_identifier, check_export_design
+from adaug.io import write_atomic
+from adaug.sim.augmented import controller_function, sampled_controller
+from adaug.sim.design_loop import check_outputs
 
 
 @dataclass(frozen=True)
@@ -183,16 +186,26 @@ Python simulation; `tests/test_export_codegen.py` checks that they agree.
 """
 
 
-def controller_code(case: str) -> ControllerCode:
-    """Generate ``adaug_<case>.c``, ``adaug_<case>.h`` and ``README.md`` (not written)."""
-    from adaug.modeling.cases import get_case
-    from adaug.sim.augmented import controller_function, sampled_controller
-    from adaug.synthesis.design import design_for_case
+def controller_code(design, plant, *, name: str) -> ControllerCode:
+    """Generate ``adaug_<name>.c``, ``adaug_<name>.h`` and ``README.md`` (not written).
 
-    P = f"adaug_{c_identifier(case)}"
+    Parameters
+    ----------
+    design : AugmentedDesign
+    plant : SymbolicPlant
+        Names the measured outputs (the order of ``y`` in ``step``): its outputs are the
+        design's measured outputs.
+    name : str
+        The label of the files and C identifiers (``adaug_<name>``; a C identifier once
+        ``-`` is replaced by ``_``).
+    """
+    check_export_design(design, plant)
+    check_outputs(design, plant)
+    case = name
+    P = f"adaug_{c_identifier(name)}"
     P_ = P.upper()
-    sc = sampled_controller(design_for_case(case))
-    truth = get_case(case).truth
+    sc = sampled_controller(design)
+    truth = plant
     ctrl = controller_function(sc, "adaptive", tunable=True)
     fn_name = f"{P}_ctrl_eval"
     fn = casadi.Function(fn_name, ctrl.sx_in(), ctrl.call(ctrl.sx_in()), ctrl.name_in(),
@@ -206,7 +219,7 @@ def controller_code(case: str) -> ControllerCode:
                nc=sc.n_state, sz_arg=max(1, fn.sz_arg()), sz_res=max(1, fn.sz_res()),
                sz_iw=max(1, fn.sz_iw()), sz_w=max(1, fn.sz_w()), outs=outs,
                gM=float(nn.gamma_M), gN=float(nn.gamma_N), k=float(nn.k), fn=fn_name,
-               c0=_c_array(np.asarray(sc.initial_state())))
+               c0=c_array(np.asarray(sc.initial_state())))
     source = casadi_c + _WRAPPER.format(**fmt)
     files = {f"{P}.c": source, f"{P}.h": _HEADER.format(**fmt), "README.md": _README.format(**fmt)}
     return ControllerCode(case=case, prefix=P, files=files, T=float(sc.T),
@@ -214,14 +227,11 @@ def controller_code(case: str) -> ControllerCode:
                           output_names=tuple(truth.output_names))
 
 
-def write_controller_code(case: str, out_dir: str | Path) -> tuple[ControllerCode, list[Path]]:
-    """Write :func:`controller_code` into ``out_dir`` (each file atomically); the paths."""
-    from adaug.io import write_atomic
-
-    code = controller_code(case)
+def write_controller_code(code: ControllerCode, out_dir: str | Path) -> list[Path]:
+    """Write the files of ``code`` into ``out_dir`` (each atomically); the paths."""
     paths = []
     for name, text in code.files.items():
         path = Path(out_dir) / name
         write_atomic(path, text)
         paths.append(path)
-    return code, paths
+    return paths

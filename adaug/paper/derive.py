@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import sympy as sp
 
-from adaug.modeling.cases.registry import get_case
 from adaug.modeling.transfer import factor
+from adaug.paper.cases import get_case
 
 
 def _cplx(w) -> list[list[float]]:

@@ -2,7 +2,7 @@
 
 ``DESIGN_NUMBERS[case][name]`` is a :class:`DesignNumber` whose ``source`` is the paper
 equation or text, or ``"chosen: reason"`` for what the paper leaves open. The plant numbers
-live in :mod:`adaug.modeling.cases.parameters`; nothing here repeats them (the lead (32) is
+live in :mod:`adaug.paper.parameters`; nothing here repeats them (the lead (32) is
 read from ``STATED["lead32"]``).
 
 The middle-disk controller (40)
@@ -41,6 +41,7 @@ it has the smallest gains (``|K| ~ 44`` against ~78 and ~94), as a low-bandwidth
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Any
 
@@ -48,11 +49,13 @@ import numpy as np
 import sympy as sp
 
 from adaug.errors import ModelError, UnknownNameError
-from adaug.modeling.cases.parameters import CHOICES, STATED, STATED_MATRICES, STATED_SPECTRA
-from adaug.modeling.cases.registry import get_case
+from adaug.paper.cases import get_case
+from adaug.paper.parameters import CHOICES, STATED, STATED_MATRICES, STATED_SPECTRA
 from adaug.synthesis.compensator import LQGWeights
 from adaug.synthesis.controller import LinearController
+from adaug.synthesis.design import AugmentedDesign, augmented_design
 from adaug.synthesis.nn import NNSettings
+from adaug.synthesis.report import adaptive_loop_summary, as_json_value, design_dict
 
 
 @dataclass(frozen=True)
@@ -330,3 +333,53 @@ def pendulum_controller(variant: str | None = None) -> LinearController:
 def bottom_controller() -> LinearController:
     t = numbers("torsional-bottom")
     return LinearController.lead(t["K1"].value, t["a1"].value, t["b1"].value)
+
+
+#: the plant the built-in designs' adaptation gain is also checked on
+LINEAR_PHYSICS = "linear physics (the truth without friction: eq. (28)/(36) identified)"
+
+
+@functools.cache
+def design_for_case(name: str, variant: str | None = None) -> AugmentedDesign:
+    """The paper's design for a built-in case (numbers from :data:`DESIGN_NUMBERS`).
+
+    Parameters
+    ----------
+    name : ``"torsional-bottom"``, ``"torsional-middle"`` or ``"cart-pendulum"``
+    variant : None; ``"printed-A_c"`` (middle disk: controller (40) with ``A_c`` as printed),
+        ``"as-printed"`` (middle disk: (40) entirely as printed, whose ``Abar`` is reported,
+        not refused) or ``"high-bandwidth"`` (pendulum).
+    """
+    check_variant(name, variant)
+    t = numbers(name)
+    model = get_case(name).model
+    notes: tuple[str, ...] = ()
+    if name == "torsional-bottom":
+        ctl, C = bottom_controller(), None
+    elif name == "torsional-middle":
+        ctl, C = middle_controller(variant), None
+        notes = (ctl.description,)
+    else:
+        ctl, C = pendulum_controller(variant), t["C_meas"].value
+    full = f"{name}" + (f" ({variant})" if variant else "")
+    return augmented_design(
+        model, ctl, C, nn=nn_settings(name), observer="reduced-order",
+        observer_poles=t["observer_poles"].value, Q=t["Q_shape"].value,
+        Q_coordinates=t["Q_coordinates"].value, q_scale=t["q_scale"].value,
+        edge_plants={LINEAR_PHYSICS: get_case(name).physics_linear}, u_dc=t["u_dc"].value,
+        T=t["T"].value,
+        allow_unstable=(variant == "as-printed"), name=full, notes=notes)
+
+
+def design_report(name: str, variant: str | None = None) -> dict:
+    """:func:`design_dict` of the built-in design plus the table of its numbers and sources."""
+    d = design_for_case(name, variant)
+    out = design_dict(d)
+    if d.usable:
+        out["sampled_adaptive_loop"][LINEAR_PHYSICS] = adaptive_loop_summary(
+            d, get_case(name).physics_linear, LINEAR_PHYSICS)
+    out["case"] = name
+    out["variant"] = variant
+    out["numbers"] = {k: {"value": as_json_value(v.value), "unit": v.unit, "source": v.source}
+                      for k, v in numbers(name).items()}
+    return out

@@ -8,11 +8,11 @@ from __future__ import annotations
 
 import sympy as sp
 
-from adaug.modeling.cases.parameters import identify_torsional, torsional_values
 from adaug.modeling.friction import stribeck
 from adaug.modeling.mechanical import from_mechanical
 from adaug.modeling.parameters import Parameter, ParameterSet
 from adaug.modeling.plant import SymbolicPlant
+from adaug.paper.parameters import identify_torsional, torsional_values
 
 FRICTION = ("f_c1", "f_c2", "f_c3", "f_s1", "f_s2", "f_s3")
 

@@ -1,12 +1,13 @@
-"""FMI 2.0 / 3.0 Co-Simulation FMUs of a case: the sampled closed loop or the controller alone.
+"""FMI 2.0 / 3.0 Co-Simulation FMUs of a design: the sampled closed loop or the controller alone.
 
 One CasADi function per FMU advances its state by one sample ``T`` with the inputs held,
 
     eval(s, inp) -> (s_next, out),   inp = (inputs, adaptive, Gamma_M, Gamma_N, k_sigma)
 
-with ``s = (x, c)`` (truth plant by RK4 and controller, :func:`case_loop`) for
+with ``s = (x, c)`` (truth plant by RK4 and controller,
+:func:`adaug.sim.design_closed_loop` with tunable gains) for
 ``what="closed-loop"`` and ``s = c`` for ``what="controller"``. CasADi generates its C; a small
-FMI wrapper written here (``adaug/sim/fmi/``: ``adaug_fmu_core.c`` and ``fmi2_wrapper.c`` or
+FMI wrapper written here (``adaug/export/fmi/``: ``adaug_fmu_core.c`` and ``fmi2_wrapper.c`` or
 ``fmi3_wrapper.c``) calls it. ``doStep(t, h)`` runs ``h / T`` samples (``h`` must be a
 multiple of ``T``, else ``fmi2Error``/``fmi3Error`` with a logged message); the outputs at a
 communication point are the ones of the sample that starts there, computed from the state and
@@ -46,6 +47,11 @@ import casadi
 import numpy as np
 
 from adaug.errors import CompilationError, ExportError, UnknownNameError
+from adaug.io import write_atomic
+from adaug.sim.augmented import controller_function
+from adaug.sim.compile import find_compiler
+from adaug.sim.design_loop import design_closed_loop
+from adaug.synthesis.design import AugmentedDesign
 
 WHATS = ("closed-loop", "controller")
 FMI_VERSIONS = (2, 3)
@@ -139,62 +145,48 @@ def _check_fmi(fmi: int) -> None:
         raise ExportError(f"FMI version {fmi!r} is not supported; use 2 or 3")
 
 
-def case_loop(case: str):
-    """The sampled closed loop of a built-in case as the FMUs run it.
-
-    Returns
-    -------
-    loop : ClosedLoop
-        Truth plant (RK4, :func:`~adaug.sim.design_loop.case_substeps` steps per sample) with the
-        tunable adaptive controller; its command input is ``w = (y_c, g, Gamma_M, Gamma_N, k)``
-        and its records are those of :attr:`SampledController.record_layout`.
-    sc : SampledController
-    """
-    from adaug.modeling.cases import get_case
-    from adaug.sim.design_loop import case_substeps, design_closed_loop
-    from adaug.synthesis.design import design_for_case
-
-    return design_closed_loop(design_for_case(case), get_case(case).truth, "adaptive",
-                              tunable=True, substeps=case_substeps(case))
+def _label(text: str) -> str:
+    """A design's name as a file and identifier label (``"user design"`` -> ``user-design``)."""
+    return re.sub(r"[^0-9A-Za-z]+", "-", text).strip("-").lower() or "design"
 
 
 def _names(base: str, n: int) -> list[str]:
     return [base] if n == 1 else [f"{base}[{i + 1}]" for i in range(n)]
 
 
-def _design_and_plant(case, plant, name):
-    """``(label, design, truth plant)`` of a built-in case name or of a user's design."""
-    if isinstance(case, str):
-        from adaug.modeling.cases import get_case
-        from adaug.synthesis.design import design_for_case
-
-        if plant is not None:
-            raise ExportError("plant= goes with a design, not with a built-in case name")
-        return case, design_for_case(case), get_case(case).truth
+def check_export_design(design, plant) -> None:
+    if not isinstance(design, AugmentedDesign):
+        raise ExportError(f"expected an AugmentedDesign to export; found "
+                          f"{type(design).__name__} {design!r:.40}. For a built-in case use "
+                          "adaug.paper.export_case_fmu(case, path)")
     if plant is None:
-        raise ExportError("exporting a user design needs its plant: pass plant=SymbolicPlant "
-                          "(the truth model for closed-loop FMUs, the measured outputs' names "
-                          "for controller FMUs)")
-    label = name or getattr(case, "name", "design")
-    return re.sub(r"[^0-9A-Za-z]+", "-", label).strip("-").lower() or "design", case, plant
+        raise ExportError("exporting a design needs its plant: pass plant=SymbolicPlant (the "
+                          "truth model for closed-loop FMUs, the measured outputs' names for "
+                          "controller FMUs)")
 
 
-def fmu_model(case, what: str = "closed-loop", *, plant=None, name: str | None = None
-              ) -> FmuModel:
+def fmu_model(design, plant, what: str = "closed-loop", *, name: str | None = None,
+              substeps: int | None = None) -> FmuModel:
     """The variables and the sample function of the FMU ``what``.
 
-    ``case`` is a built-in case name, or an :class:`~adaug.synthesis.design.AugmentedDesign`
-    together with ``plant`` (its truth model: the plant of a closed-loop FMU, whose measured
-    outputs name the inputs of a controller FMU) and an optional ``name`` for the identifier.
+    Parameters
+    ----------
+    design : AugmentedDesign
+    plant : SymbolicPlant
+        The truth model: the plant of a closed-loop FMU; its measured outputs name the inputs
+        of a controller FMU.
+    what : {"closed-loop", "controller"}
+    name : str, optional
+        The label of the identifier ``adaug_<name>_<what>`` (default the design's name).
+    substeps : int, optional
+        RK4 steps per sample of the plant (closed loop; default
+        :data:`~adaug.sim.design_loop.DEFAULT_SUBSTEPS`).
     """
-    from adaug.sim.augmented import controller_function
-    from adaug.sim.design_loop import case_substeps, design_closed_loop
-
     _check_what(what)
-    builtin = case if isinstance(case, str) else None
-    case, design, truth = _design_and_plant(case, plant, name)
-    loop, sc = design_closed_loop(design, truth, "adaptive", tunable=True,
-                                  substeps=case_substeps(builtin) if builtin else None)
+    check_export_design(design, plant)
+    truth = plant
+    case = _label(name or getattr(design, "name", "design"))
+    loop, sc = design_closed_loop(design, truth, "adaptive", tunable=True, substeps=substeps)
     nn = sc.design.nn
     units = dict(zip(map(str, truth.states), truth.state_units))
     out_names = list(truth.output_names)
@@ -273,7 +265,7 @@ def fmu_model(case, what: str = "closed-loop", *, plant=None, name: str | None =
 
 
 # --------------------------------------------------------------------------- sources
-def _c_array(values) -> str:
+def c_array(values) -> str:
     vals = [repr(float(v)) for v in np.asarray(values, dtype=float).ravel()]
     if not vals:
         vals = ["0.0"]
@@ -305,8 +297,8 @@ def _config_header(model: FmuModel, token: str) -> str:
 #define ADAUG_SZ_IW {max(1, fn.sz_iw())}
 #define ADAUG_SZ_W {max(1, fn.sz_w())}
 
-static const double adaug_s0[ADAUG_NS > 0 ? ADAUG_NS : 1] = {_c_array(model.s0)};
-static const double adaug_v0[{len(reals)}] = {_c_array(v0)};
+static const double adaug_s0[ADAUG_NS > 0 ? ADAUG_NS : 1] = {c_array(model.s0)};
+static const double adaug_v0[{len(reals)}] = {c_array(v0)};
 static const char *const adaug_real_names[{len(reals)}] = {{{names}}};
 
 #endif
@@ -327,7 +319,7 @@ def _casadi_sources(fn: casadi.Function, stem: str) -> dict[str, str]:
 
 
 def _fmi_headers(fmi: int) -> dict[str, str]:
-    import fmpy
+    import fmpy  # the FMI headers ship with FMPy; needed only when sources are written
 
     folder = Path(fmpy.__file__).parent / "c-code"
     out = {}
@@ -518,8 +510,6 @@ def compile_binary(files: dict[str, str], c_files: list[str], identifier: str, *
     CompilationError
         No C compiler, or it failed (the message carries its output).
     """
-    from adaug.sim.compile import find_compiler
-
     cc = find_compiler(compiler)
     if cc is None:
         raise CompilationError("no C compiler found (tried $CC, gcc, cc): install gcc or set CC "
@@ -585,15 +575,17 @@ def fmu_bytes(model: FmuModel, fmi: int = 2, *, compiler: str | None = None) -> 
     return _zip(entries), token
 
 
-def export_fmu(case, path: str | os.PathLike, *, what: str = "closed-loop", fmi: int = 2,
-               compiler: str | None = None, plant=None, name: str | None = None) -> FmuExport:
-    """Write the FMU ``what`` (``"closed-loop"`` or ``"controller"``) of ``case`` to ``path``.
+def export_fmu(design, path: str | os.PathLike, *, plant=None, what: str = "closed-loop",
+               fmi: int = 2, compiler: str | None = None, name: str | None = None,
+               substeps: int | None = None) -> FmuExport:
+    """Write the FMU ``what`` (``"closed-loop"`` or ``"controller"``) of ``design`` to ``path``.
 
     Parameters
     ----------
-    case : str or AugmentedDesign
-        A built-in case (``adaug cases``), or a user's design (then pass ``plant`` and,
-        optionally, ``name``; see :func:`fmu_model`).
+    design : AugmentedDesign
+    plant : SymbolicPlant
+        Its truth model (see :func:`fmu_model`; ``name`` and ``substeps`` as there). The
+        paper's cases: :func:`adaug.paper.export_case_fmu`.
     path : path
         The ``.fmu`` file; written atomically (nothing half-written on failure).
     what : {"closed-loop", "controller"}
@@ -615,14 +607,13 @@ def export_fmu(case, path: str | os.PathLike, *, what: str = "closed-loop", fmi:
     CompilationError
         No compiler, or it failed.
     """
-    from adaug.io import write_atomic
-
     _check_what(what)
     _check_fmi(fmi)
+    check_export_design(design, plant)
     path = Path(path)
     if path.suffix.lower() != ".fmu":
         raise ExportError(f"the FMU file name must end in .fmu, got {str(path)!r}")
-    model = fmu_model(case, what, plant=plant, name=name)
+    model = fmu_model(design, plant, what, name=name, substeps=substeps)
     data, token = fmu_bytes(model, fmi, compiler=compiler)
     write_atomic(path, data)
     names = {v.name: v.vr for v in (*model.reals, model.adaptive)}

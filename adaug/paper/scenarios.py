@@ -1,36 +1,54 @@
-"""The paper's experiments (Figs. 4, 5, 7, 8, 10-13) as closed-loop scenarios on the truth models.
+"""The paper's experiments run on the truth models: metrics, the claims as numbers, the report.
 
-A :class:`Scenario` is one experiment of one case: the command ``y_c(t)``, the disturbance
-``d(t)``, the gate ``g(t)`` of the adaptive element, the initial state, the runs compared
-(:class:`Run`: a controller mode of :mod:`adaug.sim.augmented` and a design variant) and the
-bounds past which a run is called divergent. :func:`run_scenario` simulates every run on the
-case's truth model (sampled-data loop, controller at ``T``), computes the metrics
-(:mod:`adaug.sim.metrics`) and checks the paper's claims as numbers. A divergent run is a
-result (``on_divergence="record"``), not an error.
-
-Every number of a scenario comes from :mod:`adaug.modeling.cases.parameters`: ``STATED``
-(what the paper prints: amplitudes, times, eq. (35)) and ``CHOICES["simulation"]`` (what it
-leaves open, with the reason). The truth models are those of :func:`get_case`, one per plant,
-never changed per scenario.
+:func:`run_scenario` simulates every run of a :class:`~adaug.paper.experiments.Scenario` on the
+case's truth model (sampled-data loop, controller at ``T``, the encoders of
+``CHOICES["simulation"]``, any faults of :mod:`adaug.paper.faults`), computes the metrics
+(:mod:`adaug.sim.metrics`) and checks the paper's claims (:class:`ExperimentClaim`). A
+divergent run is a result (``on_divergence="record"``), not an error. The truth models are
+those of :func:`~adaug.paper.get_case`, one per plant, never changed per scenario.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import json
 import math
-from collections.abc import Callable, Mapping
+import sys
+import time
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from adaug.errors import AdaugError, UnknownNameError
-from adaug.modeling.cases import CHOICES, STATED, get_case
+from adaug.errors import AdaugError, ParameterError
+from adaug.io import write_atomic
+from adaug.paper.cases import case_substeps, get_case
+from adaug.paper.designs import LINEAR_PHYSICS, design_for_case
+from adaug.paper.experiments import (
+    SCENARIO_NAMES,
+    Run,
+    Scenario,
+    all_scenarios,
+    disturbance_35,
+    get_scenario,
+    scenario_names,
+    square_wave,
+)
+from adaug.paper.faults import Fault, check_faults, simulate_faults
+from adaug.paper.parameters import CHOICES, STATED
 from adaug.sim import metrics as mt
+from adaug.sim.design_loop import design_simulator
 from adaug.sim.result import SimResult
+from adaug.synthesis.adaptive_loop import adaptation_edge, adaptive_loop_system
 
-SCENARIO_NAMES = ("tracking", "disturbance", "regulation", "square-wave")
+__all__ = ["SCENARIO_NAMES", "ExperimentClaim", "Run", "Scenario", "ScenarioResult",
+           "all_scenarios", "check_claims", "disturbance_35", "get_scenario",
+           "linear_truth_abscissa", "run_metrics", "run_scenario", "run_summary_metric",
+           "scenario_names", "scenario_text", "simulate_run", "simulation_report",
+           "square_wave"]
+
 _SIM = CHOICES["simulation"]
 _EXP = STATED["experiments"]
 
@@ -43,240 +61,91 @@ def _e(name: str) -> float:
     return _EXP[name].value
 
 
-# ------------------------------------------------------------------------ signals
-def square_wave(t: np.ndarray, *, t0: float, period: float, low: float, high: float
-                ) -> np.ndarray:
-    """``high`` during the first half of every period from ``t0``, ``low`` in the second."""
-    t = np.asarray(t, dtype=float)
-    return np.where(((t - t0) % period) < period / 2, high, low)
-
-
-def disturbance_35(t: np.ndarray) -> np.ndarray:
-    """``V_d(t)`` of eq. (35), V: ``0.5 sin t + 0.3 sin 2t + 0.2 sin 10t + 0.2 sin 15.7t +
-    0.2 sin 27.7t`` (coefficients from ``STATED["disturbance35"]``)."""
-    s = STATED["disturbance35"]
-    t = np.asarray(t, dtype=float)
-    return sum(s[f"a{i}"].value * np.sin(s[f"w{i}"].value * t) for i in range(1, 6))
-
-
-def _zero(t: np.ndarray) -> np.ndarray:
-    return np.zeros_like(np.asarray(t, dtype=float))
-
-
-# ------------------------------------------------------------------------ definitions
 @dataclass(frozen=True)
-class Run:
-    """One closed loop compared in a scenario.
+class ExperimentClaim:
+    """One claim of the paper's experiments checked against a simulation (the audit of the
+    paper's printed numbers has :class:`adaug.paper.audit.AuditClaim`).
 
     Attributes
     ----------
-    key : str
-        Name of the run in results and files (``<scenario>-<key>.npz``).
-    mode : {"adaptive", "nn-frozen", "linear", "open"}
-    variant : str or None
-        Design variant of :func:`adaug.synthesis.design.design_for_case`.
-    label : str
-        Legend text.
+    claim : str
+        What the paper says, as a checkable statement.
+    measured : float
+        The measured number (units in ``claim``); ``nan`` when it cannot be measured.
+    required : str
+        The condition on ``measured`` that reproduces the claim (e.g. ``">= 5"``).
+    passed : bool
+    reason : str
+        Why the claim does not reproduce (empty when it does).
+    kind : ``"paper"`` or ``"ablation"``
+        A claim the paper makes, or the ablation that shows what the NN itself adds (the same
+        run with the NN frozen at its initial weights).
     """
 
-    key: str
-    mode: str
-    variant: str | None = None
-    label: str = ""
+    claim: str
+    measured: float
+    required: str
+    passed: bool
+    reason: str = ""
+    kind: str = "paper"
+
+    def as_dict(self) -> dict:
+        return {"claim": self.claim, "measured": mt.jsonable(self.measured),
+                "required": self.required, "passed": bool(self.passed), "reason": self.reason,
+                "kind": self.kind}
 
 
-@dataclass(frozen=True)
-class Scenario:
-    """One experiment of one case on its truth model.
 
-    Attributes
-    ----------
-    case, name : str
-    figure : str
-        The paper's figures it reproduces.
-    t0, t_final : float
-        First and last sample time, s (the controller starts at ``t0``).
-    command : callable ``t -> y_c(t)``
-    disturbance : callable ``t -> d(t)`` (the truth's disturbance input, V or N)
-    gate_off : float or None
-        Time from which ``g = 0`` (the adaptive element switched off), s.
-    x0 : tuple of float
-        Initial truth state (order of ``truth.states``).
-    runs : tuple of Run
-    bounds : tuple of (signal, bound)
-        Divergence bounds (see :meth:`adaug.sim.Simulator.run`); non-finite values always are.
-    square_period : float or None
-        Period of a square-wave command, s (windows per level).
-    settle : float
-        Time from which "after the transient" windows start, s.
-    description : str
-        How the scenario is set up and where its numbers come from.
+def linear_truth_abscissa(case: str, design) -> float:
+    """Largest real part (1/s) of the linear controller on the case's frictionless truth.
+
+    The continuous loop of :attr:`ModelingCase.physics_linear` (the truth without friction and
+    mechanism, linearised at the origin) with the design's controller (7).
     """
-
-    case: str
-    name: str
-    figure: str
-    t0: float
-    t_final: float
-    command: Callable[[np.ndarray], np.ndarray]
-    disturbance: Callable[[np.ndarray], np.ndarray]
-    x0: tuple[float, ...]
-    runs: tuple[Run, ...]
-    bounds: tuple[tuple[str, float], ...]
-    settle: float
-    gate_off: float | None = None
-    square_period: float | None = None
-    description: str = ""
-
-    def gate(self, t: np.ndarray) -> np.ndarray:
-        """``g(t)``: 1 while the adaptive element is on."""
-        t = np.asarray(t, dtype=float)
-        return np.ones_like(t) if self.gate_off is None else (t < self.gate_off).astype(float)
-
-    def controller_input(self, t: np.ndarray) -> np.ndarray:
-        """``w(t) = (y_c(t), g(t))``, shape (N, 2)."""
-        return np.stack([self.command(t), self.gate(t)], axis=1)
-
-    def runs_for(self, mode: str | None) -> tuple[Run, ...]:
-        if mode is None:
-            return self.runs
-        sel = tuple(r for r in self.runs if r.mode == mode)
-        if not sel:
-            raise UnknownNameError(
-                f"scenario {self.case}/{self.name} compares the modes "
-                f"{', '.join(sorted({r.mode for r in self.runs}))}, not {mode!r}")
-        return sel
-
-
-def _torsional_bounds(case: str) -> tuple[tuple[str, float], ...]:
-    b = _c("torsional_angle_bound")
-    return tuple((str(s), b) for s in get_case(case).truth.states[:3])
-
-
-def _torsional(case: str, figs: tuple[str, str]) -> dict[str, Scenario]:
-    n = get_case(case).truth.n
-    amp = math.radians(_e("torsional_square_amplitude"))
-    low = math.radians(_c("torsional_square_low"))
-    period = _c("torsional_square_period")
-    cmd = functools.partial(square_wave, t0=0.0, period=period, low=low, high=amp)
-    bounds = _torsional_bounds(case)
-    a, frz, lin, opn = (Run("adaptive", "adaptive", None, "with adaptive element"),
-                        Run("nn-frozen", "nn-frozen", None, "adaptive element, NN frozen"),
-                        Run("linear", "linear", None, "linear controller only"),
-                        Run("open", "open", None, "open loop"))
-    return {
-        "tracking": Scenario(
-            case, "tracking", figs[0], 0.0, _c("torsional_tracking_horizon"), cmd, _zero,
-            (0.0,) * n, (a, frz, lin), bounds, settle=0.0, square_period=period,
-            description=f"square wave {math.degrees(low):g} <-> {math.degrees(amp):g} deg, "
-                        f"period {period:g} s, from rest; no disturbance"),
-        "disturbance": Scenario(
-            case, "disturbance", figs[1], 0.0, _c("torsional_disturbance_horizon"), _zero,
-            disturbance_35, (0.0,) * n, (opn, lin, frz, a), bounds,
-            settle=_c("torsional_disturbance_settle"),
-            description="y_c = 0, V_d of eq. (35) on the top disk through K_d, from rest"),
-    }
-
-
-def _cart() -> dict[str, Scenario]:
-    truth = get_case("cart-pendulum").truth
-    names = [str(s) for s in truth.states]
-    x0 = np.zeros(truth.n)
-    x0[names.index("theta")] = math.radians(_c("cart_theta0"))
-    t_on = _e("cart_controller_on")
-    bounds = (("x", _c("track_half_length")), ("theta", _c("theta_bound")))
-    low_bw = Run("linear", "linear", None, "low-bandwidth LQG alone")
-    high_bw = Run("linear-high-bandwidth", "linear", "high-bandwidth",
-                  "high-bandwidth LQG alone")
-    aug = Run("adaptive", "adaptive", None, "low-bandwidth LQG + NN")
-    period = 1.0 / _e("cart_square_frequency")
-    cmd = functools.partial(square_wave, t0=t_on, period=period, low=_c("cart_square_low"),
-                            high=_e("cart_square_amplitude"))
-    settle = t_on + _c("cart_settle")
-    return {
-        "regulation": Scenario(
-            "cart-pendulum", "regulation", "Figs. 10-11", t_on, _c("cart_regulation_horizon"),
-            _zero, _zero, tuple(x0), (low_bw, high_bw, aug),
-            bounds, settle=settle, gate_off=_e("cart_nn_off"),
-            description=f"y_c = 0, controller on at t = {t_on:g} s with theta = "
-                        f"{_c('cart_theta0'):g} deg, NN off (g = 0) from t = "
-                        f"{_e('cart_nn_off'):g} s"),
-        "square-wave": Scenario(
-            "cart-pendulum", "square-wave", "Figs. 12-13", t_on, t_on + period, cmd, _zero,
-            tuple(x0), (low_bw, aug), bounds, settle=settle, square_period=period,
-            description=f"square wave {_c('cart_square_low'):g} <-> "
-                        f"{_e('cart_square_amplitude'):g} m, {_e('cart_square_frequency'):g} "
-                        f"Hz, one period from t = {t_on:g} s"),
-    }
-
-
-@functools.cache
-def _all() -> dict[tuple[str, str], Scenario]:
-    out = {}
-    for case, figs in (("torsional-bottom", ("Fig. 4", "Fig. 5")),
-                       ("torsional-middle", ("Fig. 7", "Fig. 8"))):
-        out.update({(case, k): v for k, v in _torsional(case, figs).items()})
-    out.update({("cart-pendulum", k): v for k, v in _cart().items()})
-    return out
-
-
-def scenario_names(case: str) -> tuple[str, ...]:
-    """The scenarios of ``case``."""
-    names = tuple(n for c, n in _all() if c == case)
-    if not names:
-        cases = sorted({c for c, _ in _all()})
-        raise UnknownNameError(f"unknown case {case!r}; scenarios exist for {', '.join(cases)}")
-    return names
-
-
-def get_scenario(case: str, name: str) -> Scenario:
-    """The scenario ``name`` of ``case``; :class:`UnknownNameError` names the valid ones."""
-    valid = scenario_names(case)
-    if name not in valid:
-        raise UnknownNameError(f"unknown scenario {name!r} for {case}; use one of "
-                               f"{', '.join(valid)}")
-    return _all()[(case, name)]
-
-
-def all_scenarios() -> tuple[Scenario, ...]:
-    return tuple(_all().values())
+    sys_ = get_case(case).physics_linear
+    A, B, C = sys_.A, sys_.B[:, :1], sys_.C
+    ctl = design.controller
+    dc = ctl.d_c.reshape(1, -1)
+    Acl = np.block([[A - B @ dc @ C, B @ ctl.c_c.reshape(1, -1)], [-ctl.b_c @ C, ctl.A_c]])
+    return float(np.max(np.linalg.eigvals(Acl).real))
 
 
 # ------------------------------------------------------------------------ running
 @functools.cache
 def _simulator(case: str, variant: str | None, mode: str):
-    from adaug.sim.design_loop import case_substeps, design_simulator
-    from adaug.synthesis.design import design_for_case
-
     return design_simulator(design_for_case(case, variant), get_case(case).truth, mode,
                             substeps=case_substeps(case))
 
 
 def simulate_run(scn: Scenario, run: Run, *, t_final: float | None = None,
-                 encoders: bool = True) -> SimResult:
+                 encoders: bool = True, faults: Sequence[Fault | str] = (),
+                 seed: int | None = None) -> SimResult:
     """Simulate one run of a scenario (up to ``t_final``, default the scenario's horizon).
 
     ``encoders=True`` (the default): the controller reads the outputs quantised at the
     encoder resolutions of ``CHOICES["simulation"]`` (the truth model's sensors; the
-    ``quantisation`` fault of :mod:`adaug.sim.faults` at one quantum); ``False``: exact
-    outputs.
+    ``quantisation`` fault of :mod:`adaug.paper.faults` at one quantum, unless ``faults``
+    give another); ``False``: exact outputs (no faults then). ``faults`` and ``seed``: as
+    :func:`adaug.paper.faults.simulate_faults`.
     """
     t_end = scn.t_final if t_final is None else t_final
+    fs = check_faults(faults, scn.case)
+    meta_run = dict(case=scn.case, scenario=scn.name, run=run.key, mode=run.mode,
+                    variant=run.variant, label=run.label)
     if encoders:
-        from adaug.sim.faults import simulate_faults
-
-        res = simulate_faults(scn.case, scn, ["quantisation"], t_final=t_end, mode=run.mode,
-                              variant=run.variant)
-        return SimResult(res.t, dict(res.signals),
-                         dict(res.metadata, case=scn.case, scenario=scn.name, run=run.key,
-                              mode=run.mode, variant=run.variant, label=run.label))
+        if "quantisation" not in [f.name for f in fs]:
+            fs = (*check_faults(["quantisation"], scn.case), *fs)
+        res = simulate_faults(scn.case, scn, fs, t_final=t_end, mode=run.mode,
+                              variant=run.variant, seed=seed)
+        return SimResult(res.t, dict(res.signals), dict(res.metadata, **meta_run))
+    if fs:
+        raise ParameterError("simulate_run: faults need the sensor wrapper; use encoders=True "
+                             "(give quantisation=0 as a fault for exact outputs)")
     sc, sim = _simulator(scn.case, run.variant, run.mode)
     res = sim.run(np.asarray(scn.x0), c0=sc.initial_state(), t0=scn.t0, t_final=t_end,
                   y_c=scn.controller_input, d=lambda t: scn.disturbance(t)[:, None],
                   bounds=dict(scn.bounds), on_divergence="record")
-    meta = dict(res.metadata, case=scn.case, scenario=scn.name, run=run.key, mode=run.mode,
-                variant=run.variant, label=run.label)
-    return SimResult(res.t, dict(res.signals), meta)
+    return SimResult(res.t, dict(res.signals), dict(res.metadata, **meta_run))
 
 
 @dataclass(frozen=True, eq=False)
@@ -286,7 +155,7 @@ class ScenarioResult:
     scenario: Scenario
     results: Mapping[str, SimResult]
     metrics: Mapping[str, dict]
-    claims: tuple[mt.Claim, ...] = field(default=())
+    claims: tuple[ExperimentClaim, ...] = field(default=())
 
     def as_dict(self) -> dict:
         return {"case": self.scenario.case, "scenario": self.scenario.name,
@@ -295,8 +164,6 @@ class ScenarioResult:
 
     def save(self, out: str | Path, *, figure: bool = True) -> dict[str, Path]:
         """Write ``<scenario>-<run>.npz`` per run, ``<scenario>-metrics.json`` and the figure."""
-        from adaug.io import write_atomic
-
         out = Path(out)
         try:
             files = {k: r.save(out, f"{self.scenario.name}-{k}")
@@ -309,7 +176,7 @@ class ScenarioResult:
         write_atomic(mpath, json.dumps(self.as_dict(), indent=2))
         files["metrics"] = mpath
         if figure:
-            from adaug.sim.plots import plot_scenario
+            from adaug.paper.plots import plot_scenario  # matplotlib only when drawing
 
             files["figure"] = plot_scenario(self, out / f"{self.scenario.case}-{stem}.png")
         return files
@@ -340,27 +207,34 @@ def run_metrics(scn: Scenario, res: SimResult) -> dict:
     return m
 
 
-def run_scenario(scn: Scenario, modes: str | None = None, *,
-                 t_final: float | None = None) -> ScenarioResult:
+def run_scenario(scn: Scenario, modes: str | None = None, *, faults: Sequence[Fault | str] = (),
+                 seed: int | None = None, t_final: float | None = None) -> ScenarioResult:
     """Simulate the runs of ``scn`` (those of ``modes`` only, when given) and check its claims.
 
-    ``t_final`` shortens the horizon (tests); claims are checked on what was simulated.
+    ``faults`` (:mod:`adaug.paper.faults`) are injected into every run, on top of the
+    encoders; the result's scenario is then named ``<name>+<fault>...`` so that its files do
+    not overwrite the fault-free ones. ``t_final`` shortens the horizon (tests); claims are
+    checked on what was simulated.
     """
     runs = scn.runs_for(modes)
+    fs = check_faults(faults, scn.case)
     if t_final is not None:
-        import dataclasses
-
         scn = dataclasses.replace(scn, t_final=float(t_final))
-    results = {r.key: simulate_run(scn, r) for r in runs}
+    results = {r.key: simulate_run(scn, r, faults=fs, seed=seed) for r in runs}
     mets = {k: run_metrics(scn, r) for k, r in results.items()}
-    return ScenarioResult(scn, results, mets, tuple(check_claims(scn, mets)))
+    claims = tuple(check_claims(scn, mets))
+    if fs:
+        tag = "+".join(f.label for f in fs)
+        scn = dataclasses.replace(scn, name=f"{scn.name}+{tag}",
+                                  description=f"{scn.description}; faults: {tag}")
+    return ScenarioResult(scn, results, mets, claims)
 
 
 # ------------------------------------------------------------------------ claims
 def _claim(text: str, measured: float, required: str, ok: bool, why_not: str,
-           kind: str = "paper") -> mt.Claim:
+           kind: str = "paper") -> ExperimentClaim:
     passed = bool(ok) and math.isfinite(measured)
-    return mt.Claim(text, float(measured), required, passed, "" if passed else why_not, kind)
+    return ExperimentClaim(text, float(measured), required, passed, "" if passed else why_not, kind)
 
 
 def _ratio(a: float, b: float) -> float:
@@ -373,8 +247,6 @@ def _div(m: dict) -> str:
 
 
 def _design(case: str, variant: str | None = None):
-    from adaug.synthesis.design import design_for_case
-
     return design_for_case(case, variant)
 
 
@@ -383,7 +255,7 @@ def _design(case: str, variant: str | None = None):
 NN_FROZEN_RATIO = 0.67
 
 
-def _ablation(scn: Scenario, a: dict | None, frz: dict | None) -> list[mt.Claim]:
+def _ablation(scn: Scenario, a: dict | None, frz: dict | None) -> list[ExperimentClaim]:
     """Adaptive against the same design with the NN frozen at its initial weights."""
     if not (a and frz):
         return []
@@ -396,9 +268,6 @@ def _ablation(scn: Scenario, a: dict | None, frz: dict | None) -> list[mt.Claim]
 
 def _disturbance_mechanism(case: str, measured: float, target: float) -> str:
     """Why the attenuation stops where it does: the linearised adaptive loop under (35)."""
-    from adaug.synthesis.adaptive_loop import adaptation_edge, adaptive_loop_system
-    from adaug.synthesis.design import LINEAR_PHYSICS
-
     d = _design(case)
     plant = get_case(case).physics_linear
     s = STATED["disturbance35"]
@@ -426,10 +295,10 @@ def _disturbance_mechanism(case: str, measured: float, target: float) -> str:
             + tail)
 
 
-def check_claims(scn: Scenario, mets: Mapping[str, dict]) -> list[mt.Claim]:
+def check_claims(scn: Scenario, mets: Mapping[str, dict]) -> list[ExperimentClaim]:
     """The paper's claims for ``scn`` that the simulated runs in ``mets`` allow to check, and
     the NN ablation where the NN-frozen run is there."""
-    out: list[mt.Claim] = []
+    out: list[ExperimentClaim] = []
     deg = math.degrees
     a, lin, opn = mets.get("adaptive"), mets.get("linear"), mets.get("open")
     frz = mets.get("nn-frozen")
@@ -509,7 +378,7 @@ def check_claims(scn: Scenario, mets: Mapping[str, dict]) -> list[mt.Claim]:
                               "no divergence over the horizon", not hb["diverged"],
                               _div(hb) + "; the high-bandwidth controller on the frictionless "
                               "linearised truth has an eigenvalue with real part "
-                              f"{mt.linear_truth_abscissa(scn.case, _design(scn.case, hb_v)):+.3g}"
+                              f"{linear_truth_abscissa(scn.case, _design(scn.case, hb_v)):+.3g}"
                               " 1/s (stable on model (45)): the unmodelled rod inertia and "
                               "damping destabilise it"))
     if key == ("cart-pendulum", "square-wave") and a:
@@ -548,11 +417,6 @@ def simulation_report(out: str | Path, *, progress: bool = True) -> tuple[list[s
     Returns the Markdown lines (figures relative to ``out``, the claims table with the reason
     of each failure) and a JSON-able summary ``{"passed", "total", "scenarios": [...]}``.
     """
-    import sys
-    import time
-
-    from adaug.sim.design_loop import case_substeps
-
     out = Path(out)
     scns = all_scenarios()
     md = ["## Simulation of the experiments (Figs. 4-13)", "",
@@ -565,7 +429,7 @@ def simulation_report(out: str | Path, *, progress: bool = True) -> tuple[list[s
           "changed per scenario. The controller reads the outputs through encoders quantised at "
           "the resolutions of CHOICES['simulation'] (cart 0.05 mm, pendulum 0.09 deg, disks "
           "2 pi/16000 rad); voltage limits and the other faults are in the fault tables below "
-          "(adaug.sim.faults).",
+          "(adaug.paper.faults).",
           ""]
     rows, summary = [], []
     for i, scn in enumerate(scns, 1):

@@ -26,16 +26,16 @@ from adaug.modeling import (
     linearize,
     low_frequency_gain,
 )
-from adaug.modeling.cases import STATED, get_case, identify_torsional
-from adaug.modeling.cases.parameters import STATED_DESIGN, STATED_MATRICES, STATED_SPECTRA
 from adaug.modeling.friction import stribeck, tooth_ripple
 from adaug.modeling.symbolic import is_identically_zero
+from adaug.paper import STATED, get_case, identify_torsional
+from adaug.paper.parameters import STATED_DESIGN, STATED_MATRICES, STATED_SPECTRA
 
 REL_TOL = 0.02
 
 
 @dataclass(frozen=True)
-class Claim:
+class AuditClaim:
     """One audited claim: what the paper states, what follows, and whether they agree."""
 
     id: str
@@ -129,7 +129,7 @@ def _stated_physics(config: str) -> dict[str, float]:
 
 
 # ----------------------------------------------------------------------------- claims
-def p01() -> Claim:
+def p01() -> AuditClaim:
     stated = _stated_values("tf28")
     derived = _flat(factor(_torsional_tf("bottom", "theta3", **_stated_physics("bottom"))))
     ok, bad = _compare(stated, derived)
@@ -142,11 +142,12 @@ def p01() -> Claim:
           f" reproduce every coefficient of (28) ({'all' if ok2 else 'not all'} within the rule;"
           f" worst {max(abs(v) for v in ident.relative_residuals.values()):.1%}): the printed "
           "J is ten times too large and K about 15 % too small")
-    return Claim("P01", "The coefficients of (28) follow from (27) with the stated J_i = 0.103, "
-                 "B, K, K_vt and f_ci = 0", stated, derived, ok, ev)
+    return AuditClaim(
+        "P01", "The coefficients of (28) follow from (27) with the stated J_i = 0.103, "
+        "B, K, K_vt and f_ci = 0", stated, derived, ok, ev)
 
 
-def p02() -> Claim:
+def p02() -> AuditClaim:
     stated = STATED_SPECTRA["zeros29"][0]
     zeros = control.zeros(_stated_tf("tf28")) if hasattr(control, "zeros") else None
     zeros = np.roots(_stated_tf("tf28").num[0][0]) if zeros is None else zeros
@@ -157,11 +158,12 @@ def p02() -> Claim:
     ev = (f"zeros of the stated (28): {np.round(zeros, 4).tolist()}; the stated values are "
           f"instead the flexible poles of (28), {np.round(poles, 4).tolist()}, once -0.893 is "
           f"read as -0.0893 (a misplaced decimal point; match: {okp})")
-    return Claim("P02", "The eigenvalues of the bottom-disk zero dynamics (29), -0.089 +- 15.97i "
-                 "and -0.893 +- 27.66i, are the zeros of (28)", _cx(stated), _cx(zeros), ok, ev)
+    return AuditClaim(
+        "P02", "The eigenvalues of the bottom-disk zero dynamics (29), -0.089 +- 15.97i "
+        "and -0.893 +- 27.66i, are the zeros of (28)", _cx(stated), _cx(zeros), ok, ev)
 
 
-def p03() -> Claim:
+def p03() -> AuditClaim:
     s28 = _stated_tf("tf28")
     c = STATED["tf28"]["c"].value
     K = c * low_frequency_gain(s28)
@@ -170,11 +172,11 @@ def p03() -> Claim:
     ok, bad = _compare(stated, derived)
     ev = (f"matching the low-frequency asymptote K/(c s) of (28) with c = {c} (the real pole of "
           f"(28)) gives K = c lim s G(s) = {K:.4g}" + ("" if ok else "; " + "; ".join(bad)))
-    return Claim("P03", "K = 13.49 and c = 0.18 in (30) match the low-frequency gain of (28)",
+    return AuditClaim("P03", "K = 13.49 and c = 0.18 in (30) match the low-frequency gain of (28)",
                  stated, derived, ok, ev)
 
 
-def p04() -> Claim:
+def p04() -> AuditClaim:
     s30 = _stated_values("tf30")
     lead = _stated_values("lead32")
     G = control.tf([s30["K"]], [1, s30["c"], 0])
@@ -189,11 +191,11 @@ def p04() -> Claim:
     ev = (f"closed-loop poles of (32) with (30): {np.round(poles, 4).tolist()}; the third pole "
           f"sits at the lead zero -b1 = {-lead['b1']} next to the plant pole -{s30['c']} "
           "(near cancellation)" + ("" if ok else "; " + "; ".join(bad)))
-    return Claim("P04", "The lead compensator (32) with model (30) gives a dominant mode with "
+    return AuditClaim("P04", "The lead compensator (32) with model (30) gives a dominant mode with "
                  "omega_n ~ 3 rad/s and zeta ~ 0.8", stated, derived, ok, ev)
 
 
-def p05() -> Claim:
+def p05() -> AuditClaim:
     A, _ = STATED_MATRICES["A_m31"]
     b, _ = STATED_MATRICES["b_m31"]
     tf = LinearSystem(A, b.reshape(-1, 1), [[1.0, 0.0]], [[0.0]], ("x1", "x2"), ("u",),
@@ -202,12 +204,12 @@ def p05() -> Claim:
     s30 = _stated_values("tf30")
     derived = {"K": f.gain, "c": f.pole_reals[0]}
     ok, bad = _compare(s30, derived)
-    return Claim("P05", "(31) is a state-space realisation of (30)", s30, derived, ok,
+    return AuditClaim("P05", "(31) is a state-space realisation of (30)", s30, derived, ok,
                  f"transfer function of (31): {f.gain:.4g}/(s(s + {f.pole_reals[0]:.4g}))"
                  + ("" if ok else "; " + "; ".join(bad)))
 
 
-def p06() -> Claim:
+def p06() -> AuditClaim:
     stated = _stated_values("tf36")
     derived = _flat(factor(_torsional_tf("middle", "theta2", **_stated_physics("middle"))))
     ok, bad = _compare(stated, derived)
@@ -218,7 +220,7 @@ def p06() -> Claim:
           + f". With B = {ident.B:.4g}, K = {ident.K:.4g} identified from (28) instead, "
           + ("every coefficient agrees" if ok2 else "; ".join(bad2))
           + " — independent evidence for that identification")
-    return Claim("P06", "The coefficients of (36) follow from (27) with J1 = J2 = 0.0078, "
+    return AuditClaim("P06", "The coefficients of (36) follow from (27) with J1 = J2 = 0.0078, "
                  "J3 = 0.0138 and the other parameters as stated", stated, derived, ok, ev)
 
 
@@ -226,7 +228,7 @@ def _disk1_eigs(J1: float, B: float, K: float) -> np.ndarray:
     return np.linalg.eigvals(np.array([[0.0, 1.0], [-K / J1, -B / J1]]))
 
 
-def p07() -> Claim:
+def p07() -> AuditClaim:
     stated = STATED_SPECTRA["zeros37"][0]
     s = _stated_values("torsional")
     J1 = STATED["middle_inertias"]["J1"].value
@@ -238,11 +240,11 @@ def p07() -> Claim:
           f"eigenvalues {np.round(w, 4).tolist()} with the stated B, K; "
           f"{np.round(wi, 4).tolist()} with the identified B, K (the zero of (36) at 18.4 "
           "rad/s). The stated value is the first flexible pole of (28) again")
-    return Claim("P07", "The middle-disk zero dynamics (37) have eigenvalues -0.089 +- 15.97i "
+    return AuditClaim("P07", "The middle-disk zero dynamics (37) have eigenvalues -0.089 +- 15.97i "
                  "with J1 = 0.0078", _cx(stated), _cx(w), ok, ev)
 
 
-def p08() -> Claim:
+def p08() -> AuditClaim:
     A, _ = STATED_MATRICES["A_m39"]
     b, _ = STATED_MATRICES["b_m39"]
     tf = LinearSystem(A, b.reshape(-1, 1), [[1.0, 0, 0, 0]], [[0.0]],
@@ -252,18 +254,19 @@ def p08() -> Claim:
     derived = {"K": f.gain, "c": f.pole_reals[0], "zeta_n": f.pole_pairs[0][0],
                "omega_n": f.pole_pairs[0][1]}
     ok, bad = _compare(stated, derived)
-    return Claim("P08", "(39) is a realisation of (38) with K = 5159, c = 0.18, zeta_n = 0.0046, "
-                 "omega_n = 19.6", stated, derived, ok,
-                 f"factored transfer function of (39): {f.as_dict()}"
-                 + ("" if ok else "; " + "; ".join(bad)))
+    return AuditClaim(
+        "P08", "(39) is a realisation of (38) with K = 5159, c = 0.18, zeta_n = 0.0046, "
+        "omega_n = 19.6", stated, derived, ok,
+        f"factored transfer function of (39): {f.as_dict()}"
+        + ("" if ok else "; " + "; ".join(bad)))
 
 
-def p09() -> Claim:
+def p09() -> AuditClaim:
     tf = from_factors(1.0, integrators=1, pole_reals=[0.18], pole_pairs=[(0.0046, 19.6)])
     deg = len(tf.den[0][0]) - len(np.trim_zeros(tf.num[0][0], "f"))
     r_model = get_case("torsional-middle").model_nf.r
     ok = deg == 4 and r_model == 4
-    return Claim("P09", "The output theta2 of (38) has relative degree 4", 4,
+    return AuditClaim("P09", "The output theta2 of (38) has relative degree 4", 4,
                  {"tf_degree_difference": deg, "lie_derivatives_of_model": r_model}, ok,
                  "degree difference of (38), and the Lie-derivative relative degree of the "
                  "derived two-disk model")
@@ -278,7 +281,7 @@ def _abar(A, b, c, Ac, bc, cc, dc) -> np.ndarray:
                      [-bc @ c, Ac]])
 
 
-def p10() -> Claim:
+def p10() -> AuditClaim:
     A, _ = STATED_MATRICES["A_m39"]
     b, _ = STATED_MATRICES["b_m39"]
     c = np.array([1.0, 0, 0, 0])
@@ -303,8 +306,9 @@ def p10() -> Claim:
           "follows; so "
           "in the convention (7) the printed c_c has the wrong sign. With c_c -> -c_c the loop is "
           f"Hurwitz: {np.round(np.sort_complex(w_flip), 3).tolist()}")
-    return Claim("P10", "With (40) connected as in (7), the reference model A-bar of (9) built "
-                 "from (39) and (40) is Hurwitz", "Hurwitz", _cx(np.sort_complex(w)), ok, ev)
+    return AuditClaim(
+        "P10", "With (40) connected as in (7), the reference model A-bar of (9) built "
+        "from (39) and (40) is Hurwitz", "Hurwitz", _cx(np.sort_complex(w)), ok, ev)
 
 
 def _printed43(case):
@@ -334,7 +338,7 @@ def _psi_expr(case):
             + tooth_ripple(x, P["f_r"], P["pitch"])), case.truth.states
 
 
-def p11() -> Claim:
+def p11() -> AuditClaim:
     case = get_case("cart-pendulum")
     nf = case.truth_nf
     e = _printed43(case)
@@ -351,14 +355,14 @@ def p11() -> Claim:
           "equations have c_m/(m l_p^2) thetadot in z2' and (3/4) c_m thetadot cos(theta)/l_p "
           "in xdd; the printed l_p powers are dimensionally inconsistent (c_m thetadot is a "
           f"torque). Derived: z2' = {nf.internal[1]}")
-    return Claim("P11", "The normal form (43) follows from (41)-(42) with J_p = m l_p^2/3",
+    return AuditClaim("P11", "The normal form (43) follows from (41)-(42) with J_p = m l_p^2/3",
                  {k: str(v) for k, v in (("xdd", e["xdd"]), ("z1d", e["z1d"]),
                                          ("z2d", e["z2d"]))},
                  {"xdd": str(nf.h), "z1d": str(nf.internal[0]), "z2d": str(nf.internal[1])},
                  ok, ev)
 
 
-def p12() -> Claim:
+def p12() -> AuditClaim:
     g, l, m, cm = sp.symbols("g l_p m c_m", positive=True)
     J = sp.Matrix([[0, sp.Rational(3, 4)], [g / l, -3 * cm / (4 * m * l)]])
     lam = sp.Symbol("lambda")
@@ -377,11 +381,11 @@ def p12() -> Claim:
           f"(c_m = 0.0024: {float(pos.subs(vals)):.5g} vs {float(stated.subs(vals)):.5g}) but "
           f"not in general (c_m = 0.1: {float(pos.subs(big)):.5g} vs "
           f"{float(stated.subs(big)):.5g})")
-    return Claim("P12", "The expression after (44) is the unstable eigenvalue of the "
+    return AuditClaim("P12", "The expression after (44) is the unstable eigenvalue of the "
                  "linearisation of (44)", str(stated), str(sp.simplify(pos)), ok, ev)
 
 
-def p13() -> Claim:
+def p13() -> AuditClaim:
     case = get_case("cart-pendulum")
     co = linear_coefficients(case.model_nf)
     P = {p.name: p.symbol for p in case.model_plant.parameters.items_}
@@ -391,14 +395,14 @@ def p13() -> Claim:
                "G0": sp.Matrix([[0, -1 / l], [0, 0]])}
     same = {k: all(is_identically_zero(x - y) for x, y in zip(co[k], printed[k], strict=True))
             for k in printed}
-    return Claim("P13", "(45) is the linearisation of (41)-(42) with J_p = 0, c_M = c_m = 0, "
+    return AuditClaim("P13", "(45) is the linearisation of (41)-(42) with J_p = 0, c_M = c_m = 0, "
                  "Psi = 0, in the stated coordinates",
                  {k: str(v.tolist()) for k, v in printed.items()},
                  {k: str(co[k].tolist()) for k in printed}, all(same.values()),
                  f"coefficients of the derived normal form against (45), identical: {same}")
 
 
-def p14() -> Claim:
+def p14() -> AuditClaim:
     case = get_case("cart-pendulum")
     e = _printed43(case)
     P = e["P"]
@@ -418,7 +422,7 @@ def p14() -> Claim:
     s1 = is_identically_zero(d1 - printed_d1)
     s2 = [is_identically_zero(a - b) for a, b in zip(d2, printed_d2, strict=True)]
     ok = s1 and all(s2)
-    return Claim("P14", "Delta1 and Delta2 in (46) are the uncertainties (5)-(6) between (43) "
+    return AuditClaim("P14", "Delta1 and Delta2 in (46) are the uncertainties (5)-(6) between (43) "
                  "and (45)", {"delta1": str(printed_d1), "delta2": [str(x) for x in printed_d2]},
                  {"delta1": str(d1), "delta2": [str(x) for x in d2]}, ok,
                  f"(46) against (5)-(6) applied to the printed (43) and (45): Delta1 identical "
@@ -426,7 +430,7 @@ def p14() -> Claim:
                  "adaug derive cart-pendulum prints the uncertainties of the corrected (43)")
 
 
-def p15() -> Claim:
+def p15() -> AuditClaim:
     s = _stated_values("cart")
     M, m, a1 = s["M"], s["m"], s["a1"]
     b = a1 / M
@@ -434,7 +438,7 @@ def p15() -> Claim:
     lo, hi = a1 / (M + m), a1 / (M + m / 4)
     margin = b - hi / 2
     ok = lo > 0 and margin > 0
-    return Claim("P15", "The cart-pendulum plant (43) and model (45) satisfy (17) for every "
+    return AuditClaim("P15", "The cart-pendulum plant (43) and model (45) satisfy (17) for every "
                  "pendulum angle", "(17) holds for all theta",
                  {"dh_du_range": [lo, hi], "b": b, "margin": margin}, ok,
                  f"dh/du = a1/(M + m(1 - 3/4 cos^2 theta)) in [{lo:.4g}, {hi:.4g}] for all "
@@ -442,11 +446,11 @@ def p15() -> Claim:
                  f"{hi / 2:.4g} < |b| with margin {margin:.4g}")
 
 
-def p16() -> Claim:
+def p16() -> AuditClaim:
     dhdu = STATED["tf28"]["K_a"].value  # relative degree 2: the high-frequency gain of (28)
     b = STATED["tf30"]["K"].value
     ok = dhdu / 2 < b
-    return Claim("P16", "The bottom-disk design satisfies (17), with dh/du from the plant of "
+    return AuditClaim("P16", "The bottom-disk design satisfies (17), with dh/du from the plant of "
                  "(28) and b from (30)", "(17) holds", {"dh_du": dhdu, "b": b,
                                                        "margin": b - dhdu / 2}, bool(ok),
                  f"dh/du = K_a = {dhdu} (y'' = K_vt/J3 u + ...), |dh/du|/2 = {dhdu / 2:.4g} "
@@ -456,7 +460,7 @@ def p16() -> Claim:
                  "gain)")
 
 
-def p17() -> Claim:
+def p17() -> AuditClaim:
     dhdu = STATED["tf36"]["K_a"].value
     b = STATED["tf38"]["K"].value
     ok = dhdu / 2 < b
@@ -464,15 +468,16 @@ def p17() -> Claim:
     p = get_case("torsional-middle").truth.parameters
     dh_id = ident.K * ident.K_vt / (p["J2"].value * p["J3"].value)
     b_id = get_case("torsional-middle").model.b
-    return Claim("P17", "The middle-disk design satisfies (17), with dh/du from (36) and b from "
-                 "(38)", "(17) holds", {"dh_du": dhdu, "b": b, "margin": b - dhdu / 2},
-                 bool(ok),
-                 f"|dh/du|/2 = {dhdu / 2:.5g} vs b = {b}: margin {b - dhdu / 2:.4g} "
-                 f"({(b - dhdu / 2) / b:.2%}). Fragile: with the identified physics dh/du = "
-                 f"{dh_id:.5g} and b = {b_id:.5g}, margin {b_id - dh_id / 2:.4g}")
+    return AuditClaim(
+        "P17", "The middle-disk design satisfies (17), with dh/du from (36) and b from "
+        "(38)", "(17) holds", {"dh_du": dhdu, "b": b, "margin": b - dhdu / 2},
+        bool(ok),
+        f"|dh/du|/2 = {dhdu / 2:.5g} vs b = {b}: margin {b - dhdu / 2:.4g} "
+        f"({(b - dhdu / 2) / b:.2%}). Fragile: with the identified physics dh/du = "
+        f"{dh_id:.5g} and b = {b_id:.5g}, margin {b_id - dh_id / 2:.4g}")
 
 
-def p18() -> Claim:
+def p18() -> AuditClaim:
     out = {}
     for label, (J, B, K) in {"stated": (0.103, 0.0018, 2.2625),
                              "identified": (identify_torsional().J, identify_torsional().B,
@@ -481,7 +486,7 @@ def p18() -> Claim:
         A = np.block([[np.zeros((2, 2)), np.eye(2)], [-Km / J, -B / J * np.eye(2)]])
         out[label] = np.linalg.eigvals(A)
     ok = all(np.all(w.real < 0) for w in out.values())
-    return Claim("P18", "The disk equations of (29) with V_d = 0 are exponentially stable "
+    return AuditClaim("P18", "The disk equations of (29) with V_d = 0 are exponentially stable "
                  "(Assumption 1 for the bottom-disk design)", "exponentially stable",
                  {k: _cx(v) for k, v in out.items()}, ok,
                  "eigenvalues of (29) with theta3 = 0, V_d = 0: max real part "
@@ -489,29 +494,29 @@ def p18() -> Claim:
                  + " (B > 0 damps every mode)")
 
 
-def p19() -> Claim:
+def p19() -> AuditClaim:
     s = _stated_values("cart")
     cm = get_case("cart-pendulum").truth.parameters["c_m"].value
     J = np.array([[0, 0.75], [s["g"] / s["l_p"], -3 * cm / (4 * 0.21 * s["l_p"] ** 2)]])
     w = np.linalg.eigvals(J)
     ok = bool(np.max(w.real) > 0)
-    return Claim("P19", "The zero dynamics (44) are unstable (non-minimum phase)", "unstable",
+    return AuditClaim("P19", "The zero dynamics (44) are unstable (non-minimum phase)", "unstable",
                  _cx(w), ok,
                  f"linearisation of (44) (c_m = {cm}): det = -(3/4) g/l_p < 0 for every c_m >= "
                  f"0, so one eigenvalue is positive: {np.round(w, 4).tolist()}")
 
 
-def p20() -> Claim:
+def p20() -> AuditClaim:
     s = _stated_values("cart")
     z = get_case("cart-pendulum").model.to_linear_system().zeros()
     target = np.sqrt(s["g"] / s["l_p"])
     ok = bool(np.any([close(target, float(v.real)) and abs(v.imag) < 1e-9 for v in z]))
-    return Claim("P20", "The transfer function of (45) from u to x has a zero at "
+    return AuditClaim("P20", "The transfer function of (45) from u to x has a zero at "
                  "+sqrt(g/l_p)", target, _cx(z), ok,
                  f"zeros of the derived model (45): {np.round(z, 5).tolist()}")
 
 
-def p21() -> Claim:
+def p21() -> AuditClaim:
     case = get_case("cart-pendulum")
     mod = case.model
     A, B = mod.A, mod.B
@@ -529,7 +534,7 @@ def p21() -> Claim:
     w = np.linalg.eigvals(Acl)
     ok_match, _ = _match_spectra(stated, w)
     ok = ctrb == 4 and obsv == 4 and ok_match
-    return Claim("P21", "A 4th-order observer-based controller for (45) measuring x and theta "
+    return AuditClaim("P21", "A 4th-order observer-based controller for (45) measuring x and theta "
                  "can place the eight listed eigenvalues of A-bar", _cx(stated),
                  _cx(np.sort_complex(w)), bool(ok),
                  f"(A, b) controllable (rank {ctrb}), (C, A) observable with C = [x; theta] "
@@ -538,7 +543,7 @@ def p21() -> Claim:
                  "-10.3 +- 2.4i)")
 
 
-def p22() -> Claim:
+def p22() -> AuditClaim:
     A, _ = STATED_MATRICES["A_m31"]
     c = np.array([[1.0, 0.0]])
     rank = np.linalg.matrix_rank(control.obsv(A, c))
@@ -546,23 +551,24 @@ def p22() -> Claim:
     K = ss.place_poles(A.T, c.T, list(stated)).gain_matrix.T
     w = np.linalg.eigvals(A - K @ c)
     ok_match, _ = _match_spectra(stated, w)
-    return Claim("P22", "(A_m, c_m) of (31) is observable, so an observer gain with eigenvalues "
-                 "-46.2 +- 46.2i exists", _cx(stated), _cx(w), bool(rank == 2 and ok_match),
-                 f"observability matrix rank {rank}; K = {np.round(K.ravel(), 4).tolist()} "
-                 "places the eigenvalues of A_m - K c_m^T")
+    return AuditClaim(
+        "P22", "(A_m, c_m) of (31) is observable, so an observer gain with eigenvalues "
+        "-46.2 +- 46.2i exists", _cx(stated), _cx(w), bool(rank == 2 and ok_match),
+        f"observability matrix rank {rank}; K = {np.round(K.ravel(), 4).tolist()} "
+        "places the eigenvalues of A_m - K c_m^T")
 
 
-CLAIMS: tuple[Callable[[], Claim], ...] = (p01, p02, p03, p04, p05, p06, p07, p08, p09, p10,
+CLAIMS: tuple[Callable[[], AuditClaim], ...] = (p01, p02, p03, p04, p05, p06, p07, p08, p09, p10,
                                            p11, p12, p13, p14, p15, p16, p17, p18, p19, p20,
                                            p21, p22)
 
 
-def paper_check() -> list[Claim]:
+def paper_check() -> list[AuditClaim]:
     """Every audited claim, in order."""
     return [c() for c in CLAIMS]
 
 
-def paper_check_text(claims: list[Claim]) -> str:
+def paper_check_text(claims: list[AuditClaim]) -> str:
     lines = [f"{'id':4s} {'agrees':6s} claim"]
     for c in claims:
         lines.append(f"{c.id:4s} {'yes' if c.agrees else 'NO':6s} {c.claim}")

@@ -30,7 +30,7 @@ def _draw(ax, res, key: str, i: int, scale: float, label: str) -> None:
 
 
 def plot_scenario(sr, path: str | Path) -> Path:
-    """Draw a :class:`~adaug.sim.scenarios.ScenarioResult` and save it as PNG at ``path``."""
+    """Draw a :class:`~adaug.paper.scenarios.ScenarioResult` and save it as PNG at ``path``."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     scenario_figure(sr).savefig(path, dpi=110)
@@ -43,7 +43,7 @@ def scenario_figure(sr):
     Built without pyplot, so it neither changes the session's backend nor joins pyplot's
     figure list (a notebook shows it with ``display(fig)``).
     """
-    from matplotlib.figure import Figure
+    from matplotlib.figure import Figure  # matplotlib is imported only to draw
 
     scn = sr.scenario
     cart = scn.case == "cart-pendulum"

@@ -169,7 +169,7 @@ def chain_tf_coefficients(J: tuple[float, float, float], B: float, K: float, K_v
     c = np.zeros(6)
     c[output - 1] = 1.0
     # zeros: generalized eigenvalues of the Rosenbrock pencil
-    import scipy.linalg as sla
+    import scipy.linalg as sla  # SciPy is loaded only when the chain is evaluated
 
     big = np.block([[A, b[:, None]], [c[None, :], np.zeros((1, 1))]])
     E = np.zeros((7, 7))
@@ -217,7 +217,7 @@ def identify_torsional() -> TorsionalIdentification:
     model is :func:`chain_tf_coefficients` with three equal inertias (the configuration the
     paper gives for the bottom-disk experiments). ``K_vt`` keeps its stated value.
     """
-    from scipy.optimize import least_squares
+    from scipy.optimize import least_squares  # only for the (cached) identification
 
     keys = ["K_a", "c", "zeta_z1", "omega_z1", "zeta_z2", "omega_z2", "zeta_p1", "omega_p1",
             "zeta_p2", "omega_p2"]
@@ -292,8 +292,6 @@ CHOICES: dict[str, dict[str, Choice]] = {
     "simulation": {
         "T": Choice(1.0e-3, "s", "controller sample time: 1 kHz, well above 10x the fastest "
                     "observer pole (about 476 rad/s = 76 Hz, middle disk)"),
-        "substeps": Choice(4, "1", "RK4 steps per sample for a user's plant (0.25 ms at 1 kHz); "
-                           "the built-in cases have their own, below"),
         # The built-in cases: the fewest RK4 steps per sample whose integration error (the
         # outputs without encoders against 32 steps per sample, every closed-loop run of the
         # case's scenarios, tests/test_sim_scenarios.py) stays below 0.1 encoder quantum.
@@ -323,7 +321,7 @@ CHOICES: dict[str, dict[str, Choice]] = {
         "torsional_u_max": Choice(10.0, "V", "DAC/amplifier limit of the motor voltage"),
         "cart_u_max": Choice(6.0, "V", "motor voltage limit of the cart amplifier"),
         "track_half_length": Choice(0.4, "m", "usable half-length of the cart track"),
-        # faults (adaug.sim.faults): defaults of `adaug run ... --fault NAME`, and pass criteria
+        # faults (adaug.paper.faults): defaults of `adaug run ... --fault NAME`, and pass criteria
         "fault_seed": Choice(0, "1", "seed of the pseudo-random fault sequences (noise, "
                              "jitter, random initial weights): reruns are bit-identical"),
         "fault_noise_quanta": Choice(1.0, "1", "white sensor noise std in encoder quanta of "

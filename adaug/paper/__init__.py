@@ -1,0 +1,62 @@
+"""Everything that is the paper's: its numbers, plants, designs, experiments and claims.
+
+* :mod:`~adaug.paper.parameters` -- **the one table**: every number the paper prints
+  (``STATED``), every value derived from them, every choice it leaves open (``CHOICES``,
+  ``DECISIONS``), each with its source;
+* :mod:`~adaug.paper.cases` -- the three plants (3-disk torsional pendulum, bottom and middle
+  disk; cart inverted pendulum) with their models, normal forms and uncertainties;
+* :mod:`~adaug.paper.designs` -- the three designs (:func:`design_for_case`);
+* :mod:`~adaug.paper.experiments`, :mod:`~adaug.paper.scenarios` -- the experiments of
+  Figs. 4-13 and their claims (:func:`run_scenario`);
+* :mod:`~adaug.paper.faults`, :mod:`~adaug.paper.campaigns` -- fault tables and Monte-Carlo
+  campaigns of those experiments;
+* :mod:`~adaug.paper.audit` -- every stated number derived again (:func:`paper_check`);
+* :mod:`~adaug.paper.verify` -- :func:`verify_case`; :mod:`~adaug.paper.reproduce` -- the
+  report of ``adaug reproduce``.
+
+Nothing in ``adaug.modeling``, ``adaug.synthesis``, ``adaug.verify``, ``adaug.sim`` or
+``adaug.export`` imports this package.
+"""
+
+import importlib
+
+from adaug.paper.cases import CASE_NAMES, ModelingCase, case_substeps, get_case
+from adaug.paper.parameters import (
+    CHOICES,
+    DECISIONS,
+    STATED,
+    identify_torsional,
+)
+
+#: names loaded on first use, so that ``import adaug.paper`` (the CLI's case list) does not
+#: import CasADi, cvxpy and matplotlib
+_LAZY = {
+    "DESIGN_NUMBERS": "designs", "DesignNumber": "designs", "LINEAR_PHYSICS": "designs",
+    "design_for_case": "designs", "design_report": "designs",
+    "Run": "experiments", "Scenario": "experiments", "all_scenarios": "experiments",
+    "get_scenario": "experiments", "scenario_names": "experiments",
+    "ExperimentClaim": "scenarios", "ScenarioResult": "scenarios", "run_scenario": "scenarios",
+    "run_metrics": "scenarios", "simulation_report": "scenarios",
+    "plot_scenario": "plots", "scenario_figure": "plots",
+    "Fault": "faults", "fault_table": "faults", "simulate_faults": "faults",
+    "encoder_quanta": "faults",
+    "run_campaign": "campaigns",
+    "AuditClaim": "audit", "paper_check": "audit",
+    "verify_case": "verify",
+    "reproduce": "reproduce",
+    "export_case_fmu": "exports", "case_controller_code": "exports", "case_loop": "exports",
+    "case_fmu_model": "exports",
+    "derive": "derive",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        value = getattr(importlib.import_module(f"adaug.paper.{_LAZY[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'adaug.paper' has no attribute {name!r}")
+
+
+__all__ = ["CASE_NAMES", "CHOICES", "DECISIONS", "STATED", "ModelingCase", "case_substeps",
+           "get_case", "identify_torsional", *_LAZY]

@@ -1,0 +1,121 @@
+"""Monte-Carlo campaigns of the paper's scenarios: ``adaug montecarlo CASE SCENARIO``.
+
+Each run is the scenario's run as ``adaug run`` simulates it (truth model, quantised encoders,
+the faults asked for; :func:`adaug.paper.faults.simulate_faults`) with multiplicative factors
+on truth-model parameters drawn per run (:func:`adaug.sim.montecarlo.draw_factors`), into the
+same :class:`~adaug.sim.montecarlo.Campaign` table as :func:`adaug.sim.monte_carlo`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from adaug.errors import DimensionError, UnknownNameError
+from adaug.paper.cases import get_case
+from adaug.paper.faults import case_fault_simulator, check_faults, simulate_faults
+from adaug.paper.scenarios import get_scenario, run_metrics
+from adaug.sim.montecarlo import Campaign, campaign_row, draw_factors, map_runs
+
+
+def run_campaign(case: str, scenario: str, *, samples: int, seed: int = 0,
+                 spreads=(), faults=(), mode: str = "adaptive", workers: int = 1,
+                 batch: int = 16, t_final: float | None = None,
+                 scheduler: str | None = None,
+                 progress: Callable[[int, int], None] | None = None) -> Campaign:
+    """Run ``samples`` perturbed copies of a scenario run (see the module docstring).
+
+    Parameters
+    ----------
+    case, scenario : a built-in case and one of its scenarios (``adaug run`` names).
+    samples : int
+        Number of runs (>= 1).
+    spreads : sequence of :class:`Spread` or ``"NAME=dist(a,b)"`` strings
+        Factors on truth-model parameters (names as in ``adaug derive CASE``).
+    faults : sequence of str
+        Faults of :mod:`adaug.paper.faults` in every run (``"noise=1"``: sensor noise of one
+        encoder quantum, a new realisation per run). The encoders are on, as in
+        ``adaug run`` (``quantisation=1`` is added unless a quantisation is given).
+    mode : the run of the scenario to perturb (``adaptive``, ``linear``, ...).
+    workers : int
+        Threads on this machine (results do not depend on it).
+    batch : int
+        Runs per task (one progress update, one Dask task).
+    t_final : float, optional
+        Shorter horizon (s, absolute time); default the scenario's.
+    scheduler : str, optional
+        Address of a Dask distributed scheduler (``tcp://host:port``): the batches run on
+        its workers (each builds the loop from its disk cache); the table is the same.
+    progress : callable, optional
+        ``progress(done, samples)`` after each batch.
+
+    Raises
+    ------
+    ParameterError
+        Unknown parameter names, or a draw that makes a physical parameter negative.
+    UnknownNameError
+        Unknown case, scenario, mode or fault.
+    """
+    for name, v in (("samples", samples), ("workers", workers), ("batch", batch)):
+        if isinstance(v, bool) or not (isinstance(v, int) and v >= 1):
+            raise DimensionError(f"{name} must be a positive integer, got {v!r}")
+    scn = get_scenario(case, scenario)
+    runs = {r.key: r for r in scn.runs}
+    if mode not in runs:
+        raise UnknownNameError(f"scenario {case}/{scenario} has no run {mode!r}; it has "
+                               f"{', '.join(runs)}")
+    fs = check_faults(faults, case)
+    if "quantisation" not in [f.name for f in fs]:  # the encoders of adaug run
+        fs = (*check_faults(["quantisation"], case), *fs)
+    fault_labels = tuple(f.label for f in fs)
+    spreads, factors, run_seeds = draw_factors(get_case(case).truth, spreads, samples, seed)
+    jobs = [range(b0, min(b0 + batch, samples)) for b0 in range(0, samples, batch)]
+    # (Dask's submit has a keyword of its own called workers: pass the thread count as threads)
+    task = dict(case=case, scenario=scenario, mode=mode, t_final=t_final, threads=workers,
+                names=[s.name for s in spreads], faults=fault_labels)
+
+    def args(job):
+        return list(job), factors[job.start:job.stop], run_seeds[job.start:job.stop]
+
+    parts, done = [], 0
+    if scheduler is None:
+        for job in jobs:
+            parts.append(_run_batch(*args(job), **task))
+            done += len(job)
+            if progress:
+                progress(done, samples)
+    else:
+        try:
+            from distributed import Client, as_completed  # optional: adaug[cluster]
+        except ImportError:
+            raise DimensionError("--scheduler needs the Dask distributed package: pip install "
+                                 "'adaug[cluster]'") from None
+        with Client(scheduler) as client:
+            futs = [client.submit(_run_batch, *args(job), pure=False, **task) for job in jobs]
+            for fut in as_completed(futs):
+                done += len(jobs[futs.index(fut)])
+                if progress:
+                    progress(done, samples)
+            parts = client.gather(futs)
+    rows = [r for part in parts for r in part]
+    return Campaign(case, scenario, mode, seed, spreads, fault_labels, tuple(rows))
+
+
+def _run_batch(run_ids: list[int], factors: np.ndarray, seeds: list[int], *, case: str,
+               scenario: str, mode: str, t_final, threads: int, names: list[str],
+               faults: tuple[str, ...]) -> list[dict]:
+    """Rows of the runs ``run_ids`` (a batch; runs on any process or Dask worker)."""
+    scn = get_scenario(case, scenario)
+    run = {r.key: r for r in scn.runs}[mode]
+    params = get_case(case).truth.parameters
+    nominal = np.array([params[n].value for n in names])
+    case_fault_simulator(case, run.variant, run.mode)  # build (or load) the loop once, here
+
+    def one(j: int) -> dict:
+        res = simulate_faults(case, scn, faults, t_final=t_final, seed=seeds[j],
+                              mode=run.mode, variant=run.variant,
+                              parameters=dict(zip(names, nominal * factors[j], strict=True)))
+        return campaign_row(run_ids[j], names, factors[j], run_metrics(scn, res), res)
+
+    return map_runs(one, len(run_ids), threads)

@@ -1,0 +1,236 @@
+"""The paper's experiments (Figs. 4, 5, 7, 8, 10-13) as scenario definitions.
+
+A :class:`Scenario` is one experiment of one case: the command ``y_c(t)``, the disturbance
+``d(t)``, the gate ``g(t)`` of the adaptive element, the initial state, the runs compared
+(:class:`Run`: a controller mode of :mod:`adaug.sim.augmented` and a design variant) and the
+bounds past which a run is called divergent. Running them and checking the paper's claims is
+:mod:`adaug.paper.scenarios`.
+
+Every number of a scenario comes from :mod:`adaug.paper.parameters`: ``STATED``
+(what the paper prints: amplitudes, times, eq. (35)) and ``CHOICES["simulation"]`` (what it
+leaves open, with the reason).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from adaug.errors import UnknownNameError
+from adaug.paper.cases import get_case
+from adaug.paper.parameters import CHOICES, STATED
+
+SCENARIO_NAMES = ("tracking", "disturbance", "regulation", "square-wave")
+_SIM = CHOICES["simulation"]
+_EXP = STATED["experiments"]
+
+
+def _c(name: str) -> float:
+    return _SIM[name].value
+
+
+def _e(name: str) -> float:
+    return _EXP[name].value
+
+
+# ------------------------------------------------------------------------ signals
+def square_wave(t: np.ndarray, *, t0: float, period: float, low: float, high: float
+                ) -> np.ndarray:
+    """``high`` during the first half of every period from ``t0``, ``low`` in the second."""
+    t = np.asarray(t, dtype=float)
+    return np.where(((t - t0) % period) < period / 2, high, low)
+
+
+def disturbance_35(t: np.ndarray) -> np.ndarray:
+    """``V_d(t)`` of eq. (35), V: ``0.5 sin t + 0.3 sin 2t + 0.2 sin 10t + 0.2 sin 15.7t +
+    0.2 sin 27.7t`` (coefficients from ``STATED["disturbance35"]``)."""
+    s = STATED["disturbance35"]
+    t = np.asarray(t, dtype=float)
+    return sum(s[f"a{i}"].value * np.sin(s[f"w{i}"].value * t) for i in range(1, 6))
+
+
+def _zero(t: np.ndarray) -> np.ndarray:
+    return np.zeros_like(np.asarray(t, dtype=float))
+
+
+# ------------------------------------------------------------------------ definitions
+@dataclass(frozen=True)
+class Run:
+    """One closed loop compared in a scenario.
+
+    Attributes
+    ----------
+    key : str
+        Name of the run in results and files (``<scenario>-<key>.npz``).
+    mode : {"adaptive", "nn-frozen", "linear", "open"}
+    variant : str or None
+        Design variant of :func:`adaug.synthesis.design.design_for_case`.
+    label : str
+        Legend text.
+    """
+
+    key: str
+    mode: str
+    variant: str | None = None
+    label: str = ""
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One experiment of one case on its truth model.
+
+    Attributes
+    ----------
+    case, name : str
+    figure : str
+        The paper's figures it reproduces.
+    t0, t_final : float
+        First and last sample time, s (the controller starts at ``t0``).
+    command : callable ``t -> y_c(t)``
+    disturbance : callable ``t -> d(t)`` (the truth's disturbance input, V or N)
+    gate_off : float or None
+        Time from which ``g = 0`` (the adaptive element switched off), s.
+    x0 : tuple of float
+        Initial truth state (order of ``truth.states``).
+    runs : tuple of Run
+    bounds : tuple of (signal, bound)
+        Divergence bounds (see :meth:`adaug.sim.Simulator.run`); non-finite values always are.
+    square_period : float or None
+        Period of a square-wave command, s (windows per level).
+    settle : float
+        Time from which "after the transient" windows start, s.
+    description : str
+        How the scenario is set up and where its numbers come from.
+    """
+
+    case: str
+    name: str
+    figure: str
+    t0: float
+    t_final: float
+    command: Callable[[np.ndarray], np.ndarray]
+    disturbance: Callable[[np.ndarray], np.ndarray]
+    x0: tuple[float, ...]
+    runs: tuple[Run, ...]
+    bounds: tuple[tuple[str, float], ...]
+    settle: float
+    gate_off: float | None = None
+    square_period: float | None = None
+    description: str = ""
+
+    def gate(self, t: np.ndarray) -> np.ndarray:
+        """``g(t)``: 1 while the adaptive element is on."""
+        t = np.asarray(t, dtype=float)
+        return np.ones_like(t) if self.gate_off is None else (t < self.gate_off).astype(float)
+
+    def controller_input(self, t: np.ndarray) -> np.ndarray:
+        """``w(t) = (y_c(t), g(t))``, shape (N, 2)."""
+        return np.stack([self.command(t), self.gate(t)], axis=1)
+
+    def runs_for(self, mode: str | None) -> tuple[Run, ...]:
+        if mode is None:
+            return self.runs
+        sel = tuple(r for r in self.runs if r.mode == mode)
+        if not sel:
+            raise UnknownNameError(
+                f"scenario {self.case}/{self.name} compares the modes "
+                f"{', '.join(sorted({r.mode for r in self.runs}))}, not {mode!r}")
+        return sel
+
+
+def _torsional_bounds(case: str) -> tuple[tuple[str, float], ...]:
+    b = _c("torsional_angle_bound")
+    return tuple((str(s), b) for s in get_case(case).truth.states[:3])
+
+
+def _torsional(case: str, figs: tuple[str, str]) -> dict[str, Scenario]:
+    n = get_case(case).truth.n
+    amp = math.radians(_e("torsional_square_amplitude"))
+    low = math.radians(_c("torsional_square_low"))
+    period = _c("torsional_square_period")
+    cmd = functools.partial(square_wave, t0=0.0, period=period, low=low, high=amp)
+    bounds = _torsional_bounds(case)
+    a, frz, lin, opn = (Run("adaptive", "adaptive", None, "with adaptive element"),
+                        Run("nn-frozen", "nn-frozen", None, "adaptive element, NN frozen"),
+                        Run("linear", "linear", None, "linear controller only"),
+                        Run("open", "open", None, "open loop"))
+    return {
+        "tracking": Scenario(
+            case, "tracking", figs[0], 0.0, _c("torsional_tracking_horizon"), cmd, _zero,
+            (0.0,) * n, (a, frz, lin), bounds, settle=0.0, square_period=period,
+            description=f"square wave {math.degrees(low):g} <-> {math.degrees(amp):g} deg, "
+                        f"period {period:g} s, from rest; no disturbance"),
+        "disturbance": Scenario(
+            case, "disturbance", figs[1], 0.0, _c("torsional_disturbance_horizon"), _zero,
+            disturbance_35, (0.0,) * n, (opn, lin, frz, a), bounds,
+            settle=_c("torsional_disturbance_settle"),
+            description="y_c = 0, V_d of eq. (35) on the top disk through K_d, from rest"),
+    }
+
+
+def _cart() -> dict[str, Scenario]:
+    truth = get_case("cart-pendulum").truth
+    names = [str(s) for s in truth.states]
+    x0 = np.zeros(truth.n)
+    x0[names.index("theta")] = math.radians(_c("cart_theta0"))
+    t_on = _e("cart_controller_on")
+    bounds = (("x", _c("track_half_length")), ("theta", _c("theta_bound")))
+    low_bw = Run("linear", "linear", None, "low-bandwidth LQG alone")
+    high_bw = Run("linear-high-bandwidth", "linear", "high-bandwidth",
+                  "high-bandwidth LQG alone")
+    aug = Run("adaptive", "adaptive", None, "low-bandwidth LQG + NN")
+    period = 1.0 / _e("cart_square_frequency")
+    cmd = functools.partial(square_wave, t0=t_on, period=period, low=_c("cart_square_low"),
+                            high=_e("cart_square_amplitude"))
+    settle = t_on + _c("cart_settle")
+    return {
+        "regulation": Scenario(
+            "cart-pendulum", "regulation", "Figs. 10-11", t_on, _c("cart_regulation_horizon"),
+            _zero, _zero, tuple(x0), (low_bw, high_bw, aug),
+            bounds, settle=settle, gate_off=_e("cart_nn_off"),
+            description=f"y_c = 0, controller on at t = {t_on:g} s with theta = "
+                        f"{_c('cart_theta0'):g} deg, NN off (g = 0) from t = "
+                        f"{_e('cart_nn_off'):g} s"),
+        "square-wave": Scenario(
+            "cart-pendulum", "square-wave", "Figs. 12-13", t_on, t_on + period, cmd, _zero,
+            tuple(x0), (low_bw, aug), bounds, settle=settle, square_period=period,
+            description=f"square wave {_c('cart_square_low'):g} <-> "
+                        f"{_e('cart_square_amplitude'):g} m, {_e('cart_square_frequency'):g} "
+                        f"Hz, one period from t = {t_on:g} s"),
+    }
+
+
+@functools.cache
+def _all() -> dict[tuple[str, str], Scenario]:
+    out = {}
+    for case, figs in (("torsional-bottom", ("Fig. 4", "Fig. 5")),
+                       ("torsional-middle", ("Fig. 7", "Fig. 8"))):
+        out.update({(case, k): v for k, v in _torsional(case, figs).items()})
+    out.update({("cart-pendulum", k): v for k, v in _cart().items()})
+    return out
+
+
+def scenario_names(case: str) -> tuple[str, ...]:
+    """The scenarios of ``case``."""
+    names = tuple(n for c, n in _all() if c == case)
+    if not names:
+        cases = sorted({c for c, _ in _all()})
+        raise UnknownNameError(f"unknown case {case!r}; scenarios exist for {', '.join(cases)}")
+    return names
+
+
+def get_scenario(case: str, name: str) -> Scenario:
+    """The scenario ``name`` of ``case``; :class:`UnknownNameError` names the valid ones."""
+    valid = scenario_names(case)
+    if name not in valid:
+        raise UnknownNameError(f"unknown scenario {name!r} for {case}; use one of "
+                               f"{', '.join(valid)}")
+    return _all()[(case, name)]
+
+
+def all_scenarios() -> tuple[Scenario, ...]:
+    return tuple(_all().values())

@@ -1,0 +1,146 @@
+"""Sensors and actuator between a plant and its sampled controller: quantisation, noise,
+dropout, saturation, rate limit and input delay, as one CasADi wrapper.
+
+The wrapper's data (noise sequence, quanta, dropout flag, delay fraction, limits) enter as
+extra columns of the controller's command input ``w``, so one compiled loop serves every
+combination of them; the plant's parameters are a run input, so the same loop also serves
+parameter studies (:func:`adaug.sim.monte_carlo`) and parameter steps.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import casadi
+import numpy as np
+
+from adaug.errors import ParameterError
+from adaug.sim.augmented import controller_function, sampled_controller
+from adaug.sim.design_loop import DEFAULT_SUBSTEPS, check_outputs
+from adaug.sim.loop import Simulator, plant_loop
+
+#: "no limit" for u_max and the rate (finite: the record of w must stay finite)
+NO_LIMIT = 1e12
+
+
+def n_fault_inputs(p: int) -> int:
+    """Width of the command input ``w`` of :func:`fault_controller` for ``p`` outputs."""
+    return 6 + 2 * p
+
+
+def fault_controller(sc, mode: str = "adaptive") -> casadi.Function:
+    """The sampled controller of ``sc`` behind faulty sensors and a faulty actuator.
+
+    ``ctrl_fault(c_f, y, w_f) -> (u, c_f_next, record)`` with
+
+    - ``c_f = (c, y_held[p], u_last)``: the controller state, the last measurement used, the
+      last (saturated, rate-limited) input;
+    - ``w_f = (y_c, g, noise[p], quantum[p], drop, a, u_max, rate)``: ``quantum = 0`` means no
+      quantisation; ``drop = 1`` holds ``y_held``; ``a`` in [0, 1] is the delay fraction of
+      the input update (1: one sample of delay); ``u_max``, ``rate`` (V, V/s; a huge
+      value for none);
+    - ``record = (controller record, u_cmd, y_meas[p])``.
+
+    Measured: ``y_meas = drop y_held + (1 - drop) (q round(y / q) + noise)``. Applied:
+    ``u_rl = u_last + clip(clip(u_cmd, +-u_max) - u_last, +-rate T)``,
+    ``u = (1 - a) u_rl + a u_last``. The controller's own buffers keep ``u_cmd`` (it does not
+    measure the actuator).
+    """
+    base = controller_function(sc, mode)
+    p, nc, T = sc.design.reference.p, sc.n_state, sc.T
+    SX = casadi.SX
+    cf, y, w = SX.sym("c", nc + p + 1), SX.sym("y", p), SX.sym("w", n_fault_inputs(p))
+    c, y_held, u_last = cf[:nc], cf[nc:nc + p], cf[nc + p]
+    noise, q = w[2:2 + p], w[2 + p:2 + 2 * p]
+    drop, a, u_max, rate = w[2 + 2 * p], w[3 + 2 * p], w[4 + 2 * p], w[5 + 2 * p]
+    yq = casadi.vertcat(*[casadi.if_else(q[i] > 0, q[i] * casadi.floor(y[i] / q[i] + 0.5), y[i])
+                          for i in range(p)])
+    y_meas = drop * y_held + (1 - drop) * (yq + noise)
+    u_cmd, c_next, rec = base(c, y_meas, w[0:2])
+    u_sat = casadi.fmin(casadi.fmax(u_cmd, -u_max), u_max)
+    u_rl = u_last + casadi.fmin(casadi.fmax(u_sat - u_last, -rate * T), rate * T)
+    u = (1 - a) * u_rl + a * u_last
+    return casadi.Function(f"adaug_ctrl_fault_{mode.replace('-', '_')}", [cf, y, w],
+                           [u, casadi.vertcat(c_next, y_meas, u_rl),
+                            casadi.vertcat(rec, u_cmd, y_meas)],
+                           ["c", "y", "w"], ["u", "c_next", "record"])
+
+
+def fault_loop(design, plant, mode: str = "adaptive", *, substeps: int | None = None):
+    """``(sc, Simulator)``: ``plant`` under ``design`` behind the fault wrapper.
+
+    Any design and plant (a user's too); the plant's parameters are a run input ``p``
+    (:func:`parameter_vector`), the command input is :func:`fault_inputs`, the controller
+    state :func:`fault_state`. ``substeps`` defaults to
+    :data:`~adaug.sim.design_loop.DEFAULT_SUBSTEPS`.
+    """
+    check_outputs(design, plant)
+    sc = sampled_controller(design)
+    p = sc.design.reference.p
+    loop = plant_loop(plant, fault_controller(sc, mode), sc.T,
+                      substeps=DEFAULT_SUBSTEPS if substeps is None else substeps,
+                      record=[*sc.record_layout, ("u_cmd", 1), ("y_meas", p)],
+                      parameters_as_input=True)
+    return sc, Simulator(loop)
+
+
+def fault_inputs(command: np.ndarray, gate: np.ndarray, p: int, *,
+                 noise: np.ndarray | None = None,
+                 quanta: np.ndarray | None = None) -> np.ndarray:
+    """The command input ``w_f`` of :func:`fault_controller`, one row per sample.
+
+    Parameters
+    ----------
+    command, gate : (N,)
+        ``y_c`` (unit of the regulated output) and ``g`` (1: adaptive element on).
+    p : int
+        Number of measured outputs.
+    noise : (N, p), optional
+        Sensor noise added to each measurement (units of the outputs).
+    quanta : (p,), optional
+        Encoder quantum of each output (0: exact).
+
+    No dropout, no delay, no input limits: set those columns yourself (as
+    :func:`adaug.paper.faults.simulate_faults` does).
+    """
+    N = len(command)
+    W = np.zeros((N, n_fault_inputs(p)))
+    W[:, 0], W[:, 1] = command, gate
+    if noise is not None:
+        W[:, 2:2 + p] = noise
+    if quanta is not None:
+        W[:, 2 + p:2 + 2 * p] = quanta
+    W[:, 4 + 2 * p] = W[:, 5 + 2 * p] = NO_LIMIT
+    return W
+
+
+def fault_state(sc, plant, x0, c0=None) -> np.ndarray:
+    """Initial state of the fault wrapper: ``(c0, y(x0), u_last = 0)`` (default
+    ``c0 = sc.initial_state()``)."""
+    c0 = sc.initial_state() if c0 is None else np.asarray(c0, dtype=float)
+    p = sc.design.reference.p
+    y0 = np.asarray(plant.numeric_outputs()(np.asarray(x0, dtype=float)),
+                    dtype=float).reshape(p)
+    return np.concatenate([c0, y0, [0.0]])
+
+
+def parameter_vector(truth, overrides: Mapping[str, float] | None = None) -> np.ndarray:
+    """The truth model's parameter values in the order of its symbols, with ``overrides``.
+
+    Raises
+    ------
+    ParameterError
+        An override names no parameter of the model, or is not a finite number.
+    """
+    values = truth.parameters.values()
+    names = [str(s) for s in truth.parameters.symbols]
+    p0 = np.array([values[s] for s in truth.parameters.symbols], dtype=float)
+    for name, v in (overrides or {}).items():
+        if name not in names:
+            raise ParameterError(f"unknown truth-model parameter {name!r} for {truth.name}; "
+                                 f"known: {', '.join(names)}")
+        if not math.isfinite(float(v)):
+            raise ParameterError(f"parameter {name} = {v!r} is not a finite number")
+        p0[names.index(name)] = float(v)
+    return p0
