@@ -2,8 +2,9 @@
 
 Each verb is a function ``(args) -> (data, text)``: ``--json`` prints ``data`` as one JSON
 object, otherwise ``text`` is printed. Each verb imports what it needs inside its function, so
-that ``adaug --help`` and ``adaug cases`` start without loading CasADi, cvxpy or matplotlib. Errors raised on purpose (:class:`AdaugError`) become
-one line on stderr and exit status 2; ``--debug`` shows the traceback instead.
+that ``adaug --help`` and ``adaug cases`` start without loading CasADi, cvxpy or matplotlib.
+Errors raised on purpose (:class:`AdaugError`) become one line on stderr and exit status 2;
+``--debug`` shows the traceback instead.
 """
 
 from __future__ import annotations
@@ -108,7 +109,7 @@ def _paper_check(args: argparse.Namespace) -> tuple[object, str]:
     from adaug.paper.audit import paper_check, paper_check_text
 
     claims = paper_check()
-    return [c.as_dict() for c in claims], paper_check_text(claims)
+    return [c.to_json() for c in claims], paper_check_text(claims)
 
 
 def _run(args: argparse.Namespace) -> tuple[object, str]:
@@ -125,7 +126,7 @@ def _run(args: argparse.Namespace) -> tuple[object, str]:
     check_writable_dir(Path(args.out))
     sr = run_scenario(scn, args.mode, faults=faults, seed=args.seed)
     files = sr.save(Path(args.out))
-    data = sr.as_dict()
+    data = sr.to_json()
     data["files"] = {k: str(v) for k, v in files.items()}
     return data, scenario_text(sr, files)
 
@@ -143,7 +144,7 @@ def _export_fmu(args: argparse.Namespace) -> tuple[object, str]:
     text = (f"wrote {e.path} ({e.size} bytes): FMI {e.fmi}.0 Co-Simulation, {e.what} of "
             f"{e.case}, model identifier {e.identifier}\n"
             + "  " + ", ".join(f"{n} (vr {vr})" for n, vr in e.variables.items()))
-    return e.as_dict(), text
+    return e.to_json(), text
 
 
 def _codegen(args: argparse.Namespace) -> tuple[object, str]:
@@ -152,7 +153,7 @@ def _codegen(args: argparse.Namespace) -> tuple[object, str]:
 
     code = case_controller_code(args.case)
     paths = write_controller_code(code, Path(args.output))
-    data = code.as_dict() | {"paths": [str(p) for p in paths]}
+    data = code.to_json() | {"paths": [str(p) for p in paths]}
     text = (f"wrote {', '.join(str(p) for p in paths)}: {code.prefix}_init/_step/_reset, "
             f"T = {code.T:g} s, measured outputs {', '.join(code.output_names)}")
     return data, text
@@ -221,7 +222,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "Dask task); results do not depend on it")
     p.add_argument("--spec", action="append", metavar="METRIC<=VALUE",
                    help="a condition a run must meet (>=, <, > too), e.g. "
-                        "rms_error_settled<=0.005; the summary gives the fraction of runs "
+                        "rms_error<=0.005; the summary gives the fraction of runs "
                         "within bounds that meet all of them; repeatable")
     p.add_argument("--mode", default="adaptive", help="the scenario's run to perturb")
     p.add_argument("--t-final", type=float, default=None, dest="t_final",
@@ -286,22 +287,12 @@ def main(argv: list[str] | None = None) -> int:
             print(f"adaug {args.verb}: error: {exc}", file=sys.stderr)
         return 2
     if getattr(args, "json", False):
-        print(json.dumps(data, indent=2, default=_json_default))
+        from adaug.io import to_jsonable
+
+        print(json.dumps(to_jsonable(data), indent=2))
     else:
         print(text)
     return int(getattr(args, "exit_status", 0))
-
-
-def _json_default(o):
-    import numpy as np
-
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    if isinstance(o, np.generic):
-        return o.item()
-    if isinstance(o, complex):
-        return [o.real, o.imag]
-    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
 
 
 if __name__ == "__main__":

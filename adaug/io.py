@@ -1,10 +1,14 @@
-"""Files adaug writes: atomically, with an adaug error naming the path when it cannot."""
+"""Files adaug writes (atomically, with an adaug error naming the path when it cannot) and the
+one JSON encoder of the package (:func:`to_jsonable`)."""
 
 from __future__ import annotations
 
+import math
 import os
 import tempfile
 from pathlib import Path
+
+import numpy as np
 
 from adaug.errors import AdaugError
 
@@ -53,3 +57,33 @@ def check_writable_dir(path: Path) -> None:
             f"cannot write to the output directory {path}: {exc.strerror or exc}; choose a "
             "writable directory (--out / -o)"
         ) from exc
+
+
+def to_jsonable(value):
+    """A JSON-serialisable copy of ``value``: the one encoder of the package.
+
+    NumPy arrays and scalars become lists and numbers; ``nan`` and ``+-inf`` become ``None``;
+    a complex number ``{"re": .., "im": ..}``; tuples and sets lists; a path its text; an
+    object with ``to_json()`` (a result) or ``as_dict()`` (settings) what that returns,
+    converted in turn. Anything else raises ``TypeError`` naming its type.
+    """
+    if isinstance(value, dict):
+        return {str(k): to_jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple | set | frozenset):
+        return [to_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return to_jsonable(value.tolist())
+    if isinstance(value, np.generic):
+        return to_jsonable(value.item())
+    if isinstance(value, bool) or value is None or isinstance(value, str | int):
+        return value
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, complex):
+        return {"re": to_jsonable(value.real), "im": to_jsonable(value.imag)}
+    if isinstance(value, Path):
+        return str(value)
+    for method in ("to_json", "as_dict"):
+        if callable(getattr(value, method, None)):
+            return to_jsonable(getattr(value, method)())
+    raise TypeError(f"cannot write a {type(value).__name__} as JSON")

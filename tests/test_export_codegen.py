@@ -122,7 +122,7 @@ def test_the_object_allocates_nothing_on_the_heap(built):
 
 def test_c_step_reproduces_u_of_the_python_simulation(built, tmp_path):
     *_, exe = built
-    loop, sc = case_loop(CASE)
+    sc, loop = case_loop(CASE)
     nn = sc.design.nn
     n = 1500
     k = np.arange(n)

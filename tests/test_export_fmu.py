@@ -35,7 +35,7 @@ pytestmark = pytest.mark.skipif(find_compiler() is None, reason="needs a C compi
 
 
 @pytest.fixture(scope="module")
-def loop_sc():
+def sc_loop():
     return case_loop(CASE)
 
 
@@ -46,8 +46,8 @@ def fmus(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def simulator(loop_sc, tmp_path_factory):
-    loop, _ = loop_sc
+def simulator(sc_loop, tmp_path_factory):
+    _, loop = sc_loop
     return Simulator(loop, chunk=500, cache=tmp_path_factory.mktemp("cache"))
 
 
@@ -131,7 +131,7 @@ def test_validate_fmu_finds_no_problem(fmus, what, fmi):
 
 
 @pytest.mark.parametrize("what,fmi", KINDS)
-def test_model_description_keeps_the_contract(fmus, loop_sc, what, fmi):
+def test_model_description_keeps_the_contract(fmus, sc_loop, what, fmi):
     md = read_model_description(str(fmus[what, fmi].path))
     by = {v.name: v for v in md.modelVariables}
     params = ["Gamma_M", "Gamma_N", "k_sigma", "adaptive"]
@@ -145,7 +145,7 @@ def test_model_description_keeps_the_contract(fmus, loop_sc, what, fmi):
     assert sorted(n for n, v in by.items() if v.causality == "parameter") == sorted(params)
     assert all(by[p].variability == "tunable" for p in params)
     assert by["adaptive"].type == "Boolean" and by["adaptive"].start in ("true", True)
-    assert float(md.defaultExperiment.stepSize) == loop_sc[1].T
+    assert float(md.defaultExperiment.stepSize) == sc_loop[0].T
     cs = md.coSimulation
     assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate
     files = zipfile.ZipFile(fmus[what, fmi].path).namelist()
@@ -183,8 +183,8 @@ def test_unknown_kind_version_or_name_is_refused(tmp_path):
 
 # --------------------------------------------------------------------------- behaviour
 @pytest.mark.parametrize("fmi", [2, 3])
-def test_simulate_fmu_equals_native_simulation(fmus, simulator, loop_sc, fmi):
-    _, sc = loop_sc
+def test_simulate_fmu_equals_native_simulation(fmus, simulator, sc_loop, fmi):
+    sc, _ = sc_loop
     n, y_c, d = 1500, 0.1, 0.3
     ref = _native(simulator, sc, np.full(n, y_c), np.full(n, d))
     names = ["y[1]", "y[2]", "y_l[1]", "y_l[2]", "u", "u_ad", "norm_M", "norm_N"]
@@ -202,9 +202,9 @@ def test_simulate_fmu_equals_native_simulation(fmus, simulator, loop_sc, fmi):
 
 
 @pytest.mark.parametrize("fmi", [2, 3])
-def test_varying_inputs_multi_sample_steps_and_switching_off(fmus, simulator, loop_sc, fmi):
+def test_varying_inputs_multi_sample_steps_and_switching_off(fmus, simulator, sc_loop, fmi):
     """Inputs set at each communication point of 5 samples; adaptation off half way."""
-    _, sc = loop_sc
+    sc, _ = sc_loop
     m, n_comm = 5, 200
     rng = np.random.default_rng(3)
     yc_c = np.repeat(rng.uniform(-0.1, 0.1, n_comm // 20), 20)
@@ -228,9 +228,9 @@ def test_varying_inputs_multi_sample_steps_and_switching_off(fmus, simulator, lo
 
 
 @pytest.mark.parametrize("fmi", [2, 3])
-def test_controller_fmu_with_the_plant_in_python_reproduces_the_loop(fmus, simulator, loop_sc,
+def test_controller_fmu_with_the_plant_in_python_reproduces_the_loop(fmus, simulator, sc_loop,
                                                                      fmi):
-    _, sc = loop_sc
+    sc, _ = sc_loop
     truth = get_case(CASE).truth
     phi = rk4_step(plant_function(truth), sc.T, simulator.loop.substeps)
     n = 800
@@ -329,7 +329,7 @@ def test_bad_calls_give_an_error_status_not_a_crash(fmus, capsys, what, fmi):
 
 @pytest.mark.skipif(shutil.which("cmake") is None, reason="fmpy compile needs cmake")
 @pytest.mark.parametrize("fmi", [2, 3])
-def test_fmpy_compile_rebuilds_the_binary_from_the_listed_sources(fmus, tmp_path, loop_sc,
+def test_fmpy_compile_rebuilds_the_binary_from_the_listed_sources(fmus, tmp_path, sc_loop,
                                                                   fmi):
     src = fmus["closed-loop", fmi].path
     dst = tmp_path / "rebuilt.fmu"
@@ -342,7 +342,7 @@ def test_fmpy_compile_rebuilds_the_binary_from_the_listed_sources(fmus, tmp_path
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert any(n.startswith("binaries/") and n.endswith(".so")
                for n in zipfile.ZipFile(dst).namelist())
-    _, sc = loop_sc
+    sc, _ = sc_loop
     kw = dict(stop_time=0.5, output_interval=sc.T, start_values={"y_c": 0.1, "d": -0.2},
               output=["y[1]", "u", "norm_N"])
     a, b = simulate_fmu(str(src), **kw), simulate_fmu(str(dst), **kw)
@@ -352,7 +352,7 @@ def test_fmpy_compile_rebuilds_the_binary_from_the_listed_sources(fmus, tmp_path
 
 def test_direct_feedthrough_of_the_command_torsional_bottom(tmp_path):
     """torsional-bottom has d_c = 0.67: u at t_k sees the command set at t_k (FMI 2)."""
-    loop, sc = case_loop("torsional-bottom")
+    sc, loop = case_loop("torsional-bottom")
     path = export_case_fmu("torsional-bottom", tmp_path / "tb.fmu", what="closed-loop", fmi=2).path
     assert validate_fmu(str(path)) == []
     n = 300

@@ -148,14 +148,14 @@ def test_same_seed_bit_identical():
 def test_fault_table_rows():
     rows = fault_table("cart-pendulum", "regulation", ["noise", "saturation", "gate"],
                        t_final=7.8 + 6.0)
-    assert [r["fault"] for r in rows] == ["none", "noise", "saturation", "gate"]
+    assert [r.fault for r in rows] == ["none", "noise", "saturation", "gate"]
     for r in rows:
-        assert set(r) >= {"fault", "value", "criterion", "measured", "passed"}
-        assert isinstance(r["passed"], bool)
-    assert rows[0]["passed"] and not rows[0]["diverged"]
+        assert isinstance(r.passed, bool)
+        assert set(r.to_json()) >= {"fault", "value", "criterion", "measured", "passed"}
+    assert rows[0].passed and not rows[0].diverged
     for r in rows[1:]:
-        assert r["passed"] == (not r["diverged"] and r["peak_error"] <= r["error_bound"]
-                               and r["peak_weights"] <= r["weight_bound"])
+        assert r.passed == (not r.diverged and r.peak_error <= r.error_bound
+                            and r.peak_weights <= r.weight_bound)
     md = fault_table_markdown("cart-pendulum", "regulation", rows)
     assert md[0].startswith("#### cart-pendulum / regulation") and len(md) == 4 + len(rows) + 1
 
@@ -177,7 +177,7 @@ def test_reproduce_fault_section():
     assert md[0] == "## Faults (adaug.paper.faults)"
     assert set(rows) == {f"{c}/{s}" for c, s in FAULT_RUNS}
     for r in rows.values():
-        assert [x["fault"] for x in r] == ["none", *FAULT_NAMES] and r[0]["passed"]
+        assert [x.fault for x in r] == ["none", *FAULT_NAMES] and r[0].passed
     assert sum(line.startswith("#### ") for line in md) == len(FAULT_RUNS)
 
 

@@ -119,3 +119,33 @@ def test_the_main_names_are_importable_from_adaug_and_light():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout.split()
     assert out == ["False", "False"]
+
+
+def test_one_json_encoder():
+    """adaug.io.to_jsonable: NaN and inf are null, complex numbers {re, im}, results by their
+    to_json(); nothing else in the package defines a JSON default or converter."""
+    import json
+    import math
+
+    import numpy as np
+
+    from adaug.io import to_jsonable
+    from adaug.verify import CheckResult
+
+    out = to_jsonable({"a": np.array([1.0, math.nan]), "b": 1 + 2j, "c": (np.int64(3),),
+                       "d": CheckResult("x", "holds", math.inf)})
+    assert json.loads(json.dumps(out)) == {"a": [1.0, None], "b": {"re": 1.0, "im": 2.0},
+                                           "c": [3], "d": {"name": "x", "status": "holds",
+                                                           "margin": None, "numbers": {},
+                                                           "method": "", "detail": ""}}
+    others = []
+    for m, tree in MODULES.items():
+        for node in ast.walk(tree):
+            if (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
+                    and node.func.attr in ("dump", "dumps")
+                    and any(k.arg == "default" for k in node.keywords)):
+                others.append(f"{m}: json.{node.func.attr}(..., default=...)")
+            if (isinstance(node, ast.FunctionDef) and "json" in node.name and m != "adaug.io"
+                    and node.name != "to_json"):  # a result's own method is fine
+                others.append(f"{m}: def {node.name}")
+    assert not others, others

@@ -46,7 +46,7 @@ def test_a_run_is_the_scenario_run_of_adaug_run():
                         spreads=["J3=uniform(1,1)"])
     row = camp.rows[0]
     assert row["factor_J3"] == 1.0
-    assert np.isfinite(ref["rms_error_settled"])
+    assert np.isfinite(ref["rms_error"])
     assert row["diverged"] is False and row["divergence_time"] is None  # empty in the table
     for k, v in ref.items():
         if np.isscalar(v) and k != "divergence_time":
@@ -59,10 +59,10 @@ def test_sensor_noise_is_a_new_realisation_per_run_and_reproducible():
     b = run_campaign("torsional-bottom", "tracking", workers=2, batch=1, **kw)
     assert a.to_csv() == b.to_csv()
     assert a.faults == ("quantisation=1", "noise=2")
-    rms = [r["rms_error_settled"] for r in a.rows]
+    rms = [r["rms_error"] for r in a.rows]
     assert len(set(rms)) == 3  # no spread on parameters: only the noise differs
     quiet = run_campaign("torsional-bottom", "tracking", samples=2, seed=5, t_final=11.0)
-    assert quiet.rows[0]["rms_error_settled"] == quiet.rows[1]["rms_error_settled"]
+    assert quiet.rows[0]["rms_error"] == quiet.rows[1]["rms_error"]
 
 
 def test_parquet_table_equals_the_rows(campaign, tmp_path):
@@ -100,12 +100,12 @@ def test_bad_parameter_overrides_of_a_run(params, pattern):
 
 
 def test_summary_with_a_specification(campaign):
-    rms = sorted(r["rms_error_settled"] for r in campaign.rows)
+    rms = sorted(r["rms_error"] for r in campaign.rows)
     limit = (rms[2] + rms[3]) / 2  # three of the five runs meet it
-    summ = campaign.summary(spec=[f"rms_error_settled<={limit!r}", "rms_u>=0"])
+    summ = campaign.summary(spec=[f"rms_error<={limit!r}", "rms_u>=0"])
     assert summ["fraction_meeting_spec"] == pytest.approx(3 / 5)
     assert summ["spec"][1] == "rms_u>=0"
-    assert summ["worst"][0]["rms_error_settled"] == rms[-1]
+    assert summ["worst"][0]["rms_error"] == rms[-1]
     assert campaign.summary()["fraction_meeting_spec"] == 1.0  # no spec: within bounds
     with pytest.raises(ParameterError, match="no column 'rms_z'.*it has run, factor_J3"):
         campaign.summary(spec=["rms_z<=1"])
@@ -241,7 +241,7 @@ def test_user_campaign_is_reproducible_and_spreads_act(two_mass):
     from adaug.sim import monte_carlo
 
     design, plant = two_mass
-    kw = dict(samples=6, t_final=3.0, y_c=0.5, spreads=["J_l=uniform(0.5,2)"], noise=1e-4,
+    kw = dict(samples=6, t_final=3.0, y_c=0.5, spreads=["J_l=uniform(0.5,2)"], noise_std=1e-4,
               quanta=2 * np.pi / 4096, seed=3)
     a = monte_carlo(design, plant, workers=1, **kw)
     b = monte_carlo(design, plant, workers=2, **kw)
@@ -253,7 +253,8 @@ def test_user_campaign_is_reproducible_and_spreads_act(two_mass):
 
 
 @pytest.mark.parametrize("kw, pattern", [
-    (dict(noise=[1e-4, 1e-4]), r"noise: expected one finite value >= 0 per measured output"),
+    (dict(noise_std=[1e-4, 1e-4]), r"noise_std: expected one finite value >= 0 per measured "
+                                   r"output"),
     (dict(quanta=-1.0), r"quanta: expected one finite value >= 0"),
     (dict(spreads=["J_x=normal(1,0.1)"]), r"unknown parameter\(s\) J_x of two-mass; known: J_m"),
     (dict(samples=0), r"samples must be a positive integer"),
@@ -265,3 +266,20 @@ def test_user_campaign_bad_input(two_mass, kw, pattern):
     args = dict(samples=2, t_final=0.1) | kw
     with pytest.raises((ParameterError, DimensionError), match=pattern):
         monte_carlo(design, plant, **args)
+
+
+def test_campaign_to_json_and_to_pandas(campaign):
+    import json
+
+    d = json.loads(json.dumps(campaign.to_json()))
+    assert len(d["rows"]) == len(campaign.rows) and d["case"] == campaign.case
+    try:
+        import pandas  # noqa: F401
+    except ImportError:
+        from adaug.errors import ExportError
+
+        with pytest.raises(ExportError, match="Campaign.to_pandas needs pandas: pip install"):
+            campaign.to_pandas()
+    else:
+        df = campaign.to_pandas()
+        assert list(df.columns) == campaign.columns and len(df) == len(campaign.rows)

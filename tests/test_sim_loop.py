@@ -30,7 +30,6 @@ from adaug.sim import (
     plant_function,
     plant_loop,
     rk4_step,
-    simulate,
 )
 
 TB = get_case("torsional-bottom").truth
@@ -62,7 +61,7 @@ def _states(result):
 def _open_loop_run(plant, x0, u, T, substeps):
     loop = plant_loop(plant, input_sequence_controller(len(plant.outputs)), T,
                       substeps=substeps)
-    return _states(simulate(loop, x0, n_samples=len(u), y_c=u, compile=False, chunk=128))
+    return _states(Simulator(loop, compile=False, chunk=128).run(x0, n_samples=len(u), y_c=u))
 
 
 def _richardson(xs, xs2):
@@ -145,7 +144,7 @@ def test_closed_loop_pd_matches_solve_ivp():
     runs = {}
     for s in (4, 8):
         loop = plant_loop(TB, _pd_controller(T), T, substeps=s, record=["e", "ydot"])
-        runs[s] = simulate(loop, x0, c0=[0.0], n_samples=N, y_c=r, compile=False, chunk=200)
+        runs[s] = Simulator(loop, compile=False, chunk=200).run(x0, c0=[0.0], n_samples=N, y_c=r)
     res = runs[4]
     x4, x8 = _states(res), _states(runs[8])
     err, tol = np.max(np.abs(x4 - ref_x)), 2 * _richardson(x4, x8) + REF_TOL
@@ -193,7 +192,7 @@ def test_native_run_equals_vm_chunks():
     loop = plant_loop(TB, input_sequence_controller(1), T, substeps=4)
     u = 0.5 * np.sin(2 * np.pi * 2.0 * np.arange(N) * T)
     x0 = np.array([0.0, 0.0, 0.0, 0.05, -0.05, 0.0])
-    vm = simulate(loop, x0, n_samples=N, y_c=u, compile=False, chunk=2000)
+    vm = Simulator(loop, compile=False, chunk=2000).run(x0, n_samples=N, y_c=u)
     cc = Simulator(loop, chunk=2000, compile=True)
     assert (cc.native is not None) == (find_compiler() is not None)
     res = cc.run(x0, n_samples=N, y_c=u)
@@ -211,14 +210,14 @@ def test_parameters_as_input_loop_equals_substituted():
     ctrl = input_sequence_controller(1)
     u = np.random.default_rng(9).uniform(-1, 1, N)
     x0 = np.array([0.0, 0.0, 0.0, 0.2, 0.0, -0.2])
-    a = simulate(plant_loop(TB, ctrl, T), x0, n_samples=N, y_c=u, compile=False, chunk=100)
+    a = Simulator(plant_loop(TB, ctrl, T), compile=False, chunk=100).run(x0, n_samples=N, y_c=u)
     loop_p = plant_loop(TB, ctrl, T, parameters_as_input=True)
     values = TB.parameters.values()
     p = [values[s] for s in TB.parameters.symbols]
-    b = simulate(loop_p, x0, n_samples=N, y_c=u, p=p, compile=False, chunk=100)
+    b = Simulator(loop_p, compile=False, chunk=100).run(x0, n_samples=N, y_c=u, p=p)
     assert_allclose(b["x"], a["x"], rtol=1e-12, atol=1e-14)
     with pytest.raises(DimensionError, match="pass p="):
-        simulate(loop_p, x0, n_samples=N, compile=False)
+        Simulator(loop_p, compile=False).run(x0, n_samples=N)
 
 
 # ---------------------------------------------------------------------- divergence
@@ -266,7 +265,8 @@ def test_non_finite_value_is_located(native):
 
 
 def test_no_divergence_without_violation():
-    res = simulate(_unstable_loop(0.01), [1.0], n_samples=50, bounds={"z": 100.0}, compile=False)
+    res = Simulator(_unstable_loop(0.01), compile=False).run([1.0], n_samples=50,
+                                                             bounds={"z": 100.0})
     assert not res.diverged and len(res) == 50
 
 

@@ -173,7 +173,7 @@ def scn_end(sr):
 def test_every_claim_is_a_number_with_a_reason_when_it_fails(results):
     for sr in results.values():
         for c in sr.claims:
-            d = c.as_dict()
+            d = c.to_json()
             assert set(d) == {"claim", "measured", "required", "passed", "reason", "kind"}
             assert d["kind"] in ("paper", "ablation")
             assert isinstance(d["passed"], bool)

@@ -43,7 +43,7 @@ class ControllerCode:
     n_c: int
     output_names: tuple[str, ...]
 
-    def as_dict(self) -> dict:
+    def to_json(self) -> dict:
         return {"case": self.case, "prefix": self.prefix, "files": sorted(self.files),
                 "T": self.T, "n_y": self.n_y, "n_c": self.n_c,
                 "measured_outputs": list(self.output_names)}

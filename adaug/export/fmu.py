@@ -186,7 +186,7 @@ def fmu_model(design, plant, what: str = "closed-loop", *, name: str | None = No
     check_export_design(design, plant)
     truth = plant
     case = _label(name or getattr(design, "name", "design"))
-    loop, sc = design_closed_loop(design, truth, "adaptive", tunable=True, substeps=substeps)
+    sc, loop = design_closed_loop(design, truth, "adaptive", tunable=True, substeps=substeps)
     nn = sc.design.nn
     units = dict(zip(map(str, truth.states), truth.state_units))
     out_names = list(truth.output_names)
@@ -551,7 +551,7 @@ class FmuExport:
     token: str
     variables: dict[str, int]
 
-    def as_dict(self) -> dict:
+    def to_json(self) -> dict:
         return {"path": str(self.path), "identifier": self.identifier, "fmi": self.fmi,
                 "what": self.what, "case": self.case, "size_bytes": self.size,
                 "token": self.token, "value_references": dict(self.variables)}

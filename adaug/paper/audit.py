@@ -45,7 +45,7 @@ class AuditClaim:
     agrees: bool
     evidence: str
 
-    def as_dict(self) -> dict:
+    def to_json(self) -> dict:
         return asdict(self)
 
 

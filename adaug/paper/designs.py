@@ -49,13 +49,14 @@ import numpy as np
 import sympy as sp
 
 from adaug.errors import ModelError, UnknownNameError
+from adaug.io import to_jsonable
 from adaug.paper.cases import get_case
 from adaug.paper.parameters import CHOICES, STATED, STATED_MATRICES, STATED_SPECTRA
 from adaug.synthesis.compensator import LQGWeights
 from adaug.synthesis.controller import LinearController
 from adaug.synthesis.design import AugmentedDesign, augmented_design
 from adaug.synthesis.nn import NNSettings
-from adaug.synthesis.report import adaptive_loop_summary, as_json_value, design_dict
+from adaug.synthesis.report import adaptive_loop_summary, design_dict
 
 
 @dataclass(frozen=True)
@@ -380,6 +381,6 @@ def design_report(name: str, variant: str | None = None) -> dict:
             d, get_case(name).physics_linear, LINEAR_PHYSICS)
     out["case"] = name
     out["variant"] = variant
-    out["numbers"] = {k: {"value": as_json_value(v.value), "unit": v.unit, "source": v.source}
+    out["numbers"] = {k: {"value": to_jsonable(v.value), "unit": v.unit, "source": v.source}
                       for k, v in numbers(name).items()}
     return out

@@ -32,7 +32,7 @@ def case_controller_code(case: str) -> ControllerCode:
 
 
 def case_loop(case: str):
-    """``(loop, sc)``: the sampled closed loop of a built-in case as its FMUs run it (truth
+    """``(sc, loop)``: the sampled closed loop of a built-in case as its FMUs run it (truth
     plant, the case's RK4 sub-steps, the tunable adaptive controller)."""
     return design_closed_loop(design_for_case(case), get_case(case).truth, "adaptive",
                               tunable=True, substeps=case_substeps(case))

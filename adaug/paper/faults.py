@@ -45,11 +45,12 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
 from adaug.errors import ParameterError, UnknownNameError
+from adaug.io import to_jsonable
 from adaug.paper.cases import case_substeps, get_case
 from adaug.paper.designs import design_for_case
 from adaug.paper.experiments import get_scenario
@@ -329,16 +330,52 @@ def default_horizon(case: str, scenario: str) -> float:
     return min(scn.t_final, scn.t0 + h)
 
 
+@dataclass(frozen=True)
+class FaultRow:
+    """One row of :func:`fault_table`: a fault, its pass criterion and what was measured.
+
+    Attributes
+    ----------
+    fault : str
+        The fault's name (``"none"``: the fault-free run).
+    value : float
+        Its value (unit ``unit``; nan for the fault-free run).
+    unit, criterion, measured : str
+    passed : bool
+    peak_error, error_bound : float
+        Peak ``|y - y_l|`` and its bound (unit of the regulated output).
+    peak_weights, weight_bound : float
+        Peak ``||M|| + ||N||_F`` and its bound.
+    diverged : bool
+    divergence_time : float
+        s (nan when it did not diverge).
+    """
+
+    fault: str
+    value: float
+    unit: str
+    criterion: str
+    measured: str
+    passed: bool
+    peak_error: float
+    error_bound: float
+    peak_weights: float
+    weight_bound: float
+    diverged: bool
+    divergence_time: float
+
+    def to_json(self) -> dict:
+        return to_jsonable(asdict(self))
+
+
 def fault_table(case: str, scenario: str, faults: Sequence[Fault | str] | None = None, *,
-                t_final: float | None = None, seed: int | None = None) -> list[dict]:
+                t_final: float | None = None, seed: int | None = None) -> list[FaultRow]:
     """Each fault (default: every kind at its default value) against the fault-free loop.
 
     Returns
     -------
-    list of dict
-        Rows ``{fault, value, unit, criterion, measured, passed}`` plus the numbers
-        (``peak_error``, ``error_bound``, ``peak_weights``, ``weight_bound``, ``diverged``,
-        ``divergence_time``); the first row is the fault-free run.
+    list of FaultRow
+        The first row is the fault-free run.
     """
     fs = (tuple(Fault(n, default_value(n, case)) for n in FAULT_NAMES) if faults is None
           else _faults(faults, case))
@@ -357,7 +394,7 @@ def fault_table(case: str, scenario: str, faults: Sequence[Fault | str] | None =
     return rows
 
 
-def _row(name, value, unit, res, e_bound, w_bound, e_unit) -> dict:
+def _row(name, value, unit, res, e_bound, w_bound, e_unit) -> FaultRow:
     pe, pw = _peaks(res)
     div = res.diverged
     t_div = float(res.metadata["divergence_time"]) if div else math.nan
@@ -370,10 +407,8 @@ def _row(name, value, unit, res, e_bound, w_bound, e_unit) -> dict:
     if acts is not None:
         meas += f"; fault acts in {acts} of {len(res)} samples"
     passed = (not div) and pe <= e_bound and pw <= w_bound
-    return {"fault": name, "value": value, "unit": unit, "criterion": crit, "measured": meas,
-            "passed": bool(passed), "peak_error": pe, "error_bound": e_bound,
-            "peak_weights": pw, "weight_bound": w_bound, "diverged": div,
-            "divergence_time": t_div}
+    return FaultRow(name, float(value), unit, crit, meas, bool(passed), pe, e_bound, pw,
+                    w_bound, bool(div), t_div)
 
 
 def _active_samples(name: str, res: SimResult) -> int | None:
@@ -388,14 +423,13 @@ def _active_samples(name: str, res: SimResult) -> int | None:
     return int(np.count_nonzero(d > 1e-12))
 
 
-def fault_table_markdown(case: str, scenario: str, rows: Sequence[dict]) -> list[str]:
+def fault_table_markdown(case: str, scenario: str, rows: Sequence[FaultRow]) -> list[str]:
     """The rows of :func:`fault_table` as a Markdown table (with a heading line)."""
-    n = sum(r["passed"] for r in rows[1:])
+    n = sum(r.passed for r in rows[1:])
     md = [f"#### {case} / {scenario}: {n} of {len(rows) - 1} faults pass", "",
           "| fault | value | criterion | measured | result |", "|---|---|---|---|---|"]
     for r in rows:
-        v = "" if not math.isfinite(r["value"]) else f"{r['value']:g} {r['unit']}"
-        cells = [r["fault"], v, r["criterion"], r["measured"],
-                 "pass" if r["passed"] else "**fail**"]
+        v = "" if not math.isfinite(r.value) else f"{r.value:g} {r.unit}"
+        cells = [r.fault, v, r.criterion, r.measured, "pass" if r.passed else "**fail**"]
         md.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
     return md + [""]

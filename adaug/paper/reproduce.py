@@ -12,7 +12,7 @@ import json
 import sys
 from pathlib import Path
 
-from adaug.io import write_atomic
+from adaug.io import to_jsonable, write_atomic
 from adaug.paper import faults
 from adaug.paper.audit import paper_check
 from adaug.paper.cases import CASE_NAMES
@@ -81,14 +81,14 @@ def reproduce(out: Path, *, progress: bool = True) -> tuple[dict, str]:
         md += ["", f"## {name}", "", "```", derive_text(d), "```"]
     write_atomic(out / "report.md", "\n".join(md) + "\n")
     write_atomic(out / "derivations.json", json.dumps(derivations, indent=2))
-    write_atomic(out / "paper-check.json", json.dumps([c.as_dict() for c in claims], indent=2))
+    write_atomic(out / "paper-check.json", json.dumps([c.to_json() for c in claims], indent=2))
     write_atomic(out / "simulation.json", json.dumps(sim_summary, indent=2))
-    write_atomic(out / "faults.json", json.dumps(fault_rows, indent=2, default=str))
+    write_atomic(out / "faults.json", json.dumps(to_jsonable(fault_rows), indent=2))
     summary = {"out": str(out), "report": str(out / "report.md"), "cases": list(CASE_NAMES),
                "paper_check": {"agree": sum(c.agrees for c in claims), "total": len(claims)},
                "simulation": {k: v for k, v in sim_summary.items() if k != "scenarios"},
                "verify": {n: c.all_required_hold for n, c in verified.items()},
-               "faults": {k: {"passed": sum(r["passed"] for r in v[1:]), "total": len(v) - 1}
+               "faults": {k: {"passed": sum(r.passed for r in v[1:]), "total": len(v) - 1}
                           for k, v in fault_rows.items()},
                "not_yet_reproduced": list(NOT_YET)}
     text = (f"wrote {out / 'report.md'} and {out / 'derivations.json'}\n"

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from adaug.errors import AdaugError, ParameterError
-from adaug.io import write_atomic
+from adaug.io import to_jsonable, write_atomic
 from adaug.paper.cases import case_substeps, get_case
 from adaug.paper.designs import LINEAR_PHYSICS, design_for_case
 from adaug.paper.experiments import (
@@ -89,8 +89,8 @@ class ExperimentClaim:
     reason: str = ""
     kind: str = "paper"
 
-    def as_dict(self) -> dict:
-        return {"claim": self.claim, "measured": mt.jsonable(self.measured),
+    def to_json(self) -> dict:
+        return {"claim": self.claim, "measured": to_jsonable(self.measured),
                 "required": self.required, "passed": bool(self.passed), "reason": self.reason,
                 "kind": self.kind}
 
@@ -157,10 +157,16 @@ class ScenarioResult:
     metrics: Mapping[str, dict]
     claims: tuple[ExperimentClaim, ...] = field(default=())
 
-    def as_dict(self) -> dict:
+    def to_json(self) -> dict:
         return {"case": self.scenario.case, "scenario": self.scenario.name,
-                "metrics": mt.jsonable({k: dict(v) for k, v in self.metrics.items()}),
-                "claims": [c.as_dict() for c in self.claims]}
+                "metrics": to_jsonable({k: dict(v) for k, v in self.metrics.items()}),
+                "claims": [c.to_json() for c in self.claims]}
+
+    def plot(self):
+        """The figure of the runs (a ``matplotlib.figure.Figure``, styled like the paper's)."""
+        from adaug.paper.plots import scenario_figure  # matplotlib is imported only to draw
+
+        return scenario_figure(self)
 
     def save(self, out: str | Path, *, figure: bool = True) -> dict[str, Path]:
         """Write ``<scenario>-<run>.npz`` per run, ``<scenario>-metrics.json`` and the figure."""
@@ -173,7 +179,7 @@ class ScenarioResult:
                              "output directory") from exc
         stem = f"{self.scenario.name}-{'-'.join(self.results)}"
         mpath = out / f"{stem}-metrics.json"
-        write_atomic(mpath, json.dumps(self.as_dict(), indent=2))
+        write_atomic(mpath, json.dumps(self.to_json(), indent=2))
         files["metrics"] = mpath
         if figure:
             from adaug.paper.plots import plot_scenario  # matplotlib only when drawing
@@ -196,8 +202,7 @@ def run_metrics(scn: Scenario, res: SimResult) -> dict:
     t = scn.t0 + _SIM["T"].value * np.arange(int(round((scn.t_final - scn.t0) / _c("T"))) + 1)
     window, ends = _window(scn, t)
     m = mt.common_metrics(res, window)
-    if scn.square_period is not None or scn.case != "cart-pendulum":
-        m.update(mt.tracking_metrics(res, window, ends))
+    m.update(mt.tracking_metrics(res, window, ends))  # the schema of every campaign table
     if scn.case == "cart-pendulum":
         m.update(mt.cart_metrics(res, window))
     if scn.square_period is not None:
@@ -259,7 +264,7 @@ def _ablation(scn: Scenario, a: dict | None, frz: dict | None) -> list[Experimen
     """Adaptive against the same design with the NN frozen at its initial weights."""
     if not (a and frz):
         return []
-    r = _ratio(a["rms_error_settled"], frz["rms_error_settled"])
+    r = _ratio(a["rms_error"], frz["rms_error"])
     return [_claim(f"ablation ({scn.figure}): settled RMS(y - y_l), adaptive / NN frozen "
                    "(u_dc kept)", r, f"<= {NN_FROZEN_RATIO:g}", r <= NN_FROZEN_RATIO,
                    _div(a) or _div(frz) or f"the NN changes it to {r:.2f}x of the frozen run",
@@ -304,7 +309,7 @@ def check_claims(scn: Scenario, mets: Mapping[str, dict]) -> list[ExperimentClai
     frz = mets.get("nn-frozen")
     key = (scn.case, scn.name)
     if key == ("torsional-bottom", "tracking") and a and lin:
-        r = _ratio(lin["rms_error_settled"], a["rms_error_settled"])
+        r = _ratio(lin["rms_error"], a["rms_error"])
         out.append(_claim("Fig. 4: RMS(y - y_l) after the transient (last half of each level),"
                           " linear-only / adaptive", r, ">= 5", r >= 5,
                           _div(a) or f"the adaptive element reduces it {r:.2f}x, not 5x; "
@@ -439,7 +444,7 @@ def simulation_report(out: str | Path, *, progress: bool = True) -> tuple[list[s
         t_start = time.perf_counter()
         sr = run_scenario(scn)
         files = sr.save(out / "sim" / scn.case)
-        summary.append({**sr.as_dict(), "seconds": time.perf_counter() - t_start})
+        summary.append({**sr.to_json(), "seconds": time.perf_counter() - t_start})
         md += [f"### {scn.case} / {scn.name} ({scn.figure})", "", scn.description + ".", "",
                f"![{scn.case} {scn.name}]({files['figure'].relative_to(out).as_posix()})", ""]
         name, unit, scale = run_summary_metric(scn)
@@ -474,6 +479,6 @@ def run_summary_metric(scn: Scenario) -> tuple[str, str, float]:
     disturbance (``y_l = 0`` there)."""
     if scn.case == "cart-pendulum":
         return ("rms_x_error", "m", 1.0) if scn.name == "regulation" else (
-            "rms_error_settled", "m", 1.0)
-    key = "rms_y" if scn.name == "disturbance" else "rms_error_settled"
+            "rms_error", "m", 1.0)
+    key = "rms_y" if scn.name == "disturbance" else "rms_error"
     return key, "deg", math.degrees(1.0)

@@ -37,7 +37,6 @@ from adaug.sim.loop import (
     closed_loop,
     input_sequence_controller,
     plant_loop,
-    simulate,
 )
 from adaug.sim.montecarlo import (
     Campaign,
@@ -60,6 +59,6 @@ __all__ = [
     "design_metrics", "design_simulator", "fault_controller", "fault_inputs", "fault_loop",
     "fault_state", "find_compiler", "generate_c", "input_sequence_controller", "monte_carlo",
     "native_loop", "output_function", "parquet_available", "parse_spec", "parse_spread",
-    "plant_function", "plant_loop", "rk4_step", "sampled_controller", "simulate",
+    "plant_function", "plant_loop", "rk4_step", "sampled_controller",
     "simulate_design", "to_casadi",
 ]

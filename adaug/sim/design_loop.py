@@ -41,7 +41,7 @@ def check_outputs(design, plant: SymbolicPlant) -> None:
 def design_closed_loop(design, plant: SymbolicPlant, mode: str = "adaptive", *,
                        tunable: bool = False, substeps: int | None = None,
                        parameters_as_input: bool = False
-                       ) -> tuple[ClosedLoop, SampledController]:
+                       ) -> tuple[SampledController, ClosedLoop]:
     """The sampled-data loop of ``plant`` under the augmented controller of ``design``.
 
     The plant's measured outputs must be those the design reads, in the order of the rows of
@@ -61,14 +61,14 @@ def design_closed_loop(design, plant: SymbolicPlant, mode: str = "adaptive", *,
     loop = plant_loop(plant, controller_function(sc, mode, tunable=tunable), design.T,
                       substeps=steps, record=list(sc.record_layout),
                       parameters_as_input=parameters_as_input)
-    return loop, sc
+    return sc, loop
 
 
 def design_simulator(design, plant: SymbolicPlant, mode: str = "adaptive", *,
                      substeps: int | None = None, chunk: int = 2000, compile: bool = True,
                      cache=None) -> tuple[SampledController, Simulator]:
     """:func:`design_closed_loop`, wrapped in a (compiled, disk-cached) :class:`Simulator`."""
-    loop, sc = design_closed_loop(design, plant, mode, substeps=substeps)
+    sc, loop = design_closed_loop(design, plant, mode, substeps=substeps)
     return sc, Simulator(loop, chunk=chunk, compile=compile, cache=cache)
 
 

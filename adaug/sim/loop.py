@@ -481,15 +481,6 @@ class Simulator:
         return R, x_in.copy(), c_in.copy(), diverged
 
 
-def simulate(loop: ClosedLoop, x0, *, chunk: int = 2000, compile: bool = True, cache=None,
-             **run_options) -> SimResult:
-    """Build a :class:`Simulator` for ``loop`` and run it once (see :meth:`Simulator.run`).
-
-    Keep the :class:`Simulator` to run the same loop many times without regenerating code.
-    """
-    return Simulator(loop, chunk=chunk, compile=compile, cache=cache).run(x0, **run_options)
-
-
 def sample_count(n_samples, t_final, t0, T) -> int:
     """Number of samples: ``n_samples``, or ``floor((t_final - t0) / T) + 1``."""
     if (n_samples is None) == (t_final is None):

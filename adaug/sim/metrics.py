@@ -3,7 +3,7 @@
 Every metric is a plain float in SI units (rad, m, V, s) computed from a
 :class:`~adaug.sim.result.SimResult`; windows "after the transient" are boolean masks over the
 run's sample times (see :func:`level_windows`). A metric over an empty window (a run that
-diverged before the window) is ``nan``; :func:`jsonable` turns it into ``None``.
+diverged before the window) is ``nan`` (``None`` in JSON, :func:`adaug.io.to_jsonable`).
 """
 
 from __future__ import annotations
@@ -13,19 +13,6 @@ import math
 import numpy as np
 
 from adaug.sim.result import SimResult
-
-
-def jsonable(v):
-    """``nan``/``inf`` -> ``None``, numpy scalars -> Python numbers, recursively."""
-    if isinstance(v, dict):
-        return {k: jsonable(x) for k, x in v.items()}
-    if isinstance(v, list | tuple):
-        return [jsonable(x) for x in v]
-    if isinstance(v, np.generic):
-        v = v.item()
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    return v
 
 
 def first_column(res: SimResult, name: str) -> np.ndarray:
@@ -78,7 +65,7 @@ def tracking_metrics(res: SimResult, settled: np.ndarray, ends: list[np.ndarray]
     s = settled[:n]
     level_errors = [float(np.mean(e[m[:n]])) for m in ends if m[:n].sum() == m.sum()]
     ss = max((abs(v) for v in level_errors), default=math.nan)
-    return {"rms_error_settled": _rms(e[s]), "peak_error_settled": _peak(e[s]),
+    return {"rms_error": _rms(e[s]), "peak_error": _peak(e[s]),
             "steady_state_error": ss, "level_end_errors": level_errors}
 
 
@@ -88,6 +75,7 @@ def common_metrics(res: SimResult, window: np.ndarray) -> dict:
     w = window[:n]
     u = np.asarray(res["u"])
     out = {"rms_u": _rms(u[w]), "peak_u": _peak(u[w]),
+           "peak_u_ad": _peak(np.asarray(res["u_ad"])[w]) if "u_ad" in res.signals else math.nan,
            "rms_y": _rms(first_column(res, "y")[w]),
            "divergence_time": float(res.metadata["divergence_time"]) if res.diverged
            else math.nan}

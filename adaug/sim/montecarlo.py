@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from adaug.errors import DimensionError, ExportError, ParameterError
-from adaug.io import write_atomic
+from adaug.io import to_jsonable, write_atomic
 from adaug.sim.sensors import fault_inputs, fault_loop, fault_state, parameter_vector
 
 _SPREAD = re.compile(r"^\s*([A-Za-z_]\w*)\s*=\s*(normal|uniform)\(\s*([-+0-9.eE]+)\s*,"
@@ -104,6 +104,27 @@ class Campaign:
             cols += [k for k in r if k not in cols]
         return cols
 
+    def to_json(self) -> dict:
+        """The settings and the rows (``nan`` as null)."""
+        return to_jsonable({"case": self.case, "scenario": self.scenario, "mode": self.mode,
+                            "seed": self.seed, "spreads": [str(s) for s in self.spreads],
+                            "faults": list(self.faults), "rows": list(self.rows)})
+
+    def to_pandas(self):
+        """The table as a ``pandas.DataFrame`` (one row per run).
+
+        Raises
+        ------
+        ExportError
+            pandas is not installed (``pip install pandas``).
+        """
+        try:
+            import pandas as pd  # optional: not a dependency of adaug
+        except ImportError:
+            raise ExportError("Campaign.to_pandas needs pandas: pip install pandas (or use "
+                              "to_csv / to_parquet_bytes)") from None
+        return pd.DataFrame(list(self.rows), columns=self.columns)
+
     def to_csv(self) -> str:
         """The table as CSV text (an empty field where a value is missing)."""
         out = io.StringIO()
@@ -158,8 +179,7 @@ class Campaign:
         Parameters
         ----------
         metric : str, optional
-            Column that ranks the runs (default the error: ``rms_error_settled`` of a
-            scenario, ``rms_error`` of :func:`monte_carlo`, else ``rms_y``); a diverged run is
+            Column that ranks the runs (default ``rms_error``, else ``rms_y``); a diverged run is
             worst, a run without a value best.
         worst : int
             How many of the worst runs to list.
@@ -183,7 +203,7 @@ class Campaign:
                                  f"has {', '.join(cols)}")
         ok = [r for r in self.rows if not r["diverged"]]
         meets = [r for r in ok if all(x.holds(r) for x in specs)]
-        metric = metric or next((k for k in ("rms_error_settled", "rms_error", "rms_y")
+        metric = metric or next((k for k in ("rms_error", "rms_y")
                                  if k in cols), None)
 
         def key(r):
@@ -224,12 +244,12 @@ class Spec:
 
 
 def parse_spec(text: str) -> Spec:
-    """``"rms_error_settled<=0.005"`` -> :class:`Spec` (a metric column, <=, >=, <, >)."""
+    """``"rms_error<=0.005"`` -> :class:`Spec` (a metric column, <=, >=, <, >)."""
     m = _SPEC.match(text) if isinstance(text, str) else None
     if not m:
         raise ParameterError(f"cannot read the specification {text!r}; write METRIC<=VALUE "
                              "(or >=, <, >) with a metric column of the table, e.g. "
-                             "rms_error_settled<=0.005")
+                             "rms_error<=0.005")
     return Spec(m.group(1), m.group(2), float(m.group(3)))
 
 
@@ -294,8 +314,13 @@ def _per_output(v, p: int, what: str) -> np.ndarray | None:
     return a
 
 
+#: the metric columns every campaign table has (:func:`monte_carlo` over the whole run, the
+#: paper's scenarios over their settled windows, :func:`adaug.paper.run_campaign`)
+METRICS = ("rms_error", "peak_error", "rms_u", "peak_u", "peak_u_ad")
+
+
 def design_metrics(res) -> dict:
-    """The default metrics of a run of a user's design (first measured output).
+    """The default metrics of a run of a design (first measured output), :data:`METRICS`.
 
     ``rms_error`` and ``peak_error``: RMS and peak of ``y - y_l`` (the plant against its
     reference model, the unit of the output); ``rms_u``, ``peak_u`` (unit of the input);
@@ -313,7 +338,7 @@ def design_metrics(res) -> dict:
 
 
 def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=0.0,
-                d=0.0, x0=None, bounds=None, noise=None, quanta=None,
+                d=0.0, x0=None, bounds=None, noise_std=None, quanta=None,
                 mode: str = "adaptive", seed: int = 0, workers: int = 1,
                 metrics: Callable | None = None, name: str | None = None,
                 progress: Callable[[int, int], None] | None = None) -> Campaign:
@@ -336,9 +361,10 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
         Disturbance input(s) of the plant.
     bounds : mapping, optional
         Divergence bounds (see :meth:`adaug.sim.Simulator.run`).
-    noise : array_like (p,), optional
-        Standard deviation of white sensor noise on each measured output (its unit); a new
-        realisation per run, from the run's seed.
+    noise_std : float or array_like (p,), optional
+        Standard deviation of white sensor noise on each measured output, in the output's
+        unit (the paper's campaigns give noise in encoder quanta, ``faults=["noise=1"]``); a
+        new realisation per run, from the run's seed.
     quanta : array_like (p,), optional
         Encoder quantum of each measured output (its unit).
     metrics : callable ``SimResult -> dict``, optional
@@ -362,7 +388,7 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
     spreads, factors, run_seeds = draw_factors(plant, spreads, samples, seed)
     sc, sim = fault_loop(design, plant, mode)
     p, T, nd = sc.design.reference.p, sc.T, len(plant.disturbances)
-    noise_std, q = (_per_output(v, p, what) for v, what in ((noise, "noise"),
+    noise_std, q = (_per_output(v, p, what) for v, what in ((noise_std, "noise_std"),
                                                              (quanta, "quanta")))
     N = int(np.floor(t_final / T + 1e-9)) + 1
     t = T * np.arange(N)

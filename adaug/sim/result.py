@@ -13,18 +13,9 @@ from types import MappingProxyType
 import numpy as np
 
 from adaug.errors import DimensionError
+from adaug.io import to_jsonable
 
 _METADATA_KEY = "_metadata"
-
-
-def _jsonable(obj):
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, tuple | set | frozenset):
-        return list(obj)
-    return str(obj)
 
 
 def _frozen(value, dtype=None) -> np.ndarray:
@@ -118,7 +109,7 @@ class SimResult:
         directory = Path(directory)
         directory.mkdir(parents=True, exist_ok=True)
         target = directory / f"{stem}.npz"
-        meta = np.array(json.dumps(self.metadata, default=_jsonable))
+        meta = np.array(json.dumps(to_jsonable(self.metadata)))
         fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{stem}.", suffix=".npz.tmp")
         try:
             with os.fdopen(fd, "wb") as fh:

@@ -232,7 +232,7 @@ class AdaptationEdge:
         return (f"stable{low} {top} {where}; the design's {self.parameter} = {self.value:.4g} "
                 f"(spectral radius {self.rho:.6f}, edge / value = {self.margin:.3g})")
 
-    def as_dict(self) -> dict:
+    def to_json(self) -> dict:
         return {"parameter": self.parameter, "value": self.value, "rho": self.rho,
                 "lower": self.lower, "edge": self.edge, "searched_to": self.searched_to,
                 "plant": self.plant, "margin": self.margin, "stable": self.stable}

@@ -11,19 +11,6 @@ from adaug.synthesis.design import AugmentedDesign
 from adaug.synthesis.poles import as_pairs, fmt_eigs
 
 
-def as_json_value(x: Any) -> Any:
-    """JSON-friendly copy of a design number (arrays, complex, tuples, ``as_dict`` objects)."""
-    if isinstance(x, np.ndarray):
-        return x.tolist()
-    if isinstance(x, complex):
-        return [x.real, x.imag]
-    if isinstance(x, tuple | list):
-        return [as_json_value(v) for v in x]
-    if hasattr(x, "as_dict"):
-        return x.as_dict()
-    return x
-
-
 def design_dict(d: AugmentedDesign) -> dict:
     """A JSON-serialisable summary of a design (lists of ``[re, im]`` for eigenvalues)."""
     ctl, ref, obs, ly = d.controller, d.reference, d.observer, d.lyapunov
@@ -59,7 +46,7 @@ def design_dict(d: AugmentedDesign) -> dict:
         "P_eigenvalue_difference_scipy_cvxpy": None if ly is None else ly.eigenvalue_difference,
         "nn": d.nn.as_dict(),
         "u_dc": None if d.compensator is None else {
-            "weights": as_json_value(d.compensator.weights),
+            "weights": d.compensator.weights.as_dict(),
             "n_dc": d.compensator.n_dc,
             "L_eigenvalues": as_pairs(d.compensator.L_eigenvalues),
         },

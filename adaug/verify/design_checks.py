@@ -177,7 +177,7 @@ class Verification:
     def to_json(self) -> dict:
         """A JSON-serialisable dict (the CLI's ``adaug verify --json``)."""
         return {"name": self.name, "all_required_hold": self.all_required_hold,
-                "checks": [c.as_dict() | {"required": req} for c, req in self]}
+                "checks": [c.to_json() | {"required": req} for c, req in self]}
 
     def text(self) -> str:
         """A table: check, status, margin, method; then the verdict."""

@@ -2,32 +2,12 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
+from adaug.io import to_jsonable
 
 STATUSES = ("holds", "violated", "inconclusive")
-
-
-def _plain(value: Any) -> Any:
-    """Turn numpy scalars/arrays (and nested containers) into JSON-friendly Python values."""
-    if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_plain(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _plain(value.tolist())
-    if isinstance(value, complex | np.complexfloating):
-        return {"re": float(value.real), "im": float(value.imag)}
-    if isinstance(value, np.bool_):
-        return bool(value)
-    if isinstance(value, np.integer):
-        return int(value)
-    if isinstance(value, np.floating):
-        return float(value)
-    return value
 
 
 @dataclass(frozen=True)
@@ -72,9 +52,8 @@ class CheckResult:
     def holds(self) -> bool:
         return self.status == "holds"
 
-    def as_dict(self) -> dict[str, Any]:
-        """A JSON-serialisable dict (numpy values converted, non-finite margins kept as str)."""
-        m = self.margin
-        return {"name": self.name, "status": self.status,
-                "margin": m if math.isfinite(m) else str(m),
-                "numbers": _plain(self.numbers), "method": self.method, "detail": self.detail}
+    def to_json(self) -> dict[str, Any]:
+        """A JSON-serialisable dict (:func:`adaug.io.to_jsonable`: non-finite numbers None)."""
+        return to_jsonable({"name": self.name, "status": self.status, "margin": self.margin,
+                            "numbers": self.numbers, "method": self.method,
+                            "detail": self.detail})
