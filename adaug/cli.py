@@ -169,7 +169,7 @@ def _add(sub, name: str, handler: Handler, help: str, *, json_flag: bool = True)
 
 
 def _case_argument(p: argparse.ArgumentParser) -> None:
-    from adaug.paper.cases import CASE_NAMES
+    from adaug.paper import CASE_NAMES
 
     p.add_argument("case", choices=CASE_NAMES, metavar="CASE",
                    help=f"one of {', '.join(CASE_NAMES)}")

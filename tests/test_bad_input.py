@@ -86,6 +86,7 @@ def test_cli_bad_input_is_one_line_exit_2(label, args, pattern):
     assert res.stdout == ""
 
 
+@pytest.mark.slow  # CLI start-up and a design
 def test_cli_unwritable_output_directory_fails_before_simulating(a_file):
     res = cli("run", CASE, "tracking", "--out", str(a_file / "sim"))
     assert res.returncode == 2 and "Traceback" not in res.stderr

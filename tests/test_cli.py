@@ -46,6 +46,7 @@ def test_unknown_case_is_usage_error():
     assert "Traceback" not in res.stderr
 
 
+@pytest.mark.slow  # ten CLI start-ups
 def test_every_verb_has_help():
     for verb in ("cases", "derive", "design", "verify", "paper-check", "run", "montecarlo",
                  "export-fmu", "codegen", "reproduce"):
@@ -60,6 +61,7 @@ def test_run_modes_are_the_simulators():
     assert RUN_MODES == MODES
 
 
+@pytest.mark.slow  # the whole adaug reproduce
 def test_reproduce_writes_report(tmp_path, capsys):
     assert main(["reproduce", "--out", str(tmp_path / "r"), "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)
@@ -89,6 +91,7 @@ def test_reproduce_writes_report(tmp_path, capsys):
     assert summary["not_yet_reproduced"] == []
 
 
+@pytest.mark.slow  # adaug reproduce up to its first write
 def test_unwritable_output_dir_is_one_line(tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("x")

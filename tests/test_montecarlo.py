@@ -196,6 +196,7 @@ def test_command_json(tmp_path, capsys):
     assert d["samples"] == 3 and d["table"] == str(out) and out.exists()
 
 
+@pytest.mark.slow  # starts a Dask cluster
 def test_dask_cluster_gives_the_same_table(campaign):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,

@@ -38,7 +38,7 @@ def test_zoh_matches_integration_of_a_scalar_system():
 def test_casadi_step_equals_numpy_reference(designs, name, mode):
     sc = sampled_controller(designs[name])
     f = controller_function(sc, mode)
-    rng = np.random.default_rng(hash((name, mode)) % 2**32)
+    rng = np.random.default_rng(CASES.index(name) * 10 + MODES.index(mode))  # fixed per test
     for _ in range(3):
         c = rng.normal(scale=0.2, size=sc.n_state)
         y = rng.normal(scale=0.2, size=designs[name].reference.p)

@@ -262,6 +262,7 @@ def test_case_substeps_of_an_unknown_case_is_an_error():
 
 
 @pytest.mark.parametrize("case", ["torsional-bottom", "torsional-middle", "cart-pendulum"])
+@pytest.mark.slow  # every run twice
 def test_case_substeps_keep_the_rk4_error_below_a_tenth_of_a_quantum(case):
     """The criterion of CHOICES['simulation'][*_substeps]: on every closed-loop run of the
     case's scenarios (exact outputs), the RK4 error of the case's substeps s, estimated by
@@ -327,6 +328,7 @@ def test_run_bad_scenario_is_one_line(capsys):
     assert "compares the modes adaptive, linear" in capsys.readouterr().err
 
 
+@pytest.mark.slow  # every scenario again, with figures
 def test_simulation_report_lists_every_claim(tmp_path):
     md, summary = simulation_report(tmp_path, progress=False)
     text = "\n".join(md)

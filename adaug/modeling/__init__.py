@@ -5,6 +5,7 @@ Pipeline: :class:`SymbolicPlant` (or :func:`from_mechanical`) -> :func:`relative
 (eqs. (5), (6)); :func:`linearize` and transfer functions for python-control.
 """
 
+from adaug.modeling.friction import coulomb, stribeck, tooth_ripple
 from adaug.modeling.linear import LinearSystem, linearize, symbolic_linearization
 from adaug.modeling.linear_normal_form import LinearNormalForm, linear_coefficients
 from adaug.modeling.mechanical import from_mechanical
@@ -24,7 +25,7 @@ from adaug.modeling.uncertainty import Uncertainties, uncertainties
 __all__ = [
     "Factors", "LinearNormalForm", "LinearSystem", "MechanicalStructure", "NormalForm",
     "Parameter", "ParameterSet", "RelativeDegree", "SymbolicPlant", "Uncertainties",
-    "construct_internal_coordinates", "factor", "from_factors", "from_mechanical",
+    "construct_internal_coordinates", "coulomb", "factor", "from_factors", "from_mechanical",
     "linear_coefficients", "linearize", "low_frequency_gain", "normal_form", "relative_degree",
-    "rigid_body_model", "symbolic_linearization", "uncertainties",
+    "rigid_body_model", "stribeck", "symbolic_linearization", "tooth_ripple", "uncertainties",
 ]

@@ -20,7 +20,6 @@ Nothing in ``adaug.modeling``, ``adaug.synthesis``, ``adaug.verify``, ``adaug.si
 
 import importlib
 
-from adaug.paper.cases import CASE_NAMES, ModelingCase, case_substeps, get_case
 from adaug.paper.parameters import (
     CHOICES,
     DECISIONS,
@@ -28,9 +27,13 @@ from adaug.paper.parameters import (
     identify_torsional,
 )
 
+#: the built-in cases (:func:`get_case`; spelled here so that the CLI's parser needs no SymPy)
+CASE_NAMES: tuple[str, ...] = ("torsional-bottom", "torsional-middle", "cart-pendulum")
+
 #: names loaded on first use, so that ``import adaug.paper`` (the CLI's case list) does not
-#: import CasADi, cvxpy and matplotlib
+#: import SymPy, python-control, CasADi, cvxpy and matplotlib
 _LAZY = {
+    "ModelingCase": "cases", "case_substeps": "cases", "get_case": "cases",
     "DESIGN_NUMBERS": "designs", "DesignNumber": "designs", "LINEAR_PHYSICS": "designs",
     "design_for_case": "designs", "design_report": "designs",
     "Run": "experiments", "Scenario": "experiments", "all_scenarios": "experiments",
@@ -58,5 +61,4 @@ def __getattr__(name: str):
     raise AttributeError(f"module 'adaug.paper' has no attribute {name!r}")
 
 
-__all__ = ["CASE_NAMES", "CHOICES", "DECISIONS", "STATED", "ModelingCase", "case_substeps",
-           "get_case", "identify_torsional", *_LAZY]
+__all__ = ["CASE_NAMES", "CHOICES", "DECISIONS", "STATED", "identify_torsional", *_LAZY]

@@ -272,15 +272,6 @@ def p09() -> AuditClaim:
                  "derived two-disk model")
 
 
-def _abar(A, b, c, Ac, bc, cc, dc) -> np.ndarray:
-    b = b.reshape(-1, 1)
-    c = c.reshape(1, -1)
-    bc = bc.reshape(-1, 1)
-    cc = cc.reshape(1, -1)
-    return np.block([[A - b * dc @ c if np.ndim(dc) else A - float(dc) * b @ c, b @ cc],
-                     [-bc @ c, Ac]])
-
-
 def p10() -> AuditClaim:
     A, _ = STATED_MATRICES["A_m39"]
     b, _ = STATED_MATRICES["b_m39"]

@@ -17,6 +17,7 @@ from adaug.modeling.normal_form import NormalForm, normal_form
 from adaug.modeling.plant import SymbolicPlant
 from adaug.modeling.transfer import from_factors
 from adaug.modeling.uncertainty import Uncertainties, uncertainties
+from adaug.paper import CASE_NAMES as _PAPER_CASE_NAMES
 from adaug.paper import cart_pendulum as cp
 from adaug.paper import torsional as tor
 from adaug.paper.parameters import CHOICES, STATED
@@ -170,6 +171,7 @@ _BUILDERS: dict[str, Callable[[], ModelingCase]] = {
 }
 
 CASE_NAMES: tuple[str, ...] = tuple(_BUILDERS)
+assert CASE_NAMES == _PAPER_CASE_NAMES, "adaug.paper.CASE_NAMES must list the builders"
 
 
 @functools.cache

@@ -23,7 +23,6 @@ that the identification is right (see ``adaug paper-check``).
 from __future__ import annotations
 
 import functools
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -470,11 +469,3 @@ def cart_values() -> dict[str, tuple[float, str, str]]:
     st = {k: (v.value, v.unit, v.where) for k, v in STATED["cart"].items()}
     ch = {k: (c.value, c.unit, "assumed: " + c.reason) for k, c in CHOICES["cart"].items()}
     return {**st, **ch}
-
-
-def check_identification(tol: float = 0.02) -> None:
-    """Raise ``AssertionError`` if the identified parameters miss eq. (28) by more than ``tol``."""
-    res = identify_torsional().relative_residuals
-    worst = max(res, key=lambda k: abs(res[k]))
-    if not math.isfinite(res[worst]) or abs(res[worst]) > tol:
-        raise AssertionError(f"identification misses eq. (28) at {worst}: {res[worst]:+.2%}")
