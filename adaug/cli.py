@@ -38,7 +38,7 @@ def _cases(args: argparse.Namespace) -> tuple[object, str]:
 
 
 def _derive(args: argparse.Namespace) -> tuple[object, str]:
-    from adaug.paper.derive import derive, derive_text
+    from adaug.paper.derivation import derive, derive_text
 
     d = derive(args.case)
     return d, derive_text(d)
@@ -132,7 +132,7 @@ def _run(args: argparse.Namespace) -> tuple[object, str]:
 
 
 def _reproduce(args: argparse.Namespace) -> tuple[object, str]:
-    from adaug.paper.reproduce import reproduce
+    from adaug.paper.reproduction import reproduce
 
     return reproduce(Path(args.out), progress=not args.json)
 

@@ -8,6 +8,11 @@ line can turn them into one readable line.
 
 from __future__ import annotations
 
+__all__ = ["AdaugError", "DimensionError", "ParameterError", "ModelError", "RelativeDegreeError",
+           "NormalFormError", "NotHurwitzError", "UnobservableError", "UnassignableSpectrumError",
+           "DesignInfeasible", "CompilationError", "ExportError", "AssumptionViolated",
+           "SimulationDiverged", "UnknownNameError"]
+
 
 class AdaugError(Exception):
     """Base class of every error adaug raises on purpose."""
@@ -63,7 +68,17 @@ class AssumptionViolated(AdaugError):
 
 
 class SimulationDiverged(AdaugError):
-    """A simulation left its stated bounds; carries the time and the signal."""
+    """A simulation left its stated bounds; carries the time and the signal.
+
+    Parameters
+    ----------
+    message : str
+        What diverged, when, and what to do about it.
+    time : float
+        Simulated time (s) at which the bound was first exceeded.
+    signal : str
+        Name of the signal that left its bound (a state, ``u`` or ``y``).
+    """
 
     def __init__(self, message: str, *, time: float, signal: str):
         super().__init__(message)

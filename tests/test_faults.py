@@ -171,7 +171,7 @@ def test_cli_run_with_faults(tmp_path, capsys):
 
 
 def test_reproduce_fault_section():
-    from adaug.paper.reproduce import FAULT_RUNS, _fault_section
+    from adaug.paper.reproduction import FAULT_RUNS, _fault_section
 
     md, rows = _fault_section(False)
     assert md[0] == "## Faults (adaug.paper.faults)"

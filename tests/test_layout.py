@@ -149,3 +149,16 @@ def test_one_json_encoder():
                     and node.name != "to_json"):  # a result's own method is fine
                 others.append(f"{m}: def {node.name}")
     assert not others, others
+
+
+def test_no_lazy_public_name_is_shadowed_by_a_submodule():
+    """A lazily loaded public name that is also a submodule's name turns into the module once
+    that submodule is imported (``adaug.paper.derive`` was both)."""
+    import importlib
+    import pkgutil
+
+    for package in ("adaug", *GENERIC, "adaug.paper"):
+        module = importlib.import_module(package)
+        submodules = {m.name for m in pkgutil.iter_modules(module.__path__)}
+        lazy = set(getattr(module, "_LAZY", {})) | set(getattr(module, "_EXPORTS", {}))
+        assert not lazy & submodules, (package, lazy & submodules)

@@ -54,6 +54,13 @@ def test_output_with_feedthrough():
         plant(outputs=(("y", x + u),))
 
 
+def test_output_with_a_disturbance():
+    w = sp.Symbol("w")
+    with pytest.raises(ModelError, match=r"output depends on the disturbances \['w'\].*y = h\(x\)"):
+        plant(dynamics=sp.Matrix([v, -k * x + u + w]), disturbances=(w,), disturbance_units=("N",),
+              outputs=(("y", x + w),))
+
+
 def test_dimension_mismatches():
     with pytest.raises(DimensionError, match="column of 2"):
         plant(dynamics=sp.Matrix([v]))

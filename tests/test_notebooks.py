@@ -1,24 +1,257 @@
-"""Every notebook runs top to bottom without error (outputs are not kept in git)."""
+"""The notebooks: committed without outputs, executed (once, by the docs build: the
+``built_docs`` fixture of ``conftest.py``), and saying what they print.
 
+Each notebook's text states numbers ("cuts the settled tracking error 48x"). ``KEY_OUTPUTS``
+pairs each such statement with the printed output it is read from: the statement must be in
+the notebook's text, and today's output must round to the number it states (to one unit of its
+last digit, or the stated tolerance). A change that moves a result therefore fails here until the
+text is brought up to date.
+"""
+
+import re
 from pathlib import Path
 
 import nbformat
 import pytest
-from nbclient import NotebookClient
 
 NOTEBOOKS = sorted((Path(__file__).resolve().parents[1] / "notebooks").glob("*.ipynb"))
 
+#: notebook -> [(statement in its text, regex over its printed output, stated value[, tol])]
+KEY_OUTPUTS: dict[str, list[tuple]] = {
+    "01_torsional_bottom": [
+        ("cuts the settled tracking error 48x", r"Fig\. 4: linear / adaptive = ([\d.]+)", "48"),
+        ("0.0085 deg against 1.21 deg", r"adaptive\s+\|\s+[\d.]+ deg\s+([\d.]+) deg", "0.0085"),
+        ("0.0085 deg against 1.21 deg", r"linear\s+\|\s+[\d.]+ deg\s+([\d.]+) deg", "1.21"),
+        ("8.98 deg against 16.97 deg RMS", r"adaptive\s+\|[^|\n]*\|\s+([\d.]+) deg", "8.98"),
+        ("8.98 deg against 16.97 deg RMS", r"linear\s+\|[^|\n]*\|\s+([\d.]+) deg", "16.97"),
+        ("a ratio of 0.53", r"Fig\. 5: adaptive / linear = ([\d.]+)", "0.53"),
+        ("stable up to q_scale 0.42", r"on the model \(30\): largest stable q_scale ([\d.]+)",
+         "0.42"),
+        ("where a 7.3 rad/s loop mode crosses",
+         r"on the model \(30\).*crosses: [+-][\d.]+ \+- ([\d.]+)j", "7.3"),
+        ("On the linear physics the edge is 0.097",
+         r"on the linear physics \(28\): largest stable q_scale ([\d.]+)", "0.097"),
+        ("the first flexible mode at 16.9 rad/s",
+         r"on the linear physics \(28\).*crosses: [+-][\d.]+ \+- ([\d.]+)j", "16.9"),
+        ("from 0.20 1/s with the NN gain at zero", r"NN gain -> 0\s.*-([\d.]+) @ 16", "0.20"),
+        ("within 0.015 at every stable scale tried",
+         r"largest \|simulated - predicted\| Fig\. 5 ratio below the edge: ([\d.]+)", "0.015"),
+        ("peak of 1.30 at 0.09 of the edge", r"peak ([\d.]+) at [\d.]+ x the edge", "1.30"),
+        ("the prediction is 0.52 and the measurement 0.53",
+         r"(?m)^\s*0\.50\s+[\d.]+\s+\|[^|\n]*\|\s+[\d.]+\s+([\d.]+)", "0.52"),
+        ("the prediction is 0.52 and the measurement 0.53",
+         r"(?m)^\s*0\.50\s+[\d.]+\s+\|[^|\n]*\|\s+([\d.]+)", "0.53"),
+        ("the paper's 0.25 needs 0.90 of the edge", r"ratio 0.25 at ([\d.]+) x the edge", "0.90"),
+        ("a gain margin of 1.11", r"a gain margin of ([\d.]+); best", "1.11"),
+        ("0.26 at 0.9", r"(?m)^\s*0\.90\s+[\d.]+\s+\|[^|\n]*\|\s+([\d.]+)", "0.26"),
+        ("from 61 at 0.75 of the edge to 25.5", r"(?m)^\s*0\.75\s+[\d.]+\s+\|\s+([\d.]+)", "61"),
+        ("from 61 at 0.75 of the edge to 25.5", r"(?m)^\s*0\.90\s+[\d.]+\s+\|\s+([\d.]+)", "25.5"),
+        ("Its disturbance ratio is lower (0.17)",
+         r"(?m)^\s*1\.50\s+[\d.]+\s+\|[^|\n]*\|\s+([\d.]+)", "0.17"),
+        ("the tracking ratio collapses to 1.8", r"(?m)^\s*1\.50\s+[\d.]+\s+\|\s+([\d.]+)", "1.8"),
+        ("= 20.2 > b = 13.5", r"\|dh/du\|/2 = ([\d.]+) > b", "20.2"),
+    ],
+    "02_torsional_middle": [
+        ("is 127.5 (the entry of $A_m$ (39) it repeats)", r"A_c\[1, 2\] = ([\d.]+)", "127.5"),
+        ("by about $-4200$ per unit rate", r"held continuous \(old\)(?:\s+\S+){3}\s+(\S+)",
+         "-4200", 100),
+        ("formula gives about $-4300$", r"-K4 T\^2/12 on theta2''': (\S+)", "-4300", 100),
+        ("about 48 times as large with today's weight",
+         r"today's design : bias term / rate term = -([\d.]+)", "48"),
+        ("diverges at about 0.24 s in tracking", r"(?m)^old recipe\s.*?diverges at ([\d.]+) s",
+         "0.24"),
+        ("and 0.13 s under the disturbance",
+         r"(?m)^old recipe\s.*?diverges at [\d.]+ s\s+diverges at ([\d.]+) s", "0.13"),
+        ("grows at about 69 1/s", r"(?m)^old recipe\s+\+([\d.]+)", "69"),
+        ("the loop diverges in about 0.7 s",
+         r"(?m)^today's design, held observer\s.*?diverges at ([\d.]+) s", "0.7"),
+        ("Today's `q_scale`, about 0.035", r"(?m)^today's design\s+own\s+([\d.]+)", "0.035"),
+        ("half the edge on the linear physics (about 0.07)",
+         r"(?m)^today's design\s+own\s+\S+\s+\S+ at\s+\S+ rad/s\s+([\d.]+) at", "0.07"),
+        ("the edge on the model is about 0.35", r"(?m)^today's design\s+own\s+\S+\s+([\d.]+) at",
+         "0.35"),
+        ("at about 32 rad/s",
+         r"(?m)^today's design\s+own\s+\S+\s+\S+ at\s+\S+ rad/s\s+\S+ at\s+([\d.]+) rad/s", "32"),
+        ("on the model the crossing is at about 25 rad/s",
+         r"(?m)^today's design\s+own\s+\S+\s+\S+ at\s+([\d.]+) rad/s", "25"),
+        ("(about 0.008 on the physics)",
+         r"(?m)^no u_dc\s+own\s+\S+\s+\S+ at\s+\S+ rad/s\s+([\d.]+) at", "0.008"),
+        ("tracking about 0.23 deg against 0.12", r"(?m)^no u_dc\s+q_scale.*tracking RMS ([\d.]+)",
+         "0.23"),
+        ("disturbance RMS about 6.2 deg against 5.8",
+         r"(?m)^no u_dc\s+q_scale.*disturbance RMS ([\d.]+)", "6.2"),
+        ("about 4.0 deg in tracking", r"(?m)^Q = I in normal coordinates\s+q_scale.*tracking RMS "
+         r"([\d.]+)", "4.0"),
+        ("about 31 deg under the disturbance",
+         r"(?m)^Q = I in normal coordinates\s+q_scale.*disturbance RMS ([\d.]+)", "31"),
+        ("linear about 5.4 deg", r"(?m)^linear\s+([\d.]+) deg", "5.4"),
+        ("about 0.77 deg, adaptive", r"(?m)^nn-frozen\s+([\d.]+) deg", "0.77"),
+        ("adaptive about 0.12 deg", r"(?m)^adaptive\s+([\d.]+) deg", "0.12"),
+        ("ratio adaptive/linear is about 0.015", r"steady-state error adaptive / linear: ([\d.]+)",
+         "0.015"),
+        ("about 37, 11 and 5.8 deg", r"(?m)^linear\s.*\s([\d.]+) deg$", "37"),
+        ("about 37, 11 and 5.8 deg", r"(?m)^nn-frozen\s.*\s([\d.]+) deg$", "11"),
+        ("linear/adaptive is about 6.3", r"linear / adaptive \(Fig\. 8\): ([\d.]+)", "6.3"),
+        ("the predicted growth (about 0.1 1/s)", r"(?m)^\s+1\.5\s+\S+\s+\+([\d.]+) 1/s", "0.1"),
+        ("(RMS about 0.17 deg)", r"(?m)^\s+1\.5\s.*RMS ([\d.]+) deg", "0.17"),
+        ("the steady-state error is about 10 deg",
+         r"(?m)^\s+3\s.*steady-state error ([\d.]+) deg", "10"),
+        ("(about 8 deg)", r"(?m)^linear\s+\S+ deg\s+([\d.]+) deg", "8"),
+        ("the run diverges at about 19 s", r"(?m)^\s+10\s.*diverges at ([\d.]+) s", "19"),
+        ("(about 2.5 1/s)", r"(?m)^\s+10\s+\S+\s+\+([\d.]+) 1/s", "2.5"),
+    ],
+    "03_cart_pendulum": [
+        ("have eigenvalues $\\pm 4.909$ 1/s", r"zero-dynamics eigenvalues: \[-([\d.]+)", "4.909"),
+        ("have eigenvalues $\\pm 4.909$ 1/s", r"minimum phase: (\w+)", "False"),
+        ("zeros at $\\pm 5.668$ rad/s", r"model    :.*'zero_reals': \[-([\d.]+)", "5.668"),
+        ("which is $\\sqrt{g/l_p}$", r"sqrt\(g/l_p\) = ([\d.]+)", "5.668"),
+        ("with margin 1.516", r"assumption 2 \(condition \(17\)\)\s+holds\s+([\d.]+)", "1.516"),
+        ("within $[2.273, 2.686]$", r"dh/du = a1/.*? in \[([\d.]+), [\d.]+\]", "2.273"),
+        ("`q_scale` is 2.158", r"Q = q_scale I in the normal coordinates, q_scale = ([\d.]+)",
+         "2.158"),
+        ("half the edge 4.317", r"largest stable scale ([\d.]+) of the sampled", "4.317"),
+        ("the edge is higher (6.295)",
+         r"on the linear physics .*largest stable q_scale ([\d.]+)", "6.295"),
+        ("within 0.0138 m of the origin", r"Fig\. 10: .*measured ([\d.]+), required", "0.0138"),
+        ("the pendulum within 0.61 deg", r"Fig\. 11: .*measured ([\d.]+), required", "0.61"),
+        ("leaves its bounds at 54.7 s",
+         r"switching the NN off makes the loop unstable.*measured ([\d.]+)", "54.7"),
+        ("diverges at 17.6 s", r"low-bandwidth LQG alone .*measured ([\d.]+)", "17.6"),
+        ("within 0.24 deg", r"high-bandwidth LQG alone .*measured ([\d.]+)", "0.24"),
+        ("the pendulum stays within 0.61 deg.", r"Figs\. 12-13: .*measured ([\d.]+)", "0.61"),
+    ],
+    "04_your_own_plant": [
+        ("relative degree 2", r"relative degree (\d)", "2"),
+        ("$-1 \\pm 70.7i$", r"no friction\): \[-1\.\s*-([\d.]+)j", "70.7"),
+        ("the rigid-body model's $b = 33.34$", r"b = ([\d.]+)", "33.34"),
+        ("(margin 8.337)", r"assumption 2 \(condition \(17\)\): holds \(margin ([\d.]+)\)",
+         "8.337"),
+        ("from 0.0799 rad", r"linear\s+RMS\(y - y_l\) = ([\d.]+) rad", "0.0799"),
+        ("to 0.0216 rad", r"adaptive RMS\(y - y_l\) = ([\d.]+) rad", "0.0216"),
+        ("the largest difference in $y$ is 0.0", r"max \|y_fmu - y_native\| = (\S+)", "0.0"),
+    ],
+    "05_fmu_cosimulation": [
+        ("with no problem reported", r"validation problems: (\[\])", "[]"),
+        ("0.0 in $x$", r"max \|x_fmu - x_native\|\s+= (\S+)", "0.0"),
+        ("0.0 in $u$", r"max \|u_fmu - u_native\|\s+= (\S+)", "0.0"),
+    ],
+    "06_robustness": [
+        ("the encoder quantum is 0.393 mrad", r"encoder quantum of the bottom disk: ([\d.]+)",
+         "0.393"),
+        ("settles to 15.49 mrad RMS", r"(?m)^\s+1\.00 \|\s+\S+\s+([\d.]+)", "15.49"),
+        ("0.102 to 1.652 mrad", r"settled RMS error: adaptive ([\d.]+) to", "0.102"),
+        ("0.102 to 1.652 mrad", r"settled RMS error: adaptive \S+ to ([\d.]+) mrad", "1.652"),
+        ("11.43 to 24.60 mrad", r"linear only ([\d.]+) to", "11.43"),
+        ("11.43 to 24.60 mrad", r"linear only \S+ to ([\d.]+) mrad", "24.60"),
+        ("(14.6x to 131x smaller)", r"on the same plant ([\d.]+)x to", "14.6"),
+        ("(14.6x to 131x smaller)", r"on the same plant \S+x to ([\d.]+)x", "131"),
+        ("81.2 % of the adaptive runs", r"(?m)^adaptive\s+within bounds: 100%; .*: ([\d.]+)%",
+         "81.2"),
+        ("the 9 that miss it", r"(\d+) adaptive runs miss", "9"),
+        ("(`f_c3` factor 1.27 to 1.96)", r"friction factors ([\d.]+) to", "1.27"),
+        ("(15 of the 24 with more friction", r"runs with more: 24, meeting it: (\d+)", "15"),
+        ("(correlation 0.75)", r"with the friction factor ([\d.]+)", "0.75"),
+        ("more than the inertia (0.20)", r"with the inertia factor ([\d.]+)", "0.20"),
+        ("(factors 0.78 to 1.25)", r"J3 ([\d.]+) to \S+, f_c3", "0.78"),
+        ("by 80.1x at 0.9x", r"(?m)^\s+0\.90 \|(?:\s+\S+){2}\s+([\d.]+)", "80.1"),
+        ("at least 2.1x (at 3x)", r"(?m)^\s+3\.00 \|(?:\s+\S+){2}\s+([\d.]+)", "2.1"),
+        ("between 0.183 and 0.887 mrad", r"x nominal: ([\d.]+) to", "0.183"),
+        ("between 0.183 and 0.887 mrad", r"x nominal: \S+ to ([\d.]+) mrad", "0.887"),
+        ("1.285 mrad at 1.7x", r"(?m)^\s+1\.70 \|\s+([\d.]+)", "1.285"),
+        ("10.332 mrad at 3x", r"(?m)^\s+3\.00 \|\s+([\d.]+)", "10.332"),
+        ("below `J3` = 0.474x nominal", r"at J3 = ([\d.]+) x nominal", "0.474"),
+        ("grows at +0.1995 1/s", r"(?m)^\s+0\.20 \|.*\|\s+\+([\d.]+)\s+\S+$", "0.1995"),
+        ("rings at 40.84 rad/s", r"(?m)^\s+0\.20 \|[^|\n]*\|\s+([\d.]+) \|", "40.84"),
+        ("(41.6 rad/s)", r"(?m)^\s+0\.20 \|.*\|\s+\+\S+\s+([\d.]+)$", "41.6"),
+        ("edge ratio 1.822 at 0.8x", r"(?m)^\s+0\.80 \|[^|\n]*\|[^|\n]*\|\s+([\d.]+) \|", "1.822"),
+        ("2.199 at 1.2x", r"(?m)^\s+1\.20 \|[^|\n]*\|[^|\n]*\|\s+([\d.]+) \|", "2.199"),
+        ("1.8 times the design's `q_scale` at half the load",
+         r"J_l = 0\.5 x nominal[\s\S]*?edge / value = ([\d.]+)\)", "1.8"),
+        ("2.01 at the nominal load", r"J_l = 1 x nominal[\s\S]*?edge / value = ([\d.]+)\)", "2.01"),
+        ("2.38 at twice the load", r"J_l = 2 x nominal[\s\S]*?edge / value = ([\d.]+)\)", "2.38"),
+        ("No run diverges", r"diverged: (\d+) of 40", "0"),
+        ("0.0177 to 0.0199 rad", r"(?m)^\s+rms_error\s+\+([\d.]+)", "0.0177"),
+        ("(4.85x to 5.38x smaller", r"linear / adaptive rms_error on the same plant: ([\d.]+)x",
+         "4.85"),
+        ("(6.43x to 6.90x smaller)", r"rms_error_last_5s on the same plant: ([\d.]+)x", "6.43"),
+    ],
+}
 
-def test_there_are_notebooks():
-    assert len(NOTEBOOKS) >= 3
+
+def _text(nb) -> str:
+    return " ".join(" ".join(c.source.split()) for c in nb.cells if c.cell_type == "markdown")
 
 
-@pytest.mark.slow  # executes every notebook
+def _printed(nb) -> str:
+    out = []
+    for cell in nb.cells:
+        for o in cell.get("outputs", []) if cell.cell_type == "code" else []:
+            if o.get("output_type") == "stream":
+                out.append(o.get("text", ""))
+            elif "text/plain" in o.get("data", {}):
+                out.append(o["data"]["text/plain"])
+    return "\n".join(out)
+
+
+def _tolerance(stated: str) -> float:
+    digits = stated.split(".")[1] if "." in stated else ""
+    return 10.0 ** -len(digits)
+
+
+def test_there_are_notebooks_and_each_has_key_outputs():
+    assert {p.stem for p in NOTEBOOKS} == set(KEY_OUTPUTS)
+
+
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_notebook_executes(path, tmp_path, monkeypatch):
-    monkeypatch.setenv("MPLBACKEND", "Agg")
+def test_notebook_is_committed_without_outputs(path):
     nb = nbformat.read(path, as_version=4)
-    assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code"), (
-        f"{path.name} is committed with outputs; clear them")
-    NotebookClient(nb, timeout=600, kernel_name="python3",
-                   resources={"metadata": {"path": str(tmp_path)}}).execute()
+    assert all(not c.get("outputs") and c.get("execution_count") is None
+               for c in nb.cells if c.cell_type == "code"), f"{path.name}: clear its outputs"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_every_key_statement_is_in_the_text(path):
+    text = _text(nbformat.read(path, as_version=4))
+    missing = [s for s, *_ in KEY_OUTPUTS[path.stem] if " ".join(s.split()) not in text]
+    assert not missing, f"{path.name} no longer states: {missing}"
+
+
+@pytest.mark.slow  # reads the notebooks the docs build executed
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_notebook_prints_what_its_text_states(path, built_docs):
+    printed = _printed(nbformat.read(built_docs.notebook(path.stem), as_version=4))
+    wrong = []
+    for statement, pattern, stated, *tol in KEY_OUTPUTS[path.stem]:
+        m = re.search(pattern, printed)
+        if m is None:
+            wrong.append(f"{statement!r}: no output matches {pattern!r}")
+            continue
+        got = m.group(1)
+        try:
+            ok = abs(float(got) - float(stated)) <= (tol[0] if tol else _tolerance(stated))
+        except ValueError:
+            ok = got == stated
+        if not ok:
+            wrong.append(f"{statement!r}: the notebook prints {got}")
+    assert not wrong, f"{path.name}: text and output disagree:\n" + "\n".join(wrong)
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_notebook_uses_only_public_names(path):
+    import ast
+    import importlib
+
+    nb = nbformat.read(path, as_version=4)
+    private = []
+    for cell in nb.cells:
+        if cell.cell_type != "code":
+            continue
+        for node in ast.walk(ast.parse(cell.source)):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("adaug"):
+                public = getattr(importlib.import_module(node.module), "__all__", ())
+                private += [f"{node.module}.{a.name}" for a in node.names
+                            if a.name not in public]
+            elif isinstance(node, ast.Import):
+                private += [a.name for a in node.names
+                            if a.name.startswith("adaug.") and a.name.count(".") > 1]
+    assert not private, f"{path.name} reaches past the public API: {private}"

@@ -31,3 +31,15 @@ def test_quickstart_runs_as_written(tmp_path):
     # the campaign: the adaptive loop keeps RMS(y - y_l) below 25 mrad for every load inertia
     # from half to twice the nominal one (about 18-20 mrad, transient included)
     assert float(lines[2]) == 1.0
+
+
+def test_quickstart_uses_only_public_names():
+    import ast
+    import importlib
+
+    code = re.search(r"## Quickstart.*?```python\n(.*?)```", README, re.S).group(1)
+    for node in ast.walk(ast.parse(code)):
+        if isinstance(node, ast.ImportFrom) and node.module.startswith("adaug"):
+            public = importlib.import_module(node.module).__all__
+            private = [a.name for a in node.names if a.name not in public]
+            assert not private, f"the quickstart imports {private} from {node.module}"

@@ -46,3 +46,20 @@ def test_fixed_point_mode_converges_and_reports_when_it_does_not(bottom):
                                                          fixed_point_tol=1e-300))
     with pytest.raises(AssumptionViolated, match=r"did not converge in 1 iterations at t = "):
         simulate_design(one, plant, t_final=1.0, y_c=0.2)
+
+
+def test_signals_of_the_wrong_shape_are_refused_not_reshaped(bottom):
+    design, plant = bottom  # T = 1 ms: 1001 samples over 1 s
+    with pytest.raises(DimensionError, match=r"y_c has shape \(3,\); expected .*\(1001,\)"):
+        simulate_design(design, plant, t_final=1.0, y_c=np.ones(3))
+    with pytest.raises(DimensionError, match=r"d has shape \(1, 1001\); expected .*\(1001, 1\)"):
+        simulate_design(design, plant, t_final=1.0, d=np.zeros((1, 1001)))
+    with pytest.raises(DimensionError, match=r"gate has shape \(2,\)"):
+        simulate_design(design, plant, t_final=1.0, gate=lambda t: np.ones(2))
+    # the accepted forms give the same run: a number, one value per sample, a callable
+    t = np.arange(1001) * design.T
+    runs = [simulate_design(design, plant, t_final=1.0, y_c=y) for y in
+            (0.2, np.full(1001, 0.2), lambda s: np.full(np.shape(s), 0.2))]
+    for r in runs[1:]:
+        np.testing.assert_array_equal(r["y"], runs[0]["y"])
+    assert runs[0].t.shape == t.shape

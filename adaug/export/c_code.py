@@ -33,7 +33,25 @@ from adaug.sim.design_loop import check_outputs
 
 @dataclass(frozen=True)
 class ControllerCode:
-    """The generated files (name -> text) and the facts a caller needs."""
+    """The generated files (name -> text) and the facts a caller needs.
+
+    Parameters
+    ----------
+    case : str
+        The label the code was generated for (``name`` of :func:`controller_code`).
+    prefix : str
+        The prefix of the files and C identifiers, ``adaug_<name>`` (``-`` as ``_``).
+    files : dict of str to str
+        ``<prefix>.c``, ``<prefix>.h`` and ``README.md`` by name.
+    T : float
+        Sample time, s: one call of ``<prefix>_step`` per sample.
+    n_y : int
+        Number of measured outputs ``y`` of ``step``.
+    n_c : int
+        Length of the controller state (doubles in the struct).
+    output_names : tuple of str
+        The measured outputs in the order of ``y``.
+    """
 
     case: str
     prefix: str
@@ -44,6 +62,14 @@ class ControllerCode:
     output_names: tuple[str, ...]
 
     def to_json(self) -> dict:
+        """The facts as a JSON-serialisable dict (file names, not their text).
+
+        Returns
+        -------
+        dict
+            ``case``, ``prefix``, ``files`` (sorted names), ``T``, ``n_y``, ``n_c`` and
+            ``measured_outputs``.
+        """
         return {"case": self.case, "prefix": self.prefix, "files": sorted(self.files),
                 "T": self.T, "n_y": self.n_y, "n_c": self.n_c,
                 "measured_outputs": list(self.output_names)}
@@ -198,6 +224,52 @@ def controller_code(design, plant, *, name: str) -> ControllerCode:
     name : str
         The label of the files and C identifiers (``adaug_<name>``; a C identifier once
         ``-`` is replaced by ``_``).
+
+    Returns
+    -------
+    ControllerCode
+        The files' text and the sizes (nothing is written; see
+        :func:`write_controller_code`).
+
+    Raises
+    ------
+    ExportError
+        ``design`` is not an :class:`~adaug.synthesis.AugmentedDesign`, ``plant`` is None, or
+        ``name`` does not give a C identifier.
+    DimensionError
+        The plant measures another number of outputs than the design reads.
+
+    Examples
+    --------
+    A cart ``m x'' = F`` of 2 kg and a design on its model:
+
+    >>> import sympy as sp
+    >>> from adaug.export import controller_code
+    >>> from adaug.modeling import (LinearNormalForm, Parameter, ParameterSet,
+    ...                             from_mechanical, linearize)
+    >>> from adaug.synthesis import LinearController, NNSettings, augmented_design
+    >>> x, v, a, F, m = sp.symbols("x v a F m")
+    >>> plant = from_mechanical("cart", q=(x,), qd=(v,), qdd=(a,), equations=[m * a - F],
+    ...                         input=F, input_unit="N", q_units=("m",), outputs=[("x", x)],
+    ...                         regulated="x",
+    ...                         parameters=ParameterSet.of([Parameter(m, 2.0, "kg", "assumed")]))
+    >>> model = LinearNormalForm.from_transfer_function(linearize(plant).transfer_function())
+    >>> ctl = LinearController.pole_placement(model, model.C, [-2 + 1j, -2 - 1j], [-10, -11])
+    >>> design = augmented_design(model, ctl, nn=NNSettings(n_hidden=3, n_y=2),
+    ...                           observer_poles=[-30, -31])
+    >>> code = controller_code(design, plant, name="cart")
+    >>> sorted(code.files), code.n_y, code.T
+    (['README.md', 'adaug_cart.c', 'adaug_cart.h'], 1, 0.001)
+
+    The header declares the step (one measured output, the command in, ``u`` out) and the
+    source defines it:
+
+    >>> header, source = code.files["adaug_cart.h"], code.files["adaug_cart.c"]
+    >>> print(*[ln for ln in header.splitlines() if "_step(" in ln])
+    int adaug_cart_step(adaug_cart_t *s, const double y[ADAUG_CART_NY],
+                        double y_c, double *u);
+    >>> "#define ADAUG_CART_NY 1" in header, "int adaug_cart_step(adaug_cart_t *s," in source
+    (True, True)
     """
     check_export_design(design, plant)
     check_outputs(design, plant)
@@ -228,7 +300,20 @@ def controller_code(design, plant, *, name: str) -> ControllerCode:
 
 
 def write_controller_code(code: ControllerCode, out_dir: str | Path) -> list[Path]:
-    """Write the files of ``code`` into ``out_dir`` (each atomically); the paths."""
+    """Write the files of ``code`` into ``out_dir`` (each atomically).
+
+    Parameters
+    ----------
+    code : ControllerCode
+        The generated code (:func:`controller_code`).
+    out_dir : path
+        The folder (created when missing, by :func:`adaug.io.write_atomic`).
+
+    Returns
+    -------
+    list of pathlib.Path
+        The written files, in the order of ``code.files``.
+    """
     paths = []
     for name, text in code.files.items():
         path = Path(out_dir) / name

@@ -82,24 +82,37 @@ class FmuVariable:
 class FmuModel:
     """What an FMU computes, before any C is generated.
 
-    Attributes
+    Built by :func:`fmu_model`; :func:`fmu_bytes` turns it into an FMU archive.
+
+    Parameters
     ----------
-    case, what : str
+    case : str
+        The label of the design (letters, digits and ``-``).
+    what : {"closed-loop", "controller"}
+        The kind of FMU.
     identifier : str
-        The FMI model identifier (a C identifier), ``adaug_<case>_<what>``.
+        The FMI model identifier (a C identifier), ``adaug_<case>_<what>`` with ``-`` as
+        ``_``.
     T : float
         Sample time, s (the fixed communication-step unit).
     eval : casadi.Function
-        ``eval(s[n_s], inp[n_u + 1 + 3]) -> (s_next[n_s], out[n_y])``.
-    s0 : numpy.ndarray
-        Initial state.
-    inputs, parameters, outputs : tuple of FmuVariable
-        Real variables in value-reference order; ``adaptive`` is the Boolean.
+        ``eval(s[n_s], inp[n_u + 1 + 3]) -> (s_next[n_s], out[n_y])``: one sample, ``inp``
+        the ``n_u`` Real inputs, the ``adaptive`` switch and the three gains of (22).
+    s0 : numpy.ndarray, shape (n_s,)
+        Initial state: ``(x = 0, c0)`` for a closed loop, ``c0`` for a controller.
+    inputs : tuple of FmuVariable
+        The Real inputs, value references from 1.
+    parameters : tuple of FmuVariable
+        The Real parameters ``Gamma_M``, ``Gamma_N``, ``k_sigma`` after the inputs.
+    outputs : tuple of FmuVariable
+        The Real outputs after the parameters.
     adaptive : FmuVariable
-    dependencies : dict
+        The Boolean parameter ``adaptive`` (last value reference).
+    dependencies : dict of int to tuple of int, optional
         Output value reference -> value references of the inputs it depends on directly
         (structural, from the Jacobian sparsity of ``eval``).
-    description : str
+    description : str, default ""
+        The model description's text.
     """
 
     case: str
@@ -117,9 +130,27 @@ class FmuModel:
 
     @property
     def reals(self) -> tuple[FmuVariable, ...]:
+        """The Real variables in value-reference order: inputs, parameters, outputs."""
         return self.inputs + self.parameters + self.outputs
 
     def variable(self, name: str) -> FmuVariable:
+        """The variable called ``name`` (a Real one or ``adaptive``).
+
+        Parameters
+        ----------
+        name : str
+            The FMU variable name, e.g. ``"y_c"`` or ``"y[2]"``.
+
+        Returns
+        -------
+        FmuVariable
+            Its value reference, causality, start value and unit.
+
+        Raises
+        ------
+        UnknownNameError
+            The FMU has no variable of that name (the message lists them).
+        """
         for v in (*self.reals, self.adaptive):
             if v.name == name:
                 return v
@@ -169,75 +200,129 @@ def fmu_model(design, plant, what: str = "closed-loop", *, name: str | None = No
               substeps: int | None = None) -> FmuModel:
     """The variables and the sample function of the FMU ``what``.
 
+    The sample function is that of :func:`adaug.sim.design_closed_loop` (adaptive mode,
+    tunable gains) for a closed-loop FMU and of :func:`adaug.sim.controller_function` for a
+    controller FMU; the module description gives the variables and their value references.
+
     Parameters
     ----------
     design : AugmentedDesign
+        The design to export.
     plant : SymbolicPlant
         The truth model: the plant of a closed-loop FMU; its measured outputs name the inputs
         of a controller FMU.
-    what : {"closed-loop", "controller"}
+    what : {"closed-loop", "controller"}, default "closed-loop"
+        The sampled closed loop (inputs ``y_c`` and the plant's disturbances) or the
+        controller alone (inputs the measured outputs and ``y_c``, output ``u``).
     name : str, optional
-        The label of the identifier ``adaug_<name>_<what>`` (default the design's name).
+        The label of the identifier ``adaug_<name>_<what>`` (default the design's name); runs
+        of characters other than letters and digits become ``-``, letters lower case.
     substeps : int, optional
         RK4 steps per sample of the plant (closed loop; default
         :data:`~adaug.sim.design_loop.DEFAULT_SUBSTEPS`).
+
+    Returns
+    -------
+    FmuModel
+        The FMU before any C is generated.
+
+    Raises
+    ------
+    UnknownNameError
+        ``what`` is neither ``"closed-loop"`` nor ``"controller"``.
+    ExportError
+        ``design`` is not an :class:`~adaug.synthesis.AugmentedDesign`, ``plant`` is None, or
+        the label does not give a C identifier.
+    DimensionError
+        The plant measures another number of outputs than the design reads.
     """
     _check_what(what)
     check_export_design(design, plant)
-    truth = plant
     case = _label(name or getattr(design, "name", "design"))
-    sc, loop = design_closed_loop(design, truth, "adaptive", tunable=True, substeps=substeps)
-    nn = sc.design.nn
-    units = dict(zip(map(str, truth.states), truth.state_units))
-    out_names = list(truth.output_names)
-    out_units = [units.get(str(e), "") for _, e in truth.outputs]
-    p = len(out_names)
-    reg = truth.regulated
-    reg_unit = out_units[out_names.index(reg)]
-    SX = casadi.SX
-    g, gains = SX.sym("adaptive"), SX.sym("gains", 3)
-    n_x, n_c = loop.n_x, loop.n_c
-    if what == "closed-loop":
-        n_d = loop.n_d
-        yc, d = SX.sym("y_c"), SX.sym("d", n_d)
-        inputs = [("y_c", f"command for {reg} (reference-model input)", reg_unit)]
-        d_names = _names("d", n_d)
-        inputs += [(nm, f"disturbance {sym} at the plant input", u)
-                   for nm, sym, u in zip(d_names, truth.disturbances, truth.disturbance_units)]
-        s = SX.sym("s", n_x + n_c)
-        x_next, c_next, rec = loop.step(s[:n_x], s[n_x:], casadi.vertcat(yc, g, gains), d)
-        sig = {name: rec[sl] for name, sl in loop.record_slices().items()}
-        out_expr = casadi.vertcat(sig["y"], sig["y_l"], sig["u"],
-                                  sig["u_ad"], sig["norm_M"], sig["norm_N"])
-        s_next = casadi.vertcat(x_next, c_next)
-        outputs = [(nm, f"measured output {o} at the sample", u)
-                   for nm, o, u in zip(_names("y", p), out_names, out_units)]
-        outputs += [(nm, f"reference-model output for {o}", u)
-                    for nm, o, u in zip(_names("y_l", p), out_names, out_units)]
-        outputs += [("u", f"plant input {truth.input} applied over the sample", truth.input_unit),
-                    ("u_ad", "adaptive part of u (u = u_lc - u_ad)", truth.input_unit),
-                    ("norm_M", "||M|| of the NN output weights after the sample", ""),
-                    ("norm_N", "||N||_F of the NN input weights after the sample", "")]
-        inp = casadi.vertcat(yc, d, g, gains)
-        s0 = np.concatenate([np.zeros(n_x), sc.initial_state()])
-        desc = (f"adaug {case}: truth plant (RK4, {loop.substeps} steps per sample) in closed "
-                f"loop with the adaptive augmented controller, sample time {sc.T:g} s")
-    else:
-        y, yc, s = SX.sym("y", p), SX.sym("y_c"), SX.sym("s", n_c)
-        ctrl = controller_function(sc, "adaptive", tunable=True)
-        u, c_next, _ = ctrl(s, y, casadi.vertcat(yc, g, gains))
-        inputs = [(o, f"measured output {o} at the sample", un)
-                  for o, un in zip(out_names, out_units)]
-        inputs += [("y_c", f"command for {reg} (reference-model input)", reg_unit)]
-        outputs = [("u", f"plant input {truth.input} to hold over the sample", truth.input_unit)]
-        out_expr, s_next = u, c_next
-        inp = casadi.vertcat(y, yc, g, gains)
-        s0 = sc.initial_state()
-        desc = (f"adaug {case}: adaptive augmented controller, sample time {sc.T:g} s; apply u "
-                "over the sample that starts when the measured outputs are set")
+    sc, loop = design_closed_loop(design, plant, "adaptive", tunable=True, substeps=substeps)
+    g, gains = casadi.SX.sym("adaptive"), casadi.SX.sym("gains", 3)
+    build = _closed_loop_sample if what == "closed-loop" else _controller_sample
+    smp = build(sc, loop, plant, case, g, gains)
     ident = f"adaug_{c_identifier(case)}_{what.replace('-', '_')}"
-    fn = casadi.Function(f"{ident}_eval", [s, inp], [s_next, out_expr], ["s", "inp"],
+    fn = casadi.Function(f"{ident}_eval", [smp.s, smp.inp], [smp.s_next, smp.out], ["s", "inp"],
                          ["s_next", "out"])
+    in_vars, par_vars, out_vars, adaptive = _variables(smp.inputs, smp.outputs, sc.design.nn)
+    return FmuModel(case=case, what=what, identifier=ident, T=float(sc.T), eval=fn, s0=smp.s0,
+                    inputs=in_vars, parameters=par_vars, outputs=out_vars, adaptive=adaptive,
+                    dependencies=_direct_dependencies(fn, in_vars, out_vars),
+                    description=smp.description)
+
+
+@dataclass(frozen=True)
+class _Sample:
+    """The symbolic sample of an FMU and the names of its variables, before the function."""
+
+    s: casadi.SX
+    inp: casadi.SX
+    s_next: casadi.SX
+    out: casadi.SX
+    inputs: list[tuple[str, str, str]]   # (name, description, unit), value-reference order
+    outputs: list[tuple[str, str, str]]
+    s0: np.ndarray
+    description: str
+
+
+def _measured(plant) -> tuple[list[str], list[str], str]:
+    """The plant's measured outputs' names and units, and the unit of the regulated one."""
+    units = dict(zip(map(str, plant.states), plant.state_units))
+    out_names = list(plant.output_names)
+    out_units = [units.get(str(e), "") for _, e in plant.outputs]
+    return out_names, out_units, out_units[out_names.index(plant.regulated)]
+
+
+def _closed_loop_sample(sc, loop, plant, case: str, g: casadi.SX, gains: casadi.SX) -> _Sample:
+    """The closed-loop FMU: state ``s = (x, c)``, inputs ``y_c`` and the disturbances."""
+    out_names, out_units, reg_unit = _measured(plant)
+    p, n_x, n_c, n_d = len(out_names), loop.n_x, loop.n_c, loop.n_d
+    SX = casadi.SX
+    yc, d = SX.sym("y_c"), SX.sym("d", n_d)
+    inputs = [("y_c", f"command for {plant.regulated} (reference-model input)", reg_unit)]
+    inputs += [(nm, f"disturbance {sym} at the plant input", u) for nm, sym, u
+               in zip(_names("d", n_d), plant.disturbances, plant.disturbance_units)]
+    s = SX.sym("s", n_x + n_c)
+    x_next, c_next, rec = loop.step(s[:n_x], s[n_x:], casadi.vertcat(yc, g, gains), d)
+    sig = {name: rec[sl] for name, sl in loop.record_slices().items()}
+    out = casadi.vertcat(sig["y"], sig["y_l"], sig["u"], sig["u_ad"], sig["norm_M"],
+                         sig["norm_N"])
+    outputs = [(nm, f"measured output {o} at the sample", u)
+               for nm, o, u in zip(_names("y", p), out_names, out_units)]
+    outputs += [(nm, f"reference-model output for {o}", u)
+                for nm, o, u in zip(_names("y_l", p), out_names, out_units)]
+    outputs += [("u", f"plant input {plant.input} applied over the sample", plant.input_unit),
+                ("u_ad", "adaptive part of u (u = u_lc - u_ad)", plant.input_unit),
+                ("norm_M", "||M|| of the NN output weights after the sample", ""),
+                ("norm_N", "||N||_F of the NN input weights after the sample", "")]
+    desc = (f"adaug {case}: truth plant (RK4, {loop.substeps} steps per sample) in closed "
+            f"loop with the adaptive augmented controller, sample time {sc.T:g} s")
+    return _Sample(s, casadi.vertcat(yc, d, g, gains), casadi.vertcat(x_next, c_next), out,
+                   inputs, outputs, np.concatenate([np.zeros(n_x), sc.initial_state()]), desc)
+
+
+def _controller_sample(sc, loop, plant, case: str, g: casadi.SX, gains: casadi.SX) -> _Sample:
+    """The controller FMU: state ``s = c``, inputs the measured outputs and ``y_c``."""
+    out_names, out_units, reg_unit = _measured(plant)
+    SX = casadi.SX
+    y, yc, s = SX.sym("y", len(out_names)), SX.sym("y_c"), SX.sym("s", loop.n_c)
+    ctrl = controller_function(sc, "adaptive", tunable=True)
+    u, c_next, _ = ctrl(s, y, casadi.vertcat(yc, g, gains))
+    inputs = [(o, f"measured output {o} at the sample", un)
+              for o, un in zip(out_names, out_units)]
+    inputs += [("y_c", f"command for {plant.regulated} (reference-model input)", reg_unit)]
+    outputs = [("u", f"plant input {plant.input} to hold over the sample", plant.input_unit)]
+    desc = (f"adaug {case}: adaptive augmented controller, sample time {sc.T:g} s; apply u "
+            "over the sample that starts when the measured outputs are set")
+    return _Sample(s, casadi.vertcat(y, yc, g, gains), c_next, u, inputs, outputs,
+                   sc.initial_state(), desc)
+
+
+def _variables(inputs, outputs, nn) -> tuple:
+    """``(inputs, parameters, outputs, adaptive)`` as :class:`FmuVariable` with their value
+    references: ``time`` 0, then inputs, the gains of (22), outputs, and the Boolean."""
     n_u = len(inputs)
     in_vars = tuple(FmuVariable(n, 1 + i, "input", "continuous", 0.0, dsc, un)
                     for i, (n, dsc, un) in enumerate(inputs))
@@ -252,16 +337,19 @@ def fmu_model(design, plant, what: str = "closed-loop", *, name: str | None = No
     adaptive = FmuVariable("adaptive", 1 + n_u + 3 + len(outputs), "parameter", "tunable", True,
                            "adaptive element on (u = u_lc - u_ad) or off (u = u_lc)",
                            kind="Boolean")
-    jac = fn.jac_sparsity(1, 1)  # out x inp
-    rows, cols = jac.get_triplet()
+    return in_vars, par_vars, out_vars, adaptive
+
+
+def _direct_dependencies(fn: casadi.Function, in_vars, out_vars) -> dict[int, tuple[int, ...]]:
+    """Output value reference -> the input value references it depends on directly (the
+    structural Jacobian sparsity of ``out`` with respect to the inputs)."""
+    n_u = len(in_vars)
+    rows, cols = fn.jac_sparsity(1, 1).get_triplet()  # out x inp
     deps: dict[int, set[int]] = {v.vr: set() for v in out_vars}
     for r, c in zip(rows, cols):
         if c < n_u:
             deps[out_vars[r].vr].add(in_vars[c].vr)
-    return FmuModel(case=case, what=what, identifier=ident, T=float(sc.T), eval=fn, s0=s0,
-                    inputs=in_vars, parameters=par_vars, outputs=out_vars, adaptive=adaptive,
-                    dependencies={k: tuple(sorted(v)) for k, v in deps.items()},
-                    description=desc)
+    return {k: tuple(sorted(v)) for k, v in deps.items()}
 
 
 # --------------------------------------------------------------------------- sources
@@ -540,7 +628,27 @@ def _zip(entries: dict[str, bytes]) -> bytes:
 
 @dataclass(frozen=True)
 class FmuExport:
-    """What :func:`export_fmu` wrote."""
+    """What :func:`export_fmu` wrote.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The ``.fmu`` file.
+    identifier : str
+        The FMI model identifier, ``adaug_<case>_<what>``.
+    fmi : {2, 3}
+        The FMI version.
+    what : {"closed-loop", "controller"}
+        The kind of FMU.
+    case : str
+        The label of the design in the identifier.
+    size : int
+        Size of the archive, bytes.
+    token : str
+        The GUID (FMI 2) or instantiation token (FMI 3), a hash of the contents.
+    variables : dict of str to int
+        Value reference by variable name (``time`` has 0 and is not listed).
+    """
 
     path: Path
     identifier: str
@@ -552,13 +660,48 @@ class FmuExport:
     variables: dict[str, int]
 
     def to_json(self) -> dict:
+        """The export as a JSON-serialisable dict.
+
+        Returns
+        -------
+        dict
+            ``path`` (text), ``identifier``, ``fmi``, ``what``, ``case``, ``size_bytes``,
+            ``token`` and ``value_references``.
+        """
         return {"path": str(self.path), "identifier": self.identifier, "fmi": self.fmi,
                 "what": self.what, "case": self.case, "size_bytes": self.size,
                 "token": self.token, "value_references": dict(self.variables)}
 
 
 def fmu_bytes(model: FmuModel, fmi: int = 2, *, compiler: str | None = None) -> tuple[bytes, str]:
-    """The FMU archive of ``model`` and its GUID / instantiation token."""
+    """The FMU archive of ``model`` and its GUID / instantiation token.
+
+    The sources (CasADi's C of ``model.eval``, the FMI wrapper, FMPy's FMI headers), the
+    model description and the binary compiled for the platform directory (``linux64`` for
+    FMI 2, ``x86_64-linux`` for FMI 3), in a deterministic zip archive.
+
+    Parameters
+    ----------
+    model : FmuModel
+        What the FMU computes (:func:`fmu_model`).
+    fmi : {2, 3}, default 2
+        FMI version (Co-Simulation).
+    compiler : str, optional
+        C compiler command (default ``$CC``, gcc, cc).
+
+    Returns
+    -------
+    tuple of (bytes, str)
+        The archive and its token (``{8-4-4-4-12}`` hexadecimal digits of a SHA-256 of the
+        identifier, the version, the sources and the initial state).
+
+    Raises
+    ------
+    ExportError
+        Unsupported FMI version, or FMPy's FMI headers are missing.
+    CompilationError
+        No compiler, or it failed.
+    """
     _check_fmi(fmi)
     files, c_files = fmu_sources(model, fmi, token="")
     token = _token(model, fmi, files)
@@ -583,29 +726,77 @@ def export_fmu(design, path: str | os.PathLike, *, plant=None, what: str = "clos
     Parameters
     ----------
     design : AugmentedDesign
-    plant : SymbolicPlant
-        Its truth model (see :func:`fmu_model`; ``name`` and ``substeps`` as there). The
-        paper's cases: :func:`adaug.paper.export_case_fmu`.
+        The design to export.
     path : path
         The ``.fmu`` file; written atomically (nothing half-written on failure).
-    what : {"closed-loop", "controller"}
-    fmi : {2, 3}
+    plant : SymbolicPlant
+        Its truth model (see :func:`fmu_model`); required. The paper's cases:
+        :func:`adaug.paper.export_case_fmu`.
+    what : {"closed-loop", "controller"}, default "closed-loop"
+        The sampled closed loop of ``plant`` and the controller, or the controller alone.
+    fmi : {2, 3}, default 2
         FMI version (Co-Simulation).
     compiler : str, optional
         C compiler command (default ``$CC``, gcc, cc).
+    name : str, optional
+        The label of the identifier ``adaug_<name>_<what>`` (default the design's name; see
+        :func:`fmu_model`).
+    substeps : int, optional
+        RK4 steps per sample of the plant in a closed-loop FMU (default
+        :data:`~adaug.sim.design_loop.DEFAULT_SUBSTEPS`).
 
     Returns
     -------
     FmuExport
+        The path, identifier, token and value references of the written FMU.
 
     Raises
     ------
     UnknownNameError
-        Unknown case or kind.
+        Unknown kind ``what``.
     ExportError
-        Unsupported FMI version or the path does not end in ``.fmu``.
+        Unsupported FMI version, the path does not end in ``.fmu``, ``design`` is not an
+        :class:`~adaug.synthesis.AugmentedDesign` or ``plant`` is missing.
+    DimensionError
+        The plant measures another number of outputs than the design reads.
     CompilationError
         No compiler, or it failed.
+
+    Examples
+    --------
+    A cart ``m x'' = F`` of 2 kg and a design on its model; the closed-loop FMU:
+
+    >>> import os
+    >>> import tempfile
+    >>> import fmpy
+    >>> import sympy as sp
+    >>> from adaug.export import export_fmu
+    >>> from adaug.modeling import (LinearNormalForm, Parameter, ParameterSet,
+    ...                             from_mechanical, linearize)
+    >>> from adaug.synthesis import LinearController, NNSettings, augmented_design
+    >>> x, v, a, F, m = sp.symbols("x v a F m")
+    >>> plant = from_mechanical("cart", q=(x,), qd=(v,), qdd=(a,), equations=[m * a - F],
+    ...                         input=F, input_unit="N", q_units=("m",), outputs=[("x", x)],
+    ...                         regulated="x",
+    ...                         parameters=ParameterSet.of([Parameter(m, 2.0, "kg", "assumed")]))
+    >>> model = LinearNormalForm.from_transfer_function(linearize(plant).transfer_function())
+    >>> ctl = LinearController.pole_placement(model, model.C, [-2 + 1j, -2 - 1j], [-10, -11])
+    >>> design = augmented_design(model, ctl, nn=NNSettings(n_hidden=3, n_y=2),
+    ...                           observer_poles=[-30, -31])
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     exp = export_fmu(design, os.path.join(tmp, "cart.fmu"), plant=plant, name="cart")
+    ...     found = exp.path.is_file()
+    ...     md = fmpy.read_model_description(str(exp.path))
+    >>> found, exp.identifier, md.fmiVersion, md.coSimulation.modelIdentifier
+    (True, 'adaug_cart_closed_loop', '2.0', 'adaug_cart_closed_loop')
+
+    The variables in value-reference order (module description): ``time``, the input
+    ``y_c``, the gains of (22), the outputs, the switch ``adaptive``:
+
+    >>> [(v.name, v.valueReference) for v in md.modelVariables][:5]
+    [('time', 0), ('y_c', 1), ('Gamma_M', 2), ('Gamma_N', 3), ('k_sigma', 4)]
+    >>> [v.name for v in md.modelVariables][5:]
+    ['y', 'y_l', 'u', 'u_ad', 'norm_M', 'norm_N', 'adaptive']
     """
     _check_what(what)
     _check_fmi(fmi)

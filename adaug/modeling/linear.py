@@ -20,14 +20,48 @@ from adaug.modeling.symbolic import tidy
 class LinearSystem:
     """A continuous-time state-space system ``dx = A x + B w``, ``y = C x + D w``.
 
-    Attributes
+    What :func:`linearize` returns, with named signals; the SISO channels give transfer
+    functions, zeros and the relative degree (python-control interop both ways). The arrays
+    are stored as read-only float copies; a 1-D ``B``, ``C`` or ``D`` is accepted where the
+    shape has a dimension 1.
+
+    Parameters
     ----------
-    A : ndarray, shape (n, n)
-    B : ndarray, shape (n, k)
-        Columns: the control input first, then disturbances (as in :class:`SymbolicPlant`).
-    C : ndarray, shape (p, n)
-    D : ndarray, shape (p, k)
-    state_names, input_names, output_names : tuple of str
+    A : array_like, shape (n, n)
+        System matrix (1/s).
+    B : array_like, shape (n, k)
+        Input matrix; columns: the control input first, then disturbances (as in
+        :class:`SymbolicPlant`).
+    C : array_like, shape (p, n)
+        Output matrix.
+    D : array_like, shape (p, k)
+        Feedthrough (zero for the paper's strictly proper plants).
+    state_names : tuple of str, length n
+        Names of the states.
+    input_names : tuple of str, length k
+        Names of the inputs.
+    output_names : tuple of str, length p
+        Names of the outputs.
+
+    Raises
+    ------
+    DimensionError
+        When the shapes and the numbers of names disagree, or an entry is not finite.
+
+    Examples
+    --------
+    A mass-spring-damper ``x'' + 2 x' + 5 x = u`` with position and velocity measured:
+
+    >>> from adaug.modeling import LinearSystem
+    >>> msd = LinearSystem(A=[[0, 1], [-5, -2]], B=[[0], [1]], C=[[1, 0], [0, 1]],
+    ...                    D=[[0], [0]], state_names=("x", "v"), input_names=("u",),
+    ...                    output_names=("x", "v"))
+    >>> msd.poles()                     # the roots of s^2 + 2 s + 5
+    array([-1.-2.j, -1.+2.j])
+    >>> msd.markov_gain(output="x"), msd.markov_gain(output="v")    # (r, C A^(r-1) B)
+    ((2, 1.0), (1, 1.0))
+    >>> abs(msd.zeros(output="v")) < 1e-9     # v / u = s / (s^2 + 2 s + 5): a zero at 0
+    array([ True])
     """
 
     A: np.ndarray
@@ -53,10 +87,17 @@ class LinearSystem:
 
     @property
     def n(self) -> int:
+        """Number of states."""
         return self.A.shape[0]
 
     def poles(self) -> np.ndarray:
-        """Eigenvalues of ``A``, sorted by real part then imaginary part."""
+        """Eigenvalues of ``A``, sorted by real part then imaginary part.
+
+        Returns
+        -------
+        ndarray of complex, shape (n,)
+            The poles (1/s).
+        """
         return _sorted(np.linalg.eigvals(self.A))
 
     def _index(self, names: tuple[str, ...], key: int | str, what: str) -> int:
@@ -69,7 +110,27 @@ class LinearSystem:
         return key
 
     def siso(self, input: int | str = 0, output: int | str = 0) -> LinearSystem:
-        """The single-input single-output subsystem from ``input`` to ``output``."""
+        """The single-input single-output subsystem from ``input`` to ``output``.
+
+        Parameters
+        ----------
+        input : int or str, default 0
+            The input, by index or name.
+        output : int or str, default 0
+            The output, by index or name.
+
+        Returns
+        -------
+        LinearSystem
+            Same ``A`` and states, one input and one output.
+
+        Raises
+        ------
+        ModelError
+            When a name is unknown.
+        DimensionError
+            When an index is out of range.
+        """
         i = self._index(self.input_names, input, "input")
         o = self._index(self.output_names, output, "output")
         return LinearSystem(self.A, self.B[:, [i]], self.C[[o], :], self.D[[o]][:, [i]],
@@ -77,7 +138,23 @@ class LinearSystem:
 
     @classmethod
     def from_control(cls, sys: control.StateSpace) -> LinearSystem:
-        """A continuous-time ``control.StateSpace`` (its signal names kept)."""
+        """A continuous-time ``control.StateSpace`` (its signal names kept).
+
+        Parameters
+        ----------
+        sys : control.StateSpace
+            A continuous-time system.
+
+        Returns
+        -------
+        LinearSystem
+            The same matrices, with the state, input and output labels of ``sys`` as names.
+
+        Raises
+        ------
+        DimensionError
+            When ``sys`` is not a ``control.StateSpace`` or is discrete-time.
+        """
         if not isinstance(sys, control.StateSpace):
             raise DimensionError(f"expected a control.StateSpace; found {type(sys).__name__}")
         if sys.dt not in (None, 0):
@@ -93,6 +170,27 @@ class LinearSystem:
         The first input is the control ``u``, the others are disturbances; every output is
         measured and the first is regulated. ``D`` must be zero (the paper's plants are
         strictly proper).
+
+        Parameters
+        ----------
+        name : str, default "linear"
+            Name of the plant.
+        units : str, default "1"
+            The unit given to every state, the input and the disturbances (the system carries
+            none).
+
+        Returns
+        -------
+        SymbolicPlant
+            Dynamics ``A x + B w`` and outputs ``C x`` with numeric coefficients and no
+            parameters; states, input and outputs named as in the system.
+
+        Raises
+        ------
+        ModelError
+            When ``D`` is not zero.
+        DimensionError
+            When the system has no input or no output.
         """
         if np.any(self.D != 0):
             raise ModelError("to_plant needs D = 0 (a strictly proper plant); this system "
@@ -113,12 +211,37 @@ class LinearSystem:
                                  len(ins) - 1), description="from a LinearSystem")
 
     def to_control(self) -> control.StateSpace:
-        """As a ``control.StateSpace`` with the signal names."""
+        """As a ``control.StateSpace`` with the signal names.
+
+        Returns
+        -------
+        control.StateSpace
+            Continuous time, the same matrices, states, inputs and outputs labelled.
+        """
         return control.ss(self.A, self.B, self.C, self.D, states=list(self.state_names),
                           inputs=list(self.input_names), outputs=list(self.output_names))
 
     def zeros(self, input: int | str = 0, output: int | str = 0) -> np.ndarray:
-        """Finite invariant zeros of the SISO channel (generalized eigenvalues of the pencil)."""
+        """Finite invariant zeros of the SISO channel (generalized eigenvalues of the pencil).
+
+        Parameters
+        ----------
+        input : int or str, default 0
+            The input, by index or name.
+        output : int or str, default 0
+            The output, by index or name.
+
+        Returns
+        -------
+        ndarray of complex
+            The finite zeros (1/s) of ``[[A, B], [C, D]]`` against ``diag(I, 0)``, sorted;
+            at most ``n - r`` of them.
+
+        Raises
+        ------
+        ModelError, DimensionError
+            As :meth:`siso`.
+        """
         s = self.siso(input, output)
         n = s.n
         big = np.block([[s.A, s.B], [s.C, s.D]])
@@ -129,7 +252,31 @@ class LinearSystem:
         return _sorted(w)
 
     def markov_gain(self, input: int | str = 0, output: int | str = 0) -> tuple[int, float]:
-        """Relative degree ``r`` and the first non-zero Markov parameter ``C A^(r-1) B``."""
+        """Relative degree ``r`` and the first non-zero Markov parameter ``C A^(r-1) B``.
+
+        A Markov parameter counts as zero below ``1e-12 ||C|| ||B|| max(1, ||A||)^(r-1)``.
+
+        Parameters
+        ----------
+        input : int or str, default 0
+            The input, by index or name.
+        output : int or str, default 0
+            The output, by index or name.
+
+        Returns
+        -------
+        r : int
+            Relative degree of the channel (0 when ``D != 0``).
+        gain : float
+            ``C A^(r-1) B`` (or ``D``): the high-frequency gain, ``b`` of eq. (3) for a model
+            in normal form.
+
+        Raises
+        ------
+        ModelError
+            When every Markov parameter vanishes (the transfer function is zero); or as
+            :meth:`siso`.
+        """
         s = self.siso(input, output)
         if s.D[0, 0] != 0:
             return 0, float(s.D[0, 0])
@@ -152,6 +299,24 @@ class LinearSystem:
 
         ``G(s) = C A^(r-1) B * prod(s - z_i) / prod(s - p_i)``; this avoids the spurious tiny
         leading numerator coefficients of a direct ``ss2tf``.
+
+        Parameters
+        ----------
+        input : int or str, default 0
+            The input, by index or name.
+        output : int or str, default 0
+            The output, by index or name.
+
+        Returns
+        -------
+        control.TransferFunction
+            Continuous time; the denominator is monic with all ``n`` eigenvalues of ``A`` as
+            roots (no pole-zero cancellation is made).
+
+        Raises
+        ------
+        ModelError, DimensionError
+            As :meth:`markov_gain`.
         """
         r, g = self.markov_gain(input, output)
         z = self.zeros(input, output)
@@ -170,20 +335,62 @@ def linearize(plant: SymbolicPlant, x0=None, u0: float = 0.0, d0=None, *,
               check_equilibrium: bool = True) -> LinearSystem:
     """Jacobian linearisation of a plant about an equilibrium.
 
+    ``A = df/dx``, ``B = df/d(u, d)``, ``C = dh/dx`` at ``(x0, u0, d0)`` with the parameter
+    values substituted, and ``D = 0``; the linear plant from which a model (3) can be made
+    (:meth:`LinearNormalForm.from_statespace`, or via :meth:`LinearSystem.transfer_function`
+    and :func:`rigid_body_model`).
+
     Parameters
     ----------
     plant : SymbolicPlant
+        The plant.
     x0 : array_like, shape (n,), optional
-        Equilibrium state (default: the origin).
-    u0 : float
+        Equilibrium state (state units); default the origin.
+    u0 : float, default 0.0
         Equilibrium input.
     d0 : array_like, shape (n_d,), optional
-        Disturbance value (default zero).
+        Disturbance value; default zero.
+    check_equilibrium : bool, default True
+        Refuse a point that is not an equilibrium, ``f(x0, u0, 0) != 0``
+        (:meth:`SymbolicPlant.check_equilibrium`); False linearises anywhere.
 
     Returns
     -------
     LinearSystem
-        Inputs ``(u, d...)``, outputs the plant's measured outputs.
+        Inputs ``(u, d...)``, outputs the plant's measured outputs, states the plant's.
+
+    Raises
+    ------
+    DimensionError
+        When ``x0`` has the wrong shape.
+    ModelError
+        When ``check_equilibrium`` and ``(x0, u0)`` is not an equilibrium.
+
+    Examples
+    --------
+    A mass-spring-damper ``m x'' + c x' + k x = u`` with ``m = 1``, ``c = 2``, ``k = 5``
+    has the transfer function ``1 / (m s^2 + c s + k) = 1 / (s^2 + 2 s + 5)``:
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> from adaug.modeling import Parameter, ParameterSet, from_mechanical, linearize
+    >>> x, v, a, u = sp.symbols("x v a u")
+    >>> m, c, k = sp.symbols("m c k", positive=True)
+    >>> par = ParameterSet.of([Parameter(m, 1.0, "kg", "assumed"),
+    ...                        Parameter(c, 2.0, "N*s/m", "assumed"),
+    ...                        Parameter(k, 5.0, "N/m", "assumed")])
+    >>> plant = from_mechanical("msd", q=(x,), qd=(v,), qdd=(a,),
+    ...                         equations=[m * a + c * v + k * x - u], input=u,
+    ...                         input_unit="N", q_units=("m",), outputs=[("x", x)],
+    ...                         regulated="x", parameters=par)
+    >>> lin = linearize(plant)
+    >>> lin.A, lin.B
+    (array([[ 0.,  1.],
+           [-5., -2.]]), array([[0.],
+           [1.]]))
+    >>> G = lin.transfer_function()
+    >>> G.num[0][0], G.den[0][0]
+    (array([1.]), array([1., 2., 5.]))
     """
     x0 = np.zeros(plant.n) if x0 is None else np.asarray(x0, dtype=float)
     if x0.shape != (plant.n,):
@@ -218,6 +425,24 @@ def symbolic_linearization(plant: SymbolicPlant, x0=None, u0: float = 0.0, *,
     ``dx = A(p) (x - x0) + B(p) (w - w0)`` with the same states, input, disturbances and
     outputs (outputs linearised too). Use it to derive a linear plant model (eq. (3)) from the
     physics, so that its coefficients stay expressions of the parameters.
+
+    Parameters
+    ----------
+    plant : SymbolicPlant
+        The plant.
+    x0 : array_like, shape (n,), optional
+        The point to linearise about (state units); default the origin. It is not checked to
+        be an equilibrium.
+    u0 : float, default 0.0
+        The input there (disturbances are taken at zero).
+    name : str, optional
+        Name of the result; default ``"<plant name>-linear"``.
+
+    Returns
+    -------
+    SymbolicPlant
+        The linearisation, with the plant's parameters (symbolic) and without its
+        :class:`MechanicalStructure`.
     """
     x0 = np.zeros(plant.n) if x0 is None else np.asarray(x0, dtype=float)
     X = sp.Matrix(plant.states)

@@ -20,27 +20,64 @@ from adaug.modeling.symbolic import is_identically_zero, tidy
 class LinearNormalForm:
     """A linear SISO plant model in the normal form (3).
 
-    ``xi' = A_m xi + B_z z + b_m u``, ``z' = F0 z + G0 xi``, ``y = c_m^T xi``, with
+    ``xi' = A_m xi + B_z z + b_m u``, ``z' = F0 z + G0 xi``, ``y = c_m^T xi`` (eq. (2)), with
     ``A_m`` the companion matrix of ``a`` (eq. (10)) and ``B_z`` zero but for the last row
     ``h0^T``. The paper writes ``G0 = g0 c_m^T`` (internal dynamics driven by ``y`` only);
-    :meth:`canonical` brings any model to that form.
+    :meth:`canonical` brings any model to that form. Build one from a transfer function, a
+    state-space model or a linear symbolic normal form (the ``from_*`` constructors).
 
-    Attributes
+    Parameters
     ----------
-    a : ndarray, shape (r,)
-        ``a_1 ... a_r`` of the last line of eq. (3) (1/s^(r-i+1) in the units of ``y``).
+    a : array_like, shape (r,)
+        ``a_1 ... a_r`` of the last line of eq. (3) (``a_i`` in 1/s^(r-i+1)); ``r >= 1``.
     b : float
-        High-frequency gain ``b`` (units of ``y^(r)`` per unit input).
-    F0 : ndarray, shape (m - r, m - r)
-    G0 : ndarray, shape (m - r, r)
-    h0 : ndarray, shape (m - r,)
-    T : ndarray, shape (m, m) or None
+        High-frequency gain ``b`` (units of ``y^(r)`` per unit input), finite and non-zero.
+    F0 : array_like, shape (m - r, m - r)
+        Zero dynamics matrix of eq. (3) (1/s); its eigenvalues are the model's zeros.
+    G0 : array_like, shape (m - r, r)
+        How ``xi`` drives the internal states (``g0 c_m^T`` in the paper's form).
+    h0 : array_like, shape (m - r,)
+        How the internal states enter ``xi_r'`` (eq. (3)).
+    T : array_like, shape (m, m), optional
         ``(xi, z) = T x`` from the coordinates ``x`` the model was given in (a plant's own
         states: angles, velocities, ...), if any; None when the normal coordinates are the only
         ones the model has (a transfer function). The weight ``Q`` of (16) is chosen in the
         coordinates ``x`` (:func:`adaug.synthesis.augmented_design`).
-    x_names : tuple of str
+    x_names : tuple of str, default ()
         Names of the coordinates ``x`` (empty when ``T`` is None).
+
+    Raises
+    ------
+    DimensionError
+        When the shapes disagree, or ``x_names`` is given without ``T`` or with the wrong
+        length.
+    RelativeDegreeError
+        When ``b`` is zero or not finite.
+    NormalFormError
+        When ``T`` is singular.
+
+    Examples
+    --------
+    The rigid-body model ``K / (s (s + c))`` of eq. (30) with ``K = 13.49``, ``c = 0.18``
+    has ``r = 2``, no zero dynamics, and the matrices of eq. (31):
+
+    >>> import control
+    >>> from adaug.modeling import LinearNormalForm
+    >>> model = LinearNormalForm.from_transfer_function(control.tf([13.49], [1, 0.18, 0]))
+    >>> model.r, model.m
+    (2, 2)
+    >>> model.A_m
+    array([[ 0.  ,  1.  ],
+           [ 0.  , -0.18]])
+    >>> model.b_m
+    array([ 0.  , 13.49])
+
+    A zero at ``-3`` becomes one internal state whose dynamics ``F0`` have that eigenvalue:
+
+    >>> with_zero = LinearNormalForm.from_transfer_function(
+    ...     control.tf([1, 3], [1, 2, 5, 0]))           # (s + 3) / (s (s^2 + 2 s + 5))
+    >>> with_zero.r, with_zero.m, with_zero.zero_dynamics_eigenvalues()
+    (2, 3, array([-3.]))
     """
 
     a: np.ndarray
@@ -117,7 +154,7 @@ class LinearNormalForm:
 
     @property
     def c_m(self) -> np.ndarray:
-        """``(1, 0, ..., 0)``, shape (r,)."""
+        """``(1, 0, ..., 0)``, shape (r,): ``y = c_m^T xi`` (eq. (2))."""
         v = np.zeros(self.r)
         v[0] = 1.0
         return v
@@ -136,10 +173,12 @@ class LinearNormalForm:
 
     @property
     def B(self) -> np.ndarray:
+        """Input matrix ``[b_m; 0]`` in coordinates ``(xi, z)``, shape (m, 1)."""
         return np.concatenate([self.b_m, np.zeros(self.m - self.r)]).reshape(-1, 1)
 
     @property
     def C(self) -> np.ndarray:
+        """Output matrix ``[c_m^T 0]`` (``y = xi_1``), shape (1, m)."""
         return np.concatenate([self.c_m, np.zeros(self.m - self.r)]).reshape(1, -1)
 
     @property
@@ -148,19 +187,45 @@ class LinearNormalForm:
         return np.eye(self.m) if self.T is None else self.T
 
     def to_linear_system(self) -> LinearSystem:
+        """The model as a :class:`LinearSystem` in normal coordinates.
+
+        Returns
+        -------
+        LinearSystem
+            ``(A, B, C, 0)`` with states ``xi1, ..., z1, ...``, input ``u`` and output ``y``.
+        """
         names = tuple(f"xi{i + 1}" for i in range(self.r)) + tuple(
             f"z{j + 1}" for j in range(self.m - self.r))
         return LinearSystem(self.A, self.B, self.C, np.zeros((1, 1)), names, ("u",), ("y",))
 
     def to_control(self) -> control.StateSpace:
-        """As a ``control.StateSpace`` in normal coordinates."""
+        """As a ``control.StateSpace`` in normal coordinates.
+
+        Returns
+        -------
+        control.StateSpace
+            Continuous time, states ``xi1, ..., z1, ...``, input ``u``, output ``y``.
+        """
         return self.to_linear_system().to_control()
 
     def transfer_function(self) -> control.TransferFunction:
+        """The model's transfer function ``y / u``.
+
+        Returns
+        -------
+        control.TransferFunction
+            Built from gain, zeros and poles (:meth:`LinearSystem.transfer_function`).
+        """
         return self.to_linear_system().transfer_function()
 
     def zero_dynamics_eigenvalues(self) -> np.ndarray:
-        """Eigenvalues of ``F0`` (the model's zeros)."""
+        """Eigenvalues of ``F0`` (the model's zeros).
+
+        Returns
+        -------
+        ndarray of complex, shape (m - r,)
+            The eigenvalues (1/s), unsorted; empty when the model has no zero dynamics.
+        """
         return np.linalg.eigvals(self.F0) if self.F0.size else np.zeros(0, dtype=complex)
 
     # conversions --------------------------------------------------------------------------
@@ -169,6 +234,13 @@ class LinearNormalForm:
 
         With ``S = [S_1 ... S_r]``, ``S_r = 0`` and ``S_(j-1) = F0 S_j - G0_j`` for
         ``j = r .. 2``, ``z~' = F0 z~ + (G0_1 - F0 S_1) xi_1`` (the form the paper writes).
+
+        Returns
+        -------
+        LinearNormalForm
+            The same transfer function with ``G0`` zero but its first column; ``T`` updated
+            to map the original coordinates to the new ones (``x_names`` default ``x0, x1,
+            ...``). The model itself when it has no zero dynamics.
         """
         q, r = self.F0.shape[0], self.r
         if q == 0:
@@ -190,14 +262,36 @@ class LinearNormalForm:
                         ) -> LinearNormalForm:
         """Normal form of ``x' = A x + b u``, ``y = c x``.
 
+        The normal coordinates are ``xi = (c x, c A x, ..., c A^(r-1) x)`` and ``z = N x``.
+
         Parameters
         ----------
-        A : (m, m); b : (m,) ; c : (m,)
-        z_rows : (m - r, m), optional
+        A : array_like, shape (m, m)
+            System matrix (1/s).
+        b : array_like, shape (m,)
+            Input vector.
+        c : array_like, shape (m,)
+            Output row (``y = c x``).
+        z_rows : array_like, shape (m - r, m), optional
             Internal coordinates ``z = N x`` (must satisfy ``N b = 0``); constructed when
             omitted as an orthonormal basis orthogonal to ``b`` and to ``c A^i``, i < r - 1.
-        canonical : bool
+        canonical : bool, default True
             Apply :meth:`canonical` (only when ``z_rows`` is not given).
+
+        Returns
+        -------
+        LinearNormalForm
+            The model, with ``T`` the map from ``x`` to the normal coordinates and
+            ``x_names`` ``x0, x1, ...``.
+
+        Raises
+        ------
+        NormalFormError
+            When ``z_rows @ b != 0`` or the rows do not complete a change of coordinates.
+        DimensionError
+            When the shapes disagree.
+        ModelError
+            When the transfer function ``c (sI - A)^-1 b`` is zero.
         """
         A = np.asarray(A, dtype=float)
         m = A.shape[0]
@@ -237,6 +331,21 @@ class LinearNormalForm:
 
         A transfer function has no state coordinates of its own (``tf2ss``'s realisation is not
         physical), so the result keeps ``T = None``: its normal coordinates are its coordinates.
+
+        Parameters
+        ----------
+        tf : control.TransferFunction
+            A strictly proper SISO transfer function ``y / u``.
+
+        Returns
+        -------
+        LinearNormalForm
+            The model in normal form (canonical, :meth:`canonical`), ``T = None``.
+
+        Raises
+        ------
+        DimensionError
+            When ``tf`` is not SISO.
         """
         if tf.ninputs != 1 or tf.noutputs != 1:
             raise DimensionError(f"need a SISO transfer function, got {tf.noutputs}x{tf.ninputs}")
@@ -246,7 +355,24 @@ class LinearNormalForm:
 
     @classmethod
     def from_normal_form(cls, nf: NormalForm) -> LinearNormalForm:
-        """Coefficients of a symbolic normal form that is linear (parameter values used)."""
+        """Coefficients of a symbolic normal form that is linear (parameter values used).
+
+        Parameters
+        ----------
+        nf : NormalForm
+            The normal form of a linear plant (e.g. of :func:`symbolic_linearization`).
+
+        Returns
+        -------
+        LinearNormalForm
+            ``a, b, F0, G0, h0`` with the parameter values, ``T`` the Jacobian of
+            ``x -> (xi, z)`` at the origin and ``x_names`` the plant's states.
+
+        Raises
+        ------
+        NormalFormError
+            When the normal form is not linear.
+        """
         coeffs = linear_coefficients(nf)
         num = {k: np.array(nf.plant.subs_values(sp.Matrix(v)).evalf(), dtype=float)
                for k, v in coeffs.items()}
@@ -276,6 +402,19 @@ def _from_normal_matrices(A: np.ndarray, bvec: np.ndarray, r: int) -> LinearNorm
 
 def linear_coefficients(nf: NormalForm) -> dict[str, sp.Matrix]:
     """Symbolic ``a, b, h0, F0, G0`` of a normal form that is linear in ``(xi, z, u)``.
+
+    The coefficients of eq. (3), as expressions of the plant's parameters.
+
+    Parameters
+    ----------
+    nf : NormalForm
+        A normal form whose ``h`` and internal dynamics are linear in ``(xi, z, u)``.
+
+    Returns
+    -------
+    dict of str to sympy.Matrix
+        ``"a"`` (r, 1), ``"b"`` (1, 1), ``"h0"`` (m - r, 1), ``"F0"`` (m - r, m - r) and
+        ``"G0"`` (m - r, r).
 
     Raises
     ------

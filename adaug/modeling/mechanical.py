@@ -36,28 +36,81 @@ def from_mechanical(
 ) -> SymbolicPlant:
     """Build a :class:`SymbolicPlant` from equations of motion.
 
+    The equations ``E_i(q, qd, qdd, u, d) = 0`` (like eqs. (27) and (41)) are written
+    ``M(q) qdd = rhs(q, qd, u, d)`` and solved for the accelerations, giving the first-order
+    plant with state ``x = (q, qd)`` and a :class:`MechanicalStructure` that records ``M`` and
+    ``d rhs / du``.
+
     Parameters
     ----------
-    q, qd, qdd : sequences of sympy.Symbol, length k
-        Generalized coordinates, velocities and accelerations.
-    equations : sequence of k expressions (``expr = 0``) or ``sympy.Eq``
-        The equations of motion, linear in ``qdd``.
+    name : str
+        Short identifier of the plant.
+    q : sequence of sympy.Symbol, length k
+        Generalized coordinates.
+    qd : sequence of sympy.Symbol, length k
+        Generalized velocities (the symbols the equations use for ``dq/dt``).
+    qdd : sequence of sympy.Symbol, length k
+        Generalized accelerations; they must not appear in the result.
+    equations : sequence of sympy.Expr or sympy.Eq, length k
+        The equations of motion, as expressions equal to zero or as ``sympy.Eq``; linear in
+        ``qdd``.
+    input : sympy.Symbol
+        The control input ``u``.
+    input_unit : str
+        Its unit.
     q_units : sequence of str, length k
-        Units of the coordinates; velocity units are these per second.
-    Others
-        As in :class:`SymbolicPlant`.
+        Units of the coordinates; the velocities get these units per second (``"rad/s"``).
+    outputs : sequence of (str, sympy.Expr)
+        Measured outputs by name, functions of ``q`` and ``qd``.
+    regulated : str
+        Name of the regulated output (one of ``outputs``).
+    parameters : ParameterSet
+        Every parameter symbol of the equations and outputs, with its value.
+    disturbances : sequence of sympy.Symbol, default ()
+        Exogenous inputs (``V_d`` of eq. (27)).
+    disturbance_units : sequence of str, default ()
+        Their units.
+    description : str, default ""
+        Free text.
+    simplify : bool, default True
+        Write the accelerations as ``adj(M) rhs / det(M)`` (one common, readable
+        denominator); False: ``M.LUsolve(rhs)`` (faster for large ``k``, messier).
 
     Returns
     -------
     SymbolicPlant
-        States ``(q..., qd...)`` and a :class:`MechanicalStructure`.
+        States ``(q..., qd...)``, dynamics ``(qd, M^-1 rhs)`` and a
+        :class:`MechanicalStructure`.
 
     Raises
     ------
     DimensionError
-        When the numbers of coordinates, velocities, accelerations and equations differ.
+        When the numbers of coordinates, velocities, accelerations, equations and units differ.
     ModelError
-        When the equations are not linear in ``qdd`` or the mass matrix is singular.
+        When the equations are not linear in ``qdd``, the mass matrix is singular, or the
+        plant is inconsistent (see :class:`SymbolicPlant`).
+
+    Examples
+    --------
+    A mass-spring-damper, ``m x'' + c x' + k x = u``:
+
+    >>> import sympy as sp
+    >>> from adaug.modeling import Parameter, ParameterSet, from_mechanical
+    >>> x, v, a, u = sp.symbols("x v a u")
+    >>> m, c, k = sp.symbols("m c k", positive=True)
+    >>> par = ParameterSet.of([Parameter(m, 1.0, "kg", "assumed"),
+    ...                        Parameter(c, 2.0, "N*s/m", "assumed"),
+    ...                        Parameter(k, 5.0, "N/m", "assumed")])
+    >>> plant = from_mechanical("msd", q=(x,), qd=(v,), qdd=(a,),
+    ...                         equations=[m * a + c * v + k * x - u], input=u,
+    ...                         input_unit="N", q_units=("m",), outputs=[("x", x)],
+    ...                         regulated="x", parameters=par)
+    >>> plant.states, plant.state_units
+    ((x, v), ('m', 'm/s'))
+    >>> plant.dynamics[1]           # the acceleration, (u - c v - k x) / m
+    (-c*v - k*x + u)/m
+    >>> plant.mechanical.mass_matrix
+    Matrix([[m]])
     """
     q, qd, qdd = tuple(q), tuple(qd), tuple(qdd)
     k = len(q)

@@ -51,6 +51,26 @@ def construct_internal_coordinates(plant: SymbolicPlant, rd: RelativeDegree | No
                                    x0=None) -> tuple[sp.Expr, ...]:
     """Construct ``n - r`` internal coordinates with ``L_g z = 0`` (see module docstring).
 
+    Candidates are tried in order (the states, then linear functions orthogonal to a constant
+    input direction, then the conjugate momenta of a mechanical plant); one is kept when its
+    derivative is free of ``u`` and it keeps the Jacobian of ``(xi, z)`` of full rank at
+    ``x0`` and three nearby points.
+
+    Parameters
+    ----------
+    plant : SymbolicPlant
+        The plant.
+    rd : RelativeDegree, optional
+        Its relative degree for the output of interest; default that of the regulated output
+        (computed).
+    x0 : array_like, shape (n,), optional
+        The operating point about which the rank is checked; default the origin.
+
+    Returns
+    -------
+    tuple of sympy.Expr, length n - r
+        The internal coordinates ``z`` as functions of the states (empty when ``r = n``).
+
     Raises
     ------
     NormalFormError
@@ -136,16 +156,25 @@ def _solve_inverse(plant: SymbolicPlant, new_syms: Sequence[sp.Symbol],
 class NormalForm:
     """The normal form (1) of a plant about an operating point.
 
-    Attributes
+    Made by :func:`normal_form`: the coordinates ``xi = (y, y', ..., y^(r-1))`` and ``z``,
+    the maps between them and the states ``x``, and the dynamics in the new coordinates,
+    ``z' = f_o(z, xi)`` and ``xi_r' = h_o(z, xi, u)``. Expressions keep the parameters
+    symbolic; the numeric methods substitute their values.
+
+    Parameters
     ----------
     plant : SymbolicPlant
+        The plant in its original coordinates.
     rd : RelativeDegree
+        The relative degree of the output the normal form is built for.
     xi_symbols : tuple of sympy.Symbol, length r
         New coordinates ``xi`` (``xi_1 = y``).
     z_symbols : tuple of sympy.Symbol, length n - r
         Internal coordinates ``z``.
-    xi_map, z_map : tuple of sympy.Expr
-        ``xi(x)`` and ``z(x)``.
+    xi_map : tuple of sympy.Expr, length r
+        ``xi(x)``: the output and its first ``r - 1`` derivatives.
+    z_map : tuple of sympy.Expr, length n - r
+        ``z(x)``.
     inverse : tuple of sympy.Expr, length n
         ``x(xi, z)``.
     internal : sympy.ImmutableMatrix, shape (n - r, 1)
@@ -169,6 +198,7 @@ class NormalForm:
 
     @property
     def r(self) -> int:
+        """Relative degree ``r`` of the output (the length of ``xi``)."""
         return self.rd.r
 
     @property
@@ -182,7 +212,18 @@ class NormalForm:
         return sp.ImmutableMatrix(self.internal.xreplace({s: 0 for s in self.xi_symbols}))
 
     def zero_dynamics_jacobian(self, z0=None) -> np.ndarray:
-        """Jacobian of the zero dynamics at ``z0`` (default 0), with parameter values."""
+        """Jacobian of the zero dynamics at ``z0``, with the parameter values.
+
+        Parameters
+        ----------
+        z0 : array_like, shape (n - r,), optional
+            The point of the internal coordinates; default the origin.
+
+        Returns
+        -------
+        ndarray, shape (n - r, n - r)
+            ``d f_o(z, 0) / dz`` at ``z0`` (1/s); empty (0, 0) when ``r = n``.
+        """
         if not self.z_symbols:
             return np.zeros((0, 0))
         z0 = np.zeros(len(self.z_symbols)) if z0 is None else np.asarray(z0, dtype=float)
@@ -191,13 +232,42 @@ class NormalForm:
         return np.array(J.xreplace(pt).evalf(), dtype=float)
 
     def zero_dynamics_eigenvalues(self, z0=None) -> np.ndarray:
-        """Eigenvalues of the linearised zero dynamics, sorted."""
+        """Eigenvalues of the linearised zero dynamics, sorted.
+
+        For a plant that is linear they are the zeros of its transfer function (the
+        eigenvalues the paper lists after eqs. (29) and (37), and finds positive in (44)).
+
+        Parameters
+        ----------
+        z0 : array_like, shape (n - r,), optional
+            The point to linearise at; default the origin.
+
+        Returns
+        -------
+        ndarray of complex, shape (n - r,)
+            Eigenvalues of :meth:`zero_dynamics_jacobian` (1/s), sorted by real part, then
+            imaginary part.
+        """
         J = self.zero_dynamics_jacobian(z0)
         w = np.linalg.eigvals(J) if J.size else np.zeros(0, dtype=complex)
         return w[np.lexsort((w.imag, np.round(w.real, 12)))]
 
     def is_minimum_phase(self, z0=None, *, margin: float = 0.0) -> bool:
-        """True when every zero-dynamics eigenvalue has real part < ``-margin``."""
+        """Whether the linearised zero dynamics are exponentially stable (minimum phase).
+
+        Parameters
+        ----------
+        z0 : array_like, shape (n - r,), optional
+            The point to linearise at; default the origin.
+        margin : float, default 0.0
+            Required decay rate (1/s).
+
+        Returns
+        -------
+        bool
+            True when every zero-dynamics eigenvalue has real part < ``-margin`` (also when
+            there are no zero dynamics).
+        """
         w = self.zero_dynamics_eigenvalues(z0)
         return bool(np.all(w.real < -margin))
 
@@ -205,13 +275,28 @@ class NormalForm:
                      seed: int = 0) -> tuple[float, float]:
         """Sampled range of ``det d(xi, z)/dx`` over a box of states; raise if it can vanish.
 
-        ``bounds`` maps state names to ``(lo, hi)`` (unnamed states are held at 0). A sign
-        change or a zero means the map is not a diffeomorphism on the region.
+        A sign change or a zero means the map is not a diffeomorphism on the region. Sampling
+        is evidence, not proof.
+
+        Parameters
+        ----------
+        bounds : dict of str to (float, float)
+            ``(lo, hi)`` by state name, in the state units; states not named are held at 0.
+        samples : int, default 2000
+            Number of uniform random points in the box.
+        seed : int, default 0
+            Seed of the random generator.
+
+        Returns
+        -------
+        lo, hi : float
+            Smallest and largest sampled determinant, both of one sign.
 
         Raises
         ------
         NormalFormError
-            When the sampled determinant takes both signs or (numerically) zero.
+            When ``bounds`` names an unknown state, or the sampled determinant takes both
+            signs or (numerically) zero.
         """
         names = [str(s) for s in self.plant.states]
         unknown = sorted(set(bounds) - set(names))
@@ -234,13 +319,35 @@ class NormalForm:
 
     # numeric maps -------------------------------------------------------------------------
     def to_normal(self, x) -> np.ndarray:
-        """``x -> (xi, z)``; shape (n,) -> (n,)."""
+        """Map a state to the normal coordinates, ``x -> (xi, z)``.
+
+        Parameters
+        ----------
+        x : array_like, shape (n,)
+            The plant state, in the state units.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            ``(xi_1, ..., xi_r, z_1, ..., z_(n-r))`` with the parameter values.
+        """
         fn = sp.lambdify(list(self.plant.states),
                          [self.plant.subs_values(m) for m in self.xi_map + self.z_map], "numpy")
         return np.array(fn(*np.asarray(x, dtype=float)), dtype=float)
 
     def from_normal(self, coords) -> np.ndarray:
-        """``(xi, z) -> x``; shape (n,) -> (n,)."""
+        """Map normal coordinates back to the state, ``(xi, z) -> x``.
+
+        Parameters
+        ----------
+        coords : array_like, shape (n,)
+            ``(xi_1, ..., xi_r, z_1, ..., z_(n-r))``.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            The plant state ``x`` (the inverse map, with the parameter values).
+        """
         fn = sp.lambdify(list(self.coordinates), [self.plant.subs_values(e) for e in self.inverse],
                          "numpy")
         return np.array(fn(*np.asarray(coords, dtype=float)), dtype=float)
@@ -251,23 +358,77 @@ def normal_form(plant: SymbolicPlant, z: Sequence[sp.Expr] | None = None, *,
                 output: str | None = None, x0=None, simplify: bool = True) -> NormalForm:
     """Transform a plant to the normal form (1).
 
+    ``xi`` are the output and its derivatives up to ``y^(r-1)``; the internal coordinates
+    ``z`` are given or constructed (:func:`construct_internal_coordinates`). The map
+    ``x -> (xi, z)`` is checked to be a change of coordinates near ``x0`` (full-rank Jacobian
+    at ``x0`` and three nearby points) with ``z'`` free of ``u``, inverted, and the inverse
+    verified by composition at sample points.
+
     Parameters
     ----------
     plant : SymbolicPlant
+        The plant.
     z : sequence of sympy.Expr, length n - r, optional
         Internal coordinates as functions of the states; constructed when omitted.
-    z_names : names of the internal coordinate symbols (default ``z1, z2, ...``).
+    z_names : sequence of str, length n - r, optional
+        Names of the internal coordinate symbols; default ``z1, z2, ...``.
     inverse : sequence of sympy.Expr, length n, optional
-        ``x(xi, z)`` when SymPy cannot invert the map; it is verified by composition.
+        ``x(xi, z)`` when SymPy cannot invert the map, in the symbols ``xi1, ...`` and
+        ``z_names``; it is verified by composition.
     output : str, optional
-        The output (default: the regulated one).
-    x0 : the operating point (default: origin).
+        The output; default (None) the regulated one.
+    x0 : array_like, shape (n,), optional
+        The operating point (state units); default the origin.
+    simplify : bool, default True
+        Cancel common factors in the transformed dynamics (skipped for very large
+        expressions); False keeps them as substituted.
+
+    Returns
+    -------
+    NormalForm
+        The coordinates, the maps both ways and the dynamics ``z' = f_o(z, xi)``,
+        ``xi_r' = h_o(z, xi, u)``.
 
     Raises
     ------
+    RelativeDegreeError
+        When the relative degree of the output is not defined at ``x0``.
     NormalFormError
-        When ``z`` has the wrong length, ``z'`` depends on ``u``, the Jacobian is singular, or
-        the inverse cannot be found or does not invert the map.
+        When ``z`` has the wrong length, ``z'`` depends on ``u``, the Jacobian is singular, the
+        internal coordinates cannot be constructed, or the inverse cannot be found or does
+        not invert the map.
+    DimensionError
+        When ``z_names`` has the wrong length.
+
+    Examples
+    --------
+    A two-mass drive measured at the motor (``r = 2``) with a damped shaft
+    ``k_s (theta_m - theta_l) + c_s (omega_m - omega_l)``. The internal coordinates
+    constructed are the load's angle and speed; with the motor held at rest they obey
+    ``J_l theta_l'' + c_s theta_l' + k_s theta_l = 0``, so the zero-dynamics eigenvalues are
+    the roots of ``J_l s^2 + c_s s + k_s = s^2 + 2 s + 5``: ``-1 +- 2i``.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> from adaug.modeling import Parameter, ParameterSet, from_mechanical, normal_form
+    >>> tm, tl, wm, wl, am, al, u = sp.symbols("theta_m theta_l omega_m omega_l a_m a_l u")
+    >>> J_m, J_l, k_s, c_s = sp.symbols("J_m J_l k_s c_s", positive=True)
+    >>> par = ParameterSet.of([Parameter(J_m, 2.0, "kg*m^2", "assumed"),
+    ...                        Parameter(J_l, 1.0, "kg*m^2", "assumed"),
+    ...                        Parameter(k_s, 5.0, "N*m/rad", "assumed"),
+    ...                        Parameter(c_s, 2.0, "N*m*s/rad", "assumed")])
+    >>> shaft = k_s * (tm - tl) + c_s * (wm - wl)
+    >>> drive = from_mechanical(
+    ...     "two-mass", q=(tm, tl), qd=(wm, wl), qdd=(am, al), input=u, input_unit="N*m",
+    ...     equations=[J_m * am + shaft - u, J_l * al - shaft], q_units=("rad", "rad"),
+    ...     outputs=[("motor", tm)], regulated="motor", parameters=par)
+    >>> nf = normal_form(drive)
+    >>> nf.r, nf.xi_map, nf.z_map
+    (2, (theta_m, omega_m), (theta_l, omega_l))
+    >>> np.round(nf.zero_dynamics_eigenvalues(), 6)
+    array([-1.-2.j, -1.+2.j])
+    >>> nf.is_minimum_phase()
+    True
     """
     x0 = np.zeros(plant.n) if x0 is None else np.asarray(x0, dtype=float)
     rd = relative_degree(plant, output, x0=x0)

@@ -13,21 +13,44 @@ from adaug.errors import ParameterError
 
 @dataclass(frozen=True)
 class Parameter:
-    """One physical parameter.
+    """One physical parameter: a symbol with its value, unit and provenance.
 
-    Attributes
+    The equations of a :class:`~adaug.modeling.SymbolicPlant` use the symbol; the value is
+    substituted only where numbers are needed (linearisation, numeric callables, code).
+
+    Parameters
     ----------
     symbol : sympy.Symbol
-        The symbol the equations use.
+        The symbol the equations use; its name is the parameter's name.
     value : float
-        Numeric value in SI units (``unit``).
+        Numeric value in the unit ``unit`` (SI units throughout the package); anything
+        ``float()`` accepts, stored as a float.
     unit : str
-        Unit, e.g. ``"kg*m^2"``; ``"1"`` for dimensionless.
+        Unit of ``value``, e.g. ``"kg*m^2"``; ``"1"`` for dimensionless.
     source : str
         Where the value comes from: a paper equation (``"eq. (27)"``), a derivation
         (``"identified from eq. (28)"``) or an assumption (``"assumed: ..."``).
-    nonnegative : bool
-        Whether a negative value is physically meaningless (masses, inertias, friction).
+    nonnegative : bool, default True
+        Whether a negative value is physically meaningless (masses, inertias, friction);
+        such a value is then refused.
+
+    Raises
+    ------
+    ParameterError
+        When ``symbol`` is not a ``sympy.Symbol``, ``value`` is not a finite number, or it is
+        negative while ``nonnegative`` is True.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from adaug.modeling import Parameter
+    >>> J = Parameter(sp.Symbol("J", positive=True), 0.103, "kg*m^2", "eq. (27)")
+    >>> J.name, J.value, J.unit
+    ('J', 0.103, 'kg*m^2')
+    >>> Parameter(sp.Symbol("m"), -1.0, "kg", "a typo")
+    Traceback (most recent call last):
+    ...
+    adaug.errors.ParameterError: parameter m = -1.0 kg is negative, ...
     """
 
     symbol: sp.Symbol
@@ -62,12 +85,43 @@ class Parameter:
 
     @property
     def name(self) -> str:
+        """The symbol's name (how the parameter is addressed in a :class:`ParameterSet`)."""
         return self.symbol.name
 
 
 @dataclass(frozen=True)
 class ParameterSet(Mapping):
-    """An immutable, ordered collection of :class:`Parameter`, addressable by name or symbol."""
+    """An immutable, ordered collection of :class:`Parameter`, addressable by name or symbol.
+
+    A read-only mapping from parameter name to :class:`Parameter`: ``ps["J"]`` and
+    ``ps[sympy.Symbol("J")]`` give the same entry, ``len``, ``in`` and iteration (over the
+    names, in order) work as for a dict. Build one with :meth:`of`.
+
+    Parameters
+    ----------
+    items_ : tuple of Parameter, default ()
+        The parameters, in order; names must be unique.
+
+    Raises
+    ------
+    ParameterError
+        When two parameters have the same name; on look-up, when a name is unknown.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from adaug.modeling import Parameter, ParameterSet
+    >>> m, k = sp.symbols("m k", positive=True)
+    >>> ps = ParameterSet.of([Parameter(m, 2.0, "kg", "assumed"),
+    ...                       Parameter(k, 8.0, "N/m", "assumed")])
+    >>> len(ps), list(ps), ps[k].value
+    (2, ['m', 'k'], 8.0)
+    >>> ps.values()
+    {m: 2.0, k: 8.0}
+    >>> softer = ps.replace({"k": 4.0}, source="softer spring")
+    >>> softer["k"].value, softer["k"].source, ps["k"].value
+    (4.0, 'softer spring', 8.0)
+    """
 
     items_: tuple[Parameter, ...] = field(default=())
 
@@ -79,6 +133,23 @@ class ParameterSet(Mapping):
 
     @classmethod
     def of(cls, params: Iterable[Parameter]) -> ParameterSet:
+        """Collect parameters into a set.
+
+        Parameters
+        ----------
+        params : iterable of Parameter
+            The parameters, in the order the set keeps.
+
+        Returns
+        -------
+        ParameterSet
+            The set of ``params``.
+
+        Raises
+        ------
+        ParameterError
+            When two parameters have the same name.
+        """
         return cls(tuple(params))
 
     def _key(self, key: str | sp.Symbol) -> str:
@@ -104,14 +175,42 @@ class ParameterSet(Mapping):
 
     @property
     def symbols(self) -> tuple[sp.Symbol, ...]:
+        """The parameters' symbols, in order."""
         return tuple(p.symbol for p in self.items_)
 
     def values(self) -> dict[sp.Symbol, float]:  # type: ignore[override]
-        """Substitution dictionary ``{symbol: value}``."""
+        """Substitution dictionary ``{symbol: value}``.
+
+        Returns
+        -------
+        dict of sympy.Symbol to float
+            Every parameter's symbol and value (in its unit), in order; unlike
+            ``Mapping.values`` it is keyed by symbol, ready for ``expr.xreplace``.
+        """
         return {p.symbol: p.value for p in self.items_}
 
     def replace(self, overrides: Mapping[str, float], *, source: str = "override") -> ParameterSet:
-        """Return a copy with some values changed (by name); unknown names are an error."""
+        """Return a copy with some values changed (by name).
+
+        Parameters
+        ----------
+        overrides : mapping of str to float
+            New values by parameter name, in each parameter's own unit.
+        source : str, default "override"
+            The ``source`` recorded for the changed parameters.
+
+        Returns
+        -------
+        ParameterSet
+            The same parameters in the same order, those named in ``overrides`` with the new
+            value and ``source`` (unit and ``nonnegative`` kept).
+
+        Raises
+        ------
+        ParameterError
+            When ``overrides`` names an unknown parameter, or a new value is invalid (see
+            :class:`Parameter`).
+        """
         names = set(self)
         unknown = sorted(set(overrides) - names)
         if unknown:
@@ -130,7 +229,14 @@ class ParameterSet(Mapping):
         return ParameterSet(tuple(out))
 
     def table(self) -> list[dict[str, object]]:
-        """Rows ``{name, value, unit, source}`` for reports and ``--json``."""
+        """Rows ``{name, value, unit, source}`` for reports and ``--json``.
+
+        Returns
+        -------
+        list of dict
+            One dict per parameter, in order, with the keys ``"name"``, ``"value"``,
+            ``"unit"`` and ``"source"``.
+        """
         return [
             {"name": p.name, "value": p.value, "unit": p.unit, "source": p.source}
             for p in self.items_

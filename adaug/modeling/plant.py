@@ -22,9 +22,21 @@ from adaug.modeling.parameters import ParameterSet
 class MechanicalStructure:
     """What a plant built from second-order equations knows about its mechanics.
 
-    ``mass_matrix @ qdd = rhs(q, qd, u, d)``; ``input_vector = d rhs / d u`` are the generalized
-    forces per unit input. Used to construct internal coordinates (conjugate momenta of the
-    unactuated directions, :func:`adaug.modeling.normal_form.construct_internal_coordinates`).
+    The equations of motion read ``mass_matrix @ qdd = rhs(q, qd, u, d)``. Made by
+    :func:`~adaug.modeling.from_mechanical`; used to construct internal coordinates (the
+    momenta conjugate to the unactuated directions,
+    :func:`~adaug.modeling.construct_internal_coordinates`).
+
+    Parameters
+    ----------
+    q : tuple of sympy.Symbol, length k
+        Generalized coordinates (the first ``k`` states of the plant).
+    qd : tuple of sympy.Symbol, length k
+        Generalized velocities (the last ``k`` states).
+    mass_matrix : sympy.ImmutableMatrix, shape (k, k)
+        ``M(q)``, the coefficients of the accelerations in the equations of motion.
+    input_vector : sympy.ImmutableMatrix, shape (k, 1)
+        ``d rhs / d u``: the generalized forces per unit of the input.
     """
 
     q: tuple[sp.Symbol, ...]
@@ -37,32 +49,76 @@ class MechanicalStructure:
 class SymbolicPlant:
     """A nonlinear plant ``dx/dt = f(x, u, d)``, measured outputs and one regulated output.
 
-    Attributes
+    The plant of eq. (1) before any change of coordinates: single input ``u``, a regulated
+    output ``y`` among the measured outputs, and optional disturbances ``d`` that the design
+    does not use (``V_d`` of eq. (27)). Every symbol in the equations must be a state, the
+    input, a disturbance or a parameter. Second-order equations of motion are easier to give
+    through :func:`~adaug.modeling.from_mechanical`.
+
+    Parameters
     ----------
     name : str
-        Short identifier.
-    states : tuple of sympy.Symbol, length n
-        State variables, in the order of ``dynamics``.
-    state_units : tuple of str, length n
+        Short identifier, used in messages.
+    states : sequence of sympy.Symbol, length n
+        State variables ``x``, in the order of ``dynamics``; distinct, at least one.
+    state_units : sequence of str, length n
         SI unit of each state (``"rad"``, ``"rad/s"``, ``"m"``, ...).
     input : sympy.Symbol
         The control input ``u`` (eq. (1)); scalar as in the paper.
     input_unit : str
         Its unit (``"V"`` for the paper's plants).
-    dynamics : sympy.ImmutableMatrix, shape (n, 1)
-        ``f(x, u, d)``, expressed in states, input, disturbances and parameter symbols.
-    outputs : tuple of (str, sympy.Expr)
-        Measured outputs, by name; they are what an output-feedback controller sees.
+    dynamics : sympy matrix or sequence of sympy.Expr, shape (n, 1)
+        ``f(x, u, d)``, one expression per state, in states, input, disturbances and
+        parameter symbols; stored as a ``sympy.ImmutableMatrix``.
+    outputs : sequence of (str, sympy.Expr)
+        Measured outputs by name, functions of the states and parameters (not of ``u``: the
+        relative degree must be at least 1); what an output-feedback controller sees.
     regulated : str
         Name (one of ``outputs``) of the regulated output ``y`` of eq. (1).
     parameters : ParameterSet
         Every parameter symbol used by ``dynamics`` and ``outputs``, with its value.
-    disturbances : tuple of sympy.Symbol
-        Exogenous inputs (not used by the design).
-    disturbance_units : tuple of str
-    mechanical : MechanicalStructure or None
+    disturbances : tuple of sympy.Symbol, default ()
+        Exogenous inputs ``d`` (not used by the design).
+    disturbance_units : tuple of str, default ()
+        Their units, one per disturbance.
+    mechanical : MechanicalStructure or None, default None
         Present when the plant came from second-order mechanical equations.
-    description : str
+    description : str, default ""
+        Free text (where the equations come from).
+    _cache : dict, optional
+        Internal memo of the compiled numeric functions; leave it to its default (copies made
+        by :meth:`with_values` and :meth:`with_outputs` start with an empty one).
+
+    Raises
+    ------
+    DimensionError
+        When there are no states, or ``dynamics``, ``state_units`` or ``disturbance_units``
+        do not match the number of states or disturbances.
+    ModelError
+        When states repeat, ``input`` is not one symbol, ``regulated`` is not among the
+        outputs, the equations use undeclared symbols, or an output depends on ``u``.
+
+    Examples
+    --------
+    A mass-spring-damper ``m x'' + c x' + k x = u`` in first-order form:
+
+    >>> import sympy as sp
+    >>> from adaug.modeling import Parameter, ParameterSet, SymbolicPlant
+    >>> x, v, u = sp.symbols("x v u")
+    >>> m, c, k = sp.symbols("m c k", positive=True)
+    >>> par = ParameterSet.of([Parameter(m, 2.0, "kg", "assumed"),
+    ...                        Parameter(c, 0.5, "N*s/m", "assumed"),
+    ...                        Parameter(k, 8.0, "N/m", "assumed")])
+    >>> plant = SymbolicPlant(name="msd", states=(x, v), state_units=("m", "m/s"), input=u,
+    ...                       input_unit="N", dynamics=[v, (u - c * v - k * x) / m],
+    ...                       outputs=[("x", x)], regulated="x", parameters=par)
+    >>> plant.n, plant.y
+    (2, x)
+    >>> f = plant.numeric_dynamics()
+    >>> f([0.1, 0.0], 0.0)          # the spring alone: x'' = -k x / m = -0.4 m/s^2
+    array([ 0. , -0.4])
+    >>> f([0.1, 0.0], 2.0)          # plus u / m = 1 m/s^2
+    array([0. , 0.6])
     """
 
     name: str
@@ -131,6 +187,13 @@ class SymbolicPlant:
                     f"plant {self.name!r}: an output depends directly on the input; the paper's "
                     "setting (eq. (1)) needs y = x_1 with relative degree >= 1"
                 )
+            if e.free_symbols & set(self.disturbances):
+                raise ModelError(
+                    f"plant {self.name!r}: an output depends on the disturbances "
+                    f"{sorted(map(str, e.free_symbols & set(self.disturbances)))}; outputs are "
+                    "functions of the states alone (y = h(x)): model sensor noise with the "
+                    "fault wrappers of adaug.sim (noise, bias) instead"
+                )
 
     # ------------------------------------------------------------------ basic properties
     @property
@@ -140,10 +203,27 @@ class SymbolicPlant:
 
     @property
     def output_names(self) -> tuple[str, ...]:
+        """Names of the measured outputs, in the order of ``outputs``."""
         return tuple(k for k, _ in self.outputs)
 
     def output(self, name: str | None = None) -> sp.Expr:
-        """Expression of a measured output (default: the regulated one)."""
+        """Expression of a measured output.
+
+        Parameters
+        ----------
+        name : str, optional
+            The output's name; default (None) the regulated output.
+
+        Returns
+        -------
+        sympy.Expr
+            The output as a function of the states (parameters symbolic).
+
+        Raises
+        ------
+        ModelError
+            When the plant has no output of that name.
+        """
         name = self.regulated if name is None else name
         for k, e in self.outputs:
             if k == name:
@@ -156,26 +236,83 @@ class SymbolicPlant:
         return self.output(self.regulated)
 
     def subs_values(self, expr):
-        """Substitute the numeric parameter values into ``expr``."""
+        """Substitute the numeric parameter values into ``expr``.
+
+        Parameters
+        ----------
+        expr : sympy expression, matrix, or list or tuple of them
+            Anything in the plant's symbols (a number or string is sympified first).
+
+        Returns
+        -------
+        sympy.Expr or sympy matrix or list
+            ``expr`` with every parameter symbol replaced by its value as a ``sympy.Float``;
+            a list for a list or tuple input, an object like ``expr`` otherwise.
+        """
         sub = {s: sp.Float(v) for s, v in self.parameters.values().items()}
         if isinstance(expr, list | tuple):
             return [sp.sympify(e).xreplace(sub) for e in expr]
         return sp.sympify(expr).xreplace(sub)
 
     def with_values(self, source: str = "override", **overrides: float) -> SymbolicPlant:
-        """A copy with some parameter values replaced (e.g. friction set to zero)."""
+        """A copy with some parameter values replaced (e.g. friction set to zero).
+
+        Parameters
+        ----------
+        source : str, default "override"
+            The ``source`` recorded for the changed parameters.
+        **overrides : float
+            New values by parameter name, in each parameter's unit.
+
+        Returns
+        -------
+        SymbolicPlant
+            The same equations with the new values (and an empty numeric cache).
+
+        Raises
+        ------
+        ParameterError
+            When a name is not a parameter of the plant or a value is invalid.
+        """
         return replace(self, parameters=self.parameters.replace(overrides, source=source),
                        _cache={})
 
     def with_outputs(self, outputs: Sequence[tuple[str, sp.Expr]], regulated: str) -> SymbolicPlant:
-        """A copy with other measured/regulated outputs (same dynamics)."""
+        """A copy with other measured/regulated outputs (same dynamics).
+
+        Parameters
+        ----------
+        outputs : sequence of (str, sympy.Expr)
+            The new measured outputs by name, functions of the states.
+        regulated : str
+            Which of them is the regulated output ``y``.
+
+        Returns
+        -------
+        SymbolicPlant
+            The plant with these outputs (and an empty numeric cache).
+
+        Raises
+        ------
+        ModelError
+            As the constructor: ``regulated`` not among ``outputs``, an output with
+            undeclared symbols or depending on ``u``.
+        """
         return replace(self, outputs=tuple(outputs), regulated=regulated, _cache={})
 
     # ------------------------------------------------------------------ numerics
     def numeric_dynamics(self) -> Callable[[np.ndarray, float, np.ndarray | None], np.ndarray]:
         """``f(x, u, d) -> dx/dt`` as a NumPy function with the parameter values substituted.
 
-        Shapes: ``x`` (n,), ``u`` scalar, ``d`` (n_d,) or None (zeros); returns (n,).
+        Compiled once (``sympy.lambdify``) and cached on the plant.
+
+        Returns
+        -------
+        callable
+            ``f(x, u, d=None)`` with ``x`` of shape (n,) in the state units, ``u`` a scalar in
+            the input unit and ``d`` of shape (n_d,) or None (zeros); returns ``dx/dt``,
+            shape (n,). It raises :class:`~adaug.errors.DimensionError` for a wrong shape
+            of ``x``.
         """
         if "f" not in self._cache:
             args = [*self.states, self.input, *self.disturbances]
@@ -193,7 +330,14 @@ class SymbolicPlant:
         return self._cache["f"]
 
     def numeric_outputs(self) -> Callable[[np.ndarray], np.ndarray]:
-        """``x -> [outputs]`` in the order of :attr:`output_names`."""
+        """``x -> [outputs]`` in the order of :attr:`output_names`.
+
+        Returns
+        -------
+        callable
+            ``h(x)`` with ``x`` of shape (n,); returns the measured outputs, shape (p,), with
+            the parameter values substituted (compiled once and cached).
+        """
         if "h" not in self._cache:
             fn = sp.lambdify(list(self.states), [self.subs_values(e) for _, e in self.outputs],
                              modules="numpy")
@@ -201,7 +345,22 @@ class SymbolicPlant:
         return self._cache["h"]
 
     def check_equilibrium(self, x0=None, u0: float = 0.0, *, atol: float = 1e-9) -> None:
-        """Raise :class:`ModelError` unless ``f(x0, u0, 0) = 0``."""
+        """Raise :class:`~adaug.errors.ModelError` unless ``f(x0, u0, 0) = 0``.
+
+        Parameters
+        ----------
+        x0 : array_like, shape (n,), optional
+            The state to check, in the state units; default the origin.
+        u0 : float, default 0.0
+            The input, in its unit.
+        atol : float, default 1e-9
+            Tolerance on every entry of ``f`` (state units per second).
+
+        Raises
+        ------
+        ModelError
+            When some ``|f_i(x0, u0, 0)| > atol``; the message names the state.
+        """
         x0 = np.zeros(self.n) if x0 is None else np.asarray(x0, dtype=float)
         r = self.numeric_dynamics()(x0, u0)
         if not np.all(np.abs(r) <= atol):

@@ -14,16 +14,24 @@ from adaug.errors import DimensionError, ModelError
 class Factors:
     """``K prod(s^2 + 2 zeta w s + w^2) prod(s + c) / (s^k prod(...) prod(...))``.
 
-    Attributes
+    A SISO transfer function in the factored form of eqs. (28), (36) and (38), as
+    :func:`factor` returns it and :func:`from_factors` takes it.
+
+    Parameters
     ----------
     gain : float
         Ratio of the leading coefficients (``K_a`` of eq. (28)).
     integrators : int
         Number of poles at the origin (``k``).
-    zero_pairs, pole_pairs : tuple of (zeta, omega)
-        Complex pairs (``omega`` in rad/s), sorted by ``omega``.
-    zero_reals, pole_reals : tuple of float
-        Real roots ``c`` written as factors ``(s + c)`` (so ``c = -root``), sorted.
+    zero_pairs : tuple of (float, float)
+        Complex zero pairs ``(zeta, omega)``, factors ``s^2 + 2 zeta omega s + omega^2``
+        (``omega`` in rad/s), sorted by ``omega``.
+    pole_pairs : tuple of (float, float)
+        Complex pole pairs ``(zeta, omega)``, likewise.
+    zero_reals : tuple of float
+        Real zeros written as factors ``(s + c)`` (so ``c = -root``, 1/s), sorted.
+    pole_reals : tuple of float
+        Real poles other than the integrators, written as ``(s + c)``, sorted.
     """
 
     gain: float
@@ -34,6 +42,14 @@ class Factors:
     pole_reals: tuple[float, ...]
 
     def as_dict(self) -> dict:
+        """The factors as a JSON-friendly dict.
+
+        Returns
+        -------
+        dict
+            Keys ``gain``, ``integrators``, ``zero_pairs`` and ``pole_pairs`` (lists of
+            ``{"zeta", "omega"}``), ``zero_reals`` and ``pole_reals`` (lists).
+        """
         return {
             "gain": self.gain, "integrators": self.integrators,
             "zero_pairs": [{"zeta": z, "omega": w} for z, w in self.zero_pairs],
@@ -69,7 +85,27 @@ def _split(roots: np.ndarray, origin_tol: float):
 def factor(tf: control.TransferFunction, *, origin_tol: float = 1e-7) -> Factors:
     """Factor a SISO transfer function as the paper writes it.
 
-    Poles with ``|p| <= origin_tol`` (rad/s) count as integrators.
+    Roots are found with ``numpy.roots``; a root counts as complex when its imaginary part
+    exceeds ``1e-9`` times its magnitude.
+
+    Parameters
+    ----------
+    tf : control.TransferFunction
+        A SISO transfer function.
+    origin_tol : float, default 1e-7
+        Poles with ``abs(p) <= origin_tol`` (rad/s) count as integrators.
+
+    Returns
+    -------
+    Factors
+        Gain (ratio of the leading coefficients), integrators, pairs and real roots.
+
+    Raises
+    ------
+    DimensionError
+        When ``tf`` is not SISO.
+    ModelError
+        When ``tf`` is zero or has a zero at the origin.
     """
     num, den = _siso(tf)
     zp, zr, zk = _split(np.roots(num), origin_tol)
@@ -82,7 +118,30 @@ def factor(tf: control.TransferFunction, *, origin_tol: float = 1e-7) -> Factors
 
 def from_factors(gain: float, *, integrators: int = 0, zero_pairs=(), pole_pairs=(),
                  zero_reals=(), pole_reals=()) -> control.TransferFunction:
-    """Build ``K prod(zeros) / (s^k prod(poles))`` from the paper's parameters."""
+    """Build ``K prod(zeros) / (s^k prod(poles))`` from the paper's parameters.
+
+    The inverse of :func:`factor` (see :class:`Factors` for the factors' form).
+
+    Parameters
+    ----------
+    gain : float
+        ``K``, the ratio of the leading coefficients (``K_a`` of eq. (28)).
+    integrators : int, default 0
+        Number of poles at the origin.
+    zero_pairs : sequence of (float, float), default ()
+        ``(zeta, omega)`` of the complex zero pairs (``omega`` in rad/s).
+    pole_pairs : sequence of (float, float), default ()
+        ``(zeta, omega)`` of the complex pole pairs.
+    zero_reals : sequence of float, default ()
+        ``c`` of real zero factors ``(s + c)`` (1/s).
+    pole_reals : sequence of float, default ()
+        ``c`` of real pole factors ``(s + c)``.
+
+    Returns
+    -------
+    control.TransferFunction
+        The transfer function with monic factors times ``gain``.
+    """
     def poly(pairs, reals, k=0):
         p = np.array([1.0])
         for z, w in pairs:
@@ -95,7 +154,25 @@ def from_factors(gain: float, *, integrators: int = 0, zero_pairs=(), pole_pairs
 
 
 def low_frequency_gain(tf: control.TransferFunction, *, origin_tol: float = 1e-7) -> float:
-    """``lim_{s->0} s^k G(s)`` with ``k`` the number of integrators."""
+    """``lim_{s->0} s^k G(s)`` with ``k`` the number of integrators.
+
+    Parameters
+    ----------
+    tf : control.TransferFunction
+        A SISO transfer function.
+    origin_tol : float, default 1e-7
+        Poles with ``abs(p) <= origin_tol`` (rad/s) count as integrators.
+
+    Returns
+    -------
+    float
+        The low-frequency gain (units of the output per unit input per s^k).
+
+    Raises
+    ------
+    DimensionError, ModelError
+        As :func:`factor`.
+    """
     num, den = _siso(tf)
     f = factor(tf, origin_tol=origin_tol)
     k = f.integrators
@@ -109,13 +186,42 @@ def low_frequency_gain(tf: control.TransferFunction, *, origin_tol: float = 1e-7
 def rigid_body_model(tf: control.TransferFunction) -> control.TransferFunction:
     """The model ``K / (s (s + c))`` of eq. (30) that matches the low-frequency behaviour.
 
+    A linear plant model for eq. (3) (``r = 2``, no zero dynamics) from a plant's transfer
+    function, for :meth:`LinearNormalForm.from_transfer_function`.
+
     ``c`` is the real pole of ``tf`` next to its integrator and ``K = c * lim s G(s)``, so that
     ``K / (s (s + c))`` and ``G`` have the same asymptote ``lim s G(s) / s`` for ``s -> 0``.
+    With several real poles, ``c`` is the smallest (the slowest). The paper's model (30) is
+    determined in this spirit: its low-frequency gain matches that of (28).
+
+    Parameters
+    ----------
+    tf : control.TransferFunction
+        The plant's SISO transfer function ``G`` (e.g. from
+        :meth:`LinearSystem.transfer_function`).
+
+    Returns
+    -------
+    control.TransferFunction
+        ``K / (s^2 + c s)``.
 
     Raises
     ------
     ModelError
         Unless ``tf`` has exactly one integrator and at least one real pole.
+
+    Examples
+    --------
+    ``G = 2 / (s (s + 0.5) (s^2 + 2 s + 100))`` has ``lim s G(s) = 2 / (0.5 * 100) = 0.04``,
+    so the model keeps ``c = 0.5`` and takes ``K = 0.5 * 0.04 = 0.02``:
+
+    >>> import control
+    >>> import numpy as np
+    >>> from adaug.modeling import rigid_body_model
+    >>> G = control.tf([2.0], np.polymul([1, 0.5, 0], [1, 2, 100]))
+    >>> model = rigid_body_model(G)
+    >>> model.num[0][0], model.den[0][0]
+    (array([0.02]), array([1. , 0.5, 0. ]))
     """
     f = factor(tf)
     if f.integrators != 1 or not f.pole_reals:

@@ -20,19 +20,30 @@ class Uncertainties:
 
     All expressions are in the plant's normal coordinates ``xi`` (length r), ``z1`` (the
     ``m - r`` internal coordinates the model represents, paired with the model's ``z_l``),
-    ``z2`` (the ``n - m`` unmodelled ones) and the input ``u``.
+    ``z2`` (the ``n - m`` unmodelled ones) and the input ``u``. Made by
+    :func:`uncertainties`.
 
-    Attributes
+    Parameters
     ----------
     truth : NormalForm
-    xi, z1, z2 : tuples of sympy.Symbol
+        The plant in normal form (1); its parameter values are used by :meth:`numeric`.
+    xi : tuple of sympy.Symbol, length r
+        The output and its derivatives ``xi`` (the plant's ``xi_symbols``).
+    z1 : tuple of sympy.Symbol, length m - r
+        The internal coordinates that the model's ``z_l`` represent (eq. (4)).
+    z2 : tuple of sympy.Symbol, length n - m
+        The unmodelled internal coordinates (eq. (4)).
     u : sympy.Symbol
+        The plant input.
     b : sympy.Expr
         The model's ``b`` (eq. (3)).
     delta1 : sympy.Expr
-        ``(h - h0^T z1 - a^T xi - b u) / b``.
+        ``Delta_1 = (h - h0^T z1 - a^T xi - b u) / b`` (eq. (5)), in units of ``u``: the
+        matched uncertainty that the NN approximates (eq. (18)).
     delta2 : sympy.ImmutableMatrix, shape (m - r, 1)
-        ``f_1(z1, z2, xi) - F0 z1 - G0 xi``.
+        ``Delta_2 = f_1(z1, z2, xi) - F0 z1 - G0 xi`` (eq. (6), with the model's ``G0``; the
+        paper's ``g0 y`` when ``G0 = g0 c_m^T``): the unmatched uncertainty of
+        Assumption 3.
     dh_du : sympy.Expr
         ``dh/du`` of the plant (condition (17) compares it with ``b``).
     f2 : sympy.ImmutableMatrix, shape (n - m, 1)
@@ -60,9 +71,15 @@ class Uncertainties:
         return sp.lambdify(list(self.variables), e, modules="numpy")
 
     def numeric(self) -> dict[str, Callable[..., np.ndarray]]:
-        """NumPy callables ``f(xi_1, ..., z1_.., z2_.., u)`` (vectorised over arrays).
+        """NumPy callables of the uncertainties, with the plant's parameter values.
 
-        Keys ``delta1``, ``delta2`` (returns a list of m - r arrays), ``dh_du``, ``f2``.
+        Returns
+        -------
+        dict of str to callable
+            Keys ``"delta1"``, ``"delta2"`` (returns a list of ``m - r`` values), ``"dh_du"``
+            and ``"f2"`` (a list of ``n - m``). Each takes the :attr:`variables`
+            ``(xi_1, ..., z1..., z2..., u)`` as separate arguments and is vectorised over
+            arrays.
         """
         return {
             "delta1": self._fn(self.delta1),
@@ -86,22 +103,68 @@ def uncertainties(truth: NormalForm, model: NormalForm | LinearNormalForm,
                   ) -> Uncertainties:
     """Derive ``Delta_1``, ``Delta_2`` (eqs. (5), (6)) and ``dh/du``.
 
+    The plant (1) is written against its linear model (3) as in eq. (4): ``xi`` is shared, the
+    model's internal states ``z_l`` are paired with the plant's ``z1`` and the rest of the
+    plant's internal coordinates are ``z2``. The results feed the checks of Assumptions 1-3
+    and of condition (17) in :mod:`adaug.verify`.
+
     Parameters
     ----------
     truth : NormalForm
         The (nonlinear) plant in normal form (1).
-    model : NormalForm (linear, symbolic) or LinearNormalForm (numeric)
-        The linear plant model in normal form (3); it must have the same relative degree.
+    model : NormalForm or LinearNormalForm
+        The linear plant model in normal form (3): a symbolic normal form that is linear
+        (coefficients kept as expressions) or a numeric :class:`LinearNormalForm`. It must
+        have the plant's relative degree and at most its order.
     modelled : sequence of int, optional
         Indices (0-based) of the plant's internal coordinates that the model's ``z_l``
         represent, in the model's order (``z1`` of eq. (4)); default: the first ``m - r``.
+    simplify : bool, default True
+        Cancel common factors in the results (skipped for very large expressions).
+
+    Returns
+    -------
+    Uncertainties
+        ``Delta_1``, ``Delta_2``, ``dh/du`` and ``f_2`` as expressions in ``(xi, z1, z2, u)``.
 
     Raises
     ------
     RelativeDegreeError
         When model and plant have different relative degrees (the paper requires equal ones).
     DimensionError
-        When ``modelled`` has the wrong length or repeats / exceeds indices.
+        When the model has more internal states than the plant, or ``modelled`` has the wrong
+        length or repeats / exceeds indices.
+    NormalFormError
+        When a symbolic ``model`` is not linear.
+
+    Examples
+    --------
+    A mass on a spring with Coulomb friction, ``m x'' + k x + f_c tanh(x' / 1e-3) = u``,
+    against its frictionless linearisation: ``Delta_1`` is the friction (in units of ``u``),
+    ``-f_c tanh(xi_2 / 1e-3)``, whatever ``xi_1`` and ``u``.
+
+    >>> import sympy as sp
+    >>> from adaug.modeling import (LinearNormalForm, Parameter, ParameterSet, from_mechanical,
+    ...                             linearize, normal_form, uncertainties)
+    >>> x, v, a, u = sp.symbols("x v a u")
+    >>> m, k, f_c = sp.symbols("m k f_c", positive=True)
+    >>> par = ParameterSet.of([Parameter(m, 2.0, "kg", "assumed"),
+    ...                        Parameter(k, 8.0, "N/m", "assumed"),
+    ...                        Parameter(f_c, 0.3, "N", "assumed")])
+    >>> plant = from_mechanical(
+    ...     "mass with friction", q=(x,), qd=(v,), qdd=(a,), input=u, input_unit="N",
+    ...     equations=[m * a + k * x + f_c * sp.tanh(v / 1e-3) - u], q_units=("m",),
+    ...     outputs=[("x", x)], regulated="x", parameters=par)
+    >>> lin = linearize(plant.with_values(f_c=0.0))
+    >>> model = LinearNormalForm.from_statespace(lin.A, lin.B[:, 0], lin.C[0])
+    >>> unc = uncertainties(normal_form(plant), model)
+    >>> unc.variables
+    (xi1, xi2, u)
+    >>> delta1 = unc.numeric()["delta1"]
+    >>> round(float(delta1(0.0, 0.5, 0.0)), 6), round(float(delta1(0.3, -0.5, 1.0)), 6)
+    (-0.3, 0.3)
+    >>> unc.dh_du, model.b          # condition (17): same sign, |dh/du| / 2 < |b| < inf
+    (1/m, 0.5)
     """
     a, b, h0, F0, G0, r = _model_coefficients(model)
     if r != truth.r:

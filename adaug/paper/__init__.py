@@ -11,7 +11,7 @@
 * :mod:`~adaug.paper.faults`, :mod:`~adaug.paper.campaigns` -- fault tables and Monte-Carlo
   campaigns of those experiments;
 * :mod:`~adaug.paper.audit` -- every stated number derived again (:func:`paper_check`);
-* :mod:`~adaug.paper.verify` -- :func:`verify_case`; :mod:`~adaug.paper.reproduce` -- the
+* :mod:`~adaug.paper.verify` -- :func:`verify_case`; :mod:`~adaug.paper.reproduction` -- the
   report of ``adaug reproduce``.
 
 Nothing in ``adaug.modeling``, ``adaug.synthesis``, ``adaug.verify``, ``adaug.sim`` or
@@ -30,6 +30,27 @@ from adaug.paper.parameters import (
 #: the built-in cases (:func:`get_case`; spelled here so that the CLI's parser needs no SymPy)
 CASE_NAMES: tuple[str, ...] = ("torsional-bottom", "torsional-middle", "cart-pendulum")
 
+# The tables below are defined elsewhere; these annotations carry their documentation (Sphinx
+# reads the ``#:`` comments of this module for the names it documents here).
+
+#: Every number the paper prints for its plants and experiments, as printed:
+#: ``STATED[group][name]`` is a ``Stated(value, unit, where)`` (:mod:`adaug.paper.parameters`).
+STATED: dict
+
+#: Every choice the paper leaves open, with its reason: ``CHOICES[group][name]`` is a
+#: ``Choice(value, unit, reason)``, groups ``torsional``, ``cart``, ``verification`` and
+#: ``simulation`` (:mod:`adaug.paper.parameters`).
+CHOICES: dict
+
+#: The parameter decisions: where the paper's numbers are not used as printed (or are not
+#: given), what is used instead and why; each a dict with ``"id"``, ``"stated"``, ``"used"``
+#: and ``"why"`` (:mod:`adaug.paper.parameters`).
+DECISIONS: tuple
+
+#: Every design number of the three designs with its unit and source:
+#: ``DESIGN_NUMBERS[case][name]`` is a :class:`DesignNumber` (:mod:`adaug.paper.designs`).
+DESIGN_NUMBERS: dict
+
 #: names loaded on first use, so that ``import adaug.paper`` (the CLI's case list) does not
 #: import SymPy, python-control, CasADi, cvxpy and matplotlib
 _LAZY = {
@@ -46,10 +67,10 @@ _LAZY = {
     "run_campaign": "campaigns",
     "AuditClaim": "audit", "paper_check": "audit",
     "verify_case": "verify",
-    "reproduce": "reproduce",
+    "reproduce": "reproduction",
     "export_case_fmu": "exports", "case_controller_code": "exports", "case_loop": "exports",
     "case_fmu_model": "exports",
-    "derive": "derive",
+    "derive": "derivation",
 }
 
 

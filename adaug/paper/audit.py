@@ -36,7 +36,25 @@ REL_TOL = 0.02
 
 @dataclass(frozen=True)
 class AuditClaim:
-    """One audited claim: what the paper states, what follows, and whether they agree."""
+    """One audited claim: what the paper states, what follows, and whether they agree.
+
+    Parameters
+    ----------
+    id : str
+        The claim's identifier, ``"P01"`` to ``"P22"``.
+    claim : str
+        What the paper states, with its equation.
+    stated : object
+        The stated numbers or expressions (a dict of named values, a list of ``[re, im]``
+        eigenvalues, a string); JSON-serialisable.
+    derived : object
+        The same quantities derived again, in the same form.
+    agrees : bool
+        Whether every stated number is reproduced within :func:`close` (printed precision
+        or 2 %) and every stated expression is identical after simplification.
+    evidence : str
+        How it was derived and, when it does not agree, what the numbers imply instead.
+    """
 
     id: str
     claim: str
@@ -46,6 +64,13 @@ class AuditClaim:
     evidence: str
 
     def to_json(self) -> dict:
+        """The claim as a dict of its six fields (``adaug paper-check --json``).
+
+        Returns
+        -------
+        dict
+            ``{"id", "claim", "stated", "derived", "agrees", "evidence"}``.
+        """
         return asdict(self)
 
 
@@ -555,7 +580,19 @@ CLAIMS: tuple[Callable[[], AuditClaim], ...] = (p01, p02, p03, p04, p05, p06, p0
 
 
 def paper_check() -> list[AuditClaim]:
-    """Every audited claim, in order."""
+    """Every audited claim of the paper's stated numbers, in order (``adaug paper-check``).
+
+    Each claim is derived again from the equations and parameters it names, independently of
+    the design code (module docstring): among them, the identified transfer functions (28)
+    and (36) against the equations of motion (27) with the printed parameters, the zero
+    dynamics (29) and (37), the models (30)-(31) and (38)-(39), the controllers (32) and (40),
+    the cart's normal form (43)-(46), and condition (17) for each design.
+
+    Returns
+    -------
+    list of AuditClaim
+        The claims ``P01`` to ``P22``.
+    """
     return [c() for c in CLAIMS]
 
 

@@ -28,16 +28,25 @@ def run_campaign(case: str, scenario: str, *, samples: int, seed: int = 0,
 
     Parameters
     ----------
-    case, scenario : a built-in case and one of its scenarios (``adaug run`` names).
+    case : str
+        A built-in case (:data:`adaug.paper.CASE_NAMES`).
+    scenario : str
+        One of its scenarios (``adaug run`` names, :func:`adaug.paper.scenario_names`).
     samples : int
         Number of runs (>= 1).
-    spreads : sequence of :class:`Spread` or ``"NAME=dist(a,b)"`` strings
-        Factors on truth-model parameters (names as in ``adaug derive CASE``).
-    faults : sequence of str
+    seed : int, default 0
+        Seed of the campaign's ``numpy.random.SeedSequence``: run ``i`` draws its factors and
+        its fault seed from child ``i`` (:func:`adaug.sim.montecarlo.draw_factors`), so the
+        table does not depend on ``workers``, ``batch`` or ``scheduler``.
+    spreads : sequence of Spread or str, default ()
+        Factors on truth-model parameters (:class:`adaug.sim.Spread` or
+        ``"NAME=dist(a,b)"`` strings; names as in ``adaug derive CASE``).
+    faults : sequence of str, default ()
         Faults of :mod:`adaug.paper.faults` in every run (``"noise=1"``: sensor noise of one
         encoder quantum, a new realisation per run). The encoders are on, as in
         ``adaug run`` (``quantisation=1`` is added unless a quantisation is given).
-    mode : the run of the scenario to perturb (``adaptive``, ``linear``, ...).
+    mode : str, default "adaptive"
+        The key of the scenario's run to perturb (``"adaptive"``, ``"linear"``, ...).
     workers : int
         Threads on this machine (results do not depend on it).
     batch : int
@@ -50,12 +59,21 @@ def run_campaign(case: str, scenario: str, *, samples: int, seed: int = 0,
     progress : callable, optional
         ``progress(done, samples)`` after each batch.
 
+    Returns
+    -------
+    Campaign
+        One row per run (factors, :func:`adaug.paper.run_metrics` of the run, diverged),
+        in run order.
+
     Raises
     ------
     ParameterError
         Unknown parameter names, or a draw that makes a physical parameter negative.
     UnknownNameError
         Unknown case, scenario, mode or fault.
+    DimensionError
+        ``samples``, ``workers`` or ``batch`` not a positive integer, or ``scheduler`` without
+        the Dask distributed package.
     """
     for name, v in (("samples", samples), ("workers", workers), ("batch", batch)):
         if isinstance(v, bool) or not (isinstance(v, int) and v >= 1):

@@ -27,22 +27,47 @@ from adaug.paper.parameters import CHOICES, STATED
 class ModelingCase:
     """One of the paper's plants with its linear plant model.
 
-    Attributes
+    Built by :func:`get_case`; the derived objects (normal forms (1) and (3), the
+    uncertainties (5)-(6), transfer functions) are computed on first use and cached.
+
+    Parameters
     ----------
-    name, title, section : str
+    name : str
+        The case's name (one of :data:`adaug.paper.CASE_NAMES`).
+    title : str
+        A one-line description.
+    section : str
+        The paper's section that treats it (the paper's sections are not numbered).
     truth : SymbolicPlant
-        The nonlinear truth model (friction, damping, mechanism).
-    linear_overrides : dict
-        Parameter values that turn the truth into the paper's linear physics (e.g. ``f_ci = 0``).
+        The nonlinear truth model (eq. (27) or (41)-(42) with friction, damping, mechanism).
+    linear_overrides : dict of str to float
+        Parameter values that turn the truth into the paper's linear physics (e.g. the
+        friction coefficients set to 0: ``f_ci = 0`` of eq. (28)).
     model_plant : SymbolicPlant
-        The linear plant model (eq. (3)), symbolic in its parameters.
-    truth_z, model_z : internal coordinates (None: constructed).
-    modelled : indices of the truth's internal coordinates that the model represents.
-    region : dict
-        ``Omega`` of the assumption checks: ``{variable: (lo, hi)}``.
-    paper_tf, paper_model_tf : control.TransferFunction or None
-        The transfer functions as the paper states them (eqs. (28)/(36) and (30)/(38));
-        None where the paper states none (the pendulum).
+        The plant the linear model (3) is derived from, symbolic in its parameters (the
+        rigid model of (30), the two-disk model of (38), model (45) of the pendulum).
+    truth_z : tuple of sympy.Expr or None
+        Internal coordinates of the truth's normal form (1) as functions of its states
+        (the cart: ``z1 = theta``, ``z2`` of (43)); None: constructed.
+    truth_z_names : tuple of str or None
+        Names of the truth's internal coordinates; None: ``z1, z2, ...``.
+    model_z : tuple of sympy.Expr or None
+        Internal coordinates of the model's normal form (3) (the cart: ``z_l1``, ``z_l2`` of
+        (45)); None: constructed (the disks' models have none).
+    modelled : tuple of int
+        Indices (0-based) of the truth's internal coordinates that the model's ``z_l``
+        represent (``z1`` of eq. (4)); the others are unmodelled (``z2``).
+    region : dict of str to (float, float)
+        ``Omega`` of the assumption checks: ``{variable: (lo, hi)}`` in state and input
+        units (rad, rad/s, m, m/s, V).
+    paper_tf : control.TransferFunction or None
+        The transfer function ``u -> y`` of the linear physics as the paper states it (eq.
+        (28) or (36)); None where the paper states none (the pendulum).
+    paper_model_tf : control.TransferFunction or None
+        The model's transfer function as the paper states it (eq. (30) or (38)); None for
+        the pendulum.
+    notes : tuple of str, default ()
+        Remarks printed by ``adaug derive``.
     """
 
     name: str
@@ -62,47 +87,123 @@ class ModelingCase:
 
     @cached_property
     def linear_truth(self) -> SymbolicPlant:
-        """The truth with the nonlinear terms removed (the paper's ``f_ci = 0``)."""
+        """The truth with the nonlinear terms removed (the paper's ``f_ci = 0``).
+
+        Returns
+        -------
+        SymbolicPlant
+            :attr:`truth` with the values of :attr:`linear_overrides`.
+        """
         return self.truth.with_values(source="set to zero: the paper's linear physics",
                                       **self.linear_overrides)
 
     @cached_property
     def truth_nf(self) -> NormalForm:
+        """The truth model in the normal form (1): relative degree, ``xi``, ``z``, dynamics.
+
+        Returns
+        -------
+        NormalForm
+            :func:`adaug.modeling.normal_form` of :attr:`truth` with :attr:`truth_z`.
+        """
         return normal_form(self.truth, self.truth_z, z_names=self.truth_z_names)
 
     @cached_property
     def linear_truth_nf(self) -> NormalForm:
+        """The normal form (1) of :attr:`linear_truth` (the paper's ``f_ci = 0`` physics).
+
+        Its zero dynamics are those the paper states for the disks (eqs. (29), (37)) and
+        linearises for the cart (eq. (44)).
+
+        Returns
+        -------
+        NormalForm
+            :func:`adaug.modeling.normal_form` of :attr:`linear_truth`.
+        """
         return normal_form(self.linear_truth, self.truth_z, z_names=self.truth_z_names)
 
     @cached_property
     def model_linearization(self) -> SymbolicPlant:
+        """The Jacobian linearisation of :attr:`model_plant` at the origin, still symbolic.
+
+        Returns
+        -------
+        SymbolicPlant
+            :func:`adaug.modeling.symbolic_linearization` of :attr:`model_plant` (the linear
+            plant model (3) before its normal form).
+        """
         return symbolic_linearization(self.model_plant, name=self.model_plant.name)
 
     @cached_property
     def model_nf(self) -> NormalForm:
+        """The linear plant model in the normal form (3), coefficients kept symbolic.
+
+        Returns
+        -------
+        NormalForm
+            :func:`adaug.modeling.normal_form` of :attr:`model_linearization` with
+            :attr:`model_z` (internal coordinates named ``zl1, zl2, ...``).
+        """
         return normal_form(self.model_linearization, self.model_z,
                            z_names=[f"zl{i + 1}" for i in range(len(self.model_z))]
                            if self.model_z else None)
 
     @cached_property
     def model(self) -> LinearNormalForm:
-        """The numeric plant model in normal form (3)."""
+        """The numeric plant model in normal form (3): ``a``, ``b``, ``F0``, ``G0``, ``h0``.
+
+        Returns
+        -------
+        LinearNormalForm
+            :attr:`model_nf` evaluated at the parameter values.
+        """
         return LinearNormalForm.from_normal_form(self.model_nf)
 
     @cached_property
     def uncertainties(self) -> Uncertainties:
+        """The matched and unmatched uncertainties ``Delta_1``, ``Delta_2`` of eqs. (5), (6).
+
+        The truth (:attr:`truth_nf`) written against the model (:attr:`model_nf`) as in eq.
+        (4), with the internal coordinates :attr:`modelled` paired with the model's.
+
+        Returns
+        -------
+        Uncertainties
+            :func:`adaug.modeling.uncertainties` of the two normal forms.
+        """
         return uncertainties(self.truth_nf, self.model_nf, self.modelled)
 
     @cached_property
     def physics_linear(self) -> LinearSystem:
-        """Linearisation of the truth with the nonlinear terms removed."""
+        """Linearisation of the truth with the nonlinear terms removed, at the origin.
+
+        Returns
+        -------
+        LinearSystem
+            :func:`adaug.modeling.linearize` of :attr:`linear_truth` (numeric ``A, B, C, D``).
+        """
         return linearize(self.linear_truth)
 
     def physics_tf(self) -> control.TransferFunction:
-        """Transfer function u -> y of the linear physics (what eqs. (28), (36) state)."""
+        """Transfer function ``u -> y`` of the linear physics (what eqs. (28), (36) state).
+
+        Returns
+        -------
+        control.TransferFunction
+            From the input ``u`` (V) to the regulated output (rad or m) of
+            :attr:`physics_linear`.
+        """
         return self.physics_linear.transfer_function(0, self.truth.regulated)
 
     def model_tf(self) -> control.TransferFunction:
+        """Transfer function ``u -> y`` of the linear plant model (what eqs. (30), (38) state).
+
+        Returns
+        -------
+        control.TransferFunction
+            From the input ``u`` (V) to the regulated output (rad or m) of the linearised
+            :attr:`model_plant`.
+        """
         return linearize(self.model_plant).transfer_function(0, self.model_plant.regulated)
 
 
@@ -176,7 +277,47 @@ assert CASE_NAMES == _PAPER_CASE_NAMES, "adaug.paper.CASE_NAMES must list the bu
 
 @functools.cache
 def get_case(name: str) -> ModelingCase:
-    """The built-in case ``name`` (one of :data:`CASE_NAMES`)."""
+    """The built-in case ``name``: one of the paper's three plants with its model.
+
+    ``"torsional-bottom"`` (3-disk torsional pendulum (27), bottom disk: collocated, relative
+    degree 2, model (30)), ``"torsional-middle"`` (middle disk: non-collocated, relative
+    degree 4, model (38)) and ``"cart-pendulum"`` (cart inverted pendulum (41)-(42), normal
+    form (43), non-minimum phase, model (45)). Built once per process.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`adaug.paper.CASE_NAMES`.
+
+    Returns
+    -------
+    ModelingCase
+        The truth model, the plant model and what derives from them.
+
+    Raises
+    ------
+    UnknownNameError
+        An unknown name (the message lists the built-in cases).
+
+    Examples
+    --------
+    The relative degrees the paper states (Secs. "Bottom Disk Control" and "Middle Disk
+    Control"), and the pendulum's non-minimum phase zero dynamics (text after eq. (44)):
+
+    >>> import numpy as np
+    >>> from adaug.paper import get_case
+    >>> get_case("torsional-bottom").truth_nf.r  # collocated
+    2
+    >>> get_case("torsional-middle").truth_nf.r  # non-collocated
+    4
+    >>> cart = get_case("cart-pendulum")
+    >>> cart.linear_truth_nf.is_minimum_phase()
+    False
+    >>> # model (45): z_l dynamics at y = 0 have the eigenvalues +-sqrt(g / l_p), a zero in
+    >>> # the right half plane: sqrt(9.8 / 0.305) = 5.67
+    >>> np.sort(cart.model.zero_dynamics_eigenvalues().real).round(2)
+    array([-5.67,  5.67])
+    """
     if name not in _BUILDERS:
         raise UnknownNameError(
             f"unknown case {name!r}; the built-in cases are {', '.join(CASE_NAMES)} "
@@ -186,8 +327,26 @@ def get_case(name: str) -> ModelingCase:
 
 
 def case_substeps(case: str) -> int:
-    """RK4 steps per sample of the truth model of a built-in ``case`` (``CHOICES["simulation"]``:
-    ``torsional_substeps``, ``cart_substeps``, each chosen by an accuracy criterion)."""
+    """RK4 steps per sample of the truth model of a built-in case.
+
+    From ``CHOICES["simulation"]``: ``torsional_substeps`` or ``cart_substeps``, each chosen by
+    an accuracy criterion.
+
+    Parameters
+    ----------
+    case : str
+        One of :data:`adaug.paper.CASE_NAMES`.
+
+    Returns
+    -------
+    int
+        The number of RK4 steps per sample ``T``.
+
+    Raises
+    ------
+    UnknownNameError
+        An unknown case.
+    """
     get_case(case)  # an unknown name is an error naming the known ones
     sim = CHOICES["simulation"]
     return int(sim["cart_substeps" if case == "cart-pendulum" else "torsional_substeps"].value)

@@ -61,7 +61,20 @@ from adaug.synthesis.report import adaptive_loop_summary, design_dict
 
 @dataclass(frozen=True)
 class DesignNumber:
-    """A design number with its unit and source (paper eq. or ``"chosen: reason"``)."""
+    """A design number with its unit and source: one entry of :data:`DESIGN_NUMBERS`.
+
+    Parameters
+    ----------
+    value : object
+        The number (a float, an int, a bool, an array, a tuple of eigenvalues, LQG weights;
+        None where it is derived at design time, as ``q_scale``).
+        ``DESIGN_NUMBERS[case][name].value`` is what :func:`design_for_case` uses.
+    unit : str
+        Its unit (``"1"``: dimensionless, ``"-"``: not a quantity).
+    source : str
+        The paper's equation or text it comes from, or ``"chosen: <reason>"`` for what the
+        paper leaves open.
+    """
 
     value: Any
     unit: str
@@ -342,14 +355,53 @@ LINEAR_PHYSICS = "linear physics (the truth without friction: eq. (28)/(36) iden
 
 @functools.cache
 def design_for_case(name: str, variant: str | None = None) -> AugmentedDesign:
-    """The paper's design for a built-in case (numbers from :data:`DESIGN_NUMBERS`).
+    """The paper's augmented design for a built-in case (numbers from :data:`DESIGN_NUMBERS`).
+
+    The linear controller (7) of the paper (the lead (32), the LQG (40) sign-corrected, or
+    the observer-based controller with the ``Abar`` spectrum of the text before eq. (47)),
+    the reference model (8)-(10), the reduced-order error observer (33) with the paper's
+    poles, the NN (19)-(22) and, for the middle disk, ``u_dc`` (23)-(26), sampled at
+    ``T``. The scale of ``Q`` (16) is half the stability edge of the sampled adaptive loop
+    (see ``DESIGN_NUMBERS[case]["q_scale"].source``). Built once per process and
+    argument (cached).
 
     Parameters
     ----------
-    name : ``"torsional-bottom"``, ``"torsional-middle"`` or ``"cart-pendulum"``
-    variant : None; ``"printed-A_c"`` (middle disk: controller (40) with ``A_c`` as printed),
-        ``"as-printed"`` (middle disk: (40) entirely as printed, whose ``Abar`` is reported,
-        not refused) or ``"high-bandwidth"`` (pendulum).
+    name : {"torsional-bottom", "torsional-middle", "cart-pendulum"}
+        The built-in case.
+    variant : str or None, default None
+        None: the default design. ``"printed-A_c"`` (middle disk: controller (40) with
+        ``A_c`` as printed), ``"as-printed"`` (middle disk: (40) entirely as printed, whose
+        unstable ``Abar`` is reported, not refused) or ``"high-bandwidth"`` (pendulum: the
+        high-bandwidth LQG of the text before eq. (47)).
+
+    Returns
+    -------
+    AugmentedDesign
+        The design (:func:`adaug.synthesis.augmented_design`).
+
+    Raises
+    ------
+    UnknownNameError
+        An unknown case, or a variant the case does not have.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from adaug.paper import design_for_case
+    >>> cart = design_for_case("cart-pendulum")
+    >>> # Abar has the eigenvalues of the text before eq. (47):
+    >>> # -0.3, -4.9 +- 1.3i, -8.2 +- 5.9i, -10.3 +- 2.4i, -31.6
+    >>> sorted({(round(z.real, 1), round(abs(z.imag), 1))
+    ...         for z in map(complex, cart.reference.eigenvalues)})
+    [(-31.6, 0.0), (-10.3, 2.4), (-8.2, 5.9), (-4.9, 1.3), (-0.3, 0.0)]
+    >>> cart.nn.n_hidden, cart.nn.gamma_M, cart.nn.k  # eq. (47)
+    (6, 150.0, 1.2)
+    >>> bottom = design_for_case("torsional-bottom")
+    >>> # the lead (32) gives a dominant mode with omega_n = 3 rad/s and zeta = 0.8
+    >>> z = next(complex(w) for w in bottom.reference.eigenvalues if w.imag > 0)
+    >>> round(abs(z), 1), round(-z.real / abs(z), 1)
+    (3.0, 0.8)
     """
     check_variant(name, variant)
     t = numbers(name)
@@ -373,7 +425,30 @@ def design_for_case(name: str, variant: str | None = None) -> AugmentedDesign:
 
 
 def design_report(name: str, variant: str | None = None) -> dict:
-    """:func:`design_dict` of the built-in design plus the table of its numbers and sources."""
+    """The built-in design as JSON-ready data, with the table of its numbers and sources.
+
+    What ``adaug design CASE --json`` prints.
+
+    Parameters
+    ----------
+    name : str
+        The built-in case (:data:`adaug.paper.CASE_NAMES`).
+    variant : str or None, default None
+        A design variant, as in :func:`design_for_case`.
+
+    Returns
+    -------
+    dict
+        :func:`adaug.synthesis.report.design_dict` of the design (its sampled adaptive loop
+        also on the linear physics, when the design is usable), with ``"case"``,
+        ``"variant"`` and ``"numbers"``: each entry of :data:`DESIGN_NUMBERS` as
+        ``{"value", "unit", "source"}``.
+
+    Raises
+    ------
+    UnknownNameError
+        An unknown case or variant.
+    """
     d = design_for_case(name, variant)
     out = design_dict(d)
     if d.usable:

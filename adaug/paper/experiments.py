@@ -62,15 +62,18 @@ def _zero(t: np.ndarray) -> np.ndarray:
 class Run:
     """One closed loop compared in a scenario.
 
-    Attributes
+    Parameters
     ----------
     key : str
         Name of the run in results and files (``<scenario>-<key>.npz``).
     mode : {"adaptive", "nn-frozen", "linear", "open"}
-    variant : str or None
-        Design variant of :func:`adaug.synthesis.design.design_for_case`.
-    label : str
-        Legend text.
+        The controller mode of :mod:`adaug.sim.augmented`: the linear controller with the
+        adaptive element, the same with the NN frozen at its initial weights, the linear
+        controller alone, or no controller.
+    variant : str or None, default None
+        Design variant of :func:`adaug.paper.design_for_case` (None: the default design).
+    label : str, default ""
+        Legend text of the figure.
     """
 
     key: str
@@ -83,27 +86,38 @@ class Run:
 class Scenario:
     """One experiment of one case on its truth model.
 
-    Attributes
+    Parameters
     ----------
-    case, name : str
+    case : str
+        The built-in case (:data:`adaug.paper.CASE_NAMES`).
+    name : str
+        The scenario's name (one of :data:`SCENARIO_NAMES`).
     figure : str
-        The paper's figures it reproduces.
-    t0, t_final : float
-        First and last sample time, s (the controller starts at ``t0``).
-    command : callable ``t -> y_c(t)``
-    disturbance : callable ``t -> d(t)`` (the truth's disturbance input, V or N)
-    gate_off : float or None
-        Time from which ``g = 0`` (the adaptive element switched off), s.
+        The paper's figures it reproduces (``"Fig. 4"``, ``"Figs. 10-11"``).
+    t0 : float
+        First sample time, s (the controller starts at ``t0``).
+    t_final : float
+        Last sample time, s (absolute time).
+    command : callable
+        ``command(t)``: the command ``y_c`` at the times ``t`` (array, shape (N,), s), in the
+        regulated output's unit (rad or m), shape (N,).
+    disturbance : callable
+        ``disturbance(t)``: the truth's disturbance input at the times ``t``, shape (N,) (V of
+        eq. (35) for the disks, zero for the cart).
     x0 : tuple of float
-        Initial truth state (order of ``truth.states``).
+        Initial truth state (order of ``truth.states``; rad, rad/s, m, m/s).
     runs : tuple of Run
-    bounds : tuple of (signal, bound)
-        Divergence bounds (see :meth:`adaug.sim.Simulator.run`); non-finite values always are.
-    square_period : float or None
-        Period of a square-wave command, s (windows per level).
+        The closed loops compared.
+    bounds : tuple of (str, float)
+        Divergence bounds per signal (see :meth:`adaug.sim.Simulator.run`); non-finite values
+        always are divergent.
     settle : float
         Time from which "after the transient" windows start, s.
-    description : str
+    gate_off : float or None, default None
+        Time from which ``g = 0`` (the adaptive element switched off), s; None: always on.
+    square_period : float or None, default None
+        Period of a square-wave command, s (windows per level); None: no square wave.
+    description : str, default ""
         How the scenario is set up and where its numbers come from.
     """
 
@@ -123,15 +137,55 @@ class Scenario:
     description: str = ""
 
     def gate(self, t: np.ndarray) -> np.ndarray:
-        """``g(t)``: 1 while the adaptive element is on."""
+        """The gate ``g(t)`` of the adaptive element: 1 while it is on, 0 from ``gate_off``.
+
+        Parameters
+        ----------
+        t : array_like, shape (N,)
+            Times, s.
+
+        Returns
+        -------
+        numpy.ndarray, shape (N,)
+            1.0 or 0.0 at each time.
+        """
         t = np.asarray(t, dtype=float)
         return np.ones_like(t) if self.gate_off is None else (t < self.gate_off).astype(float)
 
     def controller_input(self, t: np.ndarray) -> np.ndarray:
-        """``w(t) = (y_c(t), g(t))``, shape (N, 2)."""
+        """The controller's command input ``w(t) = (y_c(t), g(t))``.
+
+        Parameters
+        ----------
+        t : array_like, shape (N,)
+            Times, s.
+
+        Returns
+        -------
+        numpy.ndarray, shape (N, 2)
+            The command (unit of the regulated output) and the gate (:meth:`gate`).
+        """
         return np.stack([self.command(t), self.gate(t)], axis=1)
 
     def runs_for(self, mode: str | None) -> tuple[Run, ...]:
+        """The runs of one controller mode.
+
+        Parameters
+        ----------
+        mode : str or None
+            A :attr:`Run.mode` (``"adaptive"``, ``"nn-frozen"``, ``"linear"``, ``"open"``);
+            None: every run.
+
+        Returns
+        -------
+        tuple of Run
+            The runs of that mode, in the scenario's order.
+
+        Raises
+        ------
+        UnknownNameError
+            When no run of the scenario has that mode (the message lists those it has).
+        """
         if mode is None:
             return self.runs
         sel = tuple(r for r in self.runs if r.mode == mode)
@@ -215,7 +269,23 @@ def _all() -> dict[tuple[str, str], Scenario]:
 
 
 def scenario_names(case: str) -> tuple[str, ...]:
-    """The scenarios of ``case``."""
+    """The names of the scenarios of a built-in case.
+
+    Parameters
+    ----------
+    case : str
+        A built-in case (:data:`adaug.paper.CASE_NAMES`).
+
+    Returns
+    -------
+    tuple of str
+        The scenario names, e.g. ``("tracking", "disturbance")`` for the disks.
+
+    Raises
+    ------
+    UnknownNameError
+        An unknown case (the message lists those with scenarios).
+    """
     names = tuple(n for c, n in _all() if c == case)
     if not names:
         cases = sorted({c for c, _ in _all()})
@@ -224,7 +294,47 @@ def scenario_names(case: str) -> tuple[str, ...]:
 
 
 def get_scenario(case: str, name: str) -> Scenario:
-    """The scenario ``name`` of ``case``; :class:`UnknownNameError` names the valid ones."""
+    """The scenario ``name`` of a built-in case: one experiment of the paper.
+
+    The disks have ``"tracking"`` (Figs. 4, 7: a 20 deg square wave) and ``"disturbance"``
+    (Figs. 5, 8: ``V_d`` of eq. (35)); the cart has ``"regulation"`` (Figs. 10-11: ``y_c = 0``,
+    controller on at 7.8 s, NN off at 44.6 s) and ``"square-wave"`` (Figs. 12-13: 0.15 m at
+    0.01 Hz). The numbers come from ``STATED["experiments"]`` and ``CHOICES["simulation"]``.
+
+    Parameters
+    ----------
+    case : str
+        A built-in case (:data:`adaug.paper.CASE_NAMES`).
+    name : str
+        One of :func:`scenario_names` of ``case``.
+
+    Returns
+    -------
+    Scenario
+        The experiment (the same object on every call).
+
+    Raises
+    ------
+    UnknownNameError
+        An unknown case, or a scenario the case does not have (the message lists the valid
+        ones).
+
+    Examples
+    --------
+    >>> from adaug.paper import get_scenario, scenario_names
+    >>> scenario_names("cart-pendulum")
+    ('regulation', 'square-wave')
+    >>> reg = get_scenario("cart-pendulum", "regulation")
+    >>> reg.figure, reg.t0, reg.gate_off  # controller on at 7.8 s, NN off at 44.6 s
+    ('Figs. 10-11', 7.8, 44.6)
+    >>> [r.key for r in reg.runs]  # low- and high-bandwidth LQG alone, low-bandwidth + NN
+    ['linear', 'linear-high-bandwidth', 'adaptive']
+    >>> sq = get_scenario("cart-pendulum", "square-wave")
+    >>> round(sq.t_final - sq.t0, 6)  # one period of the 0.01 Hz square wave, s
+    100.0
+    >>> get_scenario("torsional-bottom", "tracking").figure
+    'Fig. 4'
+    """
     valid = scenario_names(case)
     if name not in valid:
         raise UnknownNameError(f"unknown scenario {name!r} for {case}; use one of "
@@ -233,4 +343,12 @@ def get_scenario(case: str, name: str) -> Scenario:
 
 
 def all_scenarios() -> tuple[Scenario, ...]:
+    """Every scenario of every built-in case (Figs. 4, 5, 7, 8, 10-13), case by case.
+
+    Returns
+    -------
+    tuple of Scenario
+        Bottom disk, middle disk (tracking, disturbance each), then the cart (regulation,
+        square wave).
+    """
     return tuple(_all().values())

@@ -104,7 +104,29 @@ _MASS = {"torsional-bottom": "J3", "torsional-middle": "J3", "cart-pendulum": "M
 
 @dataclass(frozen=True)
 class Fault:
-    """One fault: a name of :data:`FAULT_NAMES` and its value (unit of its kind)."""
+    """One fault injected into a paper's closed loop: a name and its value.
+
+    The kinds, their units and defaults are in the module docstring (and
+    ``CHOICES["simulation"]["fault_*"]``); :func:`parse_fault` reads ``"NAME[=VALUE]"``.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`FAULT_NAMES` (``"noise"``, ``"quantisation"``, ``"saturation"``,
+        ``"rate-limit"``, ``"delay"``, ``"jitter"``, ``"dropout"``, ``"mass-step"``,
+        ``"nn-init"``, ``"gate"``).
+    value : float
+        Its value in the unit of its kind (encoder quanta, x resolution, V, V/s, samples,
+        fraction of T, s, %, or the std of the NN weights).
+
+    Raises
+    ------
+    UnknownNameError
+        An unknown name (the message lists the valid ones).
+    ParameterError
+        A value that is not a finite number or out of its kind's range (``delay`` must be
+        1; ``jitter`` in [0, 1); the others > 0).
+    """
 
     name: str
     value: float
@@ -128,6 +150,13 @@ class Fault:
 
     @property
     def label(self) -> str:
+        """``"NAME=VALUE"`` (the value with ``:g``), as ``--fault`` takes it and files name it.
+
+        Returns
+        -------
+        str
+            E.g. ``"saturation=5"``.
+        """
         return f"{self.name}={self.value:g}"
 
 
@@ -188,7 +217,26 @@ def _faults(faults, case: str) -> tuple[Fault, ...]:
 
 
 def encoder_quanta(case: str) -> np.ndarray:
-    """The encoder quantum of each measured output of ``case`` (its unit)."""
+    """The encoder quantum of each measured output of a built-in case.
+
+    The stated resolutions (``CHOICES["simulation"]``): cart 0.05 mm, pendulum 0.09 deg,
+    disks 2 pi / 16000 rad.
+
+    Parameters
+    ----------
+    case : str
+        The built-in case (:data:`adaug.paper.CASE_NAMES`).
+
+    Returns
+    -------
+    numpy.ndarray, shape (p,)
+        One quantum per measured output, in its unit (m or rad).
+
+    Raises
+    ------
+    UnknownNameError
+        An unknown case.
+    """
     outs = get_case(case).truth.output_names
     q = {"x": _c("cart_encoder"), "theta": _c("pendulum_encoder")}
     return np.array([q.get(o, _c("torsional_encoder")) for o in outs])
@@ -206,65 +254,31 @@ def _window(t: np.ndarray, start: float, length: float) -> np.ndarray:
     return (t >= start - 1e-12) & (t < start + length - 1e-12)
 
 
-def simulate_faults(case: str, scenario, faults: Sequence[Fault | str] = (), *,
-                    t_final: float | None = None, seed: int | None = None,
-                    mode: str = "adaptive", variant: str | None = None,
-                    parameters: Mapping[str, float] | None = None,
-                    design=None) -> SimResult:
-    """Simulate one run of a scenario on the truth model with ``faults`` injected.
-
-    Parameters
-    ----------
-    case : str
-    scenario : str or Scenario
-        A scenario name (:func:`adaug.paper.scenarios.get_scenario`) or the scenario itself.
-    faults : sequence of Fault or ``"NAME[=VALUE]"``
-        Each name at most once; none: the fault-free loop (through the same wrapper).
-    t_final : float, optional
-        Last sample time, s (default the scenario's).
-    seed : int, optional
-        Seed of the pseudo-random sequences (default ``CHOICES["simulation"]["fault_seed"]``).
-    mode, variant : str
-        Controller mode and design variant of the run.
-    parameters : mapping of str to float, optional
-        Truth-model parameter values (by name, as in ``adaug derive CASE``) that replace the
-        nominal ones; the design stays nominal (a Monte-Carlo run).
-    design : AugmentedDesign, optional
-        Another design for the case's plant (default ``design_for_case(case, variant)``):
-        the paper's experiment run with a redesigned controller.
-
-    Returns
-    -------
-    SimResult
-        The signals of :func:`adaug.sim.simulate_design` plus ``u_cmd`` (the controller's
-        input before the actuator faults) and ``y_meas`` (what the controller read); ``u`` is
-        the applied input and ``y`` the true outputs; ``metadata["faults"]``.
-    """
-    scn = get_scenario(case, scenario) if isinstance(scenario, str) else scenario
-    check_mode(mode)
-    fs = _faults(faults, case)
+def _check_seed(seed: int | None) -> int:
     seed = int(_c("fault_seed")) if seed is None else seed
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
         raise ParameterError(f"seed must be an integer >= 0, found {seed!r}")
+    return seed
+
+
+def _horizon(scn, t_final: float | None) -> float:
     t_end = scn.t_final if t_final is None else float(t_final)
     if not (math.isfinite(t_end) and t_end > scn.t0):
         raise ParameterError(f"t_final must be finite and after the scenario's start "
                              f"t0 = {scn.t0:g} s, found {t_final!r}")
-    if design is None:
-        sc, sim = case_fault_simulator(case, variant, mode)
-    else:
-        sc, sim = fault_loop(design, get_case(case).truth, mode, substeps=case_substeps(case))
-    truth = get_case(case).truth
-    T, p = sc.T, sc.design.reference.p
-    N = sample_count(None, t_end, scn.t0, T)
-    t = scn.t0 + T * np.arange(N)
+    return t_end
+
+
+def _inject(sc, case: str, scn, t: np.ndarray, fs: Sequence[Fault], seed: int
+            ) -> tuple[np.ndarray, np.ndarray]:
+    """The command input ``W`` (N, 6 + 2 p) of the fault wrapper and the controller's
+    initial state, with every measurement, actuator, gate and NN fault of ``fs`` in them
+    (the layout of :func:`adaug.sim.sensors.fault_inputs`); one random stream per fault."""
+    N, p = len(t), sc.design.reference.p
     W = fault_inputs(scn.command(t), scn.gate(t), p)
-    Dist = np.asarray(scn.disturbance(t), dtype=float)[:, None]
-    quanta = encoder_quanta(case)
     c0 = sc.initial_state()
+    quanta = encoder_quanta(case)
     t_event = scn.t0 + _c("fault_event_time")
-    p0 = parameter_vector(truth, parameters)
-    p1, k_step = p0, N
     for f in fs:
         rng = np.random.default_rng((seed, FAULT_NAMES.index(f.name)))
         if f.name == "noise":
@@ -284,34 +298,125 @@ def simulate_faults(case: str, scenario, faults: Sequence[Fault | str] = (), *,
         elif f.name == "gate":
             W[_window(t, t_event, f.value), 1] = 0.0
         elif f.name == "nn-init":
-            s = sc.slices()
-            c0[s["M"]] = rng.normal(0.0, f.value, c0[s["M"]].size)
-            c0[s["N"]] = rng.normal(0.0, f.value, c0[s["N"]].size)
-        elif f.name == "mass-step":
+            sl = sc.slices()
+            c0[sl["M"]] = rng.normal(0.0, f.value, c0[sl["M"]].size)
+            c0[sl["N"]] = rng.normal(0.0, f.value, c0[sl["N"]].size)
+    return W, c0
+
+
+def _segments(truth, case: str, scn, t: np.ndarray, fs: Sequence[Fault],
+              parameters: Mapping[str, float] | None) -> list[tuple[int, int, np.ndarray]]:
+    """``(k0, k1, p)``: the sample ranges with constant plant parameters ``p`` (two when a
+    ``mass-step`` happens inside the horizon, at ``fault_event_time`` after the start)."""
+    N = len(t)
+    p0 = parameter_vector(truth, parameters)
+    p1, k_step = p0, N
+    for f in fs:
+        if f.name == "mass-step":
             i = [str(s) for s in truth.parameters.symbols].index(_MASS[case])
             p1 = p0.copy()
             p1[i] *= 1.0 + f.value / 100.0
+            t_event = scn.t0 + _c("fault_event_time")
             k_step = int(np.count_nonzero(t < t_event - 1e-12))
-    x0 = np.asarray(scn.x0, dtype=float)
-    c0 = fault_state(sc, truth, x0, c0)
+    return [(0, k_step, p0), (k_step, N, p1)] if 0 < k_step < N else [(0, N, p0)]
+
+
+def _run_segments(sim, scn, t: np.ndarray, W: np.ndarray, x0: np.ndarray, c0: np.ndarray,
+                  segments: Sequence[tuple[int, int, np.ndarray]]) -> SimResult:
+    """Simulate the segments one after the other, each from the final plant and controller
+    state of the one before (stopping at a divergence), as one run."""
+    dist = np.asarray(scn.disturbance(t), dtype=float)[:, None]
     run = functools.partial(sim.run, bounds=dict(scn.bounds), on_divergence="record")
-    segs = [(0, k_step, p0), (k_step, N, p1)] if 0 < k_step < N else [(0, N, p0)]
     parts, x, c = [], x0, c0
-    for k0, k1, pk in segs:
-        r = run(x, c0=c, t0=float(t[k0]), n_samples=k1 - k0, y_c=W[k0:k1], d=Dist[k0:k1], p=pk)
+    for k0, k1, pk in segments:
+        r = run(x, c0=c, t0=float(t[k0]), n_samples=k1 - k0, y_c=W[k0:k1], d=dist[k0:k1], p=pk)
         parts.append(r)
         if r.diverged:
             break
         x, c = np.asarray(r.metadata["x_final"]), np.asarray(r.metadata["c_final"])
     last = parts[-1]
-    signals = (dict(last.signals) if len(parts) == 1 else
-               {k: np.concatenate([np.asarray(r[k]) for r in parts]) for k in last.signals})
-    meta = dict(last.metadata, case=case, scenario=scenario, mode=mode, variant=variant,
+    if len(parts) == 1:
+        return last
+    signals = {k: np.concatenate([np.asarray(r[k]) for r in parts]) for k in last.signals}
+    return SimResult(np.concatenate([r.t for r in parts]), signals, dict(last.metadata))
+
+
+def simulate_faults(case: str, scenario, faults: Sequence[Fault | str] = (), *,
+                    t_final: float | None = None, seed: int | None = None,
+                    mode: str = "adaptive", variant: str | None = None,
+                    parameters: Mapping[str, float] | None = None,
+                    design=None) -> SimResult:
+    """Simulate one run of a scenario on the truth model with ``faults`` injected.
+
+    The loop is the sampled controller behind the sensor and actuator wrapper
+    (:func:`adaug.sim.sensors.fault_loop`, compiled once per case, variant and mode); every
+    fault's data enters as columns of its command input (module docstring). A ``mass-step``
+    splits the run at the event into two segments with the nominal and the stepped plant
+    parameters. A run that leaves the scenario's bounds is recorded as divergent.
+
+    Parameters
+    ----------
+    case : str
+        The built-in case (:data:`adaug.paper.CASE_NAMES`).
+    scenario : str or Scenario
+        A scenario name (:func:`adaug.paper.get_scenario`) or the scenario itself.
+    faults : sequence of Fault or str, default ()
+        Faults or their ``"NAME[=VALUE]"`` texts, each name at most once; none: the
+        fault-free loop (through the same wrapper).
+    t_final : float, optional
+        Last sample time, s (absolute; default the scenario's).
+    seed : int, optional
+        Seed of the pseudo-random sequences (default ``CHOICES["simulation"]["fault_seed"]``).
+    mode : {"adaptive", "nn-frozen", "linear", "open"}, default "adaptive"
+        Controller mode of the run.
+    variant : str, optional
+        Design variant of the run (:func:`adaug.paper.design_for_case`); default the default
+        design.
+    parameters : mapping of str to float, optional
+        Truth-model parameter values (by name, as in ``adaug derive CASE``) that replace the
+        nominal ones; the design stays nominal (a Monte-Carlo run).
+    design : AugmentedDesign, optional
+        Another design for the case's plant (default ``design_for_case(case, variant)``):
+        the paper's experiment run with a redesigned controller.
+
+    Returns
+    -------
+    SimResult
+        The signals of :func:`adaug.sim.simulate_design` plus ``u_cmd`` (the controller's
+        input before the actuator faults) and ``y_meas`` (what the controller read); ``u`` is
+        the applied input and ``y`` the true outputs; ``metadata["faults"]`` (their labels),
+        ``metadata["seed"]`` and ``metadata["initial_weight_norm"]`` (``||M|| + ||N||_F`` at
+        the start).
+
+    Raises
+    ------
+    UnknownNameError
+        An unknown case, scenario, mode or fault.
+    ParameterError
+        A fault value out of its range, a fault given twice, a seed that is not an integer
+        >= 0, or a ``t_final`` that is not finite and after the scenario's start.
+    """
+    scn = get_scenario(case, scenario) if isinstance(scenario, str) else scenario
+    check_mode(mode)
+    fs = _faults(faults, case)
+    seed = _check_seed(seed)
+    t_end = _horizon(scn, t_final)
+    if design is None:
+        sc, sim = case_fault_simulator(case, variant, mode)
+    else:
+        sc, sim = fault_loop(design, get_case(case).truth, mode, substeps=case_substeps(case))
+    truth = get_case(case).truth
+    t = scn.t0 + sc.T * np.arange(sample_count(None, t_end, scn.t0, sc.T))
+    W, c0 = _inject(sc, case, scn, t, fs, seed)
+    x0 = np.asarray(scn.x0, dtype=float)
+    c0 = fault_state(sc, truth, x0, c0)
+    res = _run_segments(sim, scn, t, W, x0, c0, _segments(truth, case, scn, t, fs, parameters))
+    sl = sc.slices()
+    meta = dict(res.metadata, case=case, scenario=scenario, mode=mode, variant=variant,
                 seed=seed, faults=[f.label for f in fs],
-                initial_weight_norm=float(np.linalg.norm(c0[sc.slices()["M"]])
-                                          + np.linalg.norm(c0[sc.slices()["N"]])))
-    t_all = last.t if len(parts) == 1 else np.concatenate([r.t for r in parts])
-    return SimResult(t_all, signals, meta)
+                initial_weight_norm=float(np.linalg.norm(c0[sl["M"]])
+                                          + np.linalg.norm(c0[sl["N"]])))
+    return SimResult(res.t, dict(res.signals), meta)
 
 
 # ------------------------------------------------------------------------ the table
@@ -372,10 +477,35 @@ def fault_table(case: str, scenario: str, faults: Sequence[Fault | str] | None =
                 t_final: float | None = None, seed: int | None = None) -> list[FaultRow]:
     """Each fault (default: every kind at its default value) against the fault-free loop.
 
+    Every run is :func:`simulate_faults` of the adaptive loop with one fault; the criteria
+    (no divergence, bounded peak error and weights) are those of the module docstring.
+
+    Parameters
+    ----------
+    case : str
+        The built-in case (:data:`adaug.paper.CASE_NAMES`).
+    scenario : str
+        One of its scenarios (:func:`adaug.paper.scenario_names`).
+    faults : sequence of Fault or str, optional
+        The faults, one run each (``"NAME[=VALUE]"`` texts allowed); default every kind of
+        :data:`FAULT_NAMES` at its default value for the case.
+    t_final : float, optional
+        Last sample time, s (absolute); default :func:`default_horizon` (short horizons,
+        ``fault_*_horizon``).
+    seed : int, optional
+        Seed of the pseudo-random sequences (default ``CHOICES["simulation"]["fault_seed"]``).
+
     Returns
     -------
     list of FaultRow
-        The first row is the fault-free run.
+        The first row is the fault-free run, then one row per fault.
+
+    Raises
+    ------
+    UnknownNameError
+        An unknown case, scenario or fault.
+    ParameterError
+        A fault value out of its range, a fault given twice, a bad seed or horizon.
     """
     fs = (tuple(Fault(n, default_value(n, case)) for n in FAULT_NAMES) if faults is None
           else _faults(faults, case))

@@ -30,7 +30,20 @@ def _draw(ax, res, key: str, i: int, scale: float, label: str) -> None:
 
 
 def plot_scenario(sr, path: str | Path) -> Path:
-    """Draw a :class:`~adaug.paper.scenarios.ScenarioResult` and save it as PNG at ``path``."""
+    """Draw a :class:`~adaug.paper.ScenarioResult` and save it as PNG at ``path``.
+
+    Parameters
+    ----------
+    sr : ScenarioResult
+        The runs of a scenario (:func:`~adaug.paper.run_scenario`).
+    path : str or Path
+        The PNG file to write (its directory is created when missing).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     scenario_figure(sr).savefig(path, dpi=110)
@@ -38,10 +51,22 @@ def plot_scenario(sr, path: str | Path) -> Path:
 
 
 def scenario_figure(sr):
-    """The figure of :func:`plot_scenario` as a ``matplotlib.figure.Figure``.
+    """The figure of :func:`plot_scenario`, styled like the paper's (module docstring).
 
     Built without pyplot, so it neither changes the session's backend nor joins pyplot's
     figure list (a notebook shows it with ``display(fig)``).
+
+    Parameters
+    ----------
+    sr : ScenarioResult
+        The runs of a scenario (:func:`~adaug.paper.run_scenario`).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One axis per measured output (the cart: ``x`` in m and ``theta`` in deg; a disk: its
+        angle in deg) against time in s, every run with the command ``y_c`` and the
+        reference-model output ``y_l`` where they apply, and a line at the NN's switch-off.
     """
     from matplotlib.figure import Figure  # matplotlib is imported only to draw
 

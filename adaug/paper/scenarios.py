@@ -14,11 +14,13 @@ import dataclasses
 import functools
 import json
 import math
+import operator
 import sys
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -43,11 +45,11 @@ from adaug.sim.design_loop import design_simulator
 from adaug.sim.result import SimResult
 from adaug.synthesis.adaptive_loop import adaptation_edge, adaptive_loop_system
 
-__all__ = ["SCENARIO_NAMES", "ExperimentClaim", "Run", "Scenario", "ScenarioResult",
-           "all_scenarios", "check_claims", "disturbance_35", "get_scenario",
-           "linear_truth_abscissa", "run_metrics", "run_scenario", "run_summary_metric",
-           "scenario_names", "scenario_text", "simulate_run", "simulation_report",
-           "square_wave"]
+__all__ = ["CLAIMS", "SCENARIO_NAMES", "ClaimSpec", "ExperimentClaim", "Measured", "Run",
+           "Scenario", "ScenarioResult", "all_scenarios", "check_claims", "disturbance_35",
+           "get_scenario", "linear_truth_abscissa", "run_metrics", "run_scenario",
+           "run_summary_metric", "scenario_names", "scenario_text", "simulate_run",
+           "simulation_report", "square_wave"]
 
 _SIM = CHOICES["simulation"]
 _EXP = STATED["experiments"]
@@ -63,21 +65,26 @@ def _e(name: str) -> float:
 
 @dataclass(frozen=True)
 class ExperimentClaim:
-    """One claim of the paper's experiments checked against a simulation (the audit of the
-    paper's printed numbers has :class:`adaug.paper.audit.AuditClaim`).
+    """One claim of the paper's experiments checked against a simulation.
 
-    Attributes
+    Made by :func:`~adaug.paper.scenarios.check_claims` from the table
+    :data:`~adaug.paper.scenarios.CLAIMS` (the audit of the paper's
+    printed numbers has :class:`adaug.paper.audit.AuditClaim` instead).
+
+    Parameters
     ----------
     claim : str
-        What the paper says, as a checkable statement.
+        What the paper says, as a checkable statement, prefixed by where it says it
+        (``"Fig. 4: ..."``).
     measured : float
         The measured number (units in ``claim``); ``nan`` when it cannot be measured.
     required : str
         The condition on ``measured`` that reproduces the claim (e.g. ``">= 5"``).
     passed : bool
-    reason : str
+        Whether the condition holds (never with a non-finite ``measured``).
+    reason : str, default ""
         Why the claim does not reproduce (empty when it does).
-    kind : ``"paper"`` or ``"ablation"``
+    kind : {"paper", "ablation"}, default "paper"
         A claim the paper makes, or the ablation that shows what the NN itself adds (the same
         run with the NN frozen at its initial weights).
     """
@@ -90,10 +97,16 @@ class ExperimentClaim:
     kind: str = "paper"
 
     def to_json(self) -> dict:
+        """The claim as a JSON-serialisable dict (``adaug run --json``).
+
+        Returns
+        -------
+        dict
+            The six fields by name; a non-finite ``measured`` becomes None.
+        """
         return {"claim": self.claim, "measured": to_jsonable(self.measured),
                 "required": self.required, "passed": bool(self.passed), "reason": self.reason,
                 "kind": self.kind}
-
 
 
 def linear_truth_abscissa(case: str, design) -> float:
@@ -150,7 +163,22 @@ def simulate_run(scn: Scenario, run: Run, *, t_final: float | None = None,
 
 @dataclass(frozen=True, eq=False)
 class ScenarioResult:
-    """The runs of a scenario, their metrics and the claims checked on them."""
+    """The runs of a scenario, their metrics and the claims checked on them.
+
+    Returned by :func:`run_scenario`.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario simulated (with the horizon simulated; named ``<name>+<fault>...`` when
+        faults were injected).
+    results : mapping of str to SimResult
+        The simulated runs by run key (:attr:`Run.key`).
+    metrics : mapping of str to dict
+        The metrics of each run (:func:`run_metrics`), by run key.
+    claims : tuple of ExperimentClaim, default ()
+        The claims checked on the runs (:func:`~adaug.paper.scenarios.check_claims`).
+    """
 
     scenario: Scenario
     results: Mapping[str, SimResult]
@@ -158,18 +186,52 @@ class ScenarioResult:
     claims: tuple[ExperimentClaim, ...] = field(default=())
 
     def to_json(self) -> dict:
+        """The result without the signals, JSON-serialisable (``adaug run --json``).
+
+        Returns
+        -------
+        dict
+            ``{"case", "scenario", "metrics", "claims"}``: the metrics by run key (non-finite
+            values as None) and the claims' :meth:`ExperimentClaim.to_json`.
+        """
         return {"case": self.scenario.case, "scenario": self.scenario.name,
                 "metrics": to_jsonable({k: dict(v) for k, v in self.metrics.items()}),
                 "claims": [c.to_json() for c in self.claims]}
 
     def plot(self):
-        """The figure of the runs (a ``matplotlib.figure.Figure``, styled like the paper's)."""
+        """The figure of the runs, styled like the paper's (:func:`scenario_figure`).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            One axis per measured output (the cart: ``x`` and ``theta``), angles in degrees.
+        """
         from adaug.paper.plots import scenario_figure  # matplotlib is imported only to draw
 
         return scenario_figure(self)
 
     def save(self, out: str | Path, *, figure: bool = True) -> dict[str, Path]:
-        """Write ``<scenario>-<run>.npz`` per run, ``<scenario>-metrics.json`` and the figure."""
+        """Write the runs, their metrics and the figure into the directory ``out``.
+
+        Parameters
+        ----------
+        out : str or Path
+            The output directory (created when missing).
+        figure : bool, default True
+            Also draw the figure (:func:`plot_scenario`) as ``<case>-<stem>.png``.
+
+        Returns
+        -------
+        dict of str to Path
+            The files written: ``<scenario>-<run>.npz`` per run key,
+            ``"metrics"``: ``<stem>-metrics.json`` (:meth:`to_json`) and, with ``figure``,
+            ``"figure"``; ``<stem>`` is ``<scenario>-<run>-<run>...``.
+
+        Raises
+        ------
+        AdaugError
+            When ``out`` cannot be written.
+        """
         out = Path(out)
         try:
             files = {k: r.save(out, f"{self.scenario.name}-{k}")
@@ -198,7 +260,30 @@ def _window(scn: Scenario, t: np.ndarray):
 
 
 def run_metrics(scn: Scenario, res: SimResult) -> dict:
-    """The metrics of one run (windows of the full horizon; a shorter run has fewer samples)."""
+    """The metrics of one run of a scenario, over the windows "after the transient".
+
+    The windows are those of the scenario's full horizon (a shorter or divergent run has
+    fewer samples in them): the last half of every level of a square wave
+    (``CHOICES["simulation"]["level_settled_fraction"]``) from ``scn.settle``, else from
+    ``scn.settle`` to the NN's switch-off ``scn.gate_off`` (or to the end).
+
+    Parameters
+    ----------
+    scn : Scenario
+        The scenario of the run (its windows).
+    res : SimResult
+        The run (:func:`simulate_run`).
+
+    Returns
+    -------
+    dict
+        :func:`adaug.sim.metrics.common_metrics` (``rms_y``, ``rms_u``, ``divergence_time``
+        s, ...) and :func:`~adaug.sim.metrics.tracking_metrics` (``rms_error``,
+        ``steady_state_error`` in the output's unit, rad or m, ...); for the cart
+        :func:`~adaug.sim.metrics.cart_metrics` (``peak_x`` m, ``peak_theta`` rad, ...); for
+        a square wave ``dominant_error_frequency`` (rad/s); ``window_complete`` (the run
+        reached the window's end) and ``diverged``.
+    """
     t = scn.t0 + _SIM["T"].value * np.arange(int(round((scn.t_final - scn.t0) / _c("T"))) + 1)
     window, ends = _window(scn, t)
     m = mt.common_metrics(res, window)
@@ -212,16 +297,64 @@ def run_metrics(scn: Scenario, res: SimResult) -> dict:
     return m
 
 
-def run_scenario(scn: Scenario, modes: str | None = None, *, faults: Sequence[Fault | str] = (),
+def run_scenario(scn: Scenario, mode: str | None = None, *, faults: Sequence[Fault | str] = (),
                  seed: int | None = None, t_final: float | None = None) -> ScenarioResult:
-    """Simulate the runs of ``scn`` (those of ``modes`` only, when given) and check its claims.
+    """Simulate the runs of a scenario on the case's truth model and check the paper's claims.
 
-    ``faults`` (:mod:`adaug.paper.faults`) are injected into every run, on top of the
-    encoders; the result's scenario is then named ``<name>+<fault>...`` so that its files do
-    not overwrite the fault-free ones. ``t_final`` shortens the horizon (tests); claims are
-    checked on what was simulated.
+    Every run is the sampled-data loop of :func:`simulate_run`: the truth model of
+    :func:`~adaug.paper.get_case` (friction, flexible modes, mechanism), the controller at
+    ``T``, the outputs read through the encoders of ``CHOICES["simulation"]``. A run that
+    leaves the scenario's bounds is recorded as divergent, not raised. The claims are those
+    of :data:`CLAIMS` that the simulated runs allow to check (:func:`check_claims`).
+
+    Parameters
+    ----------
+    scn : Scenario
+        The experiment (:func:`~adaug.paper.get_scenario`).
+    mode : str, optional
+        Simulate only the runs of this controller mode (``"adaptive"``, ``"nn-frozen"``,
+        ``"linear"``, ``"open"``); default every run of the scenario.
+    faults : sequence of Fault or str, default ()
+        Faults of :mod:`adaug.paper.faults` (or their ``"NAME[=VALUE]"`` texts) injected into
+        every run, on top of the encoders; the result's scenario is then named
+        ``<name>+<fault>...`` so that its files do not overwrite the fault-free ones.
+    seed : int, optional
+        Seed of the faults' pseudo-random sequences (default
+        ``CHOICES["simulation"]["fault_seed"]``).
+    t_final : float, optional
+        A shorter horizon, s (absolute time); default the scenario's. The claims are checked
+        on what was simulated.
+
+    Returns
+    -------
+    ScenarioResult
+        The runs, their metrics (:func:`run_metrics`) and the claims checked.
+
+    Raises
+    ------
+    UnknownNameError
+        A mode the scenario does not compare, or an unknown fault.
+    ParameterError
+        A fault value out of its range, a fault given twice, or a bad ``seed`` or
+        ``t_final``.
+
+    Examples
+    --------
+    The first level of the bottom disk's square wave (Fig. 4), 10 s of the 40 s horizon:
+
+    >>> from adaug.paper import get_scenario, run_scenario
+    >>> sr = run_scenario(get_scenario("torsional-bottom", "tracking"), t_final=10.0)
+    >>> list(sr.results)  # the runs compared
+    ['adaptive', 'nn-frozen', 'linear']
+    >>> len(sr.results["linear"].t)  # 10 s at T = 1 ms, both ends included
+    10001
+    >>> for c in sr.claims:  # what the paper says of Fig. 4, and the NN ablation
+    ...     print(c.required, c.passed, "-", c.claim)
+    >= 5 True - Fig. 4: RMS(y - y_l) after the transient (last half of each level), ...
+    <= 0.1 True - Fig. 4: steady-state error (worst level end) removed: adaptive / ...
+    <= 0.67 True - ablation (Fig. 4): settled RMS(y - y_l), adaptive / NN frozen (u_dc kept)
     """
-    runs = scn.runs_for(modes)
+    runs = scn.runs_for(mode)
     fs = check_faults(faults, scn.case)
     if t_final is not None:
         scn = dataclasses.replace(scn, t_final=float(t_final))
@@ -236,10 +369,179 @@ def run_scenario(scn: Scenario, modes: str | None = None, *, faults: Sequence[Fa
 
 
 # ------------------------------------------------------------------------ claims
-def _claim(text: str, measured: float, required: str, ok: bool, why_not: str,
-           kind: str = "paper") -> ExperimentClaim:
-    passed = bool(ok) and math.isfinite(measured)
-    return ExperimentClaim(text, float(measured), required, passed, "" if passed else why_not, kind)
+#: the largest settled RMS error of the adaptive run, as a fraction of the NN-frozen run's,
+#: for "the NN itself helps" (the issue's "clear margin")
+NN_FROZEN_RATIO = 0.67
+
+_OPS: dict[str, Callable[[float, float], bool]] = {"<=": operator.le, "<": operator.lt,
+                                                   ">=": operator.ge}
+
+
+class Measured(NamedTuple):
+    """What a claim's texts are written from: the scenario, the runs' metrics, the value.
+
+    Parameters
+    ----------
+    scn : Scenario
+        The scenario the claim is checked on.
+    m : mapping of str to dict
+        The metrics of its runs by run key (:func:`run_metrics`).
+    value : float
+        The measured value, in the units the claim shows (``nan``: not measured).
+    bound : float
+        The threshold, in the same units (``nan`` for a claim without one).
+    """
+
+    scn: Scenario
+    m: Mapping[str, dict]
+    value: float
+    bound: float
+
+
+@dataclass(frozen=True)
+class ClaimSpec:
+    """One claim of the paper's experiments, written once: :func:`check_claims` reads them.
+
+    The measured value, the comparison and its printed threshold all come from ``measure``,
+    ``op`` and ``bound``, so a threshold is written in one place only. A claim is checked on
+    a scenario when the case and scenario match and the metrics of every run of ``runs`` are
+    there; it passes when ``requires`` holds, the comparison holds and the measured value is
+    finite.
+
+    Parameters
+    ----------
+    figure : str or None
+        Where the paper makes the claim (``"Fig. 4"``, ``"text before eq. (47)"``), the
+        prefix of its text; None: the scenario's own figures, as ``"<kind> (<figures>)"``
+        (the ablation of every torsional experiment).
+    cases : tuple of str
+        The cases it applies to.
+    scenario : str or None
+        The scenario it applies to; None: every scenario of ``cases``.
+    runs : tuple of str
+        Run keys whose metrics it needs; it is not checked unless all are there.
+    text : str or callable
+        The statement after the figure, or ``text(c)`` of a :class:`Measured` ``c`` (for a
+        text that names a measured number or a time of the scenario).
+    measure : callable
+        ``measure(m)``: the measured value from the metrics ``m`` of the runs, in the units of
+        the metrics (s, rad, m, or a ratio).
+    op : {"<=", "<", ">="} or None
+        How the value is compared with ``bound``; None: no comparison (``requires`` decides).
+    bound : float, callable or None, default None
+        The threshold in the units of the metrics, or ``bound(scn)`` of the scenario.
+    unit : callable or None, default None
+        Conversion of the value and the threshold to the units shown (``math.degrees``);
+        None: shown as measured. The comparison is made before the conversion.
+    requires : callable or None, default None
+        ``requires(m)``: a further condition that must hold (the window was reached, the run
+        diverged); None: none.
+    note : str, default ""
+        Appended to the printed threshold; with ``op=None`` the whole printed condition.
+    why : tuple of callable, default ()
+        ``f(c)`` of a :class:`Measured`: the explanations when the claim fails, tried in
+        order, the first non-empty one is the reason; evaluated only when it fails.
+    kind : {"paper", "ablation"}, default "paper"
+        As :attr:`ExperimentClaim.kind`.
+    """
+
+    figure: str | None
+    cases: tuple[str, ...]
+    scenario: str | None
+    runs: tuple[str, ...]
+    text: str | Callable[[Measured], str]
+    measure: Callable[[Mapping[str, dict]], float]
+    op: str | None
+    bound: float | Callable[[Scenario], float] | None = None
+    unit: Callable[[float], float] | None = None
+    requires: Callable[[Mapping[str, dict]], bool] | None = None
+    note: str = ""
+    why: tuple[Callable[[Measured], str], ...] = ()
+    kind: str = "paper"
+
+    def applies(self, scn: Scenario, mets: Mapping[str, dict]) -> bool:
+        """Whether the claim is checked on ``scn`` with the runs of ``mets``.
+
+        Parameters
+        ----------
+        scn : Scenario
+            The scenario.
+        mets : mapping of str to dict
+            The metrics of the simulated runs by run key.
+
+        Returns
+        -------
+        bool
+            The case and scenario match and every run of :attr:`runs` has metrics.
+        """
+        return (scn.case in self.cases and self.scenario in (None, scn.name)
+                and all(mets.get(k) for k in self.runs))
+
+    def threshold(self, scn: Scenario) -> float:
+        """The threshold on ``scn`` in the units of the metrics (``nan`` without one).
+
+        Parameters
+        ----------
+        scn : Scenario
+            The scenario (a threshold may be one of its times).
+
+        Returns
+        -------
+        float
+            :attr:`bound`, evaluated on ``scn`` when it is a callable.
+        """
+        if self.bound is None:
+            return math.nan
+        return self.bound(scn) if callable(self.bound) else self.bound
+
+    def required(self, scn: Scenario) -> str:
+        """The condition as :attr:`ExperimentClaim.required` prints it (``">= 5"``).
+
+        Parameters
+        ----------
+        scn : Scenario
+            The scenario.
+
+        Returns
+        -------
+        str
+            ``"<op> <threshold><note>"`` with the threshold in the units shown, or
+            :attr:`note` alone for a claim without a comparison.
+        """
+        if self.op is None:
+            return self.note
+        return f"{self.op} {self._shown(self.threshold(scn)):g}{self.note}"
+
+    def check(self, scn: Scenario, mets: Mapping[str, dict]) -> ExperimentClaim:
+        """The claim checked on the metrics of the runs of ``scn``.
+
+        Parameters
+        ----------
+        scn : Scenario
+            The scenario.
+        mets : mapping of str to dict
+            The metrics of its runs by run key; those of :attr:`runs` must be there
+            (:meth:`applies`).
+
+        Returns
+        -------
+        ExperimentClaim
+            The claim's text, measured value, printed condition, verdict and, when it fails,
+            the first non-empty explanation of :attr:`why`.
+        """
+        raw, bound = self.measure(mets), self.threshold(scn)
+        ok = ((self.requires is None or self.requires(mets))
+              and (self.op is None or _OPS[self.op](raw, bound)))
+        c = Measured(scn, mets, float(self._shown(raw)), self._shown(bound))
+        passed = bool(ok) and math.isfinite(c.value)
+        reason = "" if passed else next((r for r in (f(c) for f in self.why) if r), "")
+        prefix = self.figure if self.figure is not None else f"{self.kind} ({scn.figure})"
+        text = self.text if isinstance(self.text, str) else self.text(c)
+        return ExperimentClaim(f"{prefix}: {text}", c.value, self.required(scn), passed,
+                               reason, self.kind)
+
+    def _shown(self, x: float) -> float:
+        return x if self.unit is None else self.unit(x)
 
 
 def _ratio(a: float, b: float) -> float:
@@ -255,20 +557,35 @@ def _design(case: str, variant: str | None = None):
     return design_for_case(case, variant)
 
 
-#: the largest settled RMS error of the adaptive run, as a fraction of the NN-frozen run's,
-#: for "the NN itself helps" (the issue's "clear margin")
-NN_FROZEN_RATIO = 0.67
+def _metric(run: str, name: str) -> Callable[[Mapping[str, dict]], float]:
+    """The metric ``name`` of run ``run``."""
+    return lambda m: m[run][name]
 
 
-def _ablation(scn: Scenario, a: dict | None, frz: dict | None) -> list[ExperimentClaim]:
-    """Adaptive against the same design with the NN frozen at its initial weights."""
-    if not (a and frz):
-        return []
-    r = _ratio(a["rms_error"], frz["rms_error"])
-    return [_claim(f"ablation ({scn.figure}): settled RMS(y - y_l), adaptive / NN frozen "
-                   "(u_dc kept)", r, f"<= {NN_FROZEN_RATIO:g}", r <= NN_FROZEN_RATIO,
-                   _div(a) or _div(frz) or f"the NN changes it to {r:.2f}x of the frozen run",
-                   kind="ablation")]
+def _ratio_of(name: str, num: str, den: str) -> Callable[[Mapping[str, dict]], float]:
+    """The metric ``name`` of run ``num`` over that of run ``den`` (nan when undefined)."""
+    return lambda m: _ratio(m[num][name], m[den][name])
+
+
+def _diverged(run: str) -> Callable[[Measured], str]:
+    """The explanation "run ``run`` diverged at t = ..." (empty when it did not)."""
+    return lambda c: _div(c.m[run])
+
+
+def _reduces(c: Measured) -> str:
+    return f"the adaptive element reduces it {c.value:.2f}x, not {c.bound:g}x"
+
+
+def _adaptive_keeps(c: Measured) -> str:
+    return f"adaptive keeps {math.degrees(c.m['adaptive']['steady_state_error']):.3f} deg"
+
+
+def _cut_short(c: Measured) -> str:
+    """Why a window up to the NN's switch-off was not reached (empty when it was)."""
+    a = c.m["adaptive"]
+    return ("" if a["window_complete"] else
+            f"the augmented loop diverged at t = {a['divergence_time']:.3f} s, before the NN "
+            f"is switched off at {c.scn.gate_off:g} s")
 
 
 def _disturbance_mechanism(case: str, measured: float, target: float) -> str:
@@ -300,101 +617,146 @@ def _disturbance_mechanism(case: str, measured: float, target: float) -> str:
             + tail)
 
 
+def _fig5_mechanism(c: Measured) -> str:
+    """Fig. 5 not reproduced: what the linearised adaptive loop predicts for it."""
+    if not math.isfinite(c.value):
+        return "not measured"
+    return _disturbance_mechanism(c.scn.case, c.value, c.bound)
+
+
+def _high_bandwidth_destabilised(c: Measured) -> str:
+    """The high-bandwidth LQG falls: its loop on the frictionless linearised truth."""
+    variant = next((r.variant for r in c.scn.runs if r.key == "linear-high-bandwidth"), None)
+    abscissa = linear_truth_abscissa(c.scn.case, _design(c.scn.case, variant))
+    where = ("the high-bandwidth controller on the frictionless linearised truth has an "
+             f"eigenvalue with real part {abscissa:+.3g} 1/s")
+    if abscissa >= 0:
+        return (_div(c.m["linear-high-bandwidth"]) + f"; {where} (stable on model (45)): the "
+                "unmodelled rod inertia and damping destabilise it")
+    # stable when linearised: what makes it fall is nonlinear, and not analysed here
+    return (_div(c.m["linear-high-bandwidth"]) + f"; {where}, stable: the divergence comes "
+            "from what the linearisation leaves out (friction, the mechanism's nonlinearity)")
+
+
+#: the step of the torsional square wave, rad (Figs. 4, 7: 20 deg)
+_TORSIONAL_STEP = math.radians(_e("torsional_square_amplitude") - _c("torsional_square_low"))
+#: the bounds of Figs. 10-11 (m, rad)
+_CART_X, _CART_THETA = _e("cart_x_bound"), math.radians(_e("cart_theta_bound"))
+_TORSIONAL = ("torsional-bottom", "torsional-middle")
+_CART = ("cart-pendulum",)
+_HB = "linear-high-bandwidth"
+
+#: every claim of the paper's experiments, in the order :func:`check_claims` reports them
+CLAIMS: tuple[ClaimSpec, ...] = (
+    ClaimSpec(
+        "Fig. 4", ("torsional-bottom",), "tracking", ("adaptive", "linear"),
+        "RMS(y - y_l) after the transient (last half of each level), linear-only / adaptive",
+        _ratio_of("rms_error", "linear", "adaptive"), ">=", 5,
+        why=(_diverged("adaptive"), lambda c: _reduces(c) + "; the remaining error rings at "
+             f"{c.m['adaptive']['dominant_error_frequency']:.3g} rad/s")),
+    ClaimSpec(
+        "Fig. 4", ("torsional-bottom",), "tracking", ("adaptive", "linear"),
+        lambda c: "steady-state error (worst level end) removed: adaptive / linear-only "
+                  f"(linear-only {math.degrees(c.m['linear']['steady_state_error']):.3f} deg)",
+        _ratio_of("steady_state_error", "adaptive", "linear"), "<=", 0.1,
+        why=(_diverged("adaptive"), _adaptive_keeps)),
+    ClaimSpec(
+        "Fig. 7", ("torsional-middle",), "tracking", ("adaptive", "linear"),
+        "linear-only stuck by stiction: its steady-state error / step "
+        f"({math.degrees(_TORSIONAL_STEP):g} deg)",
+        lambda m: _ratio(m["linear"]["steady_state_error"], _TORSIONAL_STEP), ">=", 0.05,
+        why=(_diverged("linear"), lambda c: "linear-only settles within "
+             f"{math.degrees(c.m['linear']['steady_state_error']):.3f} deg")),
+    ClaimSpec(
+        "Fig. 7", ("torsional-middle",), "tracking", ("adaptive", "linear"),
+        "adaptive removes the steady-state error: adaptive / linear-only",
+        _ratio_of("steady_state_error", "adaptive", "linear"), "<=", 0.1,
+        why=(_diverged("adaptive"), _adaptive_keeps)),
+    ClaimSpec(
+        "Fig. 5", ("torsional-bottom",), "disturbance", ("adaptive", "linear", "open"),
+        "RMS(y) under V_d of (35), adaptive / linear-only",
+        _ratio_of("rms_y", "adaptive", "linear"), "<=", 0.25,
+        why=(_diverged("adaptive"), _fig5_mechanism)),
+    ClaimSpec(
+        "Fig. 5", ("torsional-bottom",), "disturbance", ("adaptive", "linear", "open"),
+        "RMS(y), linear-only / open loop", _ratio_of("rms_y", "linear", "open"), "<", 1,
+        why=(_diverged("linear"), lambda c: "the linear controller does not reduce it")),
+    ClaimSpec(
+        "Fig. 8", ("torsional-middle",), "disturbance", ("adaptive", "linear"),
+        "RMS(y) under V_d of (35), linear-only / adaptive",
+        _ratio_of("rms_y", "linear", "adaptive"), ">=", 2,
+        why=(_diverged("adaptive"), _reduces)),
+    ClaimSpec(
+        None, _TORSIONAL, None, ("adaptive", "nn-frozen"),
+        "settled RMS(y - y_l), adaptive / NN frozen (u_dc kept)",
+        _ratio_of("rms_error", "adaptive", "nn-frozen"), "<=", NN_FROZEN_RATIO,
+        why=(_diverged("adaptive"), _diverged("nn-frozen"),
+             lambda c: f"the NN changes it to {c.value:.2f}x of the frozen run"),
+        kind="ablation"),
+    ClaimSpec(
+        "Fig. 10", _CART, "regulation", ("adaptive",),
+        lambda c: f"augmented, peak |x| [m] from t = {c.scn.settle:g} s to NN off",
+        _metric("adaptive", "peak_x"), "<=", _CART_X,
+        requires=lambda m: m["adaptive"]["window_complete"],
+        why=(_cut_short, lambda c: f"peak |x| = {c.value:.3f} m")),
+    ClaimSpec(
+        "Fig. 11", _CART, "regulation", ("adaptive",),
+        lambda c: f"augmented, peak |theta| [deg] from t = {c.scn.settle:g} s to NN off",
+        _metric("adaptive", "peak_theta"), "<=", _CART_THETA, unit=math.degrees,
+        requires=lambda m: m["adaptive"]["window_complete"],
+        why=(_cut_short, lambda c: f"peak |theta| = {c.value:.2f} deg")),
+    ClaimSpec(
+        "Figs. 10-11", _CART, "regulation", ("adaptive",),
+        lambda c: "switching the NN off makes the loop unstable: divergence time [s] (NN off "
+                  f"at {c.scn.gate_off:g} s)",
+        _metric("adaptive", "divergence_time"), ">=", lambda scn: scn.gate_off,
+        requires=lambda m: m["adaptive"]["diverged"], note=" (diverges after NN off)",
+        why=(lambda c: "the loop diverged before the NN was switched off"
+             if c.m["adaptive"]["diverged"]
+             else "the loop stays within its bounds after the NN is off",)),
+    ClaimSpec(
+        "text before eq. (47)", _CART, "regulation", ("linear",),
+        "the low-bandwidth LQG alone does not stabilise the truth model: divergence time [s]",
+        _metric("linear", "divergence_time"), None,
+        requires=lambda m: m["linear"]["diverged"], note="diverges within the horizon",
+        why=(lambda c: "the low-bandwidth loop stays within its bounds",)),
+    ClaimSpec(
+        "text before eq. (47)", _CART, "regulation", (_HB,),
+        "the high-bandwidth LQG alone stabilises the truth model: peak |theta| [deg] after "
+        "the transient",
+        lambda m: m[_HB]["peak_theta"] if not m[_HB]["diverged"] else math.nan, None,
+        unit=math.degrees, requires=lambda m: not m[_HB]["diverged"],
+        note="no divergence over the horizon", why=(_high_bandwidth_destabilised,)),
+    ClaimSpec(
+        "Figs. 12-13", _CART, "square-wave", ("adaptive",),
+        "y_l tracked with bounded error, pendulum stabilised: peak |theta| [deg] after the "
+        "transient",
+        _metric("adaptive", "peak_theta"), "<=", _CART_THETA, unit=math.degrees,
+        requires=lambda m: m["adaptive"]["window_complete"],
+        note=" (the bound of Fig. 11) and no divergence",
+        why=(_diverged("adaptive"), lambda c: f"peak |theta| = {c.value:.2f} deg")),
+)
+
+
 def check_claims(scn: Scenario, mets: Mapping[str, dict]) -> list[ExperimentClaim]:
-    """The paper's claims for ``scn`` that the simulated runs in ``mets`` allow to check, and
-    the NN ablation where the NN-frozen run is there."""
-    out: list[ExperimentClaim] = []
-    deg = math.degrees
-    a, lin, opn = mets.get("adaptive"), mets.get("linear"), mets.get("open")
-    frz = mets.get("nn-frozen")
-    key = (scn.case, scn.name)
-    if key == ("torsional-bottom", "tracking") and a and lin:
-        r = _ratio(lin["rms_error"], a["rms_error"])
-        out.append(_claim("Fig. 4: RMS(y - y_l) after the transient (last half of each level),"
-                          " linear-only / adaptive", r, ">= 5", r >= 5,
-                          _div(a) or f"the adaptive element reduces it {r:.2f}x, not 5x; "
-                          "the remaining error rings at "
-                          f"{a['dominant_error_frequency']:.3g} rad/s"))
-        r = _ratio(a["steady_state_error"], lin["steady_state_error"])
-        out.append(_claim("Fig. 4: steady-state error (worst level end) removed: adaptive / "
-                          f"linear-only (linear-only {deg(lin['steady_state_error']):.3f} deg)",
-                          r, "<= 0.1", r <= 0.1,
-                          _div(a) or f"adaptive keeps {deg(a['steady_state_error']):.3f} deg"))
-    if key == ("torsional-middle", "tracking") and a and lin:
-        step = math.radians(_e("torsional_square_amplitude") - _c("torsional_square_low"))
-        ss = lin["steady_state_error"]
-        out.append(_claim("Fig. 7: linear-only stuck by stiction: its steady-state error / "
-                          "step (20 deg)", _ratio(ss, step), ">= 0.05",
-                          _ratio(ss, step) >= 0.05,
-                          _div(lin) or f"linear-only settles within {deg(ss):.3f} deg"))
-        r = _ratio(a["steady_state_error"], ss)
-        out.append(_claim("Fig. 7: adaptive removes the steady-state error: adaptive / "
-                          "linear-only", r, "<= 0.1", r <= 0.1,
-                          _div(a) or f"adaptive keeps {deg(a['steady_state_error']):.3f} deg"))
-    if scn.name == "disturbance" and a and lin:
-        if scn.case == "torsional-bottom" and opn:
-            r = _ratio(a["rms_y"], lin["rms_y"])
-            out.append(_claim("Fig. 5: RMS(y) under V_d of (35), adaptive / linear-only", r,
-                              "<= 0.25", r <= 0.25,
-                              _div(a) or (_disturbance_mechanism(scn.case, r, 0.25)
-                                          if math.isfinite(r) else "not measured")))
-            r = _ratio(lin["rms_y"], opn["rms_y"])
-            out.append(_claim("Fig. 5: RMS(y), linear-only / open loop", r, "< 1", r < 1,
-                              _div(lin) or "the linear controller does not reduce it"))
-        if scn.case == "torsional-middle":
-            r = _ratio(lin["rms_y"], a["rms_y"])
-            out.append(_claim("Fig. 8: RMS(y) under V_d of (35), linear-only / adaptive", r,
-                              ">= 2", r >= 2,
-                              _div(a) or f"the adaptive element reduces it {r:.2f}x, not 2x"))
-    if scn.case.startswith("torsional"):
-        out += _ablation(scn, a, frz)
-    if key == ("cart-pendulum", "regulation"):
-        xb, thb = _e("cart_x_bound"), math.radians(_e("cart_theta_bound"))
-        if a:
-            ok = a["window_complete"]
-            why = (f"the augmented loop diverged at t = {a['divergence_time']:.3f} s, before the "
-                   f"NN is switched off at {scn.gate_off:g} s") if not ok else ""
-            out.append(_claim(f"Fig. 10: augmented, peak |x| [m] from t = {scn.settle:g} s to "
-                              "NN off", a["peak_x"], f"<= {xb:g}", ok and a["peak_x"] <= xb,
-                              why or f"peak |x| = {a['peak_x']:.3f} m"))
-            out.append(_claim(f"Fig. 11: augmented, peak |theta| [deg] from t = {scn.settle:g} s"
-                              " to NN off", deg(a["peak_theta"]), f"<= {deg(thb):g}",
-                              ok and a["peak_theta"] <= thb,
-                              why or f"peak |theta| = {deg(a['peak_theta']):.2f} deg"))
-            t_div = a["divergence_time"]
-            ok2 = a["diverged"] and t_div >= scn.gate_off
-            out.append(_claim("Figs. 10-11: switching the NN off makes the loop unstable: "
-                              "divergence time [s] (NN off at "
-                              f"{scn.gate_off:g} s)", t_div,
-                              f">= {scn.gate_off:g} (diverges after NN off)", ok2,
-                              "the loop diverged before the NN was switched off" if a["diverged"]
-                              else "the loop stays within its bounds after the NN is off"))
-        if lin:
-            out.append(_claim("text before eq. (47): the low-bandwidth LQG alone does not "
-                              "stabilise the truth model: divergence time [s]",
-                              lin["divergence_time"], "diverges within the horizon",
-                              lin["diverged"], "the low-bandwidth loop stays within its bounds"))
-        hb = mets.get("linear-high-bandwidth")
-        hb_v = next((r.variant for r in scn.runs if r.key == "linear-high-bandwidth"), None)
-        if hb:
-            out.append(_claim("text before eq. (47): the high-bandwidth LQG alone stabilises "
-                              "the truth model: peak |theta| [deg] after the transient",
-                              deg(hb["peak_theta"]) if not hb["diverged"] else math.nan,
-                              "no divergence over the horizon", not hb["diverged"],
-                              _div(hb) + "; the high-bandwidth controller on the frictionless "
-                              "linearised truth has an eigenvalue with real part "
-                              f"{linear_truth_abscissa(scn.case, _design(scn.case, hb_v)):+.3g}"
-                              " 1/s (stable on model (45)): the unmodelled rod inertia and "
-                              "damping destabilise it"))
-    if key == ("cart-pendulum", "square-wave") and a:
-        thb = math.radians(_e("cart_theta_bound"))
-        ok = a["window_complete"]
-        out.append(_claim("Figs. 12-13: y_l tracked with bounded error, pendulum stabilised: "
-                          "peak |theta| [deg] after the transient", deg(a["peak_theta"]),
-                          f"<= {deg(thb):g} (the bound of Fig. 11) and no divergence",
-                          ok and a["peak_theta"] <= thb,
-                          _div(a) or f"peak |theta| = {deg(a['peak_theta']):.2f} deg"))
-    return out
+    """The paper's claims (:data:`CLAIMS`) that the simulated runs of ``scn`` allow to check.
+
+    Includes the NN ablation of a torsional experiment where the NN-frozen run is there.
+
+    Parameters
+    ----------
+    scn : Scenario
+        The scenario the runs belong to.
+    mets : mapping of str to dict
+        The metrics of the simulated runs by run key (:func:`run_metrics`); a claim whose
+        runs are missing is not checked.
+
+    Returns
+    -------
+    list of ExperimentClaim
+        In the order of :data:`CLAIMS`.
+    """
+    return [spec.check(scn, mets) for spec in CLAIMS if spec.applies(scn, mets)]
 
 
 def scenario_text(sr: ScenarioResult, files: Mapping[str, Path] | None = None) -> str:
@@ -419,8 +781,30 @@ def scenario_text(sr: ScenarioResult, files: Mapping[str, Path] | None = None) -
 def simulation_report(out: str | Path, *, progress: bool = True) -> tuple[list[str], dict]:
     """Run every scenario, save its files under ``out/sim/<case>/`` and describe it in Markdown.
 
-    Returns the Markdown lines (figures relative to ``out``, the claims table with the reason
-    of each failure) and a JSON-able summary ``{"passed", "total", "scenarios": [...]}``.
+    The simulation section of ``adaug reproduce`` (every scenario at its full horizon: several
+    minutes).
+
+    Parameters
+    ----------
+    out : str or Path
+        The report's directory; the runs, metrics and figures go to ``out/sim/<case>/``.
+    progress : bool, default True
+        Print one line per scenario to stderr.
+
+    Returns
+    -------
+    md : list of str
+        The Markdown lines: per scenario its figure (relative to ``out``) and a table of its
+        runs, then the claims table with the reason of each failure.
+    summary : dict
+        JSON-serialisable: ``"passed"``, ``"total"`` (claims), ``"paper_passed"``,
+        ``"paper_total"``, ``"ablation_passed"``, ``"ablation_total"`` and ``"scenarios"``
+        (each :meth:`ScenarioResult.to_json` with its ``"seconds"``).
+
+    Raises
+    ------
+    AdaugError
+        When ``out`` cannot be written.
     """
     out = Path(out)
     scns = all_scenarios()

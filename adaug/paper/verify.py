@@ -12,9 +12,49 @@ from adaug.verify.design_checks import Verification, verify_design
 
 
 def verify_case(name: str, design=None) -> Verification:
-    """:func:`~adaug.verify.verify_design` of the built-in design of ``name`` (or of another
-    ``design`` for that plant): its uncertainties and region ``Omega``, the sampled adaptive
-    loop on the linear physics too, and the ultimate bound with ``CHOICES["verification"]``."""
+    """Every check of a built-in case's design: ``adaug verify CASE``.
+
+    :func:`~adaug.verify.verify_design` of the case's design with its uncertainties (5), (6)
+    and region ``Omega`` (Assumptions 1-3, condition (17), the relative degree on
+    ``Omega``), the sampled adaptive loop on the linear physics too, and the ultimate bound
+    with the constants of ``CHOICES["verification"]`` and the largest command of the
+    experiments.
+
+    Parameters
+    ----------
+    name : str
+        The built-in case (:data:`adaug.paper.CASE_NAMES`).
+    design : AugmentedDesign, optional
+        Another design for that plant (a variant, a redesign); default
+        :func:`~adaug.paper.design_for_case` of ``name``.
+
+    Returns
+    -------
+    Verification
+        Each check with whether it is required; ``all_required_hold`` is the verdict.
+
+    Raises
+    ------
+    UnknownNameError
+        An unknown case.
+
+    Examples
+    --------
+    The bottom disk: ``Abar`` of (9) is Hurwitz (by design, text after eq. (10)); condition
+    (17) of Assumption 2, ``|dh/du| / 2 < |b|``, fails on the paper's own numbers:
+    ``dh/du = K_a = 40.46`` of (28) against ``b = 13.49`` of (31), a margin of
+    ``13.49 - 40.46 / 2 = -6.74``.
+
+    >>> from adaug.paper import verify_case
+    >>> checks = verify_case("torsional-bottom").by_name()
+    >>> checks["Abar Hurwitz (9)"].status
+    'holds'
+    >>> a2 = checks["assumption 2 (condition (17))"]
+    >>> a2.status, round(a2.margin, 2)
+    ('violated', -6.74)
+    >>> round(checks["relative degree r = 2 on Omega"].numbers["dh_du"], 2)
+    40.46
+    """
     case = get_case(name)
     design = design_for_case(name) if design is None else design
     ver, exp = CHOICES["verification"], STATED["experiments"]

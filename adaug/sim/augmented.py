@@ -54,18 +54,32 @@ RECORD = ("u_lc", "u_ad", "u_nn", "u_dc", "y_l", "norm_M", "norm_N", "w", "fp_st
 class SampledController:
     """The discrete-time matrices and state layout of a design's augmented controller.
 
-    Attributes
+    Built by :func:`sampled_controller`; :func:`controller_function` turns it into the CasADi
+    function of one sample. ``n = m + n_c`` is the size of the reference model (8), ``p`` the
+    number of measured outputs, ``n_o`` the size of the observer state.
+
+    Parameters
     ----------
     design : AugmentedDesign
-    Phi_l, Gam_l : sampled reference model (8): ``x_l+ = Phi_l x_l + Gam_l y_c``
-    Phi_c, Gam_c : controller (7): ``x_c+ = Phi_c x_c + Gam_c (r - y)``
-    Phi_o, Gam_o : observer: ``o+ = Phi_o o + Gam_o (known, measured error)`` with
-        ``Phi_o = Phi - K C_o`` and ``Gam_o = [Gamma, K]`` of the discrete design
-    Phi_dc, Gam_dc : compensator (24): ``x_dc+ = Phi_dc x_dc + Gam_dc z``
+        The design it samples (its sample time ``T``, network and gains).
+    Phi_l, Gam_l : numpy.ndarray, shapes (n, n) and (n, 1)
+        The sampled reference model (8): ``x_l+ = Phi_l x_l + Gam_l y_c``.
+    Phi_c, Gam_c : numpy.ndarray, shapes (n_c, n_c) and (n_c, p)
+        The sampled controller (7): ``x_c+ = Phi_c x_c + Gam_c (r - y)``.
+    Phi_o, Gam_o : numpy.ndarray, shapes (n_o, n_o) and (n_o, 1 + n_meas)
+        The error observer, designed in discrete time: ``o+ = Phi_o o + Gam_o (known,
+        measured error)`` with ``Phi_o = Phi - K C_o`` and ``Gam_o = [Gamma, K]``. Reduced
+        order ((33)-(34)): ``n_o = m``, the measured error is ``y_l - y`` (``n_meas = p``);
+        full order ((21)): ``n_o = n``, it is ``z`` of (15) (``n_meas = p + n_c``).
+    Phi_dc, Gam_dc : numpy.ndarray, shapes (n_dc, n_dc) and (n_dc, p + n_c)
+        The sampled compensator (24): ``x_dc+ = Phi_dc x_dc + Gam_dc z``; ``n_dc = 0`` when
+        the design has none.
     D : int
-        NN delay ``d`` in samples.
+        The NN delay ``d`` of (19) in samples, ``d / T``.
     layout : tuple of (str, int)
-        The controller state ``c``: ``x_l, x_c, obs, x_dc, M, N, ubuf, ybuf``.
+        The controller state ``c`` as (name, width) in order: ``x_l``, ``x_c``, ``obs``,
+        ``x_dc``, ``M``, ``N`` (column-major), ``ubuf`` (past inputs, newest first), ``ybuf``
+        (past outputs of ``eta``, newest first per output).
     """
 
     design: AugmentedDesign
@@ -82,18 +96,33 @@ class SampledController:
 
     @property
     def T(self) -> float:
+        """The sample time ``design.T``, s."""
         return self.design.T
 
     @property
     def n_state(self) -> int:
+        """The length of the controller state ``c``: the sum of the widths of ``layout``."""
         return sum(w for _, w in self.layout)
 
     @property
     def record_layout(self) -> tuple[tuple[str, int], ...]:
+        """What the controller records each sample, as (name, width) in order.
+
+        ``u_lc``, ``u_ad``, ``u_nn``, ``u_dc`` (units of the plant input), ``y_l`` (width
+        ``p``), ``norm_M``, ``norm_N`` (after the sample), ``w`` (the adaptation signal of
+        (22)) and ``fp_step`` (last step of the fixed-point iteration, 0 without it).
+        """
         p = self.design.reference.p
         return tuple((k, p if k == "y_l" else 1) for k in RECORD)
 
     def slices(self) -> dict[str, slice]:
+        """Where each part of ``layout`` sits in the controller state.
+
+        Returns
+        -------
+        dict of str to slice
+            ``{name: slice}`` into a vector of length :attr:`n_state`.
+        """
         out, i = {}, 0
         for k, w in self.layout:
             out[k] = slice(i, i + w)
@@ -101,7 +130,21 @@ class SampledController:
         return out
 
     def initial_state(self, x_l0=None) -> np.ndarray:
-        """Zero linear states and buffers, the NN's initial weights."""
+        """The controller state at the start of a run.
+
+        Zero linear states, observer, compensator and buffers; the network's initial weights
+        (``design.nn.initial_weights()``).
+
+        Parameters
+        ----------
+        x_l0 : array_like, shape (n,), optional
+            Initial reference-model state (default zero).
+
+        Returns
+        -------
+        numpy.ndarray, shape (n_state,)
+            The state ``c`` in the order of ``layout``.
+        """
         c = np.zeros(self.n_state)
         s = self.slices()
         M0, N0 = self.design.nn.initial_weights()
@@ -113,7 +156,22 @@ class SampledController:
 
 
 def sampled_controller(design: AugmentedDesign) -> SampledController:
-    """Discretise a design at its sample time ``design.T``."""
+    """Discretise a design at its sample time ``design.T``.
+
+    The reference model and the controller are the sampled matrices of the design
+    (:mod:`adaug.synthesis.sampled`), the observer is the design's discrete-time one, the
+    compensator (24) is sampled by zero-order hold; the buffers of (19) keep every sample.
+
+    Parameters
+    ----------
+    design : AugmentedDesign
+        The augmented design.
+
+    Returns
+    -------
+    SampledController
+        Its matrices and the layout of the controller state.
+    """
     ref, obs, nn, T, smp = design.reference, design.observer, design.nn, design.T, design.sampled
     ctl = design.controller
     Phi_l, Gam_l = smp.Abar_d, smp.bbar_r_d.reshape(-1, 1)
@@ -135,6 +193,7 @@ def sampled_controller(design: AugmentedDesign) -> SampledController:
 
 
 def check_mode(mode: str) -> None:
+    """Raise :class:`~adaug.errors.UnknownNameError` unless ``mode`` is one of :data:`MODES`."""
     if mode not in MODES:
         raise UnknownNameError(f"unknown mode {mode!r}; use one of {', '.join(MODES)}")
 
@@ -142,103 +201,183 @@ def check_mode(mode: str) -> None:
 # --------------------------------------------------------------------------- CasADi
 def controller_function(sc: SampledController, mode: str = "adaptive", *,
                         tunable: bool = False) -> casadi.Function:
-    """``ctrl(c, y, w) -> (u, c_next, record)`` as a CasADi SX function (see module doc).
+    """The augmented controller's sample as a CasADi function ``ctrl(c, y, w)``.
 
-    ``tunable=True``: ``w = (y_c, g, Gamma_M, Gamma_N, k)`` instead of ``(y_c, g)``.
+    One sample of the module description: the linear controller (7) and the reference model
+    (8), the error observer (reduced, (33)-(34), or full, (21)), the optional compensator
+    (24), the network (19)-(20) and ``u = u_lc - g (u_nn + u_dc)`` of (11) and (23); then
+    the linear states and buffers advance by one sample and the weights by one forward-Euler
+    step of the corrected law (22), in ``"adaptive"`` mode only and scaled by ``g``.
+
+    Parameters
+    ----------
+    sc : SampledController
+        The discretised design (:func:`sampled_controller`).
+    mode : {"adaptive", "nn-frozen", "linear", "open"}, default "adaptive"
+        ``"adaptive"``: as above; ``"nn-frozen"``: the same ``u`` with the weights kept at
+        their values in ``c``; ``"linear"``: ``u = u_lc`` (weights kept); ``"open"``:
+        ``u = 0``. The reference model and the observer run in every mode.
+    tunable : bool, default False
+        False: the command input is ``w = (y_c, g)`` and the gains of (22) are those of
+        ``sc.design.nn``. True: ``w = (y_c, g, Gamma_M, Gamma_N, k)``, the adaptation gains
+        and the sigma-modification constant as run-time inputs.
+
+    Returns
+    -------
+    casadi.Function
+        The SX function ``adaug_ctrl_<mode>`` (``-`` written ``_``) with inputs ``c``
+        (``sc.n_state``, the state of ``sc.layout``), ``y`` (``p`` measured outputs, their
+        units) and ``w`` (2 or 5 entries; ``y_c`` in the unit of the regulated output, the
+        gate ``g``: 1 adaptive element on, 0 off), and outputs ``u`` (1, unit of the plant
+        input, to hold over the sample), ``c_next`` (``sc.n_state``) and ``record`` (the
+        signals of ``sc.record_layout``).
+
+    Raises
+    ------
+    UnknownNameError
+        ``mode`` is not one of :data:`MODES`.
     """
     check_mode(mode)
-    d = sc.design
-    ref, nn, obs, ctl = d.reference, d.nn, d.observer, d.controller
-    p, m = ref.p, d.model.m
     SX = casadi.SX
-    c, y, w = SX.sym("c", sc.n_state), SX.sym("y", p), SX.sym("w", 5 if tunable else 2)
-    s = sc.slices()
-    xl, xc, o, xdc = c[s["x_l"]], c[s["x_c"]], c[s["obs"]], c[s["x_dc"]]
-    Mv = c[s["M"]]
-    Nm = casadi.reshape(c[s["N"]], nn.n_eta, nn.n_hidden)
-    ubuf, ybuf = c[s["ubuf"]], c[s["ybuf"]]
-    yc, gate = w[0], w[1]
+    c, y = SX.sym("c", sc.n_state), SX.sym("y", sc.design.reference.p)
+    w = SX.sym("w", 5 if tunable else 2)
+    s = _split_state(sc, c)
+    lin = _linear_signals(sc, s, y, w[0])
+    g = w[1] if mode in ("adaptive", "nn-frozen") else 0.0 * w[1]
+    learn = 1.0 if mode == "adaptive" else 0.0
+    unn, net, fp_step = _network_output(sc, s, y, lin["ulc"], lin["udc"], g)
+    uad = g * (unn + lin["udc"])
+    ulc = lin["ulc"]
+    u = {"adaptive": ulc - uad, "nn-frozen": ulc - uad, "linear": ulc, "open": SX(0)}[mode]
+    nn = sc.design.nn
+    gains = (w[2], w[3], w[4]) if tunable else (nn.gamma_M, nn.gamma_N, nn.k)
+    M_next, N_next, ws = _weights_next(sc, s, lin, net, g, learn, gains)
+    c_next = casadi.vertcat(*_linear_states_next(sc, s, lin, w[0], g), M_next,
+                            casadi.reshape(N_next, -1, 1), *_buffers_next(sc, s, y, u))
+    rec = casadi.vertcat(ulc, uad, unn, lin["udc"], lin["yl"], casadi.norm_2(M_next),
+                         casadi.norm_fro(N_next), ws, fp_step)
+    return casadi.Function(f"adaug_ctrl_{mode.replace('-', '_')}", [c, y, w], [u, c_next, rec],
+                           ["c", "y", "w"], ["u", "c_next", "record"])
+
+
+def _split_state(sc: SampledController, c: casadi.SX) -> dict[str, casadi.SX]:
+    """The parts of the controller state ``c`` by name (``sc.layout``), ``N`` as a matrix."""
+    nn = sc.design.nn
+    parts = {k: c[sl] for k, sl in sc.slices().items()}
+    parts["N"] = casadi.reshape(parts["N"], nn.n_eta, nn.n_hidden)
+    return parts
+
+
+def _linear_signals(sc: SampledController, s: dict, y: casadi.SX, yc: casadi.SX
+                    ) -> dict[str, casadi.SX]:
+    """The linear part of a sample: (7), (8), the error signals (15), the observer's inputs
+    and ``u_dc`` of (24)."""
+    d = sc.design
+    p, m, ctl = d.reference.p, d.model.m, d.controller
+    SX = casadi.SX
     r = casadi.vertcat(yc, SX.zeros(p - 1, 1))
-    C = SX(d.C_meas)
     cc, dc = SX(ctl.c_c.reshape(1, -1)), SX(ctl.d_c.reshape(1, -1))
-    yl = casadi.mtimes(C, xl[:m])
-    xcl = xl[m:]
+    yl = casadi.mtimes(SX(d.C_meas), s["x_l"][:m])
+    xcl = s["x_l"][m:]
     ulc_l = casadi.mtimes(cc, xcl) + casadi.mtimes(dc, r - yl)
     e = r - y
-    ulc = casadi.mtimes(cc, xc) + casadi.mtimes(dc, e)
-    z = casadi.vertcat(yl - y, xcl - xc)
-    if obs.kind == "reduced-order":
-        E_hat, meas = casadi.vertcat(o, xcl - xc), yl - y
+    ulc = casadi.mtimes(cc, s["x_c"]) + casadi.mtimes(dc, e)
+    z = casadi.vertcat(yl - y, xcl - s["x_c"])
+    if d.observer.kind == "reduced-order":
+        E_hat, meas = casadi.vertcat(s["obs"], xcl - s["x_c"]), yl - y
     else:
-        E_hat, meas = o, z
+        E_hat, meas = s["obs"], z
     comp = d.compensator
-    udc = (casadi.mtimes(SX(comp.c_dc.reshape(1, -1)), xdc)
+    udc = (casadi.mtimes(SX(comp.c_dc.reshape(1, -1)), s["x_dc"])
            + casadi.mtimes(SX(np.asarray(comp.d_dc).reshape(1, -1)), z)) if comp else SX(0)
-    g = gate if mode in ("adaptive", "nn-frozen") else 0.0 * gate
-    learn = 1.0 if mode == "adaptive" else 0.0
-    D, a = sc.D, nn.slope
+    return {"yl": yl, "ulc_l": ulc_l, "e": e, "ulc": ulc, "z": z, "E_hat": E_hat,
+            "meas": meas, "udc": udc}
 
-    def eta_of(u_now):
-        parts = [SX(1)] if nn.bias else []
-        if nn.n_u:
-            parts += [u_now] + [ubuf[j * D - 1] for j in range(1, nn.n_u)]
-        ny_buf = (nn.n_y - 1) * D
-        for i, oi in enumerate(nn.outputs):
-            if nn.n_y:
-                parts += [y[oi]] + [ybuf[i * ny_buf + j * D - 1] for j in range(1, nn.n_y)]
-        return casadi.vertcat(*parts)
 
-    def net(u_now):
-        et = eta_of(u_now)
-        sN = casadi.mtimes(Nm.T, et)
-        sig = 1.0 / (1.0 + casadi.exp(-a * sN))
-        return casadi.dot(Mv, sig), et, sN, sig
+def _eta(sc: SampledController, s: dict, y: casadi.SX, u_now: casadi.SX) -> casadi.SX:
+    """The network input (19) from the buffers, with ``u(t) = u_now``."""
+    nn, D = sc.design.nn, sc.D
+    ubuf, ybuf = s["ubuf"], s["ybuf"]
+    parts = [casadi.SX(1)] if nn.bias else []
+    if nn.n_u:
+        parts += [u_now] + [ubuf[j * D - 1] for j in range(1, nn.n_u)]
+    ny_buf = (nn.n_y - 1) * D
+    for i, oi in enumerate(nn.outputs):
+        if nn.n_y:
+            parts += [y[oi]] + [ybuf[i * ny_buf + j * D - 1] for j in range(1, nn.n_y)]
+    return casadi.vertcat(*parts)
 
-    u_prev = ubuf[0]
+
+def _network(sc: SampledController, s: dict, y: casadi.SX, u_now: casadi.SX) -> tuple:
+    """``(u_nn, eta, N^T eta, sigma)`` of (20) with ``u(t) = u_now`` in ``eta``."""
+    et = _eta(sc, s, y, u_now)
+    sN = casadi.mtimes(s["N"].T, et)
+    sig = 1.0 / (1.0 + casadi.exp(-sc.design.nn.slope * sN))
+    return casadi.dot(s["M"], sig), et, sN, sig
+
+
+def _network_output(sc: SampledController, s: dict, y: casadi.SX, ulc: casadi.SX,
+                    udc: casadi.SX, g) -> tuple:
+    """``(u_nn, (eta, N^T eta, sigma), fp_step)``: ``u(t)`` in ``eta`` is the previous
+    sample's input, or the fixed point of ``u -> u_lc - g (u_dc + u_nn(u))`` unrolled
+    ``fixed_point_maxiter`` times (``fp_step``: the last step; 0 otherwise)."""
+    nn = sc.design.nn
+    u_prev = s["ubuf"][0]
     if nn.u_in_eta == "fixed-point" and nn.n_u:
-        u_it, step = u_prev, SX(0)
+        u_it, step = u_prev, casadi.SX(0)
         for _ in range(nn.fixed_point_maxiter):
-            unn, *_ = net(u_it)
+            unn, *_ = _network(sc, s, y, u_it)
             u_new = ulc - g * (udc + unn)
             step = casadi.fabs(u_new - u_it)
             u_it = u_new
-        unn, et, sN, sig = net(u_it)
-        fp_step = step
-    else:
-        unn, et, sN, sig = net(u_prev)
-        fp_step = SX(0)
-    uad = g * (unn + udc)
-    u = {"adaptive": ulc - uad, "nn-frozen": ulc - uad, "linear": ulc, "open": SX(0)}[mode]
-    # corrected (22), one Euler step while the element is on and learning
+        unn, et, sN, sig = _network(sc, s, y, u_it)
+        return unn, (et, sN, sig), step
+    unn, et, sN, sig = _network(sc, s, y, u_prev)
+    return unn, (et, sN, sig), casadi.SX(0)
+
+
+def _weights_next(sc: SampledController, s: dict, lin: dict, net: tuple, g, learn: float,
+                  gains: tuple) -> tuple:
+    """``(M_next, N_next, w)``: one forward-Euler step of the corrected law (22), driven by
+    ``w = (E_hat, x_dc)^T P b_error``."""
+    d = sc.design
+    et, sN, sig = net
+    Mv, Nm = s["M"], s["N"]
+    SX = casadi.SX
     Pb = SX(d.adaptation_vector) if d.P is not None else SX.zeros(d.n_error, 1)
-    ws = casadi.dot(casadi.vertcat(E_hat, xdc), Pb)
-    dsig = a * sig * (1 - sig)
-    gM, gN, ks = (w[2], w[3], w[4]) if tunable else (nn.gamma_M, nn.gamma_N, nn.k)
+    ws = casadi.dot(casadi.vertcat(lin["E_hat"], s["x_dc"]), Pb)
+    dsig = d.nn.slope * sig * (1 - sig)
+    gM, gN, ks = gains
     Mdot = -gM * ((sig - dsig * sN) * ws + ks * Mv)
     Ndot = -gN * (casadi.mtimes(et, (dsig * Mv).T) * ws + ks * Nm)
-    M_next = Mv + d.T * learn * g * Mdot
-    N_next = Nm + d.T * learn * g * Ndot
-    known = (ulc_l - ulc + g * udc) if obs.kind == "reduced-order" else g * udc
-    xl_next = casadi.mtimes(SX(sc.Phi_l), xl) + SX(sc.Gam_l) * yc
-    xc_next = casadi.mtimes(SX(sc.Phi_c), xc) + casadi.mtimes(SX(sc.Gam_c), e)
-    o_next = casadi.mtimes(SX(sc.Phi_o), o) + casadi.mtimes(SX(sc.Gam_o),
-                                                            casadi.vertcat(known, meas))
-    xdc_next = (casadi.mtimes(SX(sc.Phi_dc), xdc) + casadi.mtimes(SX(sc.Gam_dc), z)
-                if comp else xdc)
+    return Mv + d.T * learn * g * Mdot, Nm + d.T * learn * g * Ndot, ws
+
+
+def _linear_states_next(sc: SampledController, s: dict, lin: dict, yc: casadi.SX, g) -> tuple:
+    """``(x_l, x_c, obs, x_dc)`` at the next sample: the sampled (8), (7), observer, (24)."""
+    SX, mt = casadi.SX, casadi.mtimes
+    reduced = sc.design.observer.kind == "reduced-order"
+    known = (lin["ulc_l"] - lin["ulc"] + g * lin["udc"]) if reduced else g * lin["udc"]
+    xl_next = mt(SX(sc.Phi_l), s["x_l"]) + SX(sc.Gam_l) * yc
+    xc_next = mt(SX(sc.Phi_c), s["x_c"]) + mt(SX(sc.Gam_c), lin["e"])
+    o_next = mt(SX(sc.Phi_o), s["obs"]) + mt(SX(sc.Gam_o), casadi.vertcat(known, lin["meas"]))
+    xdc_next = (mt(SX(sc.Phi_dc), s["x_dc"]) + mt(SX(sc.Gam_dc), lin["z"])
+                if sc.design.compensator else s["x_dc"])
+    return xl_next, xc_next, o_next, xdc_next
+
+
+def _buffers_next(sc: SampledController, s: dict, y: casadi.SX, u: casadi.SX) -> tuple:
+    """``(ubuf, ybuf)`` at the next sample: ``u`` and the outputs of ``eta`` pushed in."""
+    nn = sc.design.nn
+    ubuf, ybuf = s["ubuf"], s["ybuf"]
     ubuf_next = casadi.vertcat(u, ubuf[:-1]) if ubuf.numel() > 1 else u
     yb = []
-    ny_buf = (nn.n_y - 1) * D
+    ny_buf = (nn.n_y - 1) * sc.D
     for i, oi in enumerate(nn.outputs):
         if ny_buf:
             seg = ybuf[i * ny_buf:(i + 1) * ny_buf]
             yb.append(casadi.vertcat(y[oi], seg[:-1]) if ny_buf > 1 else y[oi])
-    ybuf_next = casadi.vertcat(*yb) if yb else ybuf
-    c_next = casadi.vertcat(xl_next, xc_next, o_next, xdc_next, M_next,
-                            casadi.reshape(N_next, -1, 1), ubuf_next, ybuf_next)
-    rec = casadi.vertcat(ulc, uad, unn, udc, yl, casadi.norm_2(M_next),
-                         casadi.norm_fro(N_next), ws, fp_step)
-    return casadi.Function(f"adaug_ctrl_{mode.replace('-', '_')}", [c, y, w], [u, c_next, rec],
-                           ["c", "y", "w"], ["u", "c_next", "record"])
+    return ubuf_next, (casadi.vertcat(*yb) if yb else ybuf)
 
 
 # --------------------------------------------------------------------------- NumPy reference

@@ -40,14 +40,33 @@ _REQUIRED_FLAGS: tuple[str, ...] = ("-shared", "-fPIC")
 
 
 def cache_dir() -> Path:
-    """The compiled-function cache: ``$ADAUG_CACHE`` or ``~/.cache/adaug`` (sub-folder ``sim``)."""
+    """The compiled-function cache: ``$ADAUG_CACHE`` or ``~/.cache/adaug`` (sub-folder ``sim``).
+
+    Returns
+    -------
+    pathlib.Path
+        ``<root>/sim``, with ``root`` the environment variable ``ADAUG_CACHE`` when it is set
+        and not empty, else ``~/.cache/adaug``. The folder is not created here.
+    """
     root = os.environ.get("ADAUG_CACHE") or os.path.join(os.path.expanduser("~"), ".cache",
                                                          "adaug")
     return Path(root) / "sim"
 
 
 def find_compiler(compiler: str | None = None) -> str | None:
-    """Absolute path of the C compiler (``compiler``, else ``$CC``, else gcc, else cc) or None."""
+    """Absolute path of the C compiler (``compiler``, else ``$CC``, else gcc, else cc) or None.
+
+    Parameters
+    ----------
+    compiler : str, optional
+        A compiler command or path to look for alone (on ``PATH``); default: ``$CC``, then
+        ``gcc``, then ``cc``, the first found.
+
+    Returns
+    -------
+    str or None
+        The compiler's absolute path, symbolic links resolved; None when none is found.
+    """
     candidates = [compiler] if compiler else [os.environ.get("CC"), "gcc", "cc"]
     for c in candidates:
         if c:
@@ -58,7 +77,19 @@ def find_compiler(compiler: str | None = None) -> str | None:
 
 
 def generate_c(f: casadi.Function) -> str:
-    """The C source CasADi generates for ``f`` (no header, no main)."""
+    """The C source CasADi generates for ``f`` (no header, no main).
+
+    Parameters
+    ----------
+    f : casadi.Function
+        Any function CasADi can generate C for.
+
+    Returns
+    -------
+    str
+        The source of ``f`` and of its dependencies, as ``casadi.CodeGenerator.dump`` gives
+        it (CasADi's default ``casadi_real``, ``double``).
+    """
     cg = casadi.CodeGenerator(f"{f.name()}.c", {"with_header": False})
     cg.add(f)
     return cg.dump()
@@ -79,7 +110,7 @@ def compile_function(f: casadi.Function, *, cache: str | os.PathLike | None = No
         Any function CasADi can generate C for (SX, MX, map/mapaccum of them).
     cache : path, optional
         Cache directory (default :func:`cache_dir`). Holds ``<name>_<hash>.c`` and ``.so``.
-    flags : sequence of str, default ``("-O3",)``
+    flags : sequence of str, default :data:`DEFAULT_FLAGS`
         Compiler flags; ``-shared -fPIC`` are added.
     compiler : str, optional
         Compiler command (default ``$CC``, then ``gcc``, then ``cc``).

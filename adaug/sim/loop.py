@@ -40,6 +40,13 @@ def input_sequence_controller(n_y: int, n_u: int = 1) -> casadi.Function:
 
     Turns a closed loop into an open-loop run driven by a held input sequence.
 
+    Parameters
+    ----------
+    n_y : int
+        Number of measured outputs of the plant (read and ignored).
+    n_u : int, default 1
+        Number of plant inputs, the width of the command.
+
     Returns
     -------
     casadi.Function
@@ -54,21 +61,32 @@ def input_sequence_controller(n_y: int, n_u: int = 1) -> casadi.Function:
 class ClosedLoop:
     """A sampled-data closed loop described by one CasADi step function.
 
-    Attributes
+    Built by :func:`closed_loop` or :func:`plant_loop` and run by a :class:`Simulator`.
+
+    Parameters
     ----------
     step : casadi.Function
         ``step(x[n_x], c[n_c], y_c[n_yc], d[n_d]) -> (x_next, c_next, record[n_r])`` (plus a
-        fifth input ``p[n_p]`` when the plant takes its parameters as input).
+        fifth input ``p[n_p]`` when the plant takes its parameters as input): one sample.
     T : float
         Sample period, s.
     substeps : int
         RK4 steps per sample.
-    state_names, output_names : tuple of str
-        Names of the plant states and measured outputs.
+    state_names : tuple of str
+        Names of the plant states (``n_x`` of them).
+    output_names : tuple of str
+        Names of the measured outputs.
     record_layout : tuple of (str, int)
-        The record vector split into named signals, in order: ``x``, ``u``, ``y``, ``y_c``,
-        then the controller's recorded outputs.
-    name : str
+        The record vector split into named signals (name, width), in order: ``x``, ``u``,
+        ``y``, ``y_c``, then the controller's recorded outputs; the widths sum to ``n_r``.
+    name : str, default "loop"
+        The loop's name (a C identifier: the step is ``<name>_step``).
+
+    Raises
+    ------
+    DimensionError
+        ``step`` does not have 4 or 5 inputs and 3 outputs, its record is not as wide as
+        ``record_layout``, or ``state_names`` does not name every state.
     """
 
     step: casadi.Function
@@ -94,26 +112,38 @@ class ClosedLoop:
 
     @property
     def n_x(self) -> int:
+        """Number of plant states, the size of the step's input ``x``."""
         return self.step.numel_in(0)
 
     @property
     def n_c(self) -> int:
+        """Size of the controller state, the step's input ``c``."""
         return self.step.numel_in(1)
 
     @property
     def n_yc(self) -> int:
+        """Width of the command input ``y_c`` (the controller's ``w``)."""
         return self.step.numel_in(2)
 
     @property
     def n_d(self) -> int:
+        """Number of disturbance inputs ``d`` of the plant."""
         return self.step.numel_in(3)
 
     @property
     def n_p(self) -> int:
+        """Number of plant parameters taken as the input ``p`` (0 without it)."""
         return self.step.numel_in(4) if self.step.n_in() == 5 else 0
 
     def record_slices(self) -> dict[str, slice]:
-        """Where each recorded signal sits in the record vector: ``{name: slice}``."""
+        """Where each recorded signal sits in the record vector.
+
+        Returns
+        -------
+        dict of str to slice
+            ``{name: slice}`` into the record (width ``n_r``), in the order of
+            ``record_layout``.
+        """
         out, r0 = {}, 0
         for name, w in self.record_layout:
             out[name] = slice(r0, r0 + w)
@@ -124,12 +154,30 @@ class ClosedLoop:
         """Records ``R`` (samples x record width) as named signals (width 1: shape (N,)).
 
         The signals are views of ``R`` (:class:`SimResult` copies what it keeps).
+
+        Parameters
+        ----------
+        R : numpy.ndarray, shape (N, n_r)
+            One record per sample, as a run returns them.
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+            ``{name: array}`` in the order of ``record_layout``; shape (N,) for a signal of
+            width 1, else (N, width).
         """
         return {name: R[:, sl.start] if sl.stop - sl.start == 1 else R[:, sl]
                 for name, sl in self.record_slices().items()}
 
     def row_labels(self) -> list[str]:
-        """One label per record row: ``x[<state>]``, ``u``, ``y[<output>]``, ``y_c``, ...."""
+        """One label per record row: ``x[<state>]``, ``u``, ``y[<output>]``, ``y_c``, ....
+
+        Returns
+        -------
+        list of str
+            ``n_r`` labels: states and outputs by name, other signals of width 1 by their
+            name, wider ones as ``<name>[<i>]`` (``i`` from 0).
+        """
         labels = []
         for name, w in self.record_layout:
             comps = {"x": self.state_names, "y": self.output_names}.get(name)
@@ -237,8 +285,35 @@ def plant_loop(plant: SymbolicPlant, ctrl: casadi.Function, T: float, *, substep
                parameters_as_input: bool = False) -> ClosedLoop:
     """:func:`closed_loop` for a :class:`SymbolicPlant` (its dynamics, outputs and names).
 
-    ``parameters_as_input=True`` keeps the plant parameters as a run input ``p`` (order of
-    ``plant.parameters.symbols``); otherwise their values are substituted.
+    Parameters
+    ----------
+    plant : SymbolicPlant
+        The continuous plant: :func:`adaug.sim.plant_function` and
+        :func:`adaug.sim.output_function` of it; the loop is named after it.
+    ctrl : casadi.Function
+        Discrete controller ``ctrl(c, y, y_c) -> (u, c_next, record)`` (see
+        :func:`closed_loop`).
+    T : float
+        Sample period, s.
+    substeps : int, default 4
+        RK4 steps per sample.
+    record : sequence of str or (str, width), optional
+        Names of the controller's recorded outputs (see :func:`closed_loop`).
+    parameters_as_input : bool, default False
+        True keeps the plant parameters as a run input ``p`` (order of
+        ``plant.parameters.symbols``); False substitutes their values.
+
+    Returns
+    -------
+    ClosedLoop
+        State names the plant's states, output names its measured outputs.
+
+    Raises
+    ------
+    DimensionError
+        The sizes of the plant and ``ctrl`` do not fit together.
+    ModelError
+        The plant is not a :class:`SymbolicPlant` or has a term without CasADi translation.
     """
     f = plant_function(plant, parameters_as_input=parameters_as_input)
     return closed_loop(f, output_function(plant), ctrl, T, substeps=substeps,
@@ -311,15 +386,56 @@ class Simulator:
         runs the whole horizon, only the records are written). False: the chunk function,
         compiled (CasADi's own batching; slower, kept for comparison).
     cache : path, optional
-        Cache directory for the compiled code.
+        Cache directory for the compiled code (default :func:`adaug.sim.cache_dir`).
 
     Attributes
     ----------
+    loop : ClosedLoop
+        The loop it runs.
+    chunk : int
+        Samples per call of the chunk function.
     native : NativeLoop or None
         The compiled step and driver loop (None: the virtual machine runs).
-    chunk_function : casadi.Function
-        ``(x0, c0, Y_c[n_yc x chunk], D[n_d x chunk][, p]) -> (X_next[n_x x chunk],
-        C_next[n_c x chunk], R[n_r x chunk])``; column ``j`` holds ``x_{k+1}, c_{k+1}, r_k``.
+
+    Raises
+    ------
+    ValueError
+        ``chunk`` is not a positive integer.
+    CompilationError
+        A C compiler was found but failed.
+
+    Examples
+    --------
+    A cart of 2 kg pushed by a constant force of 1 N, open loop
+    (:func:`input_sequence_controller` applies the command as the input), sampled at 0.1 s:
+    from rest, ``x = t^2 / 4`` and ``v = t / 2``, which RK4 integrates exactly.
+
+    >>> import tempfile
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> from adaug.modeling import Parameter, ParameterSet, from_mechanical
+    >>> from adaug.sim import Simulator, input_sequence_controller, plant_loop
+    >>> x, v, a, F, m = sp.symbols("x v a F m")
+    >>> plant = from_mechanical("cart", q=(x,), qd=(v,), qdd=(a,), equations=[m * a - F],
+    ...                         input=F, input_unit="N", q_units=("m",), outputs=[("x", x)],
+    ...                         regulated="x",
+    ...                         parameters=ParameterSet.of([Parameter(m, 2.0, "kg", "assumed")]))
+    >>> loop = plant_loop(plant, input_sequence_controller(n_y=1), T=0.1)
+    >>> with tempfile.TemporaryDirectory() as cache:
+    ...     sim = Simulator(loop, cache=cache)
+    ...     res = sim.run([0.0, 0.0], t_final=1.0, y_c=1.0)
+    ...     short = sim.run([0.0, 0.0], t_final=1.0, y_c=1.0, bounds={"x": 0.1},
+    ...                     on_divergence="record")
+    >>> len(res), round(float(res.t[-1]), 9), res["x"].shape
+    (11, 1.0, (11, 2))
+    >>> np.round(res["x"][-1], 9)                      # (x, v) at t = 1 s
+    array([0.25, 0.5 ])
+
+    With ``|x| <= 0.1`` m as a bound the run stops at the first sample beyond it,
+    ``x(0.7 s) = 0.1225`` m:
+
+    >>> short.diverged, round(float(short.t[-1]), 9)
+    (True, 0.7)
     """
 
     def __init__(self, loop: ClosedLoop, *, chunk: int = 2000, compile: bool = True,
@@ -335,7 +451,12 @@ class Simulator:
 
     @property
     def chunk_function(self) -> casadi.Function:
-        """The chunk function of the runs without the native loop (built on first use)."""
+        """The chunk function of the runs without the native loop (built on first use).
+
+        ``(x0, c0, Y_c[n_yc x chunk], D[n_d x chunk][, p]) -> (X_next[n_x x chunk],
+        C_next[n_c x chunk], R[n_r x chunk])``; column ``j`` holds ``x_{k+1}, c_{k+1}, r_k``.
+        Compiled (and disk-cached) when the simulator compiles without the native loop.
+        """
         if self._chunk_function is None:
             loop, chunk = self.loop, self.chunk
             acc = loop.step.mapaccum(f"{loop.name}_acc{chunk}", chunk, [0, 1], [0, 1])

@@ -41,7 +41,27 @@ _SPREAD = re.compile(r"^\s*([A-Za-z_]\w*)\s*=\s*(normal|uniform)\(\s*([-+0-9.eE]
 
 @dataclass(frozen=True)
 class Spread:
-    """A multiplicative factor on one truth-model parameter: ``normal(m, s)``/``uniform(a, b)``."""
+    """A multiplicative factor on one truth-model parameter: ``normal(m, s)``/``uniform(a, b)``.
+
+    Written ``NAME=normal(m,s)`` or ``NAME=uniform(lo,hi)`` (:func:`parse_spread`); a run's
+    parameter value is the nominal value times the drawn factor.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name (a name of the plant's ``parameters``).
+    kind : {"normal", "uniform"}
+        The distribution of the factor.
+    a : float
+        Mean (normal) or lower bound (uniform) of the factor.
+    b : float
+        Standard deviation (normal, >= 0) or upper bound (uniform, >= ``a``) of the factor.
+
+    Raises
+    ------
+    ParameterError
+        A negative standard deviation, or ``a > b`` for a uniform factor.
+    """
 
     name: str
     kind: str
@@ -56,6 +76,18 @@ class Spread:
             raise ParameterError(f"{self.name}=uniform({self.a}, {self.b}): need lo <= hi")
 
     def draw(self, rng: np.random.Generator) -> float:
+        """One factor drawn from the distribution.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The generator to draw from (one value).
+
+        Returns
+        -------
+        float
+            The factor (dimensionless).
+        """
         return float(rng.normal(self.a, self.b) if self.kind == "normal"
                      else rng.uniform(self.a, self.b))
 
@@ -64,7 +96,24 @@ class Spread:
 
 
 def parse_spread(text: str) -> Spread:
-    """``"J3=normal(1,0.05)"`` -> :class:`Spread` (a factor on the nominal value)."""
+    """``"J3=normal(1,0.05)"`` -> :class:`Spread` (a factor on the nominal value).
+
+    Parameters
+    ----------
+    text : str
+        ``NAME=normal(mean,std)`` or ``NAME=uniform(lo,hi)``; spaces around the parts are
+        allowed.
+
+    Returns
+    -------
+    Spread
+        The factor on the parameter ``NAME``.
+
+    Raises
+    ------
+    ParameterError
+        The text has another form, or the distribution's numbers are not allowed.
+    """
     m = _SPREAD.match(text)
     if not m:
         raise ParameterError(
@@ -74,7 +123,13 @@ def parse_spread(text: str) -> Spread:
 
 
 def parquet_available() -> bool:
-    """Whether :meth:`Campaign.save` can write Parquet (pyarrow is installed)."""
+    """Whether :meth:`Campaign.save` can write Parquet (pyarrow is installed).
+
+    Returns
+    -------
+    bool
+        True when the module ``pyarrow`` can be found (it is not imported).
+    """
     return importlib.util.find_spec("pyarrow") is not None
 
 
@@ -87,7 +142,49 @@ def require_parquet() -> None:
 
 @dataclass(frozen=True, eq=False)
 class Campaign:
-    """The table of a campaign: one row per run (factors, metrics, diverged)."""
+    """The table of a campaign: one row per run (factors, metrics, diverged).
+
+    Made by :func:`monte_carlo` and :func:`adaug.paper.run_campaign`; a row is a dict with
+    ``run``, ``factor_<name>`` per spread parameter, the scalar metrics,
+    ``diverged`` and ``divergence_time`` (s, None when the run did not diverge).
+
+    Parameters
+    ----------
+    case : str
+        The case or plant the runs simulate.
+    scenario : str
+        The scenario's name (``"custom"`` for :func:`monte_carlo`).
+    mode : str
+        The controller's mode (:data:`adaug.sim.MODES`).
+    seed : int
+        The seed of the campaign's ``numpy.random.SeedSequence``.
+    spreads : tuple of Spread
+        The factors drawn per run.
+    faults : tuple of str, default ()
+        Labels of the sensor and actuator faults of every run (e.g. ``"noise_std=0.001"``).
+    rows : tuple of dict, default ()
+        One row per run.
+
+    Examples
+    --------
+    A table of three runs, one of which diverged:
+
+    >>> from adaug.sim import Campaign, parse_spread
+    >>> rows = ({"run": 0, "factor_m": 0.9, "rms_error": 0.002, "diverged": False},
+    ...         {"run": 1, "factor_m": 1.2, "rms_error": 0.011, "diverged": False},
+    ...         {"run": 2, "factor_m": 2.9, "rms_error": float("nan"), "diverged": True})
+    >>> camp = Campaign("cart", "custom", "adaptive", 0, (parse_spread("m=uniform(0.5,3)"),),
+    ...                 rows=rows)
+    >>> camp.columns
+    ['run', 'factor_m', 'rms_error', 'diverged']
+    >>> s = camp.summary(spec=["rms_error<=0.005"])
+    >>> round(s["fraction_within_bounds"], 3), round(s["fraction_meeting_spec"], 3)
+    (0.667, 0.333)
+    >>> [r["run"] for r in s["worst"]]              # a diverged run is the worst
+    [2, 1, 0]
+    >>> camp.to_csv().splitlines()[:2]
+    ['run,factor_m,rms_error,diverged', '0,0.9,0.002,False']
+    """
 
     case: str
     scenario: str
@@ -99,19 +196,32 @@ class Campaign:
 
     @property
     def columns(self) -> list[str]:
+        """The column names: every key of the rows, in the order they first appear."""
         cols: list[str] = []
         for r in self.rows:
             cols += [k for k in r if k not in cols]
         return cols
 
     def to_json(self) -> dict:
-        """The settings and the rows (``nan`` as null)."""
+        """The settings and the rows (``nan`` as null).
+
+        Returns
+        -------
+        dict
+            ``case``, ``scenario``, ``mode``, ``seed``, ``spreads`` (as text), ``faults`` and
+            ``rows``, JSON-serialisable (:func:`adaug.io.to_jsonable`).
+        """
         return to_jsonable({"case": self.case, "scenario": self.scenario, "mode": self.mode,
                             "seed": self.seed, "spreads": [str(s) for s in self.spreads],
                             "faults": list(self.faults), "rows": list(self.rows)})
 
     def to_pandas(self):
         """The table as a ``pandas.DataFrame`` (one row per run).
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per run, the columns of :attr:`columns`.
 
         Raises
         ------
@@ -126,7 +236,14 @@ class Campaign:
         return pd.DataFrame(list(self.rows), columns=self.columns)
 
     def to_csv(self) -> str:
-        """The table as CSV text (an empty field where a value is missing)."""
+        """The table as CSV text (an empty field where a value is missing).
+
+        Returns
+        -------
+        str
+            A header line of :attr:`columns`, then one line per run (``csv`` module defaults:
+            ``\\r\\n`` line ends).
+        """
         out = io.StringIO()
         w = csv.DictWriter(out, fieldnames=self.columns)
         w.writeheader()
@@ -136,6 +253,13 @@ class Campaign:
 
     def to_parquet_bytes(self) -> bytes:
         """The table as a Parquet file (pyarrow); the campaign's settings in its metadata.
+
+        Returns
+        -------
+        bytes
+            The Parquet file; its schema metadata holds ``adaug.case``, ``adaug.scenario``,
+            ``adaug.mode``, ``adaug.seed``, ``adaug.spreads`` and ``adaug.faults``. A column
+            without any value is written as float64.
 
         Raises
         ------
@@ -165,7 +289,24 @@ class Campaign:
         return sink.getvalue().to_pybytes()
 
     def save(self, path: str | Path) -> Path:
-        """Write the table (atomically): Parquet for a ``.parquet`` path, else CSV."""
+        """Write the table (atomically): Parquet for a ``.parquet`` path, else CSV.
+
+        Parameters
+        ----------
+        path : path
+            The file; ``.parquet`` (any case) writes :meth:`to_parquet_bytes`, any other
+            suffix :meth:`to_csv`.
+
+        Returns
+        -------
+        pathlib.Path
+            The written file.
+
+        Raises
+        ------
+        ExportError
+            A ``.parquet`` path without pyarrow.
+        """
         path = Path(path)
         if path.suffix.lower() == ".parquet":
             write_atomic(path, self.to_parquet_bytes())
@@ -186,6 +327,15 @@ class Campaign:
         spec : sequence of :class:`Spec` or ``"METRIC<=VALUE"`` strings
             The specification: a run meets it when it stayed within bounds and every
             condition holds (a missing or NaN value does not).
+
+        Returns
+        -------
+        dict
+            The settings (``case``, ``scenario``, ``mode``, ``samples``, ``seed``,
+            ``spreads``, ``faults``), ``fraction_within_bounds`` (runs that did not diverge),
+            ``spec`` and ``fraction_meeting_spec`` (NaN for an empty table), ``metric`` and
+            ``worst``: the ``worst`` rows, worst first, as ``run``, ``diverged`` and the
+            metric.
 
         Raises
         ------
@@ -244,7 +394,23 @@ class Spec:
 
 
 def parse_spec(text: str) -> Spec:
-    """``"rms_error<=0.005"`` -> :class:`Spec` (a metric column, <=, >=, <, >)."""
+    """``"rms_error<=0.005"`` -> :class:`Spec` (a metric column, <=, >=, <, >).
+
+    Parameters
+    ----------
+    text : str
+        ``METRIC<=VALUE`` (or ``>=``, ``<``, ``>``); ``VALUE`` a number or ``inf``.
+
+    Returns
+    -------
+    Spec
+        The condition; whether the metric is a column is checked by :meth:`Campaign.summary`.
+
+    Raises
+    ------
+    ParameterError
+        The text has another form (or is not a string).
+    """
     m = _SPEC.match(text) if isinstance(text, str) else None
     if not m:
         raise ParameterError(f"cannot read the specification {text!r}; write METRIC<=VALUE "
@@ -322,9 +488,18 @@ METRICS = ("rms_error", "peak_error", "rms_u", "peak_u", "peak_u_ad")
 def design_metrics(res) -> dict:
     """The default metrics of a run of a design (first measured output), :data:`METRICS`.
 
-    ``rms_error`` and ``peak_error``: RMS and peak of ``y - y_l`` (the plant against its
-    reference model, the unit of the output); ``rms_u``, ``peak_u`` (unit of the input);
-    ``peak_u_ad``; NaN where the run diverged.
+    Parameters
+    ----------
+    res : SimResult
+        A run of a design's loop (signals ``y``, ``y_l``, ``u``, ``u_ad``).
+
+    Returns
+    -------
+    dict of str to float
+        ``rms_error`` and ``peak_error``: RMS and peak of ``y - y_l`` over every sample (the
+        plant against its reference model, unit of the regulated output); ``rms_u``,
+        ``peak_u`` and ``peak_u_ad`` (unit of the plant input); all NaN when the run
+        diverged.
     """
     if res.diverged:
         return dict.fromkeys(("rms_error", "peak_error", "rms_u", "peak_u", "peak_u_ad"),
@@ -344,6 +519,12 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
                 progress: Callable[[int, int], None] | None = None) -> Campaign:
     """A campaign of a user's design: ``plant`` with spread parameters under ``design``.
 
+    Every run simulates ``plant`` with its spread parameters (nominal value times the run's
+    factors) under the same nominal design, behind the sensor model of
+    :mod:`adaug.sim.sensors` (noise, quantisation), from 0 to ``t_final``, and keeps only its
+    metrics. Run ``i`` draws its factors and its noise from child ``i`` of
+    ``numpy.random.SeedSequence(seed)``: the table does not depend on ``workers``.
+
     Parameters
     ----------
     design : AugmentedDesign
@@ -351,26 +532,38 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
     plant : SymbolicPlant
         The plant the runs simulate (its truth model); its parameters are spread.
     samples : int
+        Number of runs (>= 1).
     t_final : float
-        Last sample time, s (runs start at 0 from ``x0``, default the origin).
-    spreads : sequence of :class:`Spread` or ``"NAME=dist(a,b)"``
+        Last sample time, s (runs start at 0).
+    spreads : sequence of :class:`Spread` or ``"NAME=dist(a,b)"``, default ()
         Factors on parameters of ``plant`` (names of ``plant.parameters``).
-    y_c : float or callable ``t (N,) -> (N,)``
+    y_c : float or callable ``t (N,) -> (N,)``, default 0
         Command of the regulated output.
-    d : float or callable ``t -> (N,)`` or ``(N, n_d)``
+    d : float or callable ``t -> (N,)`` or ``(N, n_d)``, default 0
         Disturbance input(s) of the plant.
+    x0 : array_like, shape (n,), optional
+        Initial plant state of every run (default the origin).
     bounds : mapping, optional
-        Divergence bounds (see :meth:`adaug.sim.Simulator.run`).
+        Divergence bounds (see :meth:`adaug.sim.Simulator.run`); a run that leaves them or
+        becomes non-finite stops there and is marked ``diverged``.
     noise_std : float or array_like (p,), optional
         Standard deviation of white sensor noise on each measured output, in the output's
         unit (the paper's campaigns give noise in encoder quanta, ``faults=["noise=1"]``); a
         new realisation per run, from the run's seed.
     quanta : array_like (p,), optional
         Encoder quantum of each measured output (its unit).
+    mode : {"adaptive", "nn-frozen", "linear", "open"}, default "adaptive"
+        The controller's mode (see :func:`adaug.sim.controller_function`).
+    seed : int, default 0
+        Seed of the campaign's seed sequence.
+    workers : int, default 1
+        Threads that run the compiled loops in parallel.
     metrics : callable ``SimResult -> dict``, optional
-        Default :func:`design_metrics`.
+        Default :func:`design_metrics`; its scalar values become the row's columns.
     name : str, optional
         Name in the table's metadata (default the plant's).
+    progress : callable ``(done, samples) -> None``, optional
+        Called after each run with the number of runs done.
 
     Returns
     -------
@@ -381,6 +574,45 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
     ------
     ParameterError
         Unknown parameter names, a negative draw, a wrong number of noise or quanta values.
+    DimensionError
+        ``samples`` or ``workers`` not a positive integer, or the plant measures another
+        number of outputs than the design reads.
+    UnknownNameError
+        ``mode`` is not one of :data:`adaug.sim.MODES`.
+
+    Examples
+    --------
+    A cart ``m x'' = F`` of nominal mass 2 kg, its model, and eight runs with the mass
+    between 0.8 and 1.25 times the nominal one:
+
+    >>> import sympy as sp
+    >>> from adaug.modeling import (LinearNormalForm, Parameter, ParameterSet,
+    ...                             from_mechanical, linearize)
+    >>> from adaug.sim import monte_carlo
+    >>> from adaug.synthesis import LinearController, NNSettings, augmented_design
+    >>> x, v, a, F, m = sp.symbols("x v a F m")
+    >>> plant = from_mechanical("cart", q=(x,), qd=(v,), qdd=(a,), equations=[m * a - F],
+    ...                         input=F, input_unit="N", q_units=("m",), outputs=[("x", x)],
+    ...                         regulated="x",
+    ...                         parameters=ParameterSet.of([Parameter(m, 2.0, "kg", "assumed")]))
+    >>> model = LinearNormalForm.from_transfer_function(linearize(plant).transfer_function())
+    >>> ctl = LinearController.pole_placement(model, model.C, [-2 + 1j, -2 - 1j], [-10, -11])
+    >>> design = augmented_design(model, ctl, nn=NNSettings(n_hidden=3, n_y=2),
+    ...                           observer_poles=[-30, -31])
+    >>> camp = monte_carlo(design, plant, samples=8, t_final=5.0, y_c=0.5,
+    ...                    spreads=["m=uniform(0.8,1.25)"])
+    >>> len(camp.rows), camp.columns[:3]
+    (8, ['run', 'factor_m', 'rms_error'])
+    >>> all(0.8 <= r["factor_m"] <= 1.25 for r in camp.rows)
+    True
+
+    With the mass at its nominal value the plant is the design's model, the loop follows
+    the reference model exactly and the tracking error ``y - y_l`` is zero to rounding:
+
+    >>> nominal = monte_carlo(design, plant, samples=2, t_final=5.0, y_c=0.5,
+    ...                       spreads=["m=uniform(1,1)"])
+    >>> [bool(r["rms_error"] < 1e-9) for r in nominal.rows]
+    [True, True]
     """
     for nm, v in (("samples", samples), ("workers", workers)):
         if isinstance(v, bool) or not (isinstance(v, int) and v >= 1):

@@ -81,15 +81,18 @@ _P = ctypes.POINTER(ctypes.c_double)
 class NativeRun:
     """What :meth:`NativeLoop.run` returns: the records and where the run stopped.
 
-    Attributes
+    Parameters
     ----------
-    records : ndarray, shape (n_recorded, n_r)
+    records : numpy.ndarray, shape (n_recorded, n_r)
         One record row per simulated sample (``n_recorded`` <= the samples asked for);
         read-only.
-    x_final, c_final : ndarray
-        Plant and controller state after the last recorded sample.
-    violation : tuple of (sample, record row) or None
-        The first sample whose record is non-finite or out of bounds.
+    x_final : numpy.ndarray, shape (n_x,)
+        Plant state after the last recorded sample.
+    c_final : numpy.ndarray, shape (n_c,)
+        Controller state after the last recorded sample.
+    violation : tuple of (int, int) or None
+        ``(sample, record row)`` of the first sample whose record is non-finite or out of
+        bounds (then the last recorded one); None when the run went through.
     """
 
     records: np.ndarray
@@ -108,6 +111,8 @@ class NativeLoop:
     library : path
         The shared library of :func:`driver_source` for ``step``.
 
+    Notes
+    -----
     Build it with :func:`native_loop`, which compiles (or finds in the cache) the library and
     returns None where nothing can be compiled.
     """
@@ -130,16 +135,31 @@ class NativeLoop:
 
         Parameters
         ----------
-        x0 : (n_x,) ; c0 : (n_c,) ; YC : (N, n_yc) ; D : (N, n_d) ; p : (n_p,)
-            Initial states, the command and disturbance per sample, the plant parameters.
-        lo, hi : (n_r,), optional
+        x0 : array_like, shape (n_x,)
+            Initial plant state.
+        c0 : array_like, shape (n_c,)
+            Initial controller state.
+        YC : array_like, shape (N, n_yc)
+            The command input per sample (held over the sample).
+        D : array_like, shape (N, n_d)
+            The disturbance input per sample.
+        p : array_like, shape (n_p,), optional
+            The plant parameters, for a loop that takes them (required then).
+        lo, hi : array_like, shape (n_r,), optional
             Bounds of each record entry (default unbounded); a non-finite entry always stops
             the run.
+
+        Returns
+        -------
+        NativeRun
+            The records up to the first violation (included) and the final states.
 
         Raises
         ------
         DimensionError
             An array of another size than the loop's, or no ``p`` for a loop that takes it.
+        RuntimeError
+            The step returned an error or memory ran out.
         """
         N = len(YC)
         x0, c0 = _c_array(x0, (self.n_x,), "x0"), _c_array(c0, (self.n_c,), "c0")
@@ -187,6 +207,23 @@ def driver_source(step: casadi.Function) -> str:
 def native_loop(step: casadi.Function, *, cache=None, flags: Sequence[str] = DEFAULT_FLAGS,
                 compiler: str | None = None) -> NativeLoop | None:
     """:class:`NativeLoop` of ``step``, or None (with a warning) where nothing compiles.
+
+    Parameters
+    ----------
+    step : casadi.Function
+        ``(x, c, y_c, d[, p]) -> (x_next, c_next, record)`` (a :class:`ClosedLoop` step).
+    cache : path, optional
+        Cache directory of the library (default :func:`adaug.sim.cache_dir`).
+    flags : sequence of str, default :data:`adaug.sim.compile.DEFAULT_FLAGS`
+        Compiler flags; ``-shared -fPIC`` are added.
+    compiler : str, optional
+        Compiler command (default ``$CC``, then ``gcc``, then ``cc``).
+
+    Returns
+    -------
+    NativeLoop or None
+        The loaded library of :func:`driver_source` (compiled once, then found in the
+        cache); None, with a warning, without a C compiler or with ``ADAUG_NO_COMPILE=1``.
 
     Raises
     ------

@@ -34,18 +34,49 @@ def _frozen(value, dtype=None) -> np.ndarray:
 class SimResult:
     """Sampled signals of one simulation run.
 
-    Unpacks as ``t, signals = result``. Compared by identity (arrays have no single truth
-    value); compare the arrays themselves.
+    Unpacks as ``t, signals = result``; ``result[name]`` is a signal, ``len(result)`` the
+    number of samples. Compared by identity (arrays have no single truth value); compare the
+    arrays themselves. The arrays are kept read-only (an array nothing can write is kept
+    as it is, anything else is copied).
 
-    Attributes
+    Parameters
     ----------
-    t : numpy.ndarray, shape (N,)
-        Sample times, s, increasing.
-    signals : mapping str -> numpy.ndarray, each of shape (N,) or (N, k)
-        Recorded signals by name (read-only mapping of read-only arrays).
-    metadata : dict
-        Free-form description (plant, sample period, component names, divergence, ...). Must
-        be JSON-serialisable (numpy arrays and scalars are converted) to be saved.
+    t : array_like, shape (N,)
+        Sample times, s, strictly increasing.
+    signals : mapping str -> array_like, each of shape (N,) or (N, k)
+        Recorded signals by name, one row per sample time (stored as a read-only mapping of
+        read-only arrays). Names are non-empty, not ``"t"`` and do not start with ``_``.
+    metadata : dict, optional
+        Free-form description (plant, sample period, component names, divergence, ...),
+        copied. Must be JSON-serialisable (numpy arrays and scalars are converted) to be
+        saved.
+
+    Raises
+    ------
+    DimensionError
+        ``t`` is not one-dimensional, or a signal does not have one row per sample time.
+    ValueError
+        ``t`` is not strictly increasing, or a signal name is not allowed.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import numpy as np
+    >>> from adaug.sim import SimResult
+    >>> t = 0.5 * np.arange(5)                       # 5 samples, T = 0.5 s
+    >>> res = SimResult(t, {"y": np.sin(t), "x": np.stack([t, t ** 2], axis=1)}, {"T": 0.5})
+    >>> len(res), res["x"].shape, res.diverged
+    (5, (5, 2), False)
+    >>> times, signals = res
+    >>> float(times[-1]), sorted(signals), res["y"].flags.writeable
+    (2.0, ['x', 'y'], False)
+
+    A round trip through a file:
+
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     back = SimResult.load(res.save(tmp, "run"))
+    >>> bool(np.array_equal(back["x"], res["x"])), back.metadata
+    (True, {'T': 0.5})
     """
 
     t: np.ndarray
@@ -101,6 +132,13 @@ class SimResult:
         under its name, ``t``, and the metadata as JSON under ``_metadata``. Read it back with
         :meth:`load`.
 
+        Parameters
+        ----------
+        directory : path
+            Folder of the file; created (with its parents) when missing.
+        stem : str
+            File name without the ``.npz`` suffix.
+
         Returns
         -------
         pathlib.Path
@@ -124,7 +162,23 @@ class SimResult:
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> SimResult:
-        """Read a file written by :meth:`save`."""
+        """Read a file written by :meth:`save`.
+
+        Parameters
+        ----------
+        path : path
+            The ``.npz`` archive.
+
+        Returns
+        -------
+        SimResult
+            Its times, signals and metadata (empty when the archive has none).
+
+        Raises
+        ------
+        ValueError
+            The archive has no array ``t`` (not a SimResult file).
+        """
         with np.load(path, allow_pickle=False) as z:
             arrays = {k: z[k] for k in z.files}
         if "t" not in arrays:

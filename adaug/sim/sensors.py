@@ -46,6 +46,25 @@ def fault_controller(sc, mode: str = "adaptive") -> casadi.Function:
     ``u_rl = u_last + clip(clip(u_cmd, +-u_max) - u_last, +-rate T)``,
     ``u = (1 - a) u_rl + a u_last``. The controller's own buffers keep ``u_cmd`` (it does not
     measure the actuator).
+
+    Parameters
+    ----------
+    sc : SampledController
+        The discretised design (:func:`adaug.sim.sampled_controller`).
+    mode : {"adaptive", "nn-frozen", "linear", "open"}, default "adaptive"
+        The controller's mode (see :func:`adaug.sim.controller_function`).
+
+    Returns
+    -------
+    casadi.Function
+        ``adaug_ctrl_fault_<mode>(c[n_state + p + 1], y[p], w[6 + 2 p]) -> (u, c_next,
+        record)``, the record that of ``sc.record_layout`` followed by ``u_cmd`` and
+        ``y_meas``.
+
+    Raises
+    ------
+    UnknownNameError
+        ``mode`` is not one of :data:`adaug.sim.MODES`.
     """
     base = controller_function(sc, mode)
     p, nc, T = sc.design.reference.p, sc.n_state, sc.T
@@ -72,8 +91,32 @@ def fault_loop(design, plant, mode: str = "adaptive", *, substeps: int | None = 
 
     Any design and plant (a user's too); the plant's parameters are a run input ``p``
     (:func:`parameter_vector`), the command input is :func:`fault_inputs`, the controller
-    state :func:`fault_state`. ``substeps`` defaults to
-    :data:`~adaug.sim.design_loop.DEFAULT_SUBSTEPS`.
+    state :func:`fault_state`.
+
+    Parameters
+    ----------
+    design : AugmentedDesign
+        The augmented design.
+    plant : SymbolicPlant
+        The plant to simulate; it measures the outputs the design reads.
+    mode : {"adaptive", "nn-frozen", "linear", "open"}, default "adaptive"
+        The controller's mode (see :func:`adaug.sim.controller_function`).
+    substeps : int, optional
+        RK4 steps per sample (default :data:`~adaug.sim.design_loop.DEFAULT_SUBSTEPS`).
+
+    Returns
+    -------
+    tuple of (SampledController, Simulator)
+        The discretised controller and the (compiled) simulator of the loop of
+        :func:`fault_controller`; its records add ``u_cmd`` and ``y_meas`` to the
+        controller's.
+
+    Raises
+    ------
+    DimensionError
+        The plant measures another number of outputs than the design reads.
+    UnknownNameError
+        ``mode`` is not one of :data:`adaug.sim.MODES`.
     """
     check_outputs(design, plant)
     sc = sampled_controller(design)
@@ -90,6 +133,9 @@ def fault_inputs(command: np.ndarray, gate: np.ndarray, p: int, *,
                  quanta: np.ndarray | None = None) -> np.ndarray:
     """The command input ``w_f`` of :func:`fault_controller`, one row per sample.
 
+    No dropout, no delay, no input limits: set those columns yourself (as
+    :func:`adaug.paper.faults.simulate_faults` does).
+
     Parameters
     ----------
     command, gate : (N,)
@@ -101,8 +147,11 @@ def fault_inputs(command: np.ndarray, gate: np.ndarray, p: int, *,
     quanta : (p,), optional
         Encoder quantum of each output (0: exact).
 
-    No dropout, no delay, no input limits: set those columns yourself (as
-    :func:`adaug.paper.faults.simulate_faults` does).
+    Returns
+    -------
+    numpy.ndarray, shape (N, 6 + 2 p)
+        ``(y_c, g, noise[p], quantum[p], drop = 0, a = 0, u_max, rate)`` per sample, the
+        limits at :data:`NO_LIMIT`.
     """
     N = len(command)
     W = np.zeros((N, n_fault_inputs(p)))
@@ -116,8 +165,24 @@ def fault_inputs(command: np.ndarray, gate: np.ndarray, p: int, *,
 
 
 def fault_state(sc, plant, x0, c0=None) -> np.ndarray:
-    """Initial state of the fault wrapper: ``(c0, y(x0), u_last = 0)`` (default
-    ``c0 = sc.initial_state()``)."""
+    """Initial state of the fault wrapper: ``(c0, y(x0), u_last = 0)``.
+
+    Parameters
+    ----------
+    sc : SampledController
+        The discretised design.
+    plant : SymbolicPlant
+        The plant; its measured outputs at ``x0`` are the first held measurement.
+    x0 : array_like, shape (n,)
+        Initial plant state.
+    c0 : array_like, shape (n_state,), optional
+        Initial controller state (default ``sc.initial_state()``).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n_state + p + 1,)
+        ``(c0, y(x0), 0)``.
+    """
     c0 = sc.initial_state() if c0 is None else np.asarray(c0, dtype=float)
     p = sc.design.reference.p
     y0 = np.asarray(plant.numeric_outputs()(np.asarray(x0, dtype=float)),

@@ -213,10 +213,22 @@ def plant_function(plant: SymbolicPlant, *, parameters_as_input: bool = False) -
 def output_function(plant: SymbolicPlant) -> casadi.Function:
     """The measured outputs ``h(x) -> y`` (order of ``plant.output_names``), values substituted.
 
+    Parameters
+    ----------
+    plant : SymbolicPlant
+        The plant; its outputs are functions of the state.
+
     Returns
     -------
     casadi.Function
-        ``h(x[n]) -> y[n_y]``.
+        ``h(x[n]) -> y[n_y]``, an SX function named ``h_<plant name>``; units those of the
+        outputs.
+
+    Raises
+    ------
+    ModelError
+        ``plant`` is not a :class:`SymbolicPlant`, or an output has a term without CasADi
+        translation.
     """
     _check_plant(plant)
     x = casadi.SX.sym("x", plant.n)

@@ -110,6 +110,30 @@ def adaptive_loop_system(design, *, plant=None, q_scale: float | None = None,
     State as :func:`adaptive_loop_matrix`; inputs: the plant's inputs after ``u`` (its
     disturbances, held over the sample; none for the model); outputs: the plant's measured
     outputs ``y`` and ``u``. ``dt = T``.
+
+    Parameters
+    ----------
+    design : AugmentedDesign
+        A design with ``P`` (a Hurwitz ``Abar``) and ``M_0 = 0``.
+    plant : LinearSystem or control.StateSpace, optional
+        The plant in the loop (continuous time; first input ``u``, outputs the design's
+        measured outputs in the order of ``C_meas``); default the design's model.
+    q_scale : float, optional
+        Evaluate at another scale of ``Q`` (``P`` scales with it); default the design's.
+    gamma_M : float, optional
+        Evaluate at another ``Gamma_M``; default the design's.
+
+    Returns
+    -------
+    control.StateSpace
+        Discrete time (``dt = T``), state ``(x_p, x_c, x_l, o, x_dc, dM)`` of size ``n_s``.
+
+    Raises
+    ------
+    ParameterError
+        When the design has no ``P`` or starts from ``M_0 != 0``.
+    DimensionError
+        When the plant is not continuous-time linear or has the wrong number of outputs.
     """
     if design.P is None:
         raise ParameterError("the design has no P (Abar not Hurwitz): there is no adaptive "
@@ -180,9 +204,12 @@ def spectral_radius(A: np.ndarray) -> float:
 class AdaptationEdge:
     """Where the sampled adaptive loop (NN linearised) loses stability along one gain.
 
-    Attributes
+    Made by :func:`adaptation_edge`.
+
+    Parameters
     ----------
-    parameter : ``"q_scale"`` or ``"gamma_M"``
+    parameter : {"q_scale", "gamma_M"}
+        The gain scanned.
     value : float
         The design's value of the parameter.
     rho : float
@@ -197,7 +224,7 @@ class AdaptationEdge:
         The largest value searched.
     plant : str
         The plant in the loop (``"model"`` or the plant's description).
-    rho_curve : tuple of (float, float)
+    rho_curve : tuple of (float, float), default ()
         ``(value, rho)`` on the scan grid.
     """
 
@@ -212,6 +239,7 @@ class AdaptationEdge:
 
     @property
     def stable(self) -> bool:
+        """Whether the loop is stable at the design's value (``rho < 1``)."""
         return self.rho < 1.0
 
     @property
@@ -221,6 +249,7 @@ class AdaptationEdge:
 
     @property
     def detail(self) -> str:
+        """One sentence on the stable interval, the design's value and the margin."""
         where = f"on the {self.plant}"
         if self.edge == 0:
             return (f"unstable at every {self.parameter} from {self.lower:.3g} to "
@@ -233,6 +262,13 @@ class AdaptationEdge:
                 f"(spectral radius {self.rho:.6f}, edge / value = {self.margin:.3g})")
 
     def to_json(self) -> dict:
+        """A JSON-friendly summary (without the scan curve).
+
+        Returns
+        -------
+        dict
+            The fields but ``rho_curve``, plus ``margin`` and ``stable``.
+        """
         return {"parameter": self.parameter, "value": self.value, "rho": self.rho,
                 "lower": self.lower, "edge": self.edge, "searched_to": self.searched_to,
                 "plant": self.plant, "margin": self.margin, "stable": self.stable}
@@ -250,16 +286,54 @@ def adaptation_edge(design, *, parameter: str = "q_scale", plant=None,
     Parameters
     ----------
     design : AugmentedDesign
-    parameter : ``"q_scale"`` (the scale of Q, i.e. of P) or ``"gamma_M"``
+        A design with ``P`` (a Hurwitz ``Abar``) and ``M_0 = 0``.
+    parameter : {"q_scale", "gamma_M"}, default "q_scale"
+        The gain to scan: the scale of ``Q`` (i.e. of ``P``, the gain of the adaptation
+        signal) or ``Gamma_M``.
     plant : LinearSystem or control.StateSpace, optional
         The plant in the loop (default the model).
     plant_name : str, optional
-        How to name the plant in the result.
+        How to name the plant in the result; default ``"model"`` or ``"given plant"``.
+    decades : (float, float), default (-6.0, 6.0)
+        The scan runs from ``10^decades[0]`` to ``10^decades[1]`` times the design's value.
+    per_decade : int, default 10
+        Grid points per decade.
+    rtol : float, default 1e-3
+        Relative accuracy of the bisected edges.
+
+    Returns
+    -------
+    AdaptationEdge
+        The spectral radius at the design's value, the stable interval (``lower``, ``edge``)
+        and the scan.
 
     Raises
     ------
     ParameterError
         Unknown parameter; a design without P or with M_0 != 0.
+    DimensionError
+        As :func:`adaptive_loop_system` for ``plant``.
+
+    Examples
+    --------
+    For a design whose ``q_scale`` was left to its default, half the largest stable one,
+    the margin ``edge / value`` is 2. Along ``Gamma_M`` the edge lies below
+    ``2 / (T k)``, where one Euler step of the sigma-modification leak ``-k M`` of (22)
+    alone, ``dM <- (1 - T Gamma_M k) dM``, becomes unstable:
+
+    >>> import control
+    >>> from adaug.modeling import LinearNormalForm
+    >>> from adaug.synthesis import (LinearController, NNSettings, adaptation_edge,
+    ...                              augmented_design)
+    >>> model = LinearNormalForm.from_transfer_function(control.tf([1.0], [1.0, 0.0, 0.0]))
+    >>> ctl = LinearController.pole_placement(model, model.C, [-1, -2], [-5, -6])
+    >>> d = augmented_design(model, ctl, nn=NNSettings(n_hidden=3), observer_poles=[-20, -25])
+    >>> edge = adaptation_edge(d)
+    >>> edge.parameter, edge.stable, edge.lower, round(edge.margin, 2)
+    ('q_scale', True, 0.0, 2.0)
+    >>> g = adaptation_edge(d, parameter="gamma_M")
+    >>> g.stable, g.value < g.edge < 2 / (d.T * d.nn.k)
+    (True, True)
     """
     if parameter not in PARAMETERS:
         raise ParameterError(f"unknown parameter {parameter!r}; use one of "

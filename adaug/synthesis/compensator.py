@@ -27,23 +27,63 @@ from adaug.synthesis.reference_model import ReferenceModel
 
 @dataclass(frozen=True)
 class LQGWeights:
-    """Weights of the ``u_dc`` LQG design.
+    """Weights of the ``u_dc`` LQG design (the additional controller (24)).
 
-    Attributes
+    Passed as ``u_dc=`` to :func:`~adaug.synthesis.augmented_design`, which designs ``u_dc``
+    with :func:`lqg_compensator`: an LQR with state weight
+    ``Q = q_y cbar_y cbar_y^T + q_E S^-T S^-1`` and input weight ``r``, and a Kalman filter
+    with process noise ``W = w_b bbar bbar^T + w_E S S^T`` and measurement noise ``v I``
+    (``S`` the design's error coordinates, ``E = S E_own``). The paper designs ``u_dc`` as an
+    LQG for the disks of the torsional pendulum and leaves it out (``u_dc = 0``) for the
+    inverted pendulum.
+
+    Parameters
     ----------
     q_y : float
-        State weight ``Q = q_y cbar_y cbar_y^T + q_E I`` on the tracking error ``y_l - y``.
+        Weight on the tracking error ``y_l - y`` (1/unit of y^2), ``>= 0``.
     q_E : float
         Small weight on the whole error vector (makes ``Q > 0``), in the design's error
-        coordinates.
+        coordinates; ``> 0``.
     r : float
-        Weight of ``u_dc^2`` (1/units of u^2).
+        Weight of ``u_dc^2`` (1/unit of u^2), ``> 0``.
     w_b : float
-        Process-noise intensity along ``bbar`` (the channel of ``u_nn - Delta_1``).
+        Process-noise intensity along ``bbar`` (the channel of ``u_nn - Delta_1``), ``>= 0``.
     w_E : float
-        Process-noise intensity on every error state (in the design's error coordinates).
+        Process-noise intensity on every error state (in the design's error coordinates),
+        ``> 0``.
     v : float
-        Measurement-noise intensity on every entry of ``z``.
+        Measurement-noise intensity on every entry of ``z`` (15), ``> 0``.
+
+    Raises
+    ------
+    DimensionError
+        When a weight is not a finite scalar, or ``r``, ``v``, ``q_E``, ``w_E`` are not
+        positive, or ``q_y``, ``w_b`` negative.
+
+    Examples
+    --------
+    >>> import control
+    >>> import numpy as np
+    >>> from adaug.modeling import LinearNormalForm
+    >>> from adaug.synthesis import LQGWeights, LinearController, NNSettings, augmented_design
+    >>> weights = LQGWeights(q_y=100.0, q_E=1e-3, r=1.0, w_b=10.0, w_E=1e-3, v=1e-4)
+    >>> model = LinearNormalForm.from_transfer_function(control.tf([1.0], [1.0, 0.0, 0.0]))
+    >>> ctl = LinearController.pole_placement(model, model.C, [-1, -2], [-5, -6])
+    >>> d = augmented_design(model, ctl, nn=NNSettings(n_hidden=3), observer_poles=[-20, -25],
+    ...                      u_dc=weights)
+
+    The LQG is of the error dynamics (14), so its order is that of ``E``, ``m + n_c = 4``,
+    and the redefined error dynamics (25) have ``2 * 4`` states; their matrix ``L`` (26) is
+    Hurwitz:
+
+    >>> d.compensator.n_dc, d.n_error
+    (4, 8)
+    >>> bool(np.all(d.compensator.L_eigenvalues.real < 0))
+    True
+    >>> LQGWeights(q_y=1.0, q_E=1.0, r=0.0, w_b=1.0, w_E=1.0, v=1.0)
+    Traceback (most recent call last):
+    ...
+    adaug.errors.DimensionError: r, v, q_E and w_E must be > 0 (positive definite weights); ...
     """
 
     q_y: float
@@ -63,6 +103,13 @@ class LQGWeights:
             raise DimensionError(f"q_y and w_b must be >= 0; found {self.q_y}, {self.w_b}")
 
     def as_dict(self) -> dict:
+        """The weights as a JSON-friendly dict.
+
+        Returns
+        -------
+        dict of str to float
+            Keys ``"q_y"``, ``"q_E"``, ``"r"``, ``"w_b"``, ``"w_E"``, ``"v"``.
+        """
         return {k: getattr(self, k) for k in ("q_y", "q_E", "r", "w_b", "w_E", "v")}
 
 
@@ -70,16 +117,30 @@ class LQGWeights:
 class ErrorCompensator:
     """The controller (24) and the closed error-dynamics matrix (26).
 
-    Attributes
+    ``x_dc' = A_dc x_dc + B_dc z``, ``u_dc = c_dc^T x_dc + d_dc z`` with ``z`` of (15). Made
+    by :func:`lqg_compensator`.
+
+    Parameters
     ----------
     A_dc : ndarray, shape (n_dc, n_dc)
+        Dynamics of ``x_dc`` (1/s).
     B_dc : ndarray, shape (n_dc, p + n_c)
+        Input matrix of ``z``.
     c_dc : ndarray, shape (n_dc,)
+        Output vector (units of u per unit of ``x_dc``).
     d_dc : ndarray, shape (p + n_c,)
+        Feedthrough of ``z`` (units of u per unit of ``z``).
     L : ndarray, shape (m + n_c + n_dc, m + n_c + n_dc)
-        Eq. (26).
+        Eq. (26): the matrix of the redefined error dynamics (25).
     L_eigenvalues : ndarray of complex, sorted
-    weights : LQGWeights or None
+        Eigenvalues of ``L`` (1/s).
+    weights : LQGWeights, optional
+        The weights it was designed with; None for a compensator given otherwise.
+
+    Raises
+    ------
+    DimensionError
+        When the shapes disagree.
     """
 
     A_dc: np.ndarray
@@ -100,11 +161,31 @@ class ErrorCompensator:
 
     @property
     def n_dc(self) -> int:
+        """Order of the compensator (the length of ``x_dc``)."""
         return self.A_dc.shape[0]
 
 
 def error_dynamics_matrix(reference: ReferenceModel, A_dc, B_dc, c_dc, d_dc) -> np.ndarray:
-    """``L`` of eq. (26) for a given controller (24)."""
+    """``L`` of eq. (26) for a given controller (24).
+
+    Parameters
+    ----------
+    reference : ReferenceModel
+        Gives ``Abar``, ``bbar`` and ``Cbar``.
+    A_dc : array_like, shape (n_dc, n_dc)
+        Compensator dynamics.
+    B_dc : array_like, shape (n_dc, p + n_c)
+        Its input matrix of ``z``.
+    c_dc : array_like, shape (n_dc,)
+        Its output vector.
+    d_dc : array_like, shape (p + n_c,)
+        Its feedthrough of ``z``.
+
+    Returns
+    -------
+    ndarray, shape (m + n_c + n_dc, m + n_c + n_dc)
+        ``[[Abar + bbar d_dc Cbar, bbar c_dc^T], [B_dc Cbar, A_dc]]``.
+    """
     Ab, b, Cb = reference.Abar, reference.bbar.reshape(-1, 1), reference.Cbar
     d = np.asarray(d_dc, dtype=float).reshape(1, -1)
     c = np.asarray(c_dc, dtype=float).reshape(1, -1)
@@ -120,6 +201,21 @@ def lqg_compensator(reference: ReferenceModel, weights: LQGWeights, *, coordinat
     (``q_E S^-T S^-1`` and ``w_E S S^T`` in the coordinates of ``Abar``), so that a badly
     scaled normal form does not make the filter's gains and the Lyapunov matrix of (26)
     ill-conditioned.
+
+    Parameters
+    ----------
+    reference : ReferenceModel
+        Gives ``Abar``, ``bbar``, ``cbar_y`` and ``Cbar`` of the error dynamics (14).
+    weights : LQGWeights
+        The design weights.
+    coordinates : array_like, shape (m + n_c, m + n_c), optional
+        ``S`` (invertible); default the identity.
+
+    Returns
+    -------
+    ErrorCompensator
+        ``A_dc = Abar - bbar K_dc - L_dc Cbar``, ``B_dc = L_dc``, ``c_dc = -K_dc``,
+        ``d_dc = 0`` (order ``n_dc = m + n_c``), with ``L`` of (26) and its eigenvalues.
 
     Raises
     ------

@@ -30,23 +30,58 @@ _SIGNS = ("negative-error", "positive-feedback")
 class LinearController:
     """A linear output-feedback controller in the form (7).
 
-    Attributes
+    ``x_c' = A_c x_c + b_c (r - y_meas)``, ``u_lc = c_c^T x_c + d_c (r - y_meas)`` with
+    ``r = [y_c, 0, ..., 0]`` (module docstring): the controller the adaptive element augments.
+    Build it from its matrices, from python-control (:meth:`from_control`) or with the
+    constructors :meth:`lead` (eq. (32)), :meth:`pole_placement`, :meth:`lqg` and
+    :meth:`observer_based`. The arrays are stored as read-only float copies.
+
+    Parameters
     ----------
-    A_c : ndarray, shape (n_c, n_c)
-        Controller dynamics (1/s).
-    b_c : ndarray, shape (n_c, p)
-        Error input matrix; column ``j`` multiplies ``r_j - y_meas_j``.
-    c_c : ndarray, shape (n_c,)
+    A_c : array_like, shape (n_c, n_c)
+        Controller dynamics (1/s); ``n_c = 0`` (a static gain) is allowed.
+    b_c : array_like, shape (n_c, p)
+        Error input matrix; column ``j`` multiplies ``r_j - y_meas_j``. A vector of length
+        ``n_c`` is accepted when ``p = 1``.
+    c_c : array_like, shape (n_c,)
         Output vector: ``u_lc = c_c^T x_c + ...`` (units of ``u`` per unit of ``x_c``).
-    d_c : ndarray, shape (p,)
-        Feedthrough of the error (units of ``u`` per unit of ``y_meas``).
-    description : str
+    d_c : array_like, shape (p,)
+        Feedthrough of the error (units of ``u`` per unit of ``y_meas``); its length sets
+        ``p``.
+    description : str, default ""
         Where the controller comes from (paper equation, design method).
-    T : ndarray, shape (n_c, n_c) or None
+    T : array_like, shape (n_c, n_c), optional
         ``x_c = T x_c,own``: the map from the coordinates the controller was given in (its own
         states; for an observer-based controller, estimates of the model's coordinates ``x``)
         to those it is stored in; None: the same. The weight ``Q`` of (16) is chosen in the
         controller's own coordinates.
+
+    Raises
+    ------
+    DimensionError
+        When the shapes disagree, an entry is not finite, or ``T`` is singular.
+
+    Examples
+    --------
+    The lead compensator (32) of the bottom disk, ``K1 (s + b1) / (s + a1)``, is
+    ``K1 + K1 (b1 - a1) / (s + a1)``:
+
+    >>> import control
+    >>> from adaug.modeling import LinearNormalForm
+    >>> from adaug.synthesis import LinearController, ReferenceModel
+    >>> lead = LinearController.lead(K1=0.67, a1=4.8, b1=0.1786)
+    >>> lead.A_c, lead.b_c, lead.c_c, lead.d_c      # -a1, 1, K1 (b1 - a1), K1
+    (array([[-4.8]]), array([[1.]]), array([-3.096338]), array([0.67]))
+
+    An observer-based pole placement for the double integrator ``1/s^2``: by the separation
+    principle the reference model (8) has exactly the regulator and observer poles.
+
+    >>> model = LinearNormalForm.from_transfer_function(control.tf([1.0], [1.0, 0.0, 0.0]))
+    >>> ctl = LinearController.pole_placement(model, model.C, [-1, -2], [-5, -6])
+    >>> ctl.n_c, ctl.p
+    (2, 1)
+    >>> ReferenceModel(model, ctl, model.C).eigenvalues
+    array([-6.+0.j, -5.+0.j, -2.+0.j, -1.+0.j])
     """
 
     A_c: np.ndarray
@@ -94,13 +129,35 @@ class LinearController:
         return self.d_c.size
 
     def eigenvalues(self) -> np.ndarray:
-        """Sorted eigenvalues of ``A_c``."""
+        """Sorted eigenvalues of ``A_c``.
+
+        Returns
+        -------
+        ndarray of complex, shape (n_c,)
+            The controller's poles (1/s), sorted by real part, then imaginary part.
+        """
         return eigenvalues(self.A_c)
 
     def transformed(self, T) -> LinearController:
         """The same controller in state coordinates ``x_c_new = T x_c`` (same transfer function).
 
         ``A_c -> T A_c T^-1``, ``b_c -> T b_c``, ``c_c -> T^-T c_c``.
+
+        Parameters
+        ----------
+        T : array_like, shape (n_c, n_c)
+            Invertible change of coordinates.
+
+        Returns
+        -------
+        LinearController
+            The transformed controller; its :attr:`coordinates` become ``T`` times the old
+            ones, so the controller's own coordinates are kept.
+
+        Raises
+        ------
+        DimensionError
+            When ``T`` has the wrong shape.
         """
         T = as_matrix("T", T, (self.n_c, self.n_c))
         Ti = np.linalg.inv(T)
@@ -109,6 +166,18 @@ class LinearController:
                                 T @ self.coordinates)
 
     def with_description(self, description: str) -> LinearController:
+        """The same controller with another description.
+
+        Parameters
+        ----------
+        description : str
+            The new description.
+
+        Returns
+        -------
+        LinearController
+            Same matrices and coordinates.
+        """
         return LinearController(self.A_c, self.b_c, self.c_c, self.d_c, description, self.T)
 
     # python-control -----------------------------------------------------------------------
@@ -118,12 +187,44 @@ class LinearController:
         ``sign="negative-error"``: the map ``e = r - y_meas -> u`` of eq. (7);
         ``sign="positive-feedback"``: the map ``y_meas -> u`` with ``u = G y`` (at ``r = 0``),
         i.e. the negative of the former. :meth:`from_control` with the same ``sign`` inverts it.
+
+        Parameters
+        ----------
+        sign : {"negative-error", "positive-feedback"}, default "negative-error"
+            The sign convention of the result.
+
+        Returns
+        -------
+        control.StateSpace
+            Continuous time, states ``x_c``, ``p`` inputs and one output ``u_lc``.
+
+        Raises
+        ------
+        UnknownNameError
+            When ``sign`` is not one of the two conventions.
         """
         s = _sign_factor(sign)
         return control.ss(self.A_c, self.b_c, s * self.c_c.reshape(1, -1),
                           s * self.d_c.reshape(1, -1))
 
     def transfer_function(self, sign: Sign = "negative-error") -> control.TransferFunction:
+        """The controller's transfer function (``control.ss2tf`` of :meth:`to_control`).
+
+        Parameters
+        ----------
+        sign : {"negative-error", "positive-feedback"}, default "negative-error"
+            The sign convention, as in :meth:`to_control`.
+
+        Returns
+        -------
+        control.TransferFunction
+            From the ``p`` controller inputs to ``u_lc``.
+
+        Raises
+        ------
+        UnknownNameError
+            When ``sign`` is not one of the two conventions.
+        """
         return control.ss2tf(self.to_control(sign))
 
     # constructors -------------------------------------------------------------------------
@@ -136,16 +237,26 @@ class LinearController:
         ----------
         sys : control.StateSpace or control.TransferFunction, continuous time
             One output (``u``), ``p`` inputs (the measured outputs, regulated output first).
-        sign : ``"negative-error"`` or ``"positive-feedback"``
+        sign : {"negative-error", "positive-feedback"}, default "negative-error"
             ``"negative-error"``: ``sys`` maps ``e = r - y_meas`` to ``u`` (the convention of
             (7), e.g. a lead ``K1 (s + b1)/(s + a1)``). ``"positive-feedback"``: ``sys`` maps
             ``y_meas`` to ``u`` and is applied as ``u = sys y_meas``; a compensator written as
             ``u = -K y`` is ``sys = -K`` in this convention. It is negated to obtain (7).
+        description : str, default "user controller"
+            The controller's description.
+
+        Returns
+        -------
+        LinearController
+            The controller (7); a transfer function is realised by ``control.tf2ss``.
 
         Raises
         ------
         DimensionError
-            When ``sys`` has more than one output, is discrete-time or improper.
+            When ``sys`` is not a python-control system, has more than one output, is
+            discrete-time or improper.
+        UnknownNameError
+            When ``sign`` is not one of the two conventions.
         """
         s = _sign_factor(sign)
         if isinstance(sys, control.TransferFunction):
@@ -182,8 +293,21 @@ class LinearController:
         """The lead compensator (32), ``u = K1 (s + b1)/(s + a1) e``.
 
         ``K1 (s + b1)/(s + a1) = K1 + K1 (b1 - a1)/(s + a1)``: ``A_c = -a1``, ``b_c = 1``,
-        ``c_c = K1 (b1 - a1)``, ``d_c = K1``. ``K1`` in units of ``u`` per unit of ``y``,
-        ``a1``, ``b1`` in 1/s.
+        ``c_c = K1 (b1 - a1)``, ``d_c = K1``.
+
+        Parameters
+        ----------
+        K1 : float
+            Gain, in units of ``u`` per unit of ``y`` (0.67 in the paper).
+        a1 : float
+            Pole (1/s): the compensator's pole is at ``-a1`` (4.8 in the paper).
+        b1 : float
+            Zero (1/s), at ``-b1`` (0.1786 in the paper).
+
+        Returns
+        -------
+        LinearController
+            Order ``n_c = 1``, one measured output.
         """
         K1, a1, b1 = float(K1), float(a1), float(b1)
         return cls([[-a1]], [[1.0]], [K1 * (b1 - a1)], [K1],
@@ -203,10 +327,28 @@ class LinearController:
 
         Parameters
         ----------
-        model : LinearNormalForm (order m)
+        model : LinearNormalForm
+            The plant model (3), order ``m``.
         K : array_like, shape (m,) or (1, m)
+            State-feedback gain in the model's normal coordinates (units of ``u`` per unit of
+            each coordinate).
         L : array_like, shape (m, p)
-        C_meas : array_like, shape (p, m), measured outputs in the model's normal coordinates
+            Observer gain.
+        C_meas : array_like, shape (p, m)
+            Measured outputs in the model's normal coordinates (regulated output first).
+        description : str, default "observer-based"
+            The controller's description.
+
+        Returns
+        -------
+        LinearController
+            Order ``n_c = m``; its :attr:`coordinates` are the model's ``T`` (the controller
+            state estimates the model's coordinates).
+
+        Raises
+        ------
+        DimensionError
+            When the shapes disagree.
         """
         m = model.m
         C = as_matrix("C_meas", np.atleast_2d(np.asarray(C_meas, dtype=float)), (None, m))
@@ -222,11 +364,33 @@ class LinearController:
     def lqg(cls, model: LinearNormalForm, C_meas, Q, R, W, V) -> LinearController:
         """LQG controller (``control.lqr`` + ``control.lqe``) of the model, as (7).
 
+        The design is in the model's normal coordinates; the result is
+        :meth:`observer_based` with the LQR gain and the Kalman gain.
+
         Parameters
         ----------
-        Q : (m, m) state weight; R : (1, 1) input weight;
-        W : (m, m) process-noise intensity (noise enters every state); V : (p, p) measurement
-            noise intensity.
+        model : LinearNormalForm
+            The plant model (3), order ``m``.
+        C_meas : array_like, shape (p, m)
+            Measured outputs in the model's normal coordinates (regulated output first).
+        Q : array_like, shape (m, m)
+            State weight of the LQR.
+        R : array_like, shape (1, 1)
+            Input weight (a scalar is accepted).
+        W : array_like, shape (m, m)
+            Process-noise intensity (noise enters every state).
+        V : array_like, shape (p, p)
+            Measurement-noise intensity (a scalar is accepted when ``p = 1``).
+
+        Returns
+        -------
+        LinearController
+            Order ``n_c = m``, description ``"LQG (control.lqr + control.lqe)"``.
+
+        Raises
+        ------
+        DimensionError
+            When the shapes disagree.
         """
         m = model.m
         C = as_matrix("C_meas", np.atleast_2d(np.asarray(C_meas, dtype=float)), (None, m))
@@ -247,6 +411,22 @@ class LinearController:
 
         By the separation principle the reference-model matrix (9) then has exactly the union
         of the two spectra.
+
+        Parameters
+        ----------
+        model : LinearNormalForm
+            The plant model (3), order ``m``.
+        C_meas : array_like, shape (p, m)
+            Measured outputs in the model's normal coordinates (regulated output first).
+        regulator_poles : sequence of complex, length m
+            ``eig(A - B K)`` (1/s), closed under conjugation.
+        observer_poles : sequence of complex, length m
+            ``eig(A - L C_meas)`` (1/s), closed under conjugation.
+
+        Returns
+        -------
+        LinearController
+            Order ``n_c = m``, as :meth:`observer_based`.
 
         Raises
         ------

@@ -36,9 +36,16 @@ from adaug.synthesis.sampled import SampledReference, sample_reference
 class AugmentedDesign:
     """Everything the augmented controller needs, checked.
 
-    Attributes
+    Made by :func:`augmented_design` (and, for the paper's cases, by
+    :func:`adaug.paper.design_for_case`); what :mod:`adaug.verify`, :mod:`adaug.sim` and
+    :mod:`adaug.export` take. The construction checks the pieces against each other: one
+    sample time, an NN delay that is a multiple of it, NN outputs that exist, a ``P`` for a
+    Hurwitz ``Abar``.
+
+    Parameters
     ----------
     name : str
+        Name of the design, for reports.
     model : LinearNormalForm
         Plant model (3), order ``m``.
     C_meas : ndarray, shape (p, m)
@@ -76,9 +83,46 @@ class AugmentedDesign:
     lyapunov : LyapunovSolution or None
         ``P`` for :attr:`A_error`; None only when ``Abar`` is not Hurwitz and that was
         explicitly allowed.
-    T : float
-        Sample time (s).
-    notes : tuple of str
+    T : float, default 1e-3
+        Sample time (s) of the digital implementation; the observer and ``sampled`` must be
+        designed at it.
+    notes : tuple of str, default ()
+        Remarks carried into reports.
+
+    Raises
+    ------
+    DimensionError
+        When ``T`` is not finite and positive, the observer or ``sampled`` were designed at
+        another ``T``, the NN delay is not a multiple of ``T``, ``nn.outputs`` refer to
+        missing outputs, or a Hurwitz design has no Lyapunov solution.
+    ParameterError
+        When ``T`` is too long for the fastest eigenvalue of ``Abar``
+        (``T abs(lambda) > 1``) or ``q_scale`` is not finite and positive.
+
+    Examples
+    --------
+    A design for the double integrator ``1/s^2``, and the properties the stability argument
+    of the paper rests on: ``Abar`` Hurwitz, ``P = P^T > 0`` solving (16), and a sampled
+    observer whose error decays (eigenvalues inside the unit circle):
+
+    >>> import control
+    >>> import numpy as np
+    >>> from adaug.modeling import LinearNormalForm
+    >>> from adaug.synthesis import LinearController, NNSettings, augmented_design
+    >>> model = LinearNormalForm.from_transfer_function(control.tf([1.0], [1.0, 0.0, 0.0]))
+    >>> ctl = LinearController.pole_placement(model, model.C, [-1, -2], [-5, -6])
+    >>> d = augmented_design(model, ctl, nn=NNSettings(n_hidden=3), observer_poles=[-20, -25])
+    >>> d.usable, d.n_error
+    (True, 4)
+    >>> bool(np.all(np.linalg.eigvals(d.reference.Abar).real < 0))
+    True
+    >>> P = d.P
+    >>> bool(np.allclose(P, P.T) and np.all(np.linalg.eigvalsh(P) > 0))
+    True
+    >>> bool(np.allclose(d.A_error.T @ P + P @ d.A_error, -d.Q))
+    True
+    >>> bool(np.all(np.abs(d.observer.eigenvalues) < 1))
+    True
     """
 
     name: str
@@ -175,7 +219,35 @@ Q_COORDINATES = ("own", "normal")
 def error_coordinates(model: LinearNormalForm, controller: LinearController,
                       compensator: ErrorCompensator | None = None,
                       kind: str = "own") -> np.ndarray:
-    """``S`` with ``E_a = S E_a,Q`` (see :attr:`AugmentedDesign.coordinates`)."""
+    """``S`` with ``E_a = S E_a,Q`` (see :attr:`AugmentedDesign.coordinates`).
+
+    ``E_a`` is the error ``E`` of (13) (with ``u_dc``, ``E_a = (E, x_dc)`` of (25)) in the
+    normal coordinates; ``E_a,Q`` the same error in the coordinates the weight ``Q_shape`` is
+    given in.
+
+    Parameters
+    ----------
+    model : LinearNormalForm
+        The plant model; its :attr:`~adaug.modeling.LinearNormalForm.coordinates` map the
+        model's own coordinates to the normal ones.
+    controller : LinearController
+        The controller; its :attr:`~LinearController.coordinates` likewise.
+    compensator : ErrorCompensator, optional
+        With ``u_dc``, the same map is repeated for ``x_dc`` (an estimate of ``E``).
+    kind : {"own", "normal"}, default "own"
+        ``"own"``: the block-diagonal map of the model's and the controller's coordinates;
+        ``"normal"``: the identity.
+
+    Returns
+    -------
+    ndarray, shape (n_a, n_a)
+        ``S``; ``n_a = m + n_c``, doubled with a compensator.
+
+    Raises
+    ------
+    UnknownNameError
+        When ``kind`` is neither ``"own"`` nor ``"normal"``.
+    """
     if kind not in Q_COORDINATES:
         raise UnknownNameError(f"unknown Q_coordinates {kind!r}; use one of "
                                f"{', '.join(Q_COORDINATES)}")
@@ -240,7 +312,9 @@ def augmented_design(model: LinearNormalForm, controller: LinearController, C_me
     C_meas : array_like, shape (p, m), optional
         Measured outputs in the model's normal coordinates; default ``[c_m^T 0]``.
     nn : NNSettings
-    observer : ``"reduced-order"`` (eq. (33), default) or ``"full-order"`` (eq. (21))
+        The network (18)-(22).
+    observer : {"reduced-order", "full-order"}, default "reduced-order"
+        The reduced-order error observer (33) or the full-order one (21).
     observer_poles : sequence of complex, optional
         ``m`` (reduced) or ``m + n_c`` (full) continuous poles (1/s), placed at
         ``exp(lambda T)`` by the discrete-time design; or give ``observer_region``.
@@ -263,17 +337,28 @@ def augmented_design(model: LinearNormalForm, controller: LinearController, C_me
         ``edge_fraction`` times the largest stable scale of the sampled adaptive loop with the
         NN linearised (:func:`~adaug.synthesis.adaptation_edge`), the smallest of that on the
         model and on each of ``edge_plants``.
-    edge_fraction : float in (0, 1)
-        Used when ``q_scale`` is not given (default one half: a gain margin of 2).
-    edge_plants : sequence or mapping (name -> plant) of LinearSystem or control.StateSpace
+    edge_fraction : float, default 0.5
+        In (0, 1); used when ``q_scale`` is not given (one half: a gain margin of 2).
+    edge_plants : sequence or mapping of LinearSystem or control.StateSpace, default ()
         Linear plants the default ``q_scale`` must also be stable on, e.g. an identified model
-        of the real plant (first input ``u``, the design's measured outputs).
+        of the real plant (first input ``u``, the design's measured outputs); a mapping names
+        them (name -> plant).
     u_dc : LQGWeights, optional
         Design the additional controller (24) as an LQG; None: ``u_dc = 0``.
-    T : float
+    T : float, default 1e-3
         Sample time (s); the NN delay must be a multiple of it.
-    allow_unstable : bool
+    allow_unstable : bool, default False
         Report a non-Hurwitz ``Abar`` instead of refusing it (no ``P``, no ``u_dc`` then).
+    name : str, default "user design"
+        Name of the design.
+    notes : tuple of str, default ()
+        Remarks carried into the design and its reports.
+
+    Returns
+    -------
+    AugmentedDesign
+        The checked design; :attr:`AugmentedDesign.q_scale_source` says how ``q_scale`` was
+        chosen.
 
     Raises
     ------
@@ -286,6 +371,29 @@ def augmented_design(model: LinearNormalForm, controller: LinearController, C_me
         too long for the poles; a bad ``q_scale``.
     DesignInfeasible
         ``q_scale`` not given and the sampled adaptive loop is unstable at every scale.
+    UnknownNameError
+        Unknown ``observer`` or ``Q_coordinates``.
+
+    Examples
+    --------
+    The double integrator ``1/s^2`` with a pole-placement controller and the reduced-order
+    observer (33), sampled at ``T = 1 ms``: the observer's z-plane eigenvalues are the
+    requested poles mapped by ``exp(lambda T)``, and the default ``q_scale`` is half the
+    largest stable one:
+
+    >>> import control
+    >>> import numpy as np
+    >>> from adaug.modeling import LinearNormalForm
+    >>> from adaug.synthesis import LinearController, NNSettings, augmented_design
+    >>> model = LinearNormalForm.from_transfer_function(control.tf([1.0], [1.0, 0.0, 0.0]))
+    >>> ctl = LinearController.pole_placement(model, model.C, [-1, -2], [-5, -6])
+    >>> d = augmented_design(model, ctl, nn=NNSettings(n_hidden=3), observer_poles=[-20, -25])
+    >>> d.observer.kind, d.T
+    ('reduced-order', 0.001)
+    >>> bool(np.allclose(d.observer.eigenvalues, np.exp(np.array([-25.0, -20.0]) * d.T)))
+    True
+    >>> d.q_scale_source
+    '0.5 x the largest stable scale ... of the sampled adaptive loop with the NN linearised ...'
     """
     if observer not in KINDS:
         raise UnknownNameError(f"unknown observer {observer!r}; use one of {', '.join(KINDS)}")

@@ -22,7 +22,25 @@ from adaug.synthesis.poles import check_hurwitz
 
 
 def lyapunov_residual(Abar: np.ndarray, P: np.ndarray, Q: np.ndarray) -> float:
-    """``||Abar^T P + P Abar + Q|| / (2 ||Abar|| ||P|| + ||Q||)`` (Frobenius norms)."""
+    """``||Abar^T P + P Abar + Q|| / (2 ||Abar|| ||P|| + ||Q||)`` (Frobenius norms).
+
+    The residual of eq. (16) relative to the size of its terms: of the order of the machine
+    precision for an accurate solution.
+
+    Parameters
+    ----------
+    Abar : ndarray, shape (n, n)
+        The matrix of (16).
+    P : ndarray, shape (n, n)
+        A candidate solution.
+    Q : ndarray, shape (n, n)
+        The weight.
+
+    Returns
+    -------
+    float
+        The relative residual (dimensionless, >= 0).
+    """
     R = Abar.T @ P + P @ Abar + Q
     den = 2 * np.linalg.norm(Abar) * np.linalg.norm(P) + np.linalg.norm(Q)
     return float(np.linalg.norm(R) / den)
@@ -32,7 +50,9 @@ def lyapunov_residual(Abar: np.ndarray, P: np.ndarray, Q: np.ndarray) -> float:
 class LyapunovSolution:
     """``P`` of eq. (16) for a given ``Q`` with its checks.
 
-    Attributes
+    Made by :func:`solve_lyapunov`.
+
+    Parameters
     ----------
     Q : ndarray, shape (n, n)
         Symmetric positive definite weight of (16).
@@ -49,10 +69,16 @@ class LyapunovSolution:
     P_eigenvalues : ndarray, shape (n,)
         Eigenvalues of ``P``, ascending (all > 0).
     P_eigenvalues_cvxpy : ndarray, shape (n,) or None
+        Eigenvalues of ``P_cvxpy``, ascending (None when absent).
     relative_difference : float
         ``||P - P_cvxpy|| / ||P||`` (Frobenius; nan when ``P_cvxpy`` is absent).
-    eigenvalue_difference : float
-        ``max |eig(P) - eig(P_cvxpy)| / max eig(P)`` (nan when ``P_cvxpy`` is absent).
+    eigenvalue_difference : float, default nan
+        ``max(abs(eig(P) - eig(P_cvxpy))) / max(eig(P))`` (nan when ``P_cvxpy`` is absent).
+
+    Raises
+    ------
+    DimensionError
+        When ``Q``, ``P`` or ``P_cvxpy`` are not square of one size.
     """
 
     Q: np.ndarray
@@ -75,6 +101,7 @@ class LyapunovSolution:
 
     @property
     def cvxpy_ok(self) -> bool:
+        """Whether the cvxpy cross-check produced a solution (``P_cvxpy`` is not None)."""
         return self.P_cvxpy is not None
 
 

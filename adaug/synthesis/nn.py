@@ -47,36 +47,79 @@ _U_IN_ETA = ("previous", "fixed-point")
 class NNSettings:
     """Settings of the network (18)-(22).
 
-    Attributes
+    The network input (19), its size, the adaptation gains and sigma-modification of (22),
+    the initial weights and how the algebraic loop through ``u(t)`` is resolved (module
+    docstring). Passed as ``nn=`` to :func:`~adaug.synthesis.augmented_design`.
+
+    Parameters
     ----------
     n_hidden : int
-        Hidden neurons ``n_h``.
-    slope : float
-        ``a`` of ``sigma(s) = 1/(1 + exp(-a s))`` (1 per unit of ``N^T eta``).
-    delay : float
-        Sample spacing ``d`` of (19) (s).
-    n_u : int
+        Hidden neurons ``n_h`` (>= 1).
+    slope : float, default 1.0
+        ``a`` of ``sigma(s) = 1/(1 + exp(-a s))`` (1 per unit of ``N^T eta``), > 0.
+    delay : float, default 0.01
+        Sample spacing ``d`` of (19) (s), > 0; a positive integer multiple of the design's
+        sample time ``T``.
+    n_u : int, default 1
         Number of samples ``u(t), ..., u(t - (n_u - 1) d)`` in ``eta`` (0: none).
-    n_y : int
-        Number of samples of each output in ``outputs``.
-    outputs : tuple of int
-        Indices of the measured outputs (rows of ``C_meas``) that feed ``eta``.
-    bias : bool
+    n_y : int, default 1
+        Number of samples ``y(t), ..., y(t - (n_y - 1) d)`` of each output in ``outputs``.
+    outputs : tuple of int, default (0,)
+        Indices of the measured outputs (rows of ``C_meas``) that feed ``eta``; distinct.
+    bias : bool, default True
         Leading ``1`` in ``eta`` (eq. (19)).
-    gamma_M, gamma_N : float
-        Adaptation gains ``Gamma_M = gamma_M I``, ``Gamma_N = gamma_N I`` (> 0).
-    k : float
-        sigma-modification constant (> 0).
-    u_in_eta : ``"previous"`` or ``"fixed-point"``
-        How the algebraic loop through ``u(t)`` is resolved.
-    init_scale : float
+    gamma_M : float, default 1.0
+        Adaptation gain ``Gamma_M = gamma_M I`` of (22), > 0.
+    gamma_N : float, default 1.0
+        Adaptation gain ``Gamma_N = gamma_N I`` of (22), > 0.
+    k : float, default 1.0
+        sigma-modification constant of (22), > 0.
+    u_in_eta : {"previous", "fixed-point"}, default "previous"
+        How the algebraic loop through ``u(t)`` is resolved: the previous sample's ``u``, or
+        a fixed-point iteration (module docstring).
+    init_scale : float, default 0.0
         Initial ``N`` drawn uniformly in ``[-init_scale, init_scale]`` (seeded); ``M`` zero.
-    seed : int
-    M0, N0 : ndarray or None
-        Explicit initial weights (n_h,), (n_eta, n_h); override ``init_scale``.
-    fixed_point_tol : float
-        Convergence tolerance of the fixed-point iteration (units of ``u``).
-    fixed_point_maxiter : int
+    seed : int, default 0
+        Seed of that draw.
+    M0 : array_like, shape (n_h,), optional
+        Explicit initial output weights; default zeros.
+    N0 : array_like, shape (n_eta, n_h), optional
+        Explicit initial input weights; overrides ``init_scale``.
+    fixed_point_tol : float, default 1e-10
+        Convergence tolerance of the fixed-point iteration (relative to ``max(1, abs(u))``,
+        units of ``u``).
+    fixed_point_maxiter : int, default 50
+        Iteration limit of the fixed-point iteration.
+
+    Raises
+    ------
+    DimensionError
+        When a count is not an integer in range, a gain, slope, delay or tolerance is not
+        finite and positive, ``init_scale < 0``, ``outputs`` repeat or are negative,
+        ``eta`` would be empty, or ``M0``, ``N0`` have the wrong shape.
+    UnknownNameError
+        When ``u_in_eta`` is not one of the two options.
+
+    Examples
+    --------
+    The network of the bottom-disk design: 5 hidden neurons, 3 samples of ``u`` and 5 of
+    ``y``, ``Gamma_M = Gamma_N = 0.5 I``, ``k = 1.3``. With the bias entry, ``eta`` has
+    ``1 + 3 + 5 = 9`` entries, and the delay ``d = 0.01 s`` is 10 samples at ``T = 1 ms``:
+
+    >>> from adaug.synthesis import NNSettings
+    >>> nn = NNSettings(n_hidden=5, n_u=3, n_y=5, gamma_M=0.5, gamma_N=0.5, k=1.3)
+    >>> nn.n_eta, nn.delay_steps(1e-3)
+    (9, 10)
+    >>> M0, N0 = nn.initial_weights()
+    >>> M0.shape, N0.shape
+    ((5,), (9, 5))
+
+    The inverted pendulum's ``eta = [x_1, x_1(t - d), z_1, z_1(t - d), u]`` (two measured
+    outputs, no bias) with 6 neurons and the gains of (47):
+
+    >>> NNSettings(n_hidden=6, n_u=1, n_y=2, outputs=(0, 1), bias=False, gamma_M=150.0,
+    ...            gamma_N=150.0, k=1.2).n_eta
+    5
     """
 
     n_hidden: int
@@ -130,7 +173,15 @@ class NNSettings:
         return int(self.bias) + self.n_u + self.n_y * len(self.outputs)
 
     def initial_weights(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(M0, N0)``: the explicit ones, or ``M = 0`` and seeded uniform ``N``."""
+        """``(M0, N0)``: the explicit ones, or ``M = 0`` and seeded uniform ``N``.
+
+        Returns
+        -------
+        M0 : ndarray, shape (n_h,)
+            Initial output weights (a copy).
+        N0 : ndarray, shape (n_eta, n_h)
+            Initial input weights (a copy, or a fresh seeded draw: the same every call).
+        """
         M = np.zeros(self.n_hidden) if self.M0 is None else np.array(self.M0)
         if self.N0 is not None:
             return M, np.array(self.N0)
@@ -140,6 +191,16 @@ class NNSettings:
 
     def delay_steps(self, T: float) -> int:
         """``d / T`` as an integer number of samples of period ``T`` (s).
+
+        Parameters
+        ----------
+        T : float
+            Sample time (s).
+
+        Returns
+        -------
+        int
+            ``d / T``, >= 1.
 
         Raises
         ------
@@ -153,7 +214,14 @@ class NNSettings:
         return int(round(q))
 
     def as_dict(self) -> dict:
-        """JSON-friendly settings (initial weights summarised)."""
+        """JSON-friendly settings (initial weights summarised).
+
+        Returns
+        -------
+        dict
+            Every setting but ``M0`` and ``N0``, plus ``n_eta`` and
+            ``explicit_initial_weights`` (whether ``M0`` or ``N0`` was given).
+        """
         return {"n_hidden": self.n_hidden, "slope": self.slope, "delay": self.delay,
                 "n_u": self.n_u, "n_y": self.n_y, "outputs": list(self.outputs),
                 "bias": self.bias, "n_eta": self.n_eta, "gamma_M": self.gamma_M,
@@ -164,7 +232,22 @@ class NNSettings:
 
 # ------------------------------------------------------------------------------ (18)-(20)
 def sigmoid(s, slope: float = 1.0) -> np.ndarray:
-    """``1/(1 + exp(-a s))`` element-wise (numerically stable for large ``|s|``)."""
+    """``1/(1 + exp(-a s))`` element-wise (numerically stable for large ``abs(s)``).
+
+    The squashing function ``sigma`` of (18) and (20).
+
+    Parameters
+    ----------
+    s : array_like
+        Arguments (``N^T eta``).
+    slope : float, default 1.0
+        ``a``.
+
+    Returns
+    -------
+    ndarray, shape of ``s``
+        Values in (0, 1).
+    """
     s = np.asarray(s, dtype=float)
     x = slope * s
     out = np.empty_like(x)
@@ -176,7 +259,20 @@ def sigmoid(s, slope: float = 1.0) -> np.ndarray:
 
 
 def sigmoid_derivative(s, slope: float = 1.0) -> np.ndarray:
-    """``d sigma/ds = a sigma (1 - sigma)`` element-wise (the diagonal of ``sigma_hat'``)."""
+    """``d sigma/ds = a sigma (1 - sigma)`` element-wise (the diagonal of ``sigma_hat'``).
+
+    Parameters
+    ----------
+    s : array_like
+        Arguments (``N^T eta``).
+    slope : float, default 1.0
+        ``a``.
+
+    Returns
+    -------
+    ndarray, shape of ``s``
+        Values in (0, ``a / 4``].
+    """
     sg = sigmoid(s, slope)
     return slope * sg * (1.0 - sg)
 
@@ -190,6 +286,8 @@ def eta(u_samples, y_samples, settings: NNSettings) -> np.ndarray:
         ``u(t), u(t - d), ...`` (units of ``u``).
     y_samples : array_like, shape (n_y, len(outputs))
         Row ``i``: the outputs in ``settings.outputs`` at ``t - i d``.
+    settings : NNSettings
+        Sizes and the bias flag.
 
     Returns
     -------
@@ -218,7 +316,29 @@ def _check_weights(M, N, eta_vec) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def nn_output(M, N, eta_vec, slope: float = 1.0) -> float:
-    """``u_nn = M^T sigma(N^T eta)`` (eq. (20)); ``M`` (n_h,), ``N`` (n_eta, n_h)."""
+    """``u_nn = M^T sigma(N^T eta)`` (eq. (20)).
+
+    Parameters
+    ----------
+    M : array_like, shape (n_h,)
+        Output weights.
+    N : array_like, shape (n_eta, n_h)
+        Input weights.
+    eta_vec : array_like, shape (n_eta,)
+        The network input (19).
+    slope : float, default 1.0
+        ``a`` of the sigmoid.
+
+    Returns
+    -------
+    float
+        ``u_nn`` (units of ``u``).
+
+    Raises
+    ------
+    DimensionError
+        When the shapes disagree.
+    """
     M, N, e = _check_weights(M, N, eta_vec)
     return float(M @ sigmoid(N.T @ e, slope))
 
@@ -229,18 +349,32 @@ def weight_derivatives(M, N, eta_vec, E_hat, P, bbar, settings: NNSettings
 
     Parameters
     ----------
-    M : (n_h,); N : (n_eta, n_h); eta_vec : (n_eta,)
-    E_hat : (n_E,)
-        Error estimate (21) or (34).
-    P : (n_E, n_E)
+    M : array_like, shape (n_h,)
+        Output weights.
+    N : array_like, shape (n_eta, n_h)
+        Input weights.
+    eta_vec : array_like, shape (n_eta,)
+        The network input (19).
+    E_hat : array_like, shape (n_E,)
+        Error estimate (21) or (34) (with ``x_dc`` appended when ``u_dc`` is used).
+    P : array_like, shape (n_E, n_E)
         Lyapunov matrix of (16).
-    bbar : (n_E,)
+    bbar : array_like, shape (n_E,)
         ``[b_m; 0; 0]`` of (12).
+    settings : NNSettings
+        Gains ``gamma_M``, ``gamma_N``, ``k`` and the sigmoid slope.
 
     Returns
     -------
     Mdot : ndarray, shape (n_h,)
+        ``dM/dt`` (per second).
     Ndot : ndarray, shape (n_eta, n_h)
+        ``dN/dt`` (per second).
+
+    Raises
+    ------
+    DimensionError
+        When the shapes disagree.
     """
     M, N, e = _check_weights(M, N, eta_vec)
     nE = np.asarray(E_hat).size
@@ -261,13 +395,14 @@ def weight_derivatives(M, N, eta_vec, E_hat, P, bbar, settings: NNSettings
 class ControlSolution:
     """Result of :func:`solve_control`.
 
-    Attributes
+    Parameters
     ----------
     u : float
         Plant input ``u = u_lc - u_nn - u_dc`` (eqs. (11), (23)).
     u_nn : float
         Network output with ``eta`` built from ``u_eta``.
     eta : ndarray, shape (n_eta,)
+        The network input used.
     u_eta : float
         The ``u(t)`` entry used in ``eta``.
     iterations : int
@@ -285,18 +420,35 @@ def solve_control(u_lc: float, u_dc: float, M, N, u_past, y_samples,
                   settings: NNSettings, *, u_previous: float) -> ControlSolution:
     """Resolve the algebraic loop ``u = u_lc - u_dc - M^T sigma(N^T eta(u))``.
 
+    The control law (11) with ``u_ad = u_nn + u_dc`` (eqs. (20), (23)) when ``eta`` contains
+    ``u(t)`` itself (module docstring).
+
     Parameters
     ----------
     u_lc, u_dc : float
         Linear control (7) and the optional (24) (units of ``u``).
+    M : array_like, shape (n_h,)
+        Output weights.
+    N : array_like, shape (n_eta, n_h)
+        Input weights.
     u_past : array_like, shape (n_u - 1,)
         ``u(t - d), ..., u(t - (n_u - 1) d)``.
     y_samples : array_like, shape (n_y, len(outputs))
+        The output samples of (19), as for :func:`eta`.
+    settings : NNSettings
+        The network and the choice ``u_in_eta``.
     u_previous : float
         ``u`` of the previous sample (used by ``"previous"`` and as the iteration's start).
 
+    Returns
+    -------
+    ControlSolution
+        ``u``, ``u_nn``, the ``eta`` used, its ``u(t)`` entry and the iteration count.
+
     Raises
     ------
+    DimensionError
+        When ``u_past`` or ``y_samples`` have the wrong size.
     AssumptionViolated
         ``"fixed-point"``: the iteration did not converge in ``fixed_point_maxiter`` steps
         (the map ``u -> u_nn`` is not a contraction here; Assumption 2).

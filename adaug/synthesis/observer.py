@@ -66,15 +66,45 @@ T_LAMBDA_MAX = 1.0
 class PoleRegion:
     """A region ``S`` of the s-plane for the observer error spectrum (continuous equivalents).
 
-    Attributes
+    Given instead of poles to :func:`reduced_observer`, :func:`full_order_observer` or
+    :func:`~adaug.synthesis.augmented_design` (``observer_region``): the observer gain is then
+    found by an LMI (:func:`lmi_observer_gain`) that puts the z-plane eigenvalues in a disk
+    inside ``exp(T S)``.
+
+    Parameters
     ----------
-    alpha : float
+    alpha : float, default 0.0
         Decay rate (1/s): every eigenvalue has ``Re < -alpha``. ``alpha >= 0``.
-    cone_angle : float or None
+    cone_angle : float, optional
         Half-angle (rad, in (0, pi/2)) of the cone about the negative real axis; the damping
-        ratio of every eigenvalue is at least ``cos(cone_angle)``.
-    radius : float or None
-        Every eigenvalue has ``|lambda| < radius`` (1/s): bounds the observer bandwidth.
+        ratio of every eigenvalue is at least ``cos(cone_angle)``. None: no cone.
+    radius : float, optional
+        Every eigenvalue has ``abs(lambda) < radius`` (1/s), ``radius > alpha``: bounds the
+        observer bandwidth. None: no bound.
+
+    Raises
+    ------
+    DimensionError
+        When ``alpha < 0``, ``cone_angle`` is outside (0, pi/2) or ``radius <= alpha``.
+
+    Examples
+    --------
+    Decay faster than 2 1/s, damping at least ``cos(pi/4) = 0.71``, bandwidth below 50 1/s.
+    Of the points below, ``-10 + 5i`` is inside, ``-10 + 20i`` is too little damped, ``-1``
+    too slow and ``-60`` too fast:
+
+    >>> import math
+    >>> from adaug.synthesis import PoleRegion
+    >>> region = PoleRegion(alpha=2.0, cone_angle=math.pi / 4, radius=50.0)
+    >>> region.contains([-10 + 5j, -10 + 20j, -1.0, -60.0])
+    array([ True, False, False, False])
+
+    At ``T = 1 ms`` the z-plane disk of the LMI lies between ``exp(-50 T)`` and
+    ``exp(-2 T)``, the images of the region's ends on the real axis:
+
+    >>> q, rho = region.z_disk(1e-3)
+    >>> math.exp(-50e-3) < q - rho < q + rho < math.exp(-2e-3)
+    True
     """
 
     alpha: float = 0.0
@@ -92,7 +122,21 @@ class PoleRegion:
                                  f"found {self.radius}")
 
     def contains(self, w, *, slack: float = 1e-9) -> np.ndarray:
-        """Boolean array: which s-plane eigenvalues lie in the region (relative ``slack``)."""
+        """Boolean array: which s-plane eigenvalues lie in the region.
+
+        Parameters
+        ----------
+        w : array_like of complex
+            Continuous-time eigenvalues (1/s).
+        slack : float, default 1e-9
+            Tolerance on each boundary, relative to ``max(1, max abs(w))`` (relative to
+            ``radius`` for the bandwidth bound).
+
+        Returns
+        -------
+        ndarray of bool, shape of ``w``
+            True where the eigenvalue satisfies every bound of the region.
+        """
         w = np.asarray(w, dtype=complex)
         scale = max(1.0, float(np.abs(w).max(initial=0.0)))
         ok = w.real < -self.alpha + slack * scale
@@ -110,6 +154,23 @@ class PoleRegion:
         The boundary of ``S`` is sampled densely, mapped by ``exp(T .)``, and the radius is
         the distance from ``q`` to the nearest mapped point less the sampling spacing, so the
         disk lies inside the image.
+
+        Parameters
+        ----------
+        T : float
+            Sample time (s), > 0.
+
+        Returns
+        -------
+        q : float
+            Centre of the disk, on the positive real axis of the z-plane.
+        rho : float
+            Its radius, > 0.
+
+        Raises
+        ------
+        UnassignableSpectrumError
+            When no such disk exists (the region is too thin at this ``T``).
         """
         W = math.pi / T
         n = 4000
@@ -146,6 +207,13 @@ class PoleRegion:
         return float(q[i]), float(r[i])
 
     def as_dict(self) -> dict:
+        """The region as a JSON-friendly dict.
+
+        Returns
+        -------
+        dict
+            Keys ``"alpha"``, ``"cone_angle"`` and ``"radius"`` (None for an absent bound).
+        """
         return {"alpha": self.alpha, "cone_angle": self.cone_angle, "radius": self.radius}
 
 
@@ -153,9 +221,12 @@ class PoleRegion:
 class ErrorObserver:
     """A designed, sampled error observer (module docstring).
 
-    Attributes
+    Made by :func:`full_order_observer` or :func:`reduced_observer`.
+
+    Parameters
     ----------
-    kind : ``"full-order"`` (eq. (21)) or ``"reduced-order"`` (eq. (33))
+    kind : {"full-order", "reduced-order"}
+        Full order (eq. (21)) or reduced order (eq. (33)).
     T : float
         Sample time (s) the observer was designed for.
     A_o : ndarray, shape (n_o, n_o)
@@ -170,11 +241,19 @@ class ErrorObserver:
         Discrete observer gain (dimensionless per sample).
     eigenvalues : ndarray of complex, sorted
         Of the error dynamics ``Phi - K C_o`` (z-plane).
-    method : ``"poles"`` or ``"lmi"``
-    requested : ndarray of complex or None
-        The requested continuous poles (method ``"poles"``), 1/s.
-    region : PoleRegion or None
-        The continuous pole region (method ``"lmi"``).
+    method : {"poles", "lmi"}
+        How ``K`` was found: pole placement or the LMI of :func:`lmi_observer_gain`.
+    requested : ndarray of complex, optional
+        The requested continuous poles (method ``"poles"``), 1/s; None otherwise.
+    region : PoleRegion, optional
+        The continuous pole region (method ``"lmi"``); None otherwise.
+
+    Raises
+    ------
+    UnknownNameError
+        When ``kind`` is neither observer kind.
+    DimensionError
+        When the shapes disagree.
     """
 
     kind: str
@@ -226,12 +305,17 @@ class ErrorObserver:
 
         Parameters
         ----------
-        state : (n_o,)
-            ``e_hat`` (reduced) or ``E_hat`` (full) at sample ``k``.
-        measured_error : (p_o,)
-            ``(y_l - y)_meas`` (reduced) or ``z`` of (15) (full) at sample ``k``.
-        known_input : float
+        state : array_like, shape (n_o,)
+            ``o_k``: ``e_hat`` (reduced) or ``E_hat`` (full) at sample ``k``.
+        measured_error : array_like, shape (p_o,)
+            ``zeta_k``: ``(y_l - y)_meas`` (reduced) or ``z`` of (15) (full) at sample ``k``.
+        known_input : float, default 0.0
             ``v_k``: ``u_lc(y_l) - u_lc(y) + u_dc`` (reduced) or ``u_dc`` (full), units of u.
+
+        Returns
+        -------
+        ndarray, shape (n_o,)
+            ``o_(k+1)``, the estimate at the next sample.
         """
         x = np.asarray(state, dtype=float)
         zz = np.asarray(measured_error, dtype=float)
@@ -264,8 +348,26 @@ def full_order_observer(reference: ReferenceModel, *, T: float, poles=None,
                         sampled: SampledReference | None = None) -> ErrorObserver:
     """The full-order error observer (21), sampled at ``T`` (s), for ``(Abar_d, Cbar)``.
 
-    ``poles``: ``m + n_c`` continuous poles (1/s), placed at ``exp(lambda T)``; or a
-    ``region``. ``sampled``: the reference sampled at ``T`` when already at hand.
+    Give exactly one of ``poles`` and ``region``.
+
+    Parameters
+    ----------
+    reference : ReferenceModel
+        The reference model (8) whose error (13) is estimated.
+    T : float
+        Sample time (s); ``T abs(lambda) <= 1`` for every requested pole.
+    poles : sequence of complex, length m + n_c, optional
+        Continuous poles (1/s) of the error dynamics, placed at ``exp(lambda T)``; closed
+        under conjugation.
+    region : PoleRegion, optional
+        A continuous pole region instead (LMI design, :func:`lmi_observer_gain`).
+    sampled : SampledReference, optional
+        The reference sampled at ``T`` when already at hand; computed otherwise.
+
+    Returns
+    -------
+    ErrorObserver
+        Kind ``"full-order"``: ``Phi = Abar_d``, ``Gamma = bbar_d``, ``C_o = Cbar``.
 
     Raises
     ------
@@ -275,6 +377,8 @@ def full_order_observer(reference: ReferenceModel, *, T: float, poles=None,
         Wrong number of poles, not conjugate-closed, or an infeasible region.
     ParameterError
         Poles too fast for ``T``.
+    DimensionError
+        Both or neither of ``poles`` and ``region`` given.
     """
     s = sample_reference(reference, T) if sampled is None else sampled
     return _observer("full-order", reference.Abar, reference.Cbar, s.Abar_d, s.bbar_d, T,
@@ -286,7 +390,27 @@ def reduced_observer(reference: ReferenceModel, *, T: float, poles=None,
                      sampled: SampledReference | None = None) -> ErrorObserver:
     """The reduced-order error observer (33), sampled at ``T`` (s), for ``(Ad, C_meas)``.
 
-    ``poles``: ``m`` continuous poles (1/s), placed at ``exp(lambda T)``; or a ``region``.
+    It estimates the model part ``e`` of the error; the NN then uses
+    ``E_hat = [e_hat; x_cl - x_c]`` (34). Give exactly one of ``poles`` and ``region``.
+
+    Parameters
+    ----------
+    reference : ReferenceModel
+        The reference model (8) (its model and measurement matrix are used).
+    T : float
+        Sample time (s); ``T abs(lambda) <= 1`` for every requested pole.
+    poles : sequence of complex, length m, optional
+        Continuous poles (1/s) of the error dynamics, placed at ``exp(lambda T)``; closed
+        under conjugation.
+    region : PoleRegion, optional
+        A continuous pole region instead (LMI design, :func:`lmi_observer_gain`).
+    sampled : SampledReference, optional
+        The reference sampled at ``T`` when already at hand; computed otherwise.
+
+    Returns
+    -------
+    ErrorObserver
+        Kind ``"reduced-order"``: ``Phi = Ad``, ``Gamma = Bd``, ``C_o = C_meas``.
 
     Raises
     ------
@@ -296,6 +420,8 @@ def reduced_observer(reference: ReferenceModel, *, T: float, poles=None,
         Wrong number of poles, not conjugate-closed, or an infeasible region.
     ParameterError
         Poles too fast for ``T``.
+    DimensionError
+        Both or neither of ``poles`` and ``region`` given.
     """
     s = sample_reference(reference, T) if sampled is None else sampled
     return _observer("reduced-order", reference.model.A, reference.C_meas, s.Ad, s.Bd, T,
@@ -313,6 +439,26 @@ def lmi_observer_gain(Phi, C, region: PoleRegion, T: float, *, margin: float = 1
     a point inside the feasible set, not on its boundary. The result is checked as a
     certificate, whatever the solver status: ``eig(Phi - K C)`` must lie in the disk and their
     continuous equivalents ``log(z)/T`` in the region.
+
+    Parameters
+    ----------
+    Phi : array_like, shape (n, n)
+        The sampled error dynamics (``Ad`` or ``Abar_d``).
+    C : array_like, shape (p, n)
+        The measured part (``C_meas`` or ``Cbar``).
+    region : PoleRegion
+        The continuous pole region ``S``.
+    T : float
+        Sample time (s).
+    margin : float, default 1e-7
+        Strictness of the disk LMI.
+    p_max : float, default 1e6
+        Upper bound on ``P``, which bounds the gain.
+
+    Returns
+    -------
+    ndarray, shape (n, p)
+        The discrete observer gain ``K = P^-1 Y``.
 
     Raises
     ------

@@ -97,10 +97,16 @@ def place(A: np.ndarray, B: np.ndarray, poles, *, name: str = "poles",
     Parameters
     ----------
     A : ndarray, shape (n, n)
+        System matrix.
     B : ndarray, shape (n, q)
-    poles : sequence of complex, length n, closed under conjugation
-    rtol : float
-        The achieved spectrum must match the request to this relative tolerance.
+        Input matrix.
+    poles : sequence of complex, length n
+        The requested spectrum, closed under conjugation.
+    name : str, default "poles"
+        What the poles are, for the error messages.
+    rtol : float, default 1e-6
+        The achieved spectrum must match the request to this tolerance, relative to
+        ``max(1, max abs(poles))``.
 
     Returns
     -------
@@ -148,6 +154,26 @@ def place(A: np.ndarray, B: np.ndarray, poles, *, name: str = "poles",
 def place_observer(A: np.ndarray, C: np.ndarray, poles, *, name: str = "observer poles",
                    rtol: float = 1e-6) -> np.ndarray:
     """Output-injection gain ``L`` with ``eig(A - L C) = poles``; shape (n, p).
+
+    The dual problem, :func:`place` on ``(A^T, C^T)``.
+
+    Parameters
+    ----------
+    A : ndarray, shape (n, n)
+        System matrix.
+    C : ndarray, shape (p, n)
+        Output matrix.
+    poles : sequence of complex, length n
+        The requested spectrum of ``A - L C``, closed under conjugation.
+    name : str, default "observer poles"
+        What the poles are, for the error messages.
+    rtol : float, default 1e-6
+        Tolerance of the achieved spectrum, as in :func:`place`.
+
+    Returns
+    -------
+    L : ndarray, shape (n, p)
+        The gain.
 
     Raises
     ------

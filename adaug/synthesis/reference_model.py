@@ -27,6 +27,19 @@ from adaug.synthesis.poles import check_hurwitz, eigenvalues
 def measurement_matrix(model: LinearNormalForm, C_meas=None) -> np.ndarray:
     """``C_meas`` (p, m) checked against the model; default ``[c_m^T 0]`` (p = 1).
 
+    Parameters
+    ----------
+    model : LinearNormalForm
+        The plant model (3), order ``m``.
+    C_meas : array_like, shape (p, m), optional
+        Measured outputs in the model's normal coordinates ``(xi, z)``; a single row may be
+        given as a vector. Default (None): the regulated output alone, ``model.C``.
+
+    Returns
+    -------
+    ndarray, shape (p, m)
+        The checked matrix (read-only), first row ``[c_m^T 0]``.
+
     Raises
     ------
     DimensionError
@@ -55,9 +68,10 @@ class ReferenceModel:
         The plant model (3), order ``m``.
     controller : LinearController
         Eq. (7), order ``n_c``, reading ``p`` measured outputs.
-    C_meas : ndarray, shape (p, m)
-        Measured outputs in the model's normal coordinates ``(xi, z)``; first row ``[c_m^T 0]``.
-    allow_unstable : bool
+    C_meas : array_like, shape (p, m) or None
+        Measured outputs in the model's normal coordinates ``(xi, z)``; first row
+        ``[c_m^T 0]``; None for that row alone (:func:`measurement_matrix`).
+    allow_unstable : bool, default False
         Keep a non-Hurwitz ``Abar`` (to report it, e.g. the as-printed controller (40));
         by default it is refused.
 
@@ -141,8 +155,21 @@ class ReferenceModel:
 
     @property
     def hurwitz(self) -> bool:
+        """Whether ``Abar`` is Hurwitz (every eigenvalue has a negative real part)."""
         return bool(np.all(self.eigenvalues.real < 0.0))
 
     def dc_gain(self) -> float:
-        """Steady-state ``y_l / y_c`` (``-cbar_y^T Abar^-1 bbar_r``)."""
+        """Steady-state ``y_l / y_c`` (``-cbar_y^T Abar^-1 bbar_r``).
+
+        Returns
+        -------
+        float
+            The DC gain of the reference model (8) (1 when it tracks a constant command
+            without steady-state error); meaningful only when ``Abar`` is Hurwitz.
+
+        Raises
+        ------
+        numpy.linalg.LinAlgError
+            When ``Abar`` is singular.
+        """
         return float(-self.cbar_y @ np.linalg.solve(self.Abar, self.bbar_r))

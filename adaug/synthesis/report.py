@@ -12,7 +12,21 @@ from adaug.synthesis.poles import as_pairs, fmt_eigs
 
 
 def design_dict(d: AugmentedDesign) -> dict:
-    """A JSON-serialisable summary of a design (lists of ``[re, im]`` for eigenvalues)."""
+    """A JSON-serialisable summary of a design (lists of ``[re, im]`` for eigenvalues).
+
+    Parameters
+    ----------
+    d : AugmentedDesign
+        The design.
+
+    Returns
+    -------
+    dict
+        The model, controller, reference model, observer, weight, Lyapunov solution (with
+        the SciPy/cvxpy cross-check), NN, ``u_dc`` and sample time; for a usable design also
+        ``"sampled_adaptive_loop"``, the spectral radius and stability edges of
+        :func:`adaptation_edge` on the model.
+    """
     ctl, ref, obs, ly = d.controller, d.reference, d.observer, d.lyapunov
     out: dict[str, Any] = {
         "name": d.name,
@@ -72,7 +86,19 @@ def _finite(x: float) -> float | None:
 
 
 def design_text(d: dict) -> str:
-    """Readable text of a :func:`design_report` dict."""
+    """Readable text of a :func:`design_dict` dict.
+
+    Parameters
+    ----------
+    d : dict
+        As :func:`design_dict` returns it (optionally with a ``"numbers"`` entry of
+        ``{name: {"value", "unit", "source"}}``, which is listed too).
+
+    Returns
+    -------
+    str
+        Several lines, one fact per line.
+    """
 
     def eig(pairs) -> str:
         return fmt_eigs([complex(a, b) for a, b in pairs]) if pairs else "-"

@@ -71,19 +71,24 @@ def zoh(A, B, T: float) -> tuple[np.ndarray, np.ndarray]:
 class SampledReference:
     """The model, the controller and the reference model sampled at ``T`` (module docstring).
 
-    Attributes
+    Made by :func:`sample_reference`; the matrices the error observers are designed on.
+
+    Parameters
     ----------
     T : float
         Sample time (s).
     Ad : ndarray, shape (m, m)
+        ``exp(A T)``: the plant model (3) under zero-order hold.
     Bd : ndarray, shape (m,)
-        The plant model (3) under zero-order hold.
+        ``int_0^T exp(A s) ds B``: its input vector.
     Phi_c : ndarray, shape (n_c, n_c)
+        ``exp(A_c T)``: the controller (7) under zero-order hold of ``e``.
     Gam_c : ndarray, shape (n_c, p)
-        The controller (7) under zero-order hold of ``e``.
+        The controller's sampled error input.
     Abar_d : ndarray, shape (m + n_c, m + n_c)
+        The sampled reference model (8) (module docstring; not ``exp(Abar T)``).
     bbar_r_d : ndarray, shape (m + n_c,)
-        The sampled reference model (8).
+        Its command input.
     bbar_d : ndarray, shape (m + n_c,)
         ``[Bd; 0]``: where ``u_ad`` (held over the sample) enters the sampled error dynamics.
     """
@@ -104,7 +109,25 @@ class SampledReference:
 
 
 def sample_reference(reference: ReferenceModel, T: float) -> SampledReference:
-    """Sample the model, the controller and the reference model of ``reference`` at ``T`` (s)."""
+    """Sample the model, the controller and the reference model of ``reference`` at ``T`` (s).
+
+    Parameters
+    ----------
+    reference : ReferenceModel
+        The continuous reference model (8) with its model and controller.
+    T : float
+        Sample time (s), finite and > 0.
+
+    Returns
+    -------
+    SampledReference
+        The zero-order-hold matrices (module docstring), read-only.
+
+    Raises
+    ------
+    DimensionError
+        When ``T`` is not finite and positive.
+    """
     mdl, ctl, C = reference.model, reference.controller, reference.C_meas
     Ad, Bd = zoh(mdl.A, mdl.B, T)
     Phi_c, Gam_c = zoh(ctl.A_c, ctl.b_c, T)
@@ -119,5 +142,25 @@ def sample_reference(reference: ReferenceModel, T: float) -> SampledReference:
 
 
 def sample_compensator(compensator, T: float) -> tuple[np.ndarray, np.ndarray]:
-    """``(Phi_dc, Gam_dc)``: the compensator (24) under zero-order hold of ``z`` at ``T``."""
+    """``(Phi_dc, Gam_dc)``: the compensator (24) under zero-order hold of ``z`` at ``T``.
+
+    Parameters
+    ----------
+    compensator : ErrorCompensator
+        The additional controller ``u_dc`` (24).
+    T : float
+        Sample time (s), finite and > 0.
+
+    Returns
+    -------
+    Phi_dc : ndarray, shape (n_dc, n_dc)
+        ``exp(A_dc T)``.
+    Gam_dc : ndarray, shape (n_dc, p + n_c)
+        The sampled input matrix of ``z``.
+
+    Raises
+    ------
+    DimensionError
+        When ``T`` is not finite and positive.
+    """
     return zoh(compensator.A_dc, compensator.B_dc, T)

@@ -103,11 +103,30 @@ def assumption1(unc: Uncertainties, region: Mapping[str, tuple[float, float]] | 
     Regional test (nonlinear ``f2``, ``region`` given, every ``z2`` coordinate one original
     state): the entries of ``J(z2)`` are enclosed over the box of ``z2`` by interval
     branch-and-bound, and a common quadratic Lyapunov function is sought for the vertices of
-    that interval matrix (:func:`~adaug.verify.lyapunov.common_lyapunov`). By the mean-value
+    that interval matrix (:func:`~adaug.verify.common_lyapunov`). By the mean-value
     theorem ``f2(0, z2, 0) = (int_0^1 J(s z2) ds) z2`` with the integral in the hull, so a
     certificate proves exponential decay on every sublevel set of ``V = z2^T P z2`` inside
     the box. Reported in ``numbers["regional"]``; the status stays ``inconclusive`` (the
     assumption is global).
+
+    Parameters
+    ----------
+    unc : Uncertainties
+        The plant against its model (:func:`adaug.modeling.uncertainties`); its ``f2`` and
+        ``z2`` are read.
+    region : dict of str to (lo, hi), optional
+        ``Omega`` by original state / input name, for the regional test only.
+    max_vertices : int
+        The regional test is not run when the Jacobian enclosure has more vertices than
+        this. Default 1024.
+
+    Returns
+    -------
+    CheckResult
+        ``holds`` (``z2`` empty, or ``f2(0, z2, 0)`` linear and certified), ``violated``
+        (``z2 = 0`` is not an equilibrium, or the Jacobian at 0 has an eigenvalue provably
+        right of the imaginary axis) or ``inconclusive``. ``margin``: ``-max Re`` of the
+        Jacobian's eigenvalues (1/s; ``inf`` without ``z2``, NaN without an equilibrium).
     """
     name = "assumption 1 (unmodelled dynamics z2' = f2(0, z2, 0))"
     if not unc.z2:
@@ -230,8 +249,10 @@ def condition17(dh_du: sp.Expr, b: float, box: Box, *, tol: float = 1e-6,
     b : float
         The model's high-frequency gain (eq. (3)); non-zero.
     box : dict of sympy.Symbol to (lo, hi)
-    tol, rtol, max_boxes, seed
-        Passed to :func:`~adaug.verify.interval.maximize`.
+        The region, in the symbols of ``dh_du``.
+    tol, rtol, max_boxes, seed : float, float, int, int
+        Passed to :func:`~adaug.verify.maximize` and
+        :func:`~adaug.verify.minimize`.
 
     Returns
     -------
@@ -307,6 +328,13 @@ def contraction_multi_input(b, dh_du_lo, dh_du_hi, *, samples: Sequence[Any] = (
     max_vertices : int
         Refuse interval matrices with more than this many vertices.
 
+    Returns
+    -------
+    CheckResult
+        ``margin = 1 - rho`` with ``rho`` the re-checked largest ``sigma_max`` over the
+        vertices (dimensionless): ``holds`` when ``rho < 1`` beyond the rounding allowance,
+        ``violated`` when a sample reaches ``sigma_max >= 1``, otherwise ``inconclusive``.
+
     Raises
     ------
     DimensionError
@@ -369,21 +397,42 @@ def contraction_multi_input(b, dh_du_lo, dh_du_hi, *, samples: Sequence[Any] = (
 def contraction_over_box(dh_du: sp.Matrix, b, box: Box, *, tol: float = 1e-6,
                          rtol: float = 1e-6, max_boxes: int = 5000, samples: int = 200,
                          seed: int = 0, max_vertices: int = 4096) -> CheckResult:
-    """Assumption 2 for several inputs over a box: the enclosure of ``dh/du`` entry by entry
-    (interval branch-and-bound, rigorous), then :func:`contraction_multi_input` on it, with
-    ``dh/du`` at random points of the box as attained samples.
+    """Assumption 2 for several inputs over a box, from a rigorous enclosure of ``dh/du``.
+
+    The enclosure of ``dh/du`` is computed entry by entry (interval branch-and-bound,
+    rigorous), then :func:`contraction_multi_input` runs on it, with ``dh/du`` at random
+    points of the box as attained samples.
 
     Parameters
     ----------
     dh_du : sympy.Matrix, shape (k, k)
         In the box symbols, parameter values substituted.
     b : array_like, shape (k, k)
+        The model's input matrix, invertible.
     box : dict of sympy.Symbol to (lo, hi)
+        The region, in the symbols of ``dh_du``.
+    tol, rtol : float
+        Tolerances of each entry's branch-and-bound (absolute in units of ``dh/du``,
+        relative).
+    max_boxes : int
+        Budget of each entry's branch-and-bound (one maximum and one minimum per entry).
+    samples : int
+        Random points of the box where ``dh/du`` is evaluated as attained values.
+    seed : int
+        Seed of the branch-and-bound and of the random points.
+    max_vertices : int
+        Passed to :func:`contraction_multi_input`.
+
+    Returns
+    -------
+    CheckResult
+        That of :func:`contraction_multi_input`, its ``numbers`` with ``dh_du_lo``,
+        ``dh_du_hi`` (the enclosure) and ``boxes_used``.
 
     Raises
     ------
     DimensionError
-        When ``dh_du`` is not square.
+        When ``dh_du`` is not square, or as :func:`contraction_multi_input`.
     """
     G = sp.Matrix(dh_du)
     if G.rows != G.cols:
@@ -413,6 +462,114 @@ def contraction_over_box(dh_du: sp.Matrix, b, box: Box, *, tol: float = 1e-6,
 # Assumption 3 -----------------------------------------------------------------------------
 def _norm_expr(exprs: Sequence[sp.Expr]) -> sp.Expr:
     return sp.sqrt(sp.Add(*[sp.sympify(e) ** 2 for e in exprs]))
+
+
+def _sample_points(box: Box, samples: int, seed: int) -> tuple[list[sp.Symbol], np.ndarray]:
+    """The box symbols and ``samples`` uniform random points, plus the corners (<= 10 sides)."""
+    syms = list(box)
+    lo = np.array([box[s][0] for s in syms], dtype=float)
+    hi = np.array([box[s][1] for s in syms], dtype=float)
+    rng = np.random.default_rng(seed)
+    pts = lo + (hi - lo) * rng.random((samples, len(syms)))
+    if len(syms) <= 10:  # the corners of Omega, where growth terms peak
+        corners = np.array(list(itertools.product(*zip(lo, hi, strict=True))), dtype=float)
+        pts = np.vstack([pts, corners])
+    return syms, pts
+
+
+def _sample_norms(delta2: list[sp.Expr], x: list[sp.Expr], syms: list[sp.Symbol],
+                  pts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``||Delta_2||`` and ``||x||`` at the finite sample points, and the finite mask."""
+    samples = pts.shape[0]
+    fd = sp.lambdify(syms, delta2, "numpy")
+    fx = sp.lambdify(syms, x, "numpy")
+    with np.errstate(all="ignore"):
+        D = np.array([np.broadcast_to(np.asarray(v, dtype=float), (samples,))
+                      for v in fd(*pts.T)])
+        X = np.array([np.broadcast_to(np.asarray(v, dtype=float), (samples,))
+                      for v in fx(*pts.T)])
+    nd = np.linalg.norm(D, axis=0)
+    nx = np.linalg.norm(X, axis=0)
+    ok = np.isfinite(nd) & np.isfinite(nx)
+    return nd[ok], nx[ok], ok
+
+
+def _sample_lp(nd: np.ndarray, nx: np.ndarray, weight: float) -> tuple[float, float, str]:
+    """The LP ``min gamma_1 + weight gamma_2`` over the samples: its ``gamma_1``, the least
+    ``gamma_2`` the samples allow with it, and the LP's status."""
+    g1v, g2v = cp.Variable(nonneg=True), cp.Variable(nonneg=True)
+    scale = max(float(np.max(nd)), 1e-300)
+    lp = cp.Problem(cp.Minimize(g1v + weight * g2v),
+                    [nd / scale <= g1v * (nx / scale) + g2v / scale])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        lp.solve(solver="CLARABEL")
+    if g1v.value is None:
+        raise ModelError(f"the sample LP for (gamma_1, gamma_2) failed (status {lp.status})")
+    lp_g1 = float(g1v.value)
+    lp_g2 = float(np.max(nd - lp_g1 * nx))  # re-check: the least gamma_2 for this gamma_1
+    return lp_g1, max(lp_g2, 0.0), str(lp.status)
+
+
+def _tradeoff_curve(nd: np.ndarray, nx: np.ndarray) -> list[tuple[float, float]]:
+    """``(gamma_1, least gamma_2)`` from the samples on a grid of 9 ``gamma_1`` from 0 to the
+    largest sampled ratio ``||Delta_2|| / ||x||``."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(nx > 0, nd / nx, 0.0)
+    g1_hi = float(np.max(ratio))
+    grid = np.linspace(0.0, g1_hi, 9)
+    return [(float(g), float(max(np.max(nd - g * nx), 0.0))) for g in grid]
+
+
+def _chosen_gamma1(gamma1: float | None, gamma1_max: float | None, lp_g1: float) -> float:
+    """The ``gamma_1`` to certify: the given one, else the LP's, else ``0.9 gamma1_max``."""
+    if gamma1 is not None:
+        return float(gamma1)
+    if gamma1_max is not None and lp_g1 >= gamma1_max:
+        return 0.9 * float(gamma1_max)  # the LP's gamma_1 is too large: stay below the limit
+    return lp_g1
+
+
+def _certified_gamma2(delta2: list[sp.Expr], x: list[sp.Expr], box: Box, g1: float,
+                      **kw) -> Bound:
+    """Branch-and-bound of ``max (||Delta_2|| - g1 ||x||)``, the norms over inner components."""
+    wd = [sp.Dummy(f"d{i}") for i in range(len(delta2))]
+    wx = [sp.Dummy(f"x{i}") for i in range(len(x))]
+    return maximize(_norm_expr(wd) - g1 * _norm_expr(wx), box,
+                    inner=dict(zip(wd + wx, delta2 + x, strict=True)), **kw)
+
+
+def _requirement_margin(g1: float, g2: float, gamma1_max: float | None,
+                        gamma2_max: float | None) -> float:
+    """The smallest of ``gamma1_max - g1`` and ``gamma2_max - g2`` (``inf`` without either)."""
+    margins = []
+    if gamma1_max is not None:
+        margins.append(float(gamma1_max) - g1)
+    if gamma2_max is not None:
+        margins.append(float(gamma2_max) - g2)
+    return min(margins) if margins else float("inf")
+
+
+def _assumption3_verdict(b: Bound, g1: float, g2: float, g2_att: float, margin: float,
+                         gamma1_max: float | None, gamma2_max: float | None
+                         ) -> tuple[str, str]:
+    """Status and detail of :func:`unmatched_bound` from the bound and the requirements."""
+    pair = f"gamma_1 = {g1:.6g}: gamma_2 = {g2:.6g} certified (>= {g2_att:.6g} needed)"
+    if not np.isfinite(b.upper):
+        status, detail = "inconclusive", (f"the bound of ||Delta_2|| - {g1:.4g} ||x|| did not "
+                                          f"become finite in {b.boxes_used} boxes")
+    elif (gamma2_max is not None and g2_att > gamma2_max) or (
+            gamma1_max is not None and g1 >= gamma1_max):
+        status, detail = "violated", f"{pair}; requirements gamma1_max = {gamma1_max}, " \
+                                     f"gamma2_max = {gamma2_max} not met"
+    elif margin > 0:
+        status, detail = "holds", pair
+    else:
+        status, detail = "inconclusive", (f"{pair}; the certified gamma_2 exceeds gamma2_max = "
+                                          f"{gamma2_max} but no point shows it must")
+    if margin > 0 and status == "holds" and b.status != "converged":
+        detail += f" (bound {b.status} after {b.boxes_used} boxes: valid, not tight)"
+    return status, detail
 
 
 def unmatched_bound(delta2: Sequence[sp.Expr], x: Sequence[sp.Expr], box: Box, *,
@@ -456,7 +613,7 @@ def unmatched_bound(delta2: Sequence[sp.Expr], x: Sequence[sp.Expr], box: Box, *
         Branch-and-bound tolerance on ``gamma_2`` (absolute, relative), budget, seed.
     gamma1_max, gamma2_max : float, optional
         Requirements (e.g. ``gamma1_max`` from
-        :func:`~adaug.verify.lyapunov.max_gamma1_bounded_real`): ``holds`` needs
+        :func:`~adaug.verify.max_gamma1_bounded_real`): ``holds`` needs
         ``gamma_1 < gamma1_max`` and certified ``gamma_2 <= gamma2_max``.
 
     Returns
@@ -469,6 +626,12 @@ def unmatched_bound(delta2: Sequence[sp.Expr], x: Sequence[sp.Expr], box: Box, *
         ``violated`` when a witness point needs ``gamma_2 > gamma2_max`` for this
         ``gamma_1`` (the pair fails, not necessarily every pair), or a requested ``gamma1``
         is not below ``gamma1_max``.
+
+    Raises
+    ------
+    ModelError
+        When the sample LP returns no solution, or an expression has a node the interval
+        translator does not support.
     """
     name = "assumption 3 (||Delta_2|| <= gamma_1 ||x|| + gamma_2)"
     delta2 = [sp.sympify(e) for e in delta2]
@@ -479,92 +642,47 @@ def unmatched_bound(delta2: Sequence[sp.Expr], x: Sequence[sp.Expr], box: Box, *
                            detail="Delta_2 is empty (no modelled internal dynamics): "
                                   "holds with gamma_1 = gamma_2 = 0")
     x = [sp.sympify(e) for e in x]
-    syms = list(box)
-    lo = np.array([box[s][0] for s in syms], dtype=float)
-    hi = np.array([box[s][1] for s in syms], dtype=float)
-    rng = np.random.default_rng(seed)
-    pts = lo + (hi - lo) * rng.random((samples, len(syms)))
-    if len(syms) <= 10:  # the corners of Omega, where growth terms peak
-        corners = np.array(list(itertools.product(*zip(lo, hi, strict=True))), dtype=float)
-        pts = np.vstack([pts, corners])
-    samples = pts.shape[0]
-    fd = sp.lambdify(syms, delta2, "numpy")
-    fx = sp.lambdify(syms, x, "numpy")
-    with np.errstate(all="ignore"):
-        D = np.array([np.broadcast_to(np.asarray(v, dtype=float), (samples,))
-                      for v in fd(*pts.T)])
-        X = np.array([np.broadcast_to(np.asarray(v, dtype=float), (samples,))
-                      for v in fx(*pts.T)])
-    nd = np.linalg.norm(D, axis=0)
-    nx = np.linalg.norm(X, axis=0)
-    ok = np.isfinite(nd) & np.isfinite(nx)
-    nd, nx = nd[ok], nx[ok]
-    g1v, g2v = cp.Variable(nonneg=True), cp.Variable(nonneg=True)
-    scale = max(float(np.max(nd)), 1e-300)
-    lp = cp.Problem(cp.Minimize(g1v + weight * g2v),
-                    [nd / scale <= g1v * (nx / scale) + g2v / scale])
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        lp.solve(solver="CLARABEL")
-    if g1v.value is None:
-        raise ModelError(f"the sample LP for (gamma_1, gamma_2) failed (status {lp.status})")
-    lp_g1 = float(g1v.value)
-    lp_g2 = float(np.max(nd - lp_g1 * nx))  # re-check: the least gamma_2 for this gamma_1
-    lp_g2 = max(lp_g2, 0.0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.where(nx > 0, nd / nx, 0.0)
-    g1_hi = float(np.max(ratio))
-    grid = np.linspace(0.0, g1_hi, 9)
-    curve = [(float(g), float(max(np.max(nd - g * nx), 0.0))) for g in grid]
-    if gamma1 is not None:
-        g1 = float(gamma1)
-    elif gamma1_max is not None and lp_g1 >= gamma1_max:
-        g1 = 0.9 * float(gamma1_max)  # the LP's gamma_1 is too large: stay below the limit
-    else:
-        g1 = lp_g1
-    wd = [sp.Dummy(f"d{i}") for i in range(len(delta2))]
-    wx = [sp.Dummy(f"x{i}") for i in range(len(x))]
-    b = maximize(_norm_expr(wd) - g1 * _norm_expr(wx), box, tol=tol, rtol=rtol,
-                 max_boxes=max_boxes, seed=seed,
-                 inner=dict(zip(wd + wx, delta2 + x, strict=True)))
+    syms, pts = _sample_points(box, samples, seed)
+    nd, nx, ok = _sample_norms(delta2, x, syms, pts)
+    lp_g1, lp_g2, lp_status = _sample_lp(nd, nx, weight)
+    curve = _tradeoff_curve(nd, nx)
+    g1 = _chosen_gamma1(gamma1, gamma1_max, lp_g1)
+    b = _certified_gamma2(delta2, x, box, g1, tol=tol, rtol=rtol, max_boxes=max_boxes,
+                          seed=seed)
     g2 = max(b.upper, 0.0)
     g2_att = max(b.lower, 0.0)
-    margins = []
-    if gamma1_max is not None:
-        margins.append(float(gamma1_max) - g1)
-    if gamma2_max is not None:
-        margins.append(float(gamma2_max) - g2)
-    margin = min(margins) if margins else float("inf")
+    margin = _requirement_margin(g1, g2, gamma1_max, gamma2_max)
     numbers = {"gamma1": g1, "gamma2": g2, "gamma2_attained": g2_att, "lp_gamma1": lp_g1,
-               "lp_gamma2": lp_g2, "lp_status": str(lp.status), "weight": weight,
+               "lp_gamma2": lp_g2, "lp_status": lp_status, "weight": weight,
                "tradeoff_samples": curve, "samples": int(ok.sum()),
                "bound": _bound_numbers(b), "boxes_used": b.boxes_used,
                "gamma1_max": gamma1_max, "gamma2_max": gamma2_max}
-    pair = f"gamma_1 = {g1:.6g}: gamma_2 = {g2:.6g} certified (>= {g2_att:.6g} needed)"
-    if not np.isfinite(b.upper):
-        status, detail = "inconclusive", (f"the bound of ||Delta_2|| - {g1:.4g} ||x|| did not "
-                                          f"become finite in {b.boxes_used} boxes")
-    elif (gamma2_max is not None and g2_att > gamma2_max) or (
-            gamma1_max is not None and g1 >= gamma1_max):
-        status, detail = "violated", f"{pair}; requirements gamma1_max = {gamma1_max}, " \
-                                     f"gamma2_max = {gamma2_max} not met"
-    elif margin > 0:
-        status, detail = "holds", pair
-    else:
-        status, detail = "inconclusive", (f"{pair}; the certified gamma_2 exceeds gamma2_max = "
-                                          f"{gamma2_max} but no point shows it must")
-    if margin > 0 and status == "holds" and b.status != "converged":
-        detail += f" (bound {b.status} after {b.boxes_used} boxes: valid, not tight)"
+    status, detail = _assumption3_verdict(b, g1, g2, g2_att, margin, gamma1_max, gamma2_max)
     return CheckResult(name=name, status=status, margin=margin, numbers=numbers,
                        method="sample LP (cvxpy) + " + _IB, detail=detail)
 
 
 # minimum phase --------------------------------------------------------------------------
 def minimum_phase(nf: NormalForm, *, margin: float = 0.0) -> CheckResult:
-    """Zero-dynamics eigenvalues (``NormalForm.zero_dynamics_eigenvalues``).
+    """Test the zero dynamics for minimum phase (``NormalForm.zero_dynamics_eigenvalues``).
 
     Informational: the method does not require minimum phase, only that non-minimum-phase
-    zeros are modelled. ``violated`` here means "not minimum phase".
+    zeros are modelled. ``violated`` here means "not minimum phase". Decided by
+    :func:`~adaug.verify.hurwitz` on the Jacobian of the zero dynamics.
+
+    Parameters
+    ----------
+    nf : NormalForm
+        The plant's normal form (1).
+    margin : float
+        Required decay rate of the linearised zero dynamics (1/s). Default 0.
+
+    Returns
+    -------
+    CheckResult
+        The Hurwitz test's status and margin; ``numbers["eigenvalues"]`` the zero-dynamics
+        eigenvalues. ``holds`` with an infinite margin when there are no zero dynamics
+        (``r = n``).
     """
     w = nf.zero_dynamics_eigenvalues()
     if w.size == 0:
@@ -582,16 +700,67 @@ def minimum_phase(nf: NormalForm, *, margin: float = 0.0) -> CheckResult:
 # cases -----------------------------------------------------------------------------------
 def assumption2(unc: Uncertainties, b: float, region: Mapping[str, tuple[float, float]], *,
                 tol: float = 1e-6, rtol: float = 1e-6, max_boxes: int = 20000) -> CheckResult:
-    """Condition (17) for a plant's ``dh/du`` over ``Omega`` given in original coordinates
-    (see the module docstring for the mapping)."""
+    """Check condition (17) (Assumption 2, one input) for a plant's ``dh/du`` over ``Omega``.
+
+    ``Omega`` is given in original coordinates (see the module docstring for the mapping);
+    ``dh/du`` is composed with the normal-form maps and bounded by :func:`condition17`.
+
+    Parameters
+    ----------
+    unc : Uncertainties
+        The plant against its model; its ``dh_du`` is read.
+    b : float
+        The model's high-frequency gain (eq. (3)), non-zero.
+    region : dict of str to (lo, hi)
+        ``Omega`` by original state / input name.
+    tol, rtol, max_boxes : float, float, int
+        Passed to :func:`condition17`.
+
+    Returns
+    -------
+    CheckResult
+        As :func:`condition17`.
+
+    Raises
+    ------
+    ModelError
+        When ``region`` lacks an interval ``dh/du`` needs, or ``b`` is zero or not finite.
+    """
     (g,), box = in_original_coordinates(unc.truth, [unc.dh_du], region)
     return condition17(g, b, box, tol=tol, rtol=rtol, max_boxes=max_boxes)
 
 
 def assumption3(unc: Uncertainties, region: Mapping[str, tuple[float, float]], *,
                 gamma1: float | None = None, **kw) -> CheckResult:
-    """Assumption 3 for a plant's ``Delta_2`` over ``Omega`` (original coordinates), with
-    ``x = (xi, z1)`` in normal coordinates; keywords go to :func:`unmatched_bound`."""
+    """Check Assumption 3 for a plant's ``Delta_2`` (eq. (6)) over ``Omega``.
+
+    ``Omega`` is given in original coordinates; ``Delta_2`` and ``x = (xi, z1)`` (normal
+    coordinates) are composed with the normal-form maps and bounded by
+    :func:`unmatched_bound`.
+
+    Parameters
+    ----------
+    unc : Uncertainties
+        The plant against its model; its ``delta2``, ``xi`` and ``z1`` are read.
+    region : dict of str to (lo, hi)
+        ``Omega`` by original state / input name.
+    gamma1 : float, optional
+        Certify ``gamma_2`` for this ``gamma_1`` (see :func:`unmatched_bound`).
+    **kw
+        Further keywords of :func:`unmatched_bound` (``gamma1_max``, ``gamma2_max``,
+        ``weight``, ``samples``, ``tol``, ``rtol``, ``max_boxes``, ``seed``).
+
+    Returns
+    -------
+    CheckResult
+        As :func:`unmatched_bound`; ``holds`` with ``gamma_1 = gamma_2 = 0`` when ``Delta_2``
+        is empty.
+
+    Raises
+    ------
+    ModelError
+        When ``region`` lacks an interval the expressions need, or the sample LP fails.
+    """
     d2 = list(unc.delta2)
     if not d2:
         return unmatched_bound([], [], {}, gamma1=gamma1)

@@ -32,8 +32,33 @@ def _named(result: CheckResult, name: str) -> CheckResult:
 
 
 def relative_degree_on_region(nf, region) -> CheckResult:
-    """The input coefficient ``dh/du`` of the normal form ``nf`` keeps one sign on ``Omega``
-    (``region``: variable name -> (lo, hi); a rigorous interval bound)."""
+    """Check that the input coefficient ``dh/du`` of the normal form keeps one sign on ``Omega``.
+
+    The relative degree ``r`` of the normal form (1) holds wherever ``dh/du`` (the
+    coefficient of ``u`` in ``y^(r)``) does not vanish. A constant coefficient settles it
+    globally; otherwise ``dh/du`` is bracketed over the box by interval branch-and-bound
+    (:func:`~adaug.verify.minimize`, :func:`~adaug.verify.maximize`).
+
+    Parameters
+    ----------
+    nf : NormalForm
+        The plant's normal form (parameter values substituted here).
+    region : dict of str to (lo, hi)
+        ``Omega`` by state / input name; only the variables ``dh/du`` depends on are used.
+
+    Returns
+    -------
+    CheckResult
+        ``holds`` when ``dh/du`` is provably positive or provably negative on the box,
+        ``violated`` when attained values of both signs (or zero) show that it vanishes,
+        otherwise ``inconclusive``; ``margin = max(min dh/du, -max dh/du)`` from the rigorous
+        bounds (units of ``y^(r)`` per unit input; ``|dh/du|`` when constant).
+
+    Raises
+    ------
+    ModelError
+        When ``dh/du`` depends on a variable that has no interval in ``region``.
+    """
     rd = nf.rd
     plant = nf.plant
     syms = {str(s): s for s in (*plant.states, plant.input)}
@@ -64,16 +89,35 @@ ADAPTIVE_LOOP = "sampled adaptive loop (NN linearised)"
 
 def sampled_adaptive_loop(design, *, plant=None, plant_name: str | None = None
                           ) -> CheckResult:
-    """The sampled closed loop with the NN linearised about its initial weights is stable.
+    """Check that the sampled closed loop with the NN linearised about ``M_0 = 0`` is stable.
 
-    The loop of :mod:`adaug.synthesis.adaptive_loop` (plant, controller (7), reference model,
-    the discrete error observer, ``u_dc``, and the laws (22) linearised about ``M_0 = 0``,
-    where the NN is a leaky integrator of ``E_hat^T P bbar``), on the model or on ``plant``.
+    The loop of :func:`~adaug.synthesis.adaptive_loop_matrix` (plant, controller (7),
+    reference model, the discrete error observer, ``u_dc``, and the laws (22) linearised about
+    ``M_0 = 0``, where the NN is a leaky integrator of ``E_hat^T P bbar``), on the model or on
+    ``plant``.
     Status: the Schur test of its one-sample matrix at the design's gains (:func:`schur`).
     Margin: ``q_edge / q_scale - 1``, with ``q_edge`` the largest stable scale of Q found by
     bisection (:func:`~adaug.synthesis.adaptation_edge`; ``numbers`` also give the largest
     stable ``Gamma_M``). Past the edge the weights grow from any error the model does not
     describe.
+
+    Parameters
+    ----------
+    design : AugmentedDesign
+        The design (its gains, observer, NN settings, ``P``).
+    plant : LinearSystem or control.StateSpace, optional
+        A linear plant in the loop instead of the design's model (first input ``u``, the
+        design's measured outputs), e.g. an identified model.
+    plant_name : str, optional
+        Label of the plant in the check's name; default ``"model"``, or ``"given plant"``
+        with ``plant``.
+
+    Returns
+    -------
+    CheckResult
+        Named ``"sampled adaptive loop (NN linearised) on the <plant>"``; ``inconclusive``
+        with a NaN margin when the design has no ``P``. ``numbers``: ``q_scale`` and its edge
+        and lower end, ``gamma_M`` and its edge and lower end, ``spectral_radius``, ``schur``.
     """
     where = plant_name or ("model" if plant is None else "given plant")
     name = f"{ADAPTIVE_LOOP} on the {where}"
@@ -100,9 +144,58 @@ def sampled_adaptive_loop(design, *, plant=None, plant_name: str | None = None
 
 
 def design_checks(design, *, plants=None) -> list[CheckResult]:
-    """Abar Hurwitz, observability, the sampled observer and (26) stable, the P certificate,
-    and the sampled adaptive loop (NN linearised) on the model and on each of ``plants``
-    (a mapping name -> LinearSystem or control.StateSpace)."""
+    """Re-check the matrices of a design that its stability argument relies on.
+
+    In order: ``A_bar`` Hurwitz (eq. (9)), ``(A_m, C_meas)`` observable, the sampled error
+    observer stable (Schur), ``L`` of (26) Hurwitz when the design has ``u_dc``; then, when
+    ``A_bar`` is Hurwitz, ``P`` of (16) (of ``L`` in (26) with ``u_dc``) from SciPy and from
+    the LMI, each re-checked as a certificate, and the sampled adaptive loop with the NN
+    linearised (:func:`sampled_adaptive_loop`) on the model and on each of ``plants``.
+    These are the required design checks of :func:`verify_design`.
+
+    Parameters
+    ----------
+    design : AugmentedDesign
+        The design to re-check (nothing is redesigned).
+    plants : mapping of str to LinearSystem or control.StateSpace, optional
+        Further linear plants, by name, the sampled adaptive loop is checked on.
+
+    Returns
+    -------
+    list of CheckResult
+        One result per check, in the order above.
+
+    Examples
+    --------
+    A cart of 1 kg pushed by a force, with a pole-placement controller (regulator poles
+    ``-2 +- 1j``, observer poles -10 and -11):
+
+    >>> import sympy as sp
+    >>> from adaug.modeling import (LinearNormalForm, Parameter, ParameterSet,
+    ...                             from_mechanical, normal_form)
+    >>> from adaug.synthesis import LinearController, NNSettings, augmented_design
+    >>> from adaug.verify import design_checks
+    >>> x, v, a, u, m = sp.symbols("x v a u m")
+    >>> cart = from_mechanical(
+    ...     "cart", q=(x,), qd=(v,), qdd=(a,), equations=[m * a - u], input=u,
+    ...     input_unit="N", q_units=("m",), outputs=[("x", x)], regulated="x",
+    ...     parameters=ParameterSet.of([Parameter(m, 1.0, "kg", "a 1 kg cart")]))
+    >>> model = LinearNormalForm.from_normal_form(normal_form(cart))     # y'' = u / (1 kg)
+    >>> ctl = LinearController.pole_placement(model, model.C, [-2 + 1j, -2 - 1j], [-10, -11])
+    >>> design = augmented_design(model, ctl, observer_poles=[-30 + 30j, -30 - 30j],
+    ...                           nn=NNSettings(n_hidden=3, n_u=1, n_y=2, gamma_M=0.5,
+    ...                                         gamma_N=0.5, k=1.0))
+    >>> checks = design_checks(design)
+    >>> [c.name for c in checks]
+    ['Abar Hurwitz (9)', '(A_m, C_meas) observable',
+     'sampled reduced-order observer error dynamics stable',
+     'P of (16): SciPy solution re-checked', 'P of (16): LMI solution re-checked',
+     'sampled adaptive loop (NN linearised) on the model']
+    >>> all(c.holds for c in checks)
+    True
+    >>> round(checks[0].margin, 6)   # the slowest poles of Abar, -2 +- 1j, decay at 2 /s
+    2.0
+    """
     ref = design.reference
     out = [_named(hurwitz(ref.Abar), "Abar Hurwitz (9)")]
     names = [f"xi{i + 1}" for i in range(design.model.r)] + [
@@ -125,8 +218,23 @@ def design_checks(design, *, plants=None) -> list[CheckResult]:
 
 
 def gamma1_tolerance(design) -> CheckResult | None:
-    """Largest gamma_1 of Assumption 3 the error dynamics (14) (or (25) with u_dc) tolerate
-    (bounded-real lemma)."""
+    """The largest ``gamma_1`` of Assumption 3 that the error dynamics tolerate.
+
+    :func:`~adaug.verify.max_gamma1_bounded_real` on the error dynamics (14) (or
+    (25) with ``u_dc``): ``A_error`` and the input ``B`` of ``Delta_2``.
+
+    Parameters
+    ----------
+    design : AugmentedDesign
+        The design.
+
+    Returns
+    -------
+    CheckResult or None
+        Named ``"gamma_1 tolerated by (14) (bounded-real lemma)"`` (``(25)`` with ``u_dc``),
+        with ``numbers["gamma1_lmi"]`` the certified value (units of ``Delta_2`` per unit of
+        ``E``); None when ``A_bar`` is not Hurwitz or ``Delta_2`` has no input (``m = r``).
+    """
     ref = design.reference
     if not ref.hurwitz or ref.B_unmatched.shape[1] == 0:
         return None
@@ -139,13 +247,38 @@ def gamma1_tolerance(design) -> CheckResult | None:
 class Verification:
     """Every check of a design, each with whether it is required to pass.
 
-    Iterating yields ``(check, required)`` pairs.
+    Returned by :func:`verify_design`. Iterating yields ``(check, required)`` pairs;
+    ``len()`` is the number of checks.
 
-    Attributes
+    Parameters
     ----------
     name : str
+        Label of the verification (the design's name by default in :func:`verify_design`).
     checks : tuple of CheckResult
+        The checks, in the order they ran.
     required : tuple of bool
+        For each check, whether it must hold (``False``: informational).
+
+    Raises
+    ------
+    ValueError
+        When ``checks`` and ``required`` differ in length.
+
+    Examples
+    --------
+    >>> from adaug.verify import CheckResult, Verification
+    >>> stable = CheckResult("Abar Hurwitz (9)", "holds", margin=2.0)
+    >>> phase = CheckResult("minimum phase (zero dynamics)", "violated", margin=-0.5)
+    >>> ver = Verification("demo", checks=(stable, phase), required=(True, False))
+    >>> ver.all_required_hold, ver.failed      # the violated check is informational
+    (True, ())
+    >>> [(c.name, req) for c, req in ver]
+    [('Abar Hurwitz (9)', True), ('minimum phase (zero dynamics)', False)]
+    >>> strict = Verification("demo", checks=(stable, phase), required=(True, True))
+    >>> strict.all_required_hold, strict.failed
+    (False, ('minimum phase (zero dynamics)',))
+    >>> strict.to_json()["all_required_hold"]
+    False
     """
 
     name: str
@@ -164,6 +297,7 @@ class Verification:
 
     @property
     def all_required_hold(self) -> bool:
+        """Whether every required check holds (informational ones do not count)."""
         return all(c.holds for c, req in self if req)
 
     @property
@@ -172,15 +306,36 @@ class Verification:
         return tuple(c.name for c, req in self if req and not c.holds)
 
     def by_name(self) -> dict[str, CheckResult]:
+        """The checks keyed by their names.
+
+        Returns
+        -------
+        dict of str to CheckResult
+            In the order of the checks (a later check of the same name would win).
+        """
         return {c.name: c for c in self.checks}
 
     def to_json(self) -> dict:
-        """A JSON-serialisable dict (the CLI's ``adaug verify --json``)."""
+        """A JSON-serialisable dict (the CLI's ``adaug verify --json``).
+
+        Returns
+        -------
+        dict
+            ``name``, ``all_required_hold`` and ``checks``: each check's
+            :meth:`CheckResult.to_json` with a ``required`` flag.
+        """
         return {"name": self.name, "all_required_hold": self.all_required_hold,
                 "checks": [c.to_json() | {"required": req} for c, req in self]}
 
     def text(self) -> str:
-        """A table: check, status, margin, method; then the verdict."""
+        """A table: check, status, margin, method; then the verdict.
+
+        Returns
+        -------
+        str
+            One line per check (informational ones tagged ``(info)``, names and methods
+            truncated to fit), then ``all required checks hold`` or the failed checks.
+        """
         lines = [f"verify {self.name}", f"{'check':58s} {'status':13s} {'margin':>11s}  method"]
         for c, req in self:
             m = f"{c.margin:11.4g}" if np.isfinite(c.margin) else f"{'-':>11s}"
@@ -196,28 +351,82 @@ def verify_design(design, *, uncertainties=None, region=None, plants=None,
                   name: str | None = None) -> Verification:
     """Every check of a design: the entry point of verification.
 
+    Required: the design checks (:func:`design_checks`), and with ``uncertainties``: the
+    relative degree on ``Omega`` (:func:`relative_degree_on_region`), Assumptions 1 and 2
+    (condition (17)), the ``gamma_1`` the error dynamics tolerate (:func:`gamma1_tolerance`)
+    and Assumption 3 at 0.9 of it (a finite ``gamma_2`` then bounds the error ultimately).
+    Without ``uncertainties`` the ``gamma_1`` tolerance is still checked. Informational: the
+    ultimate bound (with ``ultimate``) and minimum phase (the approach allows
+    non-minimum-phase plants when the model captures the zeros).
+
     Parameters
     ----------
     design : AugmentedDesign
+        The design to verify.
     uncertainties : Uncertainties, optional
         ``Delta_1``, ``Delta_2`` of the plant against the design's model
         (:func:`adaug.modeling.uncertainties`); with ``region``, Assumptions 1-3, the relative
         degree on the region and minimum phase are checked too.
-    region : mapping of variable name -> (lo, hi), optional
-        ``Omega`` of the assumption checks (the plant's states and ``u``).
-    plants : mapping of name -> LinearSystem or control.StateSpace, optional
-        Linear plants the sampled adaptive loop is also checked on (e.g. an identified model).
-    ultimate : mapping, optional
-        ``M_bar``, ``eps_star``, ``y_c_max`` of :func:`~adaug.verify.ultimate.ultimate_bound`
+    region : mapping of str to (lo, hi), optional
+        ``Omega`` of the assumption checks, by variable name (the plant's states and ``u``),
+        in their units.
+    plants : mapping of str to LinearSystem or control.StateSpace, optional
+        Linear plants, by name, the sampled adaptive loop is also checked on (e.g. an
+        identified model).
+    ultimate : mapping of str to float, optional
+        ``M_bar``, ``eps_star``, ``y_c_max`` of :func:`~adaug.verify.ultimate_bound`
         (informational).
     name : str, optional
         Label (default the design's name).
 
-    Required: the design checks (:func:`design_checks`), and with ``uncertainties``: the
-    relative degree on ``Omega``, Assumptions 1 and 2, the gamma_1 the error dynamics tolerate
-    and Assumption 3 at 0.9 of it (a finite gamma_2 then bounds the error ultimately).
-    Informational: the ultimate bound and minimum phase (the approach allows
-    non-minimum-phase plants when the model captures the zeros).
+    Returns
+    -------
+    Verification
+        The checks in the order above, each marked required or informational.
+
+    Raises
+    ------
+    DimensionError
+        When ``uncertainties`` is given without ``region``.
+
+    Examples
+    --------
+    A cart of 1 kg pushed by a force, with a pole-placement controller, checked against the
+    plant it was modelled from:
+
+    >>> import sympy as sp
+    >>> from adaug.modeling import (LinearNormalForm, Parameter, ParameterSet,
+    ...                             from_mechanical, normal_form, uncertainties)
+    >>> from adaug.synthesis import LinearController, NNSettings, augmented_design
+    >>> from adaug.verify import verify_design
+    >>> x, v, a, u, m = sp.symbols("x v a u m")
+    >>> cart = from_mechanical(
+    ...     "cart", q=(x,), qd=(v,), qdd=(a,), equations=[m * a - u], input=u,
+    ...     input_unit="N", q_units=("m",), outputs=[("x", x)], regulated="x",
+    ...     parameters=ParameterSet.of([Parameter(m, 1.0, "kg", "a 1 kg cart")]))
+    >>> model = LinearNormalForm.from_normal_form(normal_form(cart))     # y'' = u / (1 kg)
+    >>> ctl = LinearController.pole_placement(model, model.C, [-2 + 1j, -2 - 1j], [-10, -11])
+    >>> design = augmented_design(model, ctl, observer_poles=[-30 + 30j, -30 - 30j],
+    ...                           nn=NNSettings(n_hidden=3, n_u=1, n_y=2, gamma_M=0.5,
+    ...                                         gamma_N=0.5, k=1.0))
+    >>> omega = {"x": (-1, 1), "v": (-5, 5), "u": (-10, 10)}
+    >>> ver = verify_design(design, uncertainties=uncertainties(normal_form(cart), model),
+    ...                     region=omega)
+    >>> ver.all_required_hold
+    True
+    >>> [c.name for c, required in ver if not required]
+    ['minimum phase (zero dynamics)']
+
+    A real cart of 0.4 kg has ``dh/du = 2.5`` per kg where the model has ``b = 1``: condition
+    (17), ``|dh/du| / 2 < |b|``, fails by ``1 - 2.5 / 2``:
+
+    >>> light = uncertainties(normal_form(cart.with_values(m=0.4)), model)
+    >>> ver = verify_design(design, uncertainties=light, region=omega)
+    >>> ver.failed
+    ('assumption 2 (condition (17))',)
+    >>> a2 = ver.by_name()["assumption 2 (condition (17))"]
+    >>> a2.status, round(a2.margin, 6)
+    ('violated', -0.25)
     """
     checks: list[tuple[CheckResult, bool]] = [(c, True) for c in design_checks(design,
                                                                                plants=plants)]

@@ -168,10 +168,30 @@ def _const(c: sp.Expr) -> arb:
 def compile_enclosure(expr: sp.Expr, variables: Sequence[sp.Symbol]) -> Enclosure:
     """Translate ``expr`` into a function of arb balls (one per variable, in order).
 
+    The expression tree is walked once (shared sub-expressions are translated once); every
+    node becomes a closure over the closures of its arguments, so the result evaluates the
+    natural interval extension of ``expr`` with the tight node enclosures of the module
+    docstring.
+
     Supported: numbers, ``pi``, ``E``, symbols, ``Add``, ``Mul``, ``Pow`` with integer or
     rational exponents (and ``b**e = exp(e log b)`` otherwise), ``sin``, ``cos``, ``tan``,
     ``exp``, ``log``, ``tanh``, ``sinh``, ``cosh``, ``atan``, ``asinh``, ``Abs``, ``sign``,
     ``sqrt``.
+
+    Parameters
+    ----------
+    expr : sympy.Expr
+        A real expression (anything ``sympy.sympify`` accepts) whose free symbols are
+        among ``variables``; parameter values already substituted.
+    variables : sequence of sympy.Symbol
+        The variables, in the order of the balls the returned function takes.
+
+    Returns
+    -------
+    callable
+        ``enclosure(balls) -> flint.arb``: for a sequence of ``arb`` balls, one per variable,
+        a ball containing every value of ``expr`` with the variables in those balls (NaN or
+        infinite where the module's domain convention gives no bound).
 
     Raises
     ------
@@ -182,81 +202,106 @@ def compile_enclosure(expr: sp.Expr, variables: Sequence[sp.Symbol]) -> Enclosur
     memo: dict[sp.Expr, Enclosure] = {}
 
     def build(e: sp.Expr) -> Enclosure:
-        if e in memo:
-            return memo[e]
-        fn = _build(e)
-        memo[e] = fn
-        return fn
-
-    def _build(e: sp.Expr) -> Enclosure:
-        if e.is_Symbol:
-            if e not in index:
-                raise ModelError(
-                    f"symbol {e} appears in the expression but has no interval in the box "
-                    f"(box variables: {', '.join(map(str, variables)) or 'none'}); add it to "
-                    "the box or substitute a value"
-                )
-            i = index[e]
-            return lambda v: v[i]
-        if e.is_Number or e in (sp.pi, sp.E):
-            c = _const(e)
-            return lambda v: c
-        args = [build(a) for a in e.args]
-        if e.is_Add:
-            def add(v):
-                s = args[0](v)
-                for a in args[1:]:
-                    s = s + a(v)
-                return s
-            return add
-        if e.is_Mul:
-            def mul(v):
-                s = args[0](v)
-                for a in args[1:]:
-                    s = s * a(v)
-                return s
-            return mul
-        if e.is_Pow:
-            base, ex = args
-            expo = e.args[1]
-            if expo.is_Integer:
-                n = int(expo)
-                return lambda v: _int_pow(base(v), n)
-            if expo.is_Rational:
-                q = fmpq(int(expo.p), int(expo.q))
-                if q == fmpq(1, 2):
-                    return lambda v: _sqrt(base(v))
-                return lambda v: _real_pow(base(v), q)
-            return lambda v: _from_endpoints(ex(v) * _log(base(v)), lambda w: w.exp())
-        f = type(e)
-        (a,) = args if len(args) == 1 else (None,)
-        if a is None:
-            raise ModelError(f"unsupported function {f.__name__} with {len(args)} arguments")
-        if f in _MONOTONE:
-            g = _MONOTONE[f]
-            return lambda v: _from_endpoints(a(v), g)
-        if f is sp.sin:
-            return lambda v: _trig(a(v), math.pi / 2, -math.pi / 2, lambda w: w.sin())
-        if f is sp.cos:
-            return lambda v: _trig(a(v), 0.0, math.pi, lambda w: w.cos())
-        if f is sp.tan:
-            return lambda v: a(v).tan()
-        if f is sp.cosh:
-            return lambda v: _from_endpoints(_abs(a(v)), lambda w: w.cosh())
-        if f is sp.log:
-            return lambda v: _log(a(v))
-        if f is sp.Abs:
-            return lambda v: _abs(a(v))
-        if f is sp.sign:
-            return lambda v: _sign(a(v))
-        raise ModelError(
-            f"unsupported node {f.__name__} in {e}; the interval translator knows numbers, "
-            "symbols, +, *, powers, sin, cos, tan, exp, log, tanh, sinh, cosh, atan, asinh, "
-            "Abs and sqrt. Rewrite the expression (e.g. sp.rewrite) or extend "
-            "adaug.verify.interval"
-        )
+        if e not in memo:
+            memo[e] = _node_enclosure(e, [build(a) for a in e.args], index, variables)
+        return memo[e]
 
     return build(sp.sympify(expr))
+
+
+def _node_enclosure(e: sp.Expr, args: list[Enclosure], index: Mapping[sp.Symbol, int],
+                    variables: Sequence[sp.Symbol]) -> Enclosure:
+    """The enclosure of one node ``e``, given the enclosures ``args`` of its arguments."""
+    if e.is_Symbol:
+        return _symbol_enclosure(e, index, variables)
+    if e.is_Number or e in (sp.pi, sp.E):
+        c = _const(e)
+        return lambda v: c
+    if e.is_Add:
+        return _sum_enclosure(args)
+    if e.is_Mul:
+        return _product_enclosure(args)
+    if e.is_Pow:
+        return _pow_enclosure(e, *args)
+    return _function_enclosure(e, args)
+
+
+def _symbol_enclosure(e: sp.Symbol, index: Mapping[sp.Symbol, int],
+                      variables: Sequence[sp.Symbol]) -> Enclosure:
+    """The ball of the variable ``e``."""
+    if e not in index:
+        raise ModelError(
+            f"symbol {e} appears in the expression but has no interval in the box "
+            f"(box variables: {', '.join(map(str, variables)) or 'none'}); add it to "
+            "the box or substitute a value"
+        )
+    i = index[e]
+    return lambda v: v[i]
+
+
+def _sum_enclosure(args: list[Enclosure]) -> Enclosure:
+    """The sum of the arguments, left to right."""
+    def add(v):
+        s = args[0](v)
+        for a in args[1:]:
+            s = s + a(v)
+        return s
+    return add
+
+
+def _product_enclosure(args: list[Enclosure]) -> Enclosure:
+    """The product of the arguments, left to right."""
+    def mul(v):
+        s = args[0](v)
+        for a in args[1:]:
+            s = s * a(v)
+        return s
+    return mul
+
+
+def _pow_enclosure(e: sp.Pow, base: Enclosure, ex: Enclosure) -> Enclosure:
+    """``base**ex``: integer, square-root and rational powers tight, others ``exp(ex log b)``."""
+    expo = e.args[1]
+    if expo.is_Integer:
+        n = int(expo)
+        return lambda v: _int_pow(base(v), n)
+    if expo.is_Rational:
+        q = fmpq(int(expo.p), int(expo.q))
+        if q == fmpq(1, 2):
+            return lambda v: _sqrt(base(v))
+        return lambda v: _real_pow(base(v), q)
+    return lambda v: _from_endpoints(ex(v) * _log(base(v)), lambda w: w.exp())
+
+
+def _function_enclosure(e: sp.Expr, args: list[Enclosure]) -> Enclosure:
+    """A function of one argument (``sin``, ``exp``, ``Abs``, ...)."""
+    f = type(e)
+    (a,) = args if len(args) == 1 else (None,)
+    if a is None:
+        raise ModelError(f"unsupported function {f.__name__} with {len(args)} arguments")
+    if f in _MONOTONE:
+        g = _MONOTONE[f]
+        return lambda v: _from_endpoints(a(v), g)
+    if f is sp.sin:
+        return lambda v: _trig(a(v), math.pi / 2, -math.pi / 2, lambda w: w.sin())
+    if f is sp.cos:
+        return lambda v: _trig(a(v), 0.0, math.pi, lambda w: w.cos())
+    if f is sp.tan:
+        return lambda v: a(v).tan()
+    if f is sp.cosh:
+        return lambda v: _from_endpoints(_abs(a(v)), lambda w: w.cosh())
+    if f is sp.log:
+        return lambda v: _log(a(v))
+    if f is sp.Abs:
+        return lambda v: _abs(a(v))
+    if f is sp.sign:
+        return lambda v: _sign(a(v))
+    raise ModelError(
+        f"unsupported node {f.__name__} in {e}; the interval translator knows numbers, "
+        "symbols, +, *, powers, sin, cos, tan, exp, log, tanh, sinh, cosh, atan, asinh, "
+        "Abs and sqrt. Rewrite the expression (e.g. sp.rewrite) or extend "
+        "adaug.verify.interval"
+    )
 
 
 def ball(lo: float, hi: float) -> arb:
@@ -280,12 +325,16 @@ def _lower(x: arb) -> float:
 class Bound:
     """A bracket ``lower <= max f <= upper`` (or ``lower <= min f <= upper``) over a box.
 
-    Attributes
+    Returned by :func:`maximize` and :func:`minimize`; the assumption checks (condition (17),
+    Assumption 3) read their rigorous side.
+
+    Parameters
     ----------
     lower, upper : float
         For ``sense == "max"``: ``upper`` is the rigorous bound (interval branch-and-bound),
         ``lower`` the value attained at ``witness`` (itself enclosed in arb, its lower end).
-        For ``sense == "min"`` the roles swap: ``lower`` rigorous, ``upper`` attained.
+        For ``sense == "min"`` the roles swap: ``lower`` rigorous, ``upper`` attained. Units of
+        the bounded expression.
     witness : dict of sympy.Symbol to float
         The best point found (argmax / argmin), by sampling and local optimisation.
     boxes_used : int
@@ -295,8 +344,10 @@ class Bound:
         ``max_boxes`` ran out with a finite bracket wider than that; ``"unbounded"``: the
         rigorous side is infinite (NaN/infinite enclosures remained when the budget ran out).
     sense : {"max", "min"}
+        Which extremum is bracketed; default ``"max"``.
     tol, rtol : float
-        The requested tolerance: converged means ``upper - lower <= tol + rtol * |attained|``.
+        The requested tolerance: converged means ``upper - lower <= tol + rtol * |attained|``
+        (absolute, in units of the expression, and relative); default 0.
     """
 
     lower: float
@@ -330,9 +381,21 @@ class Bound:
 
     @property
     def gap(self) -> float:
+        """Width of the bracket, ``upper - lower``.
+
+        Units of the expression; ``inf`` when the rigorous side is infinite.
+        """
         return self.upper - self.lower
 
     def as_dict(self) -> dict[str, object]:
+        """The fields as a plain dict, the witness keyed by symbol name.
+
+        Returns
+        -------
+        dict
+            ``lower``, ``upper``, ``sense``, ``status``, ``boxes_used``, ``tol``, ``rtol`` and
+            ``witness`` (str to float).
+        """
         return {"lower": self.lower, "upper": self.upper, "sense": self.sense,
                 "status": self.status, "boxes_used": self.boxes_used, "tol": self.tol,
                 "rtol": self.rtol,
@@ -391,6 +454,187 @@ def _best_point(f, lo, hi, samples: int, seed: int, optimize: bool) -> np.ndarra
     return best
 
 
+def _components(expr: sp.Expr, box: Mapping[sp.Symbol, tuple[float, float]],
+                inner: Mapping[sp.Symbol, sp.Expr] | None
+                ) -> tuple[dict[sp.Symbol, sp.Expr], sp.Expr]:
+    """The components ``w_i = h_i(x)`` and the outer expression in ``x`` and the ``w_i``.
+
+    Without ``inner`` the whole expression is the one component of a trivial outer ``w0``.
+    """
+    inner = dict(inner or {})
+    clash = [str(w) for w in inner if w in box]
+    if clash:
+        raise ModelError(f"inner symbols {clash} are also box variables; use fresh symbols")
+    if not inner:  # the whole expression is the one component
+        w0 = sp.Dummy("w")
+        return {w0: expr}, w0
+    return inner, expr
+
+
+def _gradients(outer: sp.Expr, comps: list[sp.Expr], syms: list[sp.Symbol],
+               ws: list[sp.Symbol], mean_value: bool | None):
+    """Enclosures of ``dh_i/dx_j``, ``d outer/dw_i`` and ``d outer/dx_j`` for the mean-value
+    forms, or three Nones when they are not wanted (see ``mean_value`` of :func:`maximize`)
+    or, by default, when a derivative has an unsupported node."""
+    if not (mean_value or (mean_value is None and 1 <= len(syms) <= 8)):
+        return None, None, None
+    try:
+        grads = [[compile_enclosure(sp.diff(h, s), syms) for s in syms] for h in comps]
+        d_w = [compile_enclosure(sp.diff(outer, w), syms + ws) for w in ws]
+        d_x = [compile_enclosure(sp.diff(outer, s), syms + ws) for s in syms]
+    except ModelError:
+        if mean_value:
+            raise
+        return None, None, None
+    return grads, d_w, d_x
+
+
+class _Enclosures:
+    """Float bounds of ``outer(x, h(x))`` over a box (upper) and at a point (lower).
+
+    Natural enclosures of the components ``h_i`` and of ``outer``; with gradients also the
+    mean-value form of each ``h_i`` (intersected with its natural enclosure) and the
+    chain-rule mean-value form of ``outer``, the smallest upper bound winning.
+    """
+
+    def __init__(self, outer: sp.Expr, inner: Mapping[sp.Symbol, sp.Expr],
+                 syms: list[sp.Symbol], mean_value: bool | None):
+        ws = list(inner)
+        comps = [sp.sympify(inner[w]) for w in ws]
+        self.outer = compile_enclosure(outer, syms + ws)
+        self.comps = [compile_enclosure(h, syms) for h in comps]
+        self.grads, self.d_w, self.d_x = _gradients(outer, comps, syms, ws, mean_value)
+
+    def natural(self, X: list[arb]) -> list[arb]:
+        """Natural enclosures of the components over the balls ``X``."""
+        return [h(X) for h in self.comps]
+
+    def component(self, i: int, X: list[arb], c: list[arb]) -> arb:
+        """Component ``i`` over ``X``: natural and mean-value (about ``c``) intersected."""
+        nat = self.comps[i](X)
+        mv = self.comps[i](c)
+        for g, x, ci in zip(self.grads[i], X, c, strict=True):
+            mv = mv + g(X) * (x - ci)
+        if not mv.is_finite():
+            return nat
+        if not nat.is_finite():
+            return mv
+        return nat.intersection(mv)
+
+    def chain_rule(self, X: list[arb], W: list[arb], c: list[arb]) -> arb:
+        """``f(c) + sum_j [d_x_j + sum_i d_w_i dh_i/dx_j](X, W) (X_j - c_j)``."""
+        XW = X + W
+        mv = self.outer(c + self.natural(c))
+        dw = [d(XW) for d in self.d_w]
+        for j in range(len(X)):
+            D = self.d_x[j](XW)
+            for i in range(len(self.comps)):
+                D = D + dw[i] * self.grads[i][j](X)
+            mv = mv + D * (X[j] - c[j])
+        return mv
+
+    def upper(self, lo: np.ndarray, hi: np.ndarray, threshold: float = -math.inf) -> float:
+        """Rigorous upper bound over the box ``[lo, hi]``; the natural one alone when it is
+        below ``threshold`` already (the box is pruned either way)."""
+        X = [ball(a, b) for a, b in zip(lo, hi, strict=True)]
+        u = _upper(self.outer(X + self.natural(X)))
+        if self.grads is None or u < threshold:
+            return u
+        c = [arb(float(v)) for v in 0.5 * (lo + hi)]
+        W = [self.component(i, X, c) for i in range(len(self.comps))]
+        u = min(u, _upper(self.outer(X + W)))
+        return min(u, _upper(self.chain_rule(X, W, c)))
+
+    def point_lower(self, x: np.ndarray) -> float:
+        """Rigorous lower bound of the value at the point ``x`` (an attained value)."""
+        X = [arb(float(v)) for v in x]
+        return _lower(self.outer(X + self.natural(X)))
+
+
+class _Search:
+    """Bookkeeping of the branch-and-bound: open boxes, best pruned bound, best point."""
+
+    def __init__(self, best: np.ndarray, best_val: float):
+        self.best, self.best_val = best, best_val
+        self.heap: list[tuple[float, int, np.ndarray, np.ndarray]] = []
+        self.pruned = -math.inf
+        self.count = 1  # interval evaluations, the root's included
+
+    def offer(self, c: np.ndarray, f, enclosures: _Enclosures) -> None:
+        """Take the point ``c`` as the witness when its value beats the best one."""
+        fc = float(f(c[None, :])[0])
+        if fc > self.best_val:
+            pc = enclosures.point_lower(c)
+            if pc > self.best_val:
+                self.best, self.best_val = c, pc
+
+    def file(self, u: float, lo: np.ndarray, hi: np.ndarray) -> None:
+        """Keep the box open, or prune it when its upper bound ``u`` is below the best."""
+        if u < self.best_val:
+            self.pruned = max(self.pruned, u)
+        else:
+            heapq.heappush(self.heap, (-u, self.count, lo, hi))
+
+    def upper(self) -> float:
+        """The rigorous upper bound of the maximum: open boxes, pruned ones, the best value."""
+        top = -self.heap[0][0] if self.heap else -math.inf
+        return max(top, self.pruned, self.best_val)
+
+
+def _split_side(lo: np.ndarray, hi: np.ndarray, width0: np.ndarray) -> int | None:
+    """The side to bisect, the widest relative to the starting box; None for a point box."""
+    rel = (hi - lo) / width0
+    k = int(np.argmax(rel))
+    return None if rel[k] <= 0.0 else k
+
+
+def _halves(lo: np.ndarray, hi: np.ndarray, k: int):
+    """The two halves of the box ``[lo, hi]`` cut at the midpoint of side ``k``."""
+    mid = 0.5 * (lo[k] + hi[k])
+    out = []
+    for a, b in ((lo[k], mid), (mid, hi[k])):
+        clo, chi = lo.copy(), hi.copy()
+        clo[k], chi[k] = a, b
+        out.append((clo, chi))
+    return out
+
+
+def _branch_and_bound(search: _Search, enclosures: _Enclosures, f, lo0: np.ndarray,
+                      hi0: np.ndarray, *, tol: float, rtol: float, max_boxes: int) -> str:
+    """Bisect the box with the worst upper bound until the bracket closes (``"converged"``:
+    within 0.99 of the tolerance) or the budget, or the boxes, run out (``"budget"``)."""
+    width0 = np.where(hi0 > lo0, hi0 - lo0, 1.0)
+    search.heap.append((-enclosures.upper(lo0, hi0), 0, lo0, hi0))
+    while True:
+        top = -search.heap[0][0]
+        upper = max(top, search.pruned)
+        if upper - search.best_val <= 0.99 * (tol + rtol * abs(search.best_val)):
+            return "converged"
+        if search.count >= max_boxes:
+            return "budget"
+        _, _, lo, hi = heapq.heappop(search.heap)
+        k = _split_side(lo, hi, width0)
+        if k is None:  # a point box that cannot be refined further
+            heapq.heappush(search.heap, (-top, search.count, lo, hi))
+            return "budget"
+        for clo, chi in _halves(lo, hi, k):
+            u = enclosures.upper(clo, chi, search.best_val)
+            search.count += 1
+            search.offer(0.5 * (clo + chi), f, enclosures)
+            search.file(u, clo, chi)
+        if not search.heap:
+            return "budget"
+
+
+def _final_status(status: str, upper: float, attained: float, tol: float, rtol: float) -> str:
+    """``"unbounded"`` for an infinite bound; a budget run whose bracket closed converged."""
+    if not math.isfinite(upper):
+        return "unbounded"
+    if status != "converged" and upper - attained <= tol + rtol * abs(attained):
+        return "converged"
+    return status
+
+
 def maximize(expr: sp.Expr, box: Mapping[sp.Symbol, tuple[float, float]], *,
              tol: float = 1e-6, rtol: float = 1e-6, max_boxes: int = 20000,
              samples: int = 2000, seed: int = 0, optimize: bool = True,
@@ -414,6 +658,7 @@ def maximize(expr: sp.Expr, box: Mapping[sp.Symbol, tuple[float, float]], *,
         Random samples for the attained (lower) value; corners and centre are added when the
         box has at most 10 sides.
     seed : int
+        Seed of the random samples.
     optimize : bool
         Refine the best samples with L-BFGS-B.
     mean_value : bool, optional
@@ -439,127 +684,39 @@ def maximize(expr: sp.Expr, box: Mapping[sp.Symbol, tuple[float, float]], *,
     Raises
     ------
     ModelError
-        Unsupported node or a symbol without a box side.
+        Unsupported node or a symbol without a box side; an ``inner`` symbol that is also a
+        box variable; with ``mean_value=True``, a gradient with an unsupported node.
     DimensionError
         A box side that is not finite or has ``lo > hi``.
+
+    Examples
+    --------
+    ``x (1 - x)`` peaks at ``x = 1/2`` with the value ``1/4``:
+
+    >>> import sympy as sp
+    >>> from adaug.verify import maximize
+    >>> x = sp.Symbol("x")
+    >>> b = maximize(x * (1 - x), {x: (0.0, 1.0)})
+    >>> b.status, round(b.upper, 4), round(b.witness[x], 3)
+    ('converged', 0.25, 0.5)
+    >>> b.lower <= 0.25 <= b.upper
+    True
     """
     expr = sp.sympify(expr)
     syms, lo0, hi0 = _check_box(box)
-    inner = dict(inner or {})
-    clash = [str(w) for w in inner if w in box]
-    if clash:
-        raise ModelError(f"inner symbols {clash} are also box variables; use fresh symbols")
-    if not inner:  # the whole expression is the one component
-        w0 = sp.Dummy("w")
-        inner, outer = {w0: expr}, w0
-    else:
-        outer = expr
-    ws = list(inner)
-    comps = [sp.sympify(inner[w]) for w in ws]
-    outer_enc = compile_enclosure(outer, syms + ws)
-    comp_enc = [compile_enclosure(h, syms) for h in comps]
+    inner, outer = _components(expr, box, inner)
+    enclosures = _Enclosures(outer, inner, syms, mean_value)
     f = _float_function(outer.xreplace(inner), syms)
-    width0 = np.where(hi0 > lo0, hi0 - lo0, 1.0)
-    grads = None
-    if mean_value or (mean_value is None and 1 <= len(syms) <= 8):
-        try:
-            grads = [[compile_enclosure(sp.diff(h, s), syms) for s in syms] for h in comps]
-            d_w = [compile_enclosure(sp.diff(outer, w), syms + ws) for w in ws]
-            d_x = [compile_enclosure(sp.diff(outer, s), syms + ws) for s in syms]
-        except ModelError:
-            if mean_value:
-                raise
-            grads = None
-
-    def component(i: int, X: list[arb], c: list[arb] | None) -> arb:
-        nat = comp_enc[i](X)
-        if grads is None or c is None:
-            return nat
-        mv = comp_enc[i](c)
-        for g, x, ci in zip(grads[i], X, c, strict=True):
-            mv = mv + g(X) * (x - ci)
-        if not mv.is_finite():
-            return nat
-        if not nat.is_finite():
-            return mv
-        return nat.intersection(mv)
-
-    def enc(lo, hi, threshold: float = -math.inf) -> float:
-        X = [ball(a, b) for a, b in zip(lo, hi, strict=True)]
-        if grads is None:
-            return _upper(outer_enc(X + [comp_enc[i](X) for i in range(len(comps))]))
-        c = [arb(float(v)) for v in 0.5 * (lo + hi)]
-        W = [comp_enc[i](X) for i in range(len(comps))]
-        u = _upper(outer_enc(X + W))
-        if u < threshold:  # prunable already: skip the mean-value forms
-            return u
-        W = [component(i, X, c) for i in range(len(comps))]
-        u = min(u, _upper(outer_enc(X + W)))
-        # chain-rule mean-value form of the outer expression:
-        # f(X) in f(c) + sum_j [d_x_j + sum_i d_w_i * dh_i/dx_j](X, W) (X_j - c_j)
-        XW = X + W
-        mv = outer_enc(c + [comp_enc[i](c) for i in range(len(comps))])
-        dw = [d(XW) for d in d_w]
-        for j in range(len(syms)):
-            D = d_x[j](XW)
-            for i in range(len(comps)):
-                D = D + dw[i] * grads[i][j](X)
-            mv = mv + D * (X[j] - c[j])
-        return min(u, _upper(mv))
-
-    def point_lower(x) -> float:
-        X = [arb(float(v)) for v in x]
-        return _lower(outer_enc(X + [component(i, X, None) for i in range(len(comps))]))
-
     best = _best_point(f, lo0, hi0, samples, seed, optimize)
-    best_val = point_lower(best)
-    count = 1
-    heap: list[tuple[float, int, np.ndarray, np.ndarray]] = []
-    root = enc(lo0, hi0)
-    heap.append((-root, 0, lo0, hi0))
-    pruned = -math.inf
-    status = "budget"
-    while True:
-        top = -heap[0][0]
-        upper = max(top, pruned)
-        if upper - best_val <= 0.99 * (tol + rtol * abs(best_val)):
-            status = "converged"
-            break
-        if count >= max_boxes:
-            break
-        _, _, lo, hi = heapq.heappop(heap)
-        rel = (hi - lo) / width0
-        k = int(np.argmax(rel))
-        if rel[k] <= 0.0:  # a point box that cannot be refined further
-            heapq.heappush(heap, (-top, count, lo, hi))
-            break
-        mid = 0.5 * (lo[k] + hi[k])
-        for a, b in ((lo[k], mid), (mid, hi[k])):
-            clo, chi = lo.copy(), hi.copy()
-            clo[k], chi[k] = a, b
-            u = enc(clo, chi, best_val)
-            count += 1
-            c = 0.5 * (clo + chi)
-            fc = float(f(c[None, :])[0])
-            if fc > best_val:
-                pc = point_lower(c)
-                if pc > best_val:
-                    best, best_val = c, pc
-            if u < best_val:
-                pruned = max(pruned, u)
-            else:
-                heapq.heappush(heap, (-u, count, clo, chi))
-        if not heap:
-            break
-    top = -heap[0][0] if heap else -math.inf
-    upper = max(top, pruned, best_val)
-    if not math.isfinite(upper):
-        status = "unbounded"
-    elif status != "converged" and upper - best_val <= tol + rtol * abs(best_val):
-        status = "converged"
-    return Bound(lower=best_val, upper=upper,
-                 witness={s: float(v) for s, v in zip(syms, best, strict=True)},
-                 boxes_used=count, status=status, sense="max", tol=tol, rtol=rtol)
+    search = _Search(best, enclosures.point_lower(best))
+    status = _branch_and_bound(search, enclosures, f, lo0, hi0, tol=tol, rtol=rtol,
+                               max_boxes=max_boxes)
+    upper = search.upper()
+    return Bound(lower=search.best_val, upper=upper,
+                 witness={s: float(v) for s, v in zip(syms, search.best, strict=True)},
+                 boxes_used=search.count,
+                 status=_final_status(status, upper, search.best_val, tol, rtol),
+                 sense="max", tol=tol, rtol=rtol)
 
 
 def minimize(expr: sp.Expr, box: Mapping[sp.Symbol, tuple[float, float]], *,
@@ -569,7 +726,42 @@ def minimize(expr: sp.Expr, box: Mapping[sp.Symbol, tuple[float, float]], *,
              inner: Mapping[sp.Symbol, sp.Expr] | None = None) -> Bound:
     """Bracket ``min f`` over a box: ``lower`` rigorous, ``upper`` attained at ``witness``.
 
-    Same parameters and errors as :func:`maximize` (it maximises ``-expr``).
+    It runs :func:`maximize` on ``-expr`` and negates the bracket.
+
+    Parameters
+    ----------
+    expr : sympy.Expr
+        A real expression in the box symbols (parameters already substituted).
+    box : dict of sympy.Symbol to (lo, hi)
+        The closed box; a side with ``lo == hi`` fixes that variable.
+    tol, rtol : float
+        Stop when ``upper - lower <= tol + rtol * |upper|`` (units of ``expr``; ``upper`` is
+        the attained value); as in :func:`maximize`.
+    max_boxes : int
+        Budget of interval evaluations.
+    samples : int
+        Random samples for the attained (upper) value.
+    seed : int
+        Seed of the random samples.
+    optimize : bool
+        Refine the best samples with L-BFGS-B.
+    mean_value : bool, optional
+        Mean-value forms as in :func:`maximize` (default: on for 1 to 8 variables).
+    inner : dict of sympy.Symbol to sympy.Expr, optional
+        Sub-expressions enclosed on their own, as in :func:`maximize`.
+
+    Returns
+    -------
+    Bound
+        ``sense == "min"``: ``lower`` is rigorous; ``upper`` is attained at ``witness``.
+
+    Raises
+    ------
+    ModelError
+        Unsupported node, a symbol without a box side, or an inner symbol that is also a box
+        variable.
+    DimensionError
+        A box side that is not finite or has ``lo > hi``.
     """
     b = maximize(-sp.sympify(expr), box, tol=tol, rtol=rtol, max_boxes=max_boxes,
                  samples=samples, seed=seed, optimize=optimize, mean_value=mean_value,
@@ -579,7 +771,42 @@ def minimize(expr: sp.Expr, box: Mapping[sp.Symbol, tuple[float, float]], *,
 
 
 def enclose(expr: sp.Expr, box: Mapping[sp.Symbol, tuple[float, float]]) -> tuple[float, float]:
-    """A single (no splitting) rigorous float enclosure ``(lo, hi)`` of ``expr`` over a box."""
+    """A single (no splitting) rigorous float enclosure ``(lo, hi)`` of ``expr`` over a box.
+
+    The natural interval extension of :func:`compile_enclosure`, rounded outward to floats;
+    cheaper and wider than :func:`maximize` / :func:`minimize`.
+
+    Parameters
+    ----------
+    expr : sympy.Expr
+        A real expression in the box symbols (parameters already substituted).
+    box : dict of sympy.Symbol to (lo, hi)
+        The closed box, finite sides with ``lo <= hi``.
+
+    Returns
+    -------
+    (float, float)
+        ``lo <= expr <= hi`` everywhere in the box (units of ``expr``); ``-inf`` / ``inf``
+        where the enclosure is not finite (e.g. a division by a ball containing 0).
+
+    Raises
+    ------
+    ModelError
+        Unsupported node or a symbol without a box side.
+    DimensionError
+        A box side that is not finite or has ``lo > hi``.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from adaug.verify import enclose
+    >>> x = sp.Symbol("x")
+    >>> lo, hi = enclose(x**2, {x: (-1.0, 2.0)})   # x**2 ranges over [0, 4]
+    >>> bool(lo <= 0.0 and 4.0 <= hi)
+    True
+    >>> round(hi - lo, 6)   # tight: the square is enclosed from the endpoints, not as x * x
+    4.0
+    """
     syms, lo, hi = _check_box(box)
     v = compile_enclosure(sp.sympify(expr), syms)([ball(a, b) for a, b in zip(lo, hi,
                                                                                strict=True)])

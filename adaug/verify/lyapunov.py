@@ -58,7 +58,7 @@ def check_lyapunov_certificate(A, P, Q, *, margin: float | None = None,
     """Re-check that ``P`` certifies ``A^T P + P A + Q <= 0`` with ``P > 0`` (eq. (16)).
 
     The matrices are taken as exact float64 data and every test is decided on rigorous
-    eigenvalue enclosures (ball arithmetic, :mod:`adaug.verify.spectrum`) of their congruent
+    eigenvalue enclosures (ball arithmetic, :func:`enclose_eigenvalues`) of their congruent
     images ``S^T P S``, ``S^T (A^T P + P A) S`` and ``S^T Q S`` by the ``coordinates`` ``S``
     (default the identity). A congruence keeps definiteness, so the conclusion is about ``P``
     itself; it only chooses the coordinates in which the margins are read, e.g. a design's
@@ -163,7 +163,9 @@ _CERT_METHOD = ("rigorous eigenvalue enclosures (ball arithmetic) of P, A^T P + 
 class LyapunovSolutions:
     """``P`` of eq. (16) from an LMI and from the Bartels-Stewart solver, both re-checked.
 
-    Attributes
+    Returned by :func:`lyapunov_lmi`.
+
+    Parameters
     ----------
     P_lmi : ndarray, shape (n, n) or None
         ``argmin trace P  s.t.  A^T P + P A + Q <= 0, P >= 0`` (its minimiser is the solution
@@ -202,6 +204,12 @@ def lyapunov_lmi(A, Q, *, margin: float | None = None, coordinates=None) -> Lyap
         ``S`` of ``E = S E_S``: both problems are solved for ``S^-1 A S`` and ``S^T Q S`` (a
         badly scaled normal form becomes well conditioned in a design's physical coordinates),
         ``P = S^-T P_S S^-1`` is returned, and the certificates are re-checked in ``S``.
+
+    Returns
+    -------
+    LyapunovSolutions
+        Both solutions (in the original coordinates) and their re-checks; a solver ``P``
+        that fails its re-check makes ``check_lmi`` inconclusive.
 
     Raises
     ------
@@ -275,17 +283,46 @@ _SPECTRUM_METHOD = "rigorous eigenvalue enclosures (python-flint acb_mat.eig, ba
 
 
 def hurwitz(A, *, margin: float = 0.0) -> CheckResult:
-    """Are all eigenvalues of ``A`` left of ``-margin``? (``A_bar`` is Hurwitz by design.)
+    """Test whether every eigenvalue of ``A`` lies left of ``-margin``.
 
-    Decided on rigorous enclosures of the eigenvalues of the float64 matrix
-    (:func:`~adaug.verify.spectrum.enclose_eigenvalues`): ``holds`` when every real part is
-    provably below ``-margin``, ``violated`` when one is provably above.
-    ``CheckResult.margin = -max Re(lambda) - margin`` (upper bound of the real parts).
+    ``A_bar`` of eq. (9) is Hurwitz by design; this re-checks it. Decided on rigorous
+    enclosures of the eigenvalues of the float64 matrix
+    (:func:`~adaug.verify.enclose_eigenvalues`): ``holds`` when every real part is
+    provably below ``-margin``, ``violated`` when one is provably above, ``inconclusive``
+    otherwise (or when the eigenvalues cannot be isolated).
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        A continuous-time matrix (1/s).
+    margin : float
+        Required decay rate (1/s): the real parts must be below ``-margin``. Default 0.
+
+    Returns
+    -------
+    CheckResult
+        ``margin = -max Re(lambda) - margin`` (from the upper bound of the real parts);
+        ``numbers``: ``eigenvalues`` (midpoints, by decreasing real part),
+        ``max_real_part_upper`` / ``max_real_part_lower`` (bounds of the largest real part;
+        ``max_real_part`` repeats the upper one), ``precision_bits``.
 
     Raises
     ------
     DimensionError
-        When ``A`` is not square.
+        When ``A`` is not square or has non-finite entries.
+
+    Examples
+    --------
+    The companion matrix of ``(s + 1)(s + 2)`` has the eigenvalues -1 and -2:
+
+    >>> import numpy as np
+    >>> from adaug.verify import hurwitz
+    >>> A = np.array([[0.0, 1.0], [-2.0, -3.0]])
+    >>> r = hurwitz(A)
+    >>> r.status, round(r.margin, 9)
+    ('holds', 1.0)
+    >>> hurwitz(A, margin=1.5).status   # -1 is not left of -1.5
+    'violated'
     """
     def real(enc):
         return enc.real[:, 0], enc.real[:, 1]
@@ -298,16 +335,44 @@ def hurwitz(A, *, margin: float = 0.0) -> CheckResult:
 
 
 def schur(A, *, margin: float = 0.0) -> CheckResult:
-    """Are all eigenvalues of the one-sample matrix ``A`` inside ``|z| < 1 - margin``?
+    """Test whether every eigenvalue of the one-sample matrix ``A`` is inside ``|z| < 1 - margin``.
 
-    Decided on rigorous enclosures (as :func:`hurwitz`): ``holds`` when the spectral radius is
-    provably below ``1 - margin``. ``CheckResult.margin = 1 - margin - rho(A)`` (upper bound
-    of ``rho``).
+    Then the sampled loop that ``A`` describes is stable. Decided on rigorous enclosures (as
+    :func:`hurwitz`): ``holds`` when the spectral radius is provably below ``1 - margin``,
+    ``violated`` when it is provably above, ``inconclusive`` otherwise.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        A discrete-time (one-sample) matrix.
+    margin : float
+        Required distance of the spectral radius from 1 (dimensionless). Default 0.
+
+    Returns
+    -------
+    CheckResult
+        ``margin = 1 - margin - rho(A)`` (from the upper bound of ``rho``); ``numbers``:
+        ``eigenvalues`` (midpoints, by decreasing modulus), ``max_modulus_upper`` /
+        ``max_modulus_lower`` (bounds of ``rho``; ``spectral_radius`` repeats the upper one),
+        ``precision_bits``.
 
     Raises
     ------
     DimensionError
-        When ``A`` is not square.
+        When ``A`` is not square or has non-finite entries.
+
+    Examples
+    --------
+    The companion matrix of ``(z - 1/2)(z + 1/4) = z^2 - z/4 - 1/8`` has the spectral
+    radius 1/2:
+
+    >>> import numpy as np
+    >>> from adaug.verify import schur
+    >>> r = schur(np.array([[0.0, 1.0], [0.125, 0.25]]))
+    >>> r.status, round(r.numbers["spectral_radius"], 9), round(r.margin, 9)
+    ('holds', 0.5, 0.5)
+    >>> schur(np.diag([0.5, -1.5])).status
+    'violated'
     """
     def modulus(enc):
         return enc.modulus[:, 0], enc.modulus[:, 1]
@@ -320,11 +385,24 @@ def schur(A, *, margin: float = 0.0) -> CheckResult:
 
 
 def observable(A, C, *, state_names=None, rtol: float = 1e-9) -> CheckResult:
-    """Observability of ``(A, C)``: rank of the observability matrix and the PBH test.
+    """Test the observability of ``(A, C)``: rank of the observability matrix and the PBH test.
 
     PBH: mode ``lambda`` of ``A`` is unobservable when ``sigma_min([lambda I - A; C])``
     is below ``rtol * ||[A; C]||``. Each unobservable mode is named by its eigenvalue and the
-    state that dominates its (right) eigenvector.
+    state that dominates its (right) eigenvector. ``holds`` when no mode is unobservable and
+    the observability matrix has full numerical rank, ``violated`` when a mode is
+    unobservable, ``inconclusive`` when only the rank test fails (ill-conditioning).
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        State matrix (``A_m`` of the model, eq. (10)).
+    C : array_like, shape (p, n)
+        Measured outputs.
+    state_names : sequence of str, optional
+        Names of the ``n`` states for the report; default ``x1, ..., xn``.
+    rtol : float
+        PBH threshold relative to ``||[A; C]||_2``. Default ``1e-9``.
 
     Returns
     -------
@@ -383,22 +461,25 @@ class Gamma1Result:
 
     With ``||Delta_2|| <= gamma_1 ||E||`` the dynamics stay exponentially stable (Lyapunov
     function ``E^T P E``) for every ``gamma_1 < 1 / ||(sI - A)^-1 B||_inf`` (small gain;
-    bounded-real lemma).
+    bounded-real lemma). Returned by :func:`max_gamma1_bounded_real` (Assumption 3 meets
+    eq. (14)).
 
-    Attributes
+    Parameters
     ----------
     gamma1 : float
         The certified value: ``sqrt(t)`` for the largest ``t`` whose LMI
         ``[[A^T P + P A + t I, P B], [B^T P, -I]] < 0, P > 0`` passed the re-check.
     P : ndarray, shape (n, n) or None
+        The re-checked ``P`` of that LMI; None when no candidate passed.
     gamma1_hinf : float
         ``1 / ||(sI - A)^-1 B||_inf`` from the Hamiltonian bisection (upper end).
     hinf_sweep, hinf_hamiltonian : float
         ``||G||_inf`` from the frequency sweep (a value attained at ``omega_peak``, a lower
         bound) and from the Hamiltonian bisection (an upper bound to ``1e-9`` relative).
     omega_peak : float
-        rad/s (in the time unit of ``A``).
+        Frequency of the sweep's peak, rad/s (in the time unit of ``A``).
     sdp_status : str
+        cvxpy's status, for information only.
     check : CheckResult
         ``holds`` when the LMI certificate passed and agrees with the H-infinity value to
         ``1e-3`` relative; ``margin = gamma1_hinf - gamma1`` is the agreement gap.
@@ -431,11 +512,24 @@ def _has_imaginary_eig(A, B, gamma: float) -> bool:
 def hinf_norm(A, B) -> tuple[float, float, float]:
     """``||(sI - A)^-1 B||_inf`` (C = I, D = 0) by a sweep and by Hamiltonian bisection.
 
-    Returns ``(sweep_value, hamiltonian_upper, omega_peak)``: the sweep (2000 log-spaced
-    frequencies around the spectrum, plus 0, refined by bounded scalar minimisation) gives a
-    value attained at ``omega_peak``; bisection on the Hamiltonian
-    ``[[A, B B^T / g^2], [-I, -A^T]]`` (no imaginary eigenvalue iff ``||G||_inf < g``)
-    brackets the norm from above to ``1e-9`` relative.
+    The sweep (2000 log-spaced frequencies around the spectrum, plus 0, refined by bounded
+    scalar minimisation) gives a value attained at ``omega_peak``; bisection on the
+    Hamiltonian ``[[A, B B^T / g^2], [-I, -A^T]]`` (no imaginary eigenvalue iff
+    ``||G||_inf < g``) brackets the norm from above to ``1e-9`` relative.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        Hurwitz state matrix.
+    B : array_like, shape (n, k) or (n,)
+        Input matrix.
+
+    Returns
+    -------
+    (float, float, float)
+        ``(sweep_value, hamiltonian_upper, omega_peak)``: the attained (lower) value, the
+        bisection's upper bound (both in units of ``E`` per unit of the input) and the peak
+        frequency (rad per time unit of ``A``).
 
     Raises
     ------
@@ -481,8 +575,9 @@ def _bounded_real_block(A, B, P, t):
 
 
 def max_gamma1_bounded_real(A, B) -> Gamma1Result:
-    """The largest ``gamma_1`` with ``E' = A E + B Delta_2``, ``||Delta_2|| <= gamma_1 ||E||``
-    provably stable (Assumption 3 meets eq. (14)).
+    """The largest ``gamma_1`` for which ``E' = A E + B Delta_2`` is provably stable.
+
+    Here ``||Delta_2|| <= gamma_1 ||E||`` (Assumption 3 meets eq. (14)).
 
     The S-procedure on ``V = E^T P E`` gives the LMI
     ``[[A^T P + P A + t I, P B], [B^T P, -I]] < 0``, ``P > 0`` with ``t = gamma_1^2``;
@@ -496,6 +591,12 @@ def max_gamma1_bounded_real(A, B) -> Gamma1Result:
         Hurwitz (``A_bar`` of eq. (9), or ``L`` of eq. (26)).
     B : array_like, shape (n, k)
         Input of ``Delta_2`` (``B`` after eq. (15)).
+
+    Returns
+    -------
+    Gamma1Result
+        ``gamma1`` the certified value (0 when no LMI candidate passed the re-check), and its
+        comparison with ``1 / ||(sI - A)^-1 B||_inf`` in ``check``.
 
     Raises
     ------

@@ -24,13 +24,19 @@ PRECISIONS = (64, 128, 256, 512, 1024)
 class SpectrumEnclosure:
     """Rigorous bounds of the eigenvalues of a real square matrix.
 
-    Attributes
+    Returned by :func:`enclose_eigenvalues`; the Hurwitz, Schur and Lyapunov-certificate tests
+    of :mod:`adaug.verify` decide on it (:func:`hurwitz`, :func:`schur`,
+    :func:`check_lyapunov_certificate`).
+
+    Parameters
     ----------
     real : ndarray, shape (n, 2)
-        ``[lower, upper]`` of the real part of each eigenvalue (one row per ball).
+        ``[lower, upper]`` of the real part of each eigenvalue (one row per ball; NaN when
+        the enclosure failed).
     modulus : ndarray, shape (n, 2)
         ``[lower, upper]`` of ``|lambda|``.
     midpoints : ndarray of complex, shape (n,)
+        The centres of the balls (float approximations of the eigenvalues).
     precision : int
         Bits at which every eigenvalue was isolated (0: it failed at every precision tried).
     """
@@ -42,6 +48,7 @@ class SpectrumEnclosure:
 
     @property
     def ok(self) -> bool:
+        """Whether every eigenvalue was isolated (``precision > 0``)."""
         return self.precision > 0
 
 
@@ -52,8 +59,37 @@ def _bounds(x) -> tuple[float, float]:
 def enclose_eigenvalues(A, *, balance: bool = True) -> SpectrumEnclosure:
     """Balls containing the eigenvalues of ``A`` (see the module docstring).
 
-    ``A`` is a float array, or a callable ``prec -> flint.arb_mat`` giving a ball matrix at
-    that precision (then every matrix in the balls is covered, and nothing is balanced).
+    The working precision is raised through 64, 128, 256, 512 and 1024 bits until
+    ``acb_mat.eig`` isolates every eigenvalue in a finite ball.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n), or callable
+        A float matrix (its entries are taken as exact data), or a callable
+        ``prec -> flint.arb_mat`` giving a ball matrix at that precision (then every matrix
+        in the balls is covered, and nothing is balanced).
+    balance : bool
+        Balance a float ``A`` first by an exact diagonal similarity (powers of two; the
+        spectrum is unchanged). Default True.
+
+    Returns
+    -------
+    SpectrumEnclosure
+        One row per eigenvalue (with multiplicity); ``precision == 0`` and NaN bounds when the
+        eigenvalues could not be isolated at 1024 bits.
+
+    Examples
+    --------
+    The companion matrix of ``(s + 1)(s + 2) = s^2 + 3 s + 2`` has the eigenvalues -1 and -2:
+
+    >>> import numpy as np
+    >>> from adaug.verify import enclose_eigenvalues
+    >>> enc = enclose_eigenvalues(np.array([[0.0, 1.0], [-2.0, -3.0]]))
+    >>> enc.ok, np.sort(np.round(enc.midpoints.real, 9))
+    (True, array([-2., -1.]))
+    >>> lo, hi = enc.real[np.argsort(enc.midpoints.real)].T
+    >>> bool(np.all((lo <= [-2.0, -1.0]) & ([-2.0, -1.0] <= hi)))   # the balls contain them
+    True
     """
     make = A if callable(A) else None
     if make is None:

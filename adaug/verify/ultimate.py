@@ -33,7 +33,27 @@ NAME = "ultimate bound (Lyapunov, sigma-modification)"
 
 def reference_state_gain(Abar: np.ndarray, bbar_r: np.ndarray, *, samples: int = 20000
                          ) -> float:
-    """``int_0^inf ||e^(Abar t) bbar_r|| dt``, so ``||x_l(t)|| <= this * max|y_c|`` from rest."""
+    """``int_0^inf ||e^(Abar t) bbar_r|| dt``, so ``||x_l(t)|| <= this * max|y_c|`` from rest.
+
+    The gain of the reference model (8) from the command ``y_c`` to its state ``x_l``, the
+    ``X_l`` of the module docstring per unit command. Evaluated numerically by the trapezoidal
+    rule on ``[0, 40 / s]``, ``s = -max Re(lambda(Abar))`` the slowest decay rate (an
+    estimate, not a rigorous bound).
+
+    Parameters
+    ----------
+    Abar : ndarray, shape (n, n)
+        ``A_bar`` of eq. (9), Hurwitz (1/s).
+    bbar_r : ndarray, shape (n,)
+        ``b_bar_r`` of eq. (9), the command input of the reference model.
+    samples : int
+        Number of time points of the trapezoidal rule. Default 20000.
+
+    Returns
+    -------
+    float
+        The integral (units of ``x_l`` per unit of ``y_c``).
+    """
     slow = float(-np.max(np.linalg.eigvals(Abar).real))
     t = np.linspace(0.0, 40.0 / slow, samples)
     step = sla.expm(Abar * (t[1] - t[0]))
@@ -47,10 +67,16 @@ def reference_state_gain(Abar: np.ndarray, bbar_r: np.ndarray, *, samples: int =
 
 def ultimate_bound(design, *, M_bar: float, eps_star: float, y_c_max: float,
                    gamma1: float = 0.0, gamma2: float = 0.0) -> CheckResult:
-    """The estimate of the module docstring for an :class:`AugmentedDesign`.
+    """Ultimate bounds of ``||E||`` and ``||M_hat||`` for a design (the module's estimate).
+
+    The estimate of the module docstring for an :class:`~adaug.synthesis.AugmentedDesign`.
+    Informational in :func:`~adaug.verify.verify_design`: ``M_bar`` and ``eps_star`` of
+    Theorem 1 (eq. (18)) exist but are not known, so the result depends on the values given.
 
     Parameters
     ----------
+    design : AugmentedDesign
+        The design (its ``P``, ``Q``, ``B_error_unmatched``, NN settings and reference model).
     M_bar : float
         Bound of the ideal output weights ``||M||`` (Theorem 1), units of ``u``.
     eps_star : float
@@ -58,7 +84,16 @@ def ultimate_bound(design, *, M_bar: float, eps_star: float, y_c_max: float,
     y_c_max : float
         Largest command magnitude (units of the regulated output).
     gamma1, gamma2 : float
-        Assumption 3's constants (0 when ``Delta_2`` is empty).
+        Assumption 3's constants (0 when ``Delta_2`` is empty): ``gamma1`` in units of
+        ``Delta_2`` per unit of ``x``, ``gamma2`` in units of ``Delta_2``. Default 0.
+
+    Returns
+    -------
+    CheckResult
+        ``holds`` with ``numbers["E_bound"]`` (ultimate bound of ``||E||``),
+        ``numbers["M_bound"]`` (of ``||M_hat||``) and every constant used; ``margin`` is
+        ``lam = lambda_min(Q) - 2 ||P B|| gamma_1``. ``inconclusive`` without ``P`` (NaN
+        margin) or when ``lam <= 0`` (no bound).
     """
     ref, nn = design.reference, design.nn
     if design.P is None:

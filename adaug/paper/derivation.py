@@ -18,7 +18,29 @@ def _s(e) -> str:
 
 
 def derive(name: str) -> dict:
-    """The derivation of built-in case ``name`` (see ``adaug derive --help``)."""
+    """The derivation of a built-in case, as JSON-ready data (``adaug derive CASE --json``).
+
+    Parameters
+    ----------
+    name : str
+        The built-in case (:data:`adaug.paper.CASE_NAMES`).
+
+    Returns
+    -------
+    dict
+        ``"case"``, ``"title"``, ``"section"``; ``"plant"`` (states, input, outputs,
+        parameters, dynamics of the truth model); ``"relative_degree"`` (``r``, ``dh/du``);
+        ``"normal_form"`` (1) and ``"zero_dynamics"`` (equations, eigenvalues as ``[re, im]``,
+        minimum phase); ``"model"`` (the plant model (3): ``a``, ``b``, ``F0``, ...);
+        ``"uncertainties"`` (``Delta_1``, ``Delta_2`` of (5), (6)); ``"transfer_functions"``
+        (derived and stated, factored); ``"notes"``. Expressions are strings.
+        :func:`derive_text` renders it.
+
+    Raises
+    ------
+    UnknownNameError
+        An unknown case.
+    """
     c = get_case(name)
     nf = c.truth_nf
     lnf = c.linear_truth_nf
