@@ -76,14 +76,35 @@ CLI_CASES = [
 ]
 
 
+def cli_in_process(capsys, *args) -> tuple[int, str, str]:
+    """``adaug ARGS`` through :func:`adaug.cli.main` in this process (exit status, stdout,
+    stderr): the same code path as the command without a Python start-up per case;
+    ``test_cli_debug_shows_the_traceback`` and ``test_cli_unknown_case_is_a_usage_error``
+    run the real command."""
+    from adaug.cli import main
+
+    try:
+        status = main(list(args))
+    except SystemExit as exc:  # argparse's usage errors
+        status = exc.code
+    out = capsys.readouterr()
+    return status, out.out, out.err
+
+
 @pytest.mark.parametrize("label, args, pattern", CLI_CASES, ids=[c[0] for c in CLI_CASES])
-def test_cli_bad_input_is_one_line_exit_2(label, args, pattern):
-    res = cli(*args)
-    assert res.returncode == 2, res.stderr
-    lines = res.stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in res.stderr, res.stderr
+def test_cli_bad_input_is_one_line_exit_2(label, args, pattern, capsys):
+    status, out, err = cli_in_process(capsys, *args)
+    assert status == 2, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in err, err
     assert re.search(pattern, lines[0]), lines[0]
-    assert res.stdout == ""
+    assert out == ""
+
+
+def test_cli_bad_input_as_a_process_is_one_line_exit_2():
+    res = cli("run", CASE, "tracking", "--fault", "wind")
+    assert res.returncode == 2 and res.stdout == ""
+    assert re.fullmatch(r"adaug run: error: unknown fault 'wind'; use one of .*\n", res.stderr)
 
 
 @pytest.mark.slow  # CLI start-up and a design
