@@ -2,10 +2,13 @@
 
 import numpy as np
 import pytest
+import sympy as sp
 
 from adaug.errors import DimensionError
+from adaug.modeling import LinearNormalForm, Parameter, ParameterSet, from_mechanical, linearize
 from adaug.paper import design_for_case, get_case
 from adaug.sim.design_loop import simulate_design
+from adaug.synthesis import LinearController, NNSettings, augmented_design
 
 
 @pytest.fixture(scope="module")
@@ -63,3 +66,24 @@ def test_signals_of_the_wrong_shape_are_refused_not_reshaped(bottom):
     for r in runs[1:]:
         np.testing.assert_array_equal(r["y"], runs[0]["y"])
     assert runs[0].t.shape == t.shape
+
+
+def test_a_control_reversed_plant_is_reported_diverged_without_user_bounds():
+    """The design of a 2 kg cart on a cart whose force acts backwards: the loop is unstable
+    (its closed-loop poles mirror), and the default bounds report it, with time and signal."""
+    x, v, a, F, m = sp.symbols("x v a F m")
+
+    def cart(sign):
+        return from_mechanical("cart", q=(x,), qd=(v,), qdd=(a,), equations=[m * a - sign * F],
+                               input=F, input_unit="N", q_units=("m",), outputs=[("x", x)],
+                               regulated="x",
+                               parameters=ParameterSet.of([Parameter(m, 2.0, "kg", "test")]))
+
+    model = LinearNormalForm.from_transfer_function(linearize(cart(1)).transfer_function())
+    ctl = LinearController.pole_placement(model, model.C, [-2 + 1j, -2 - 1j], [-8, -9])
+    design = augmented_design(model, ctl, nn=NNSettings(n_hidden=3), observer_poles=[-30, -31])
+    ok = simulate_design(design, cart(1), t_final=10.0, y_c=0.5)
+    bad = simulate_design(design, cart(-1), t_final=60.0, y_c=0.5)
+    assert not ok.diverged
+    assert bad.diverged and bad.metadata["divergence_time"] < 60.0
+    assert np.all(np.isfinite(bad["x"])) and np.max(np.abs(bad["x"])) < 1e7

@@ -314,3 +314,41 @@ def test_bad_options_are_rejected():
     h2 = casadi.Function("h", [x6], [x6[:2]])
     with pytest.raises(DimensionError, match="ctrl input y_meas"):
         closed_loop(plant_function(TB), h2, input_sequence_controller(1), 1e-3)
+
+
+def _saddle():
+    """``x'' = x + F`` (unit mass): unforced from (1, 0), ``x = cosh t``, ``v = sinh t``."""
+    import sympy as sp
+
+    from adaug.modeling import ParameterSet, from_mechanical
+
+    q, v, a, F = sp.symbols("q v a F")
+    return from_mechanical("saddle", q=(q,), qd=(v,), qdd=(a,), equations=[a - q - F],
+                           input=F, input_unit="N", q_units=("m",), outputs=[("q", q)],
+                           regulated="q", parameters=ParameterSet.of([]))
+
+
+def test_an_unstable_run_is_diverged_by_default_at_the_time_the_bound_is_crossed():
+    from adaug.sim import DIVERGENCE_FACTOR
+
+    loop = plant_loop(_saddle(), input_sequence_controller(n_y=1), T=0.01)
+    res = Simulator(loop, compile=False).run([1.0, 0.0], t_final=20.0, on_divergence="record")
+    # the default bound is 1e6 x max(1, |x0|, |y_c|) = 1e6; q = cosh t crosses it first, at
+    # acosh(1e6) = 14.5087 s, and the run stops at the first sample past it
+    t_cross = math.acosh(DIVERGENCE_FACTOR)
+    assert res.diverged
+    assert res.metadata["divergence_signal"] == "x[q]"
+    assert t_cross <= res.metadata["divergence_time"] < t_cross + 0.01 + 1e-9
+    assert "default divergence bounds" in res.metadata["divergence_message"]
+    # bounds={} stops only at non-finite values: cosh(20) = 2.4e8 is finite
+    free = Simulator(loop, compile=False).run([1.0, 0.0], t_final=20.0, bounds={})
+    assert not free.diverged and math.isclose(free["x"][-1, 0], math.cosh(20.0), rel_tol=1e-6)
+
+
+def test_the_default_bound_scales_with_the_initial_state_and_the_command():
+    from adaug.sim import default_bounds
+
+    loop = plant_loop(_saddle(), input_sequence_controller(n_y=1), T=0.01)
+    assert default_bounds(loop, [0.0, 0.0], np.zeros((5, 1))) == {"x": 1e6, "y": 1e6, "u": 1e6}
+    b = default_bounds(loop, [3.0, -40.0], np.full((5, 1), 7.0))
+    assert b == {"x": 4e7, "y": 4e7, "u": 4e7}

@@ -32,9 +32,11 @@ from adaug.sim.design_loop import (
 )
 from adaug.sim.integrator import rk4_step
 from adaug.sim.loop import (
+    DIVERGENCE_FACTOR,
     ClosedLoop,
     Simulator,
     closed_loop,
+    default_bounds,
     input_sequence_controller,
     plant_loop,
 )
@@ -53,10 +55,12 @@ from adaug.sim.sensors import fault_controller, fault_inputs, fault_loop, fault_
 from adaug.sim.sympy_casadi import output_function, plant_function, to_casadi
 
 __all__ = [
-    "Campaign", "ClosedLoop", "CompilationError", "DEFAULT_SUBSTEPS", "MODES", "NativeLoop",
+    "Campaign", "ClosedLoop", "CompilationError", "DEFAULT_SUBSTEPS", "DIVERGENCE_FACTOR",
+    "MODES", "NativeLoop",
     "NativeRun", "SampledController", "SimResult", "Simulator", "Spread", "cache_dir",
     "closed_loop", "compile_function", "controller_function", "design_closed_loop",
-    "design_metrics", "design_simulator", "fault_controller", "fault_inputs", "fault_loop",
+    "default_bounds", "design_metrics", "design_simulator", "fault_controller", "fault_inputs",
+    "fault_loop",
     "fault_state", "find_compiler", "generate_c", "input_sequence_controller", "monte_carlo",
     "native_loop", "output_function", "parquet_available", "parse_spec", "parse_spread",
     "plant_function", "plant_loop", "rk4_step", "sampled_controller",

@@ -165,6 +165,9 @@ def simulate_design(design, plant: SymbolicPlant, *, t_final: float, y_c: Signal
         Time of the first sample, s.
     bounds : mapping, optional
         Divergence bounds by signal or state name (see :meth:`adaug.sim.Simulator.run`).
+        Default: :func:`adaug.sim.default_bounds`, the plant's states, outputs and ``u``
+        within ``DIVERGENCE_FACTOR * max(1, |x0|, |y_c|)``; ``{}``: only non-finite values
+        count as divergence.
     on_divergence : {"record", "raise"}, default "record"
         At the first non-finite or out-of-bounds sample: return the run up to it
         (``result.diverged`` is True), or raise :class:`~adaug.errors.SimulationDiverged`.

@@ -501,7 +501,10 @@ class Simulator:
             ``{label: b}`` (meaning ``|value| <= b``) or ``{label: (lo, hi)}``. A label is a
             record row (``x[theta3]``, ``u``, ``y[theta3]``, see
             :meth:`ClosedLoop.row_labels`), a bare state name, or a signal name (``x``: every
-            state).
+            state). Default (None): :func:`default_bounds`, every plant state, output and
+            ``u`` within ``DIVERGENCE_FACTOR * max(1, |x0|, |y_c|)`` in their SI units, so
+            that an unstable loop is reported as diverged long before it overflows; ``{}``
+            stops only at non-finite values.
         on_divergence : {"raise", "record"}
             What to do at the first sample with a non-finite value or a value out of bounds:
             raise :class:`SimulationDiverged`, or return the result up to and including that
@@ -539,10 +542,13 @@ class Simulator:
             raise DimensionError("p given but the loop has its parameter values substituted; "
                                  "build it with parameters_as_input=True")
         labels = loop.row_labels()
-        checks = _resolve_bounds(bounds, loop, labels)
         t_all = t0 + loop.T * np.arange(N)
         YC = _samples(y_c, t_all, loop.n_yc, "y_c")
         D = _samples(d, t_all, loop.n_d, "d")
+        defaulted = bounds is None
+        if defaulted:
+            bounds = default_bounds(loop, x, YC)
+        checks = _resolve_bounds(bounds, loop, labels)
         if self.native is not None:
             lo, hi = np.full(len(labels), -np.inf), np.full(len(labels), np.inf)
             for row, (a, b) in checks.items():
@@ -563,8 +569,15 @@ class Simulator:
             t_div, label = float(t_all[k]), labels[row]
             value = R[-1, row]
             lo, hi = checks.get(row, (-math.inf, math.inf))
-            why = ("is not finite" if not np.isfinite(value)
-                   else f"left its bounds [{lo:g}, {hi:g}]")
+            if not np.isfinite(value):
+                why = "is not finite"
+            elif defaulted:
+                why = (f"left the default divergence bounds [{lo:g}, {hi:g}] "
+                       f"(DIVERGENCE_FACTOR = {DIVERGENCE_FACTOR:g} times max(1, |x0|, |y_c|); "
+                       "pass bounds= to set your own, bounds={} to stop only at non-finite "
+                       "values)")
+            else:
+                why = f"left its bounds [{lo:g}, {hi:g}]"
             msg = (f"{loop.name}: {label} = {value:.6g} {why} at t = {t_div:.6g} s (sample "
                    f"{k}); check the gains and initial state, or widen `bounds`; "
                    "on_divergence='record' returns the run up to that sample")
@@ -621,6 +634,37 @@ def _vector(v, n: int, what: str) -> np.ndarray:
 
 
 _LABEL = re.compile(r"^(\w+)\[(.+)\]$")
+
+#: the default divergence bound of :meth:`Simulator.run`, as a multiple of the run's scale
+#: ``max(1, |x0|, |y_c|)`` (SI units): a stable loop of a physical plant stays orders of
+#: magnitude inside it, an unstable one crosses it within a few dozen time constants
+DIVERGENCE_FACTOR = 1e6
+
+
+def default_bounds(loop: ClosedLoop, x0, y_c) -> dict[str, float]:
+    """The divergence bounds a run gets when it is given none.
+
+    Parameters
+    ----------
+    loop : ClosedLoop
+        The loop run; its plant states (``x``), outputs (``y``) and input (``u``) are bounded,
+        where it records them.
+    x0 : array_like, shape (n_x,)
+        Initial plant state (SI units).
+    y_c : array_like, shape (N, n_yc)
+        The command samples of the run.
+
+    Returns
+    -------
+    dict of str to float
+        ``{"x": b, "y": b, "u": b}`` (the signals the loop records) with
+        ``b = DIVERGENCE_FACTOR * max(1, max |x0|, max |y_c|)``.
+    """
+    scale = max(1.0, float(np.max(np.abs(x0), initial=0.0)),
+                float(np.max(np.abs(y_c), initial=0.0)))
+    limit = DIVERGENCE_FACTOR * scale
+    present = loop.record_slices()
+    return {name: limit for name in ("x", "y", "u") if name in present}
 
 
 def _resolve_bounds(bounds, loop: ClosedLoop, labels: list[str]) -> dict[int, tuple]:

@@ -544,8 +544,9 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
     x0 : array_like, shape (n,), optional
         Initial plant state of every run (default the origin).
     bounds : mapping, optional
-        Divergence bounds (see :meth:`adaug.sim.Simulator.run`); a run that leaves them or
-        becomes non-finite stops there and is marked ``diverged``.
+        Divergence bounds (see :meth:`adaug.sim.Simulator.run`; default
+        :func:`adaug.sim.default_bounds`); a run that leaves them or becomes non-finite stops
+        there and is marked ``diverged``.
     noise_std : float or array_like (p,), optional
         Standard deviation of white sensor noise on each measured output, in the output's
         unit (the paper's campaigns give noise in encoder quanta, ``faults=["noise=1"]``); a
