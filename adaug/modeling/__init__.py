@@ -6,7 +6,7 @@ Pipeline: :class:`SymbolicPlant` (or :func:`from_mechanical`) -> :func:`relative
 """
 
 from adaug.modeling.friction import coulomb, stribeck, tooth_ripple
-from adaug.modeling.linear import LinearSystem, linearize, symbolic_linearization
+from adaug.modeling.linear import LinearSystem, balanced, linearize, symbolic_linearization
 from adaug.modeling.linear_normal_form import LinearNormalForm, linear_coefficients
 from adaug.modeling.mechanical import from_mechanical
 from adaug.modeling.normal_form import NormalForm, construct_internal_coordinates, normal_form
@@ -25,7 +25,8 @@ from adaug.modeling.uncertainty import Uncertainties, uncertainties
 __all__ = [
     "Factors", "LinearNormalForm", "LinearSystem", "MechanicalStructure", "NormalForm",
     "Parameter", "ParameterSet", "RelativeDegree", "SymbolicPlant", "Uncertainties",
-    "construct_internal_coordinates", "coulomb", "factor", "from_factors", "from_mechanical",
+    "balanced", "construct_internal_coordinates", "coulomb", "factor", "from_factors",
+    "from_mechanical",
     "linear_coefficients", "linearize", "low_frequency_gain", "normal_form", "relative_degree",
     "rigid_body_model", "stribeck", "symbolic_linearization", "tooth_ripple", "uncertainties",
 ]

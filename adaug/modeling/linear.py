@@ -10,10 +10,60 @@ import scipy.linalg as sla
 import sympy as sp
 
 from adaug.arrays import as_matrix
-from adaug.errors import DimensionError, ModelError
+from adaug.errors import DimensionError, ModelError, RelativeDegreeError
 from adaug.modeling.parameters import ParameterSet
 from adaug.modeling.plant import SymbolicPlant
 from adaug.modeling.symbolic import tidy
+
+#: a Markov parameter above this fraction of its rounding scale is non-zero (``markov_gain``)
+MARKOV_NONZERO = 1e-8
+#: ... and below this fraction (times ``r n``) it is rounding: zero
+MARKOV_ZERO = 10 * float(np.finfo(float).eps)
+
+
+def balanced(A, B, C) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(D^-1 A D, D^-1 B, C D)`` with ``D`` diagonal (powers of 2) balancing ``A``.
+
+    The similarity changes no transfer function, rank or Markov parameter; it equalises the
+    row and column norms of ``A`` (``scipy.linalg.matrix_balance``, no permutation), so that
+    a test relative to ``||A||`` compares quantities of the same size. A companion form with
+    ``||A|| = 1e4`` balances to about the size of its largest pole.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+    B : array_like, shape (n, k)
+    C : array_like, shape (p, n)
+
+    Returns
+    -------
+    tuple of ndarray
+        The balanced ``A`` (n, n), ``B`` (n, k) and ``C`` (p, n).
+    """
+    A = np.asarray(A, dtype=float)
+    B = np.asarray(B, dtype=float).reshape(A.shape[0], -1)
+    C = np.asarray(C, dtype=float).reshape(-1, A.shape[0])
+    scale = balancing_scale(A)
+    return (A / scale[:, None]) * scale[None, :], B / scale[:, None], C * scale[None, :]
+
+
+def balancing_scale(A) -> np.ndarray:
+    """The diagonal ``d`` (powers of 2) of the balancing similarity ``D^-1 A D``, ``D = diag(d)``.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        ``scipy.linalg.matrix_balance``'s scaling (no permutation); empty for ``n = 0``.
+    """
+    A = np.asarray(A, dtype=float)
+    if A.size == 0:
+        return np.ones(A.shape[0])
+    _, (scale, _) = sla.matrix_balance(A, permute=False, separate=True)
+    return scale
 
 
 @dataclass(frozen=True)
@@ -254,7 +304,11 @@ class LinearSystem:
     def markov_gain(self, input: int | str = 0, output: int | str = 0) -> tuple[int, float]:
         """Relative degree ``r`` and the first non-zero Markov parameter ``C A^(r-1) B``.
 
-        A Markov parameter counts as zero below ``1e-12 ||C|| ||B|| max(1, ||A||)^(r-1)``.
+        Decided in balanced coordinates (:func:`balanced`; the Markov parameters do not
+        change, their scale does) against the scale that bounds their rounding,
+        ``|C| |A|^(r-1) |B|`` (element-wise absolute values): ``C A^(r-1) B`` is non-zero above
+        ``MARKOV_NONZERO`` times it, zero below ``r n MARKOV_ZERO`` times it; in between the
+        verdict is inconclusive.
 
         Parameters
         ----------
@@ -276,18 +330,45 @@ class LinearSystem:
         ModelError
             When every Markov parameter vanishes (the transfer function is zero); or as
             :meth:`siso`.
+        RelativeDegreeError
+            When a Markov parameter is neither clearly zero nor clearly non-zero.
         """
         s = self.siso(input, output)
         if s.D[0, 0] != 0:
             return 0, float(s.D[0, 0])
-        scale = np.linalg.norm(s.C) * np.linalg.norm(s.B)
-        growth = max(1.0, np.linalg.norm(s.A, 2))
-        v = s.B[:, 0]
-        for r in range(1, s.n + 1):
-            g = float(s.C[0] @ v)
-            if abs(g) > 1e-12 * scale * growth ** (r - 1):
+        A, B, C = balanced(s.A, s.B, s.C)
+        # C A^(r-1) B is compared with |C| |A|^(r-1) |B| (element-wise absolute values), the
+        # scale its floating-point rounding is bounded by: exact zeros of the structure stay
+        # zero, and no norm bound |A|^(r-1) (loose by 1e9 when one pole dominates |A|) decides
+        v, v_abs = B[:, 0], np.abs(B[:, 0])
+        n = s.n
+        for r in range(1, n + 1):
+            g = float(C[0] @ v)
+            scale = float(np.abs(C[0]) @ v_abs)
+            size = abs(g) / scale if scale > 0 else 0.0
+            if size > MARKOV_NONZERO:
                 return r, g
-            v = s.A @ v
+            if size > MARKOV_ZERO * r * n:
+                raise RelativeDegreeError(
+                    f"the relative degree of {s.output_names[0]!r} from {s.input_names[0]!r} "
+                    f"is inconclusive: C A^{r - 1} B = {g:.3e} is {size:.1e} of its rounding "
+                    f"scale |C| |A|^{r - 1} |B| (balanced coordinates), between rounding and a "
+                    f"clear non-zero ({MARKOV_NONZERO:.0e}); give the model in better-scaled "
+                    "units or as a transfer function")
+            v, v_abs = A @ v, np.abs(A) @ v_abs
+        # every Markov parameter looked like rounding; in dense coordinates of a stiff system
+        # |C| |A|^k |B| overstates the rounding by many orders, so ask the transfer function
+        # itself before calling it zero
+        for w in (0.1, 1.0, 10.0, 100.0, 1000.0):
+            x = np.linalg.solve(1j * w * np.eye(n) - A, B[:, 0])
+            gw = complex(C[0] @ x)
+            if abs(gw) > MARKOV_NONZERO * float(np.abs(C[0]) @ np.abs(x)):
+                raise RelativeDegreeError(
+                    f"the relative degree of {s.output_names[0]!r} from {s.input_names[0]!r} "
+                    f"is inconclusive: every Markov parameter C A^k B is below the rounding "
+                    f"of these coordinates, but the transfer function is not zero (G({w:g}j) "
+                    f"= {gw:.3e}); give the model in coordinates with physical units or as a "
+                    "transfer function (LinearNormalForm.from_transfer_function)")
         raise ModelError(
             f"the output {s.output_names[0]!r} does not depend on input {s.input_names[0]!r} "
             "(all Markov parameters vanish): the transfer function is zero"

@@ -10,7 +10,7 @@ import scipy.linalg as sla
 import sympy as sp
 
 from adaug.arrays import as_matrix
-from adaug.errors import DimensionError, NormalFormError, RelativeDegreeError
+from adaug.errors import DimensionError, ModelError, NormalFormError, RelativeDegreeError
 from adaug.modeling.linear import LinearSystem
 from adaug.modeling.normal_form import NormalForm
 from adaug.modeling.symbolic import is_identically_zero, tidy
@@ -315,7 +315,9 @@ class LinearNormalForm:
                     "input directly; choose rows orthogonal to b"
                 )
         T = np.vstack([T1, N])
-        if np.linalg.matrix_rank(T) < m:
+        # rows c A^k grow like |A|^k: decide the rank on unit rows (the rank is the same)
+        norms = np.linalg.norm(T, axis=1)
+        if np.any(norms == 0) or np.linalg.matrix_rank(T / norms[:, None]) < m:
             raise NormalFormError(
                 "the rows (c, cA, ..., cA^(r-1), z_rows) are not independent; the internal "
                 "coordinates do not complete the output derivatives to a change of coordinates"
@@ -328,6 +330,16 @@ class LinearNormalForm:
     @classmethod
     def from_transfer_function(cls, tf: control.TransferFunction) -> LinearNormalForm:
         """Normal form of a strictly proper SISO ``control.TransferFunction``.
+
+        Computed from the polynomials, without a state-space realisation: with ``den = Qr num
+        + R`` (polynomial division of the monic polynomials), ``Qr(s) y = b u - (R/num) y``,
+        so ``a`` holds the coefficients of ``-Qr``, ``F0`` is the companion matrix of ``num``
+        (its eigenvalues the zeros), ``G0 = e_last e_1^T`` and ``h0 = -R``. No tolerance
+        decides anything: the relative degree is the difference of the degrees. The form
+        itself is ill-conditioned when a zero lies near the fastest poles while others are
+        slow (``|Qr| |num| + |R|`` then exceeds ``|den|`` by many orders, and the form's
+        coefficients carry that many fewer digits); a model with physical coordinates
+        (:meth:`from_statespace`, :meth:`from_normal_form`) does not have that problem.
 
         A transfer function has no state coordinates of its own (``tf2ss``'s realisation is not
         physical), so the result keeps ``T = None``: its normal coordinates are its coordinates.
@@ -345,13 +357,44 @@ class LinearNormalForm:
         Raises
         ------
         DimensionError
-            When ``tf`` is not SISO.
+            When ``tf`` is not SISO or not continuous-time.
+        RelativeDegreeError
+            When ``tf`` is not strictly proper.
+        ModelError
+            When ``tf`` is zero.
         """
         if tf.ninputs != 1 or tf.noutputs != 1:
             raise DimensionError(f"need a SISO transfer function, got {tf.noutputs}x{tf.ninputs}")
-        ss = control.tf2ss(tf)
-        nf = cls.from_statespace(ss.A, ss.B[:, 0], ss.C[0])
-        return cls(nf.a, nf.b, nf.F0, nf.G0, nf.h0)
+        if tf.dt not in (None, 0):
+            raise DimensionError(f"need a continuous-time transfer function; found dt = {tf.dt}")
+        num = np.trim_zeros(np.asarray(tf.num[0][0], dtype=float), "f")
+        den = np.trim_zeros(np.asarray(tf.den[0][0], dtype=float), "f")
+        if num.size == 0:
+            raise ModelError("the transfer function is zero: it has no relative degree")
+        r = den.size - num.size
+        if r < 1:
+            raise RelativeDegreeError(
+                f"the transfer function is not strictly proper (numerator degree "
+                f"{num.size - 1}, denominator degree {den.size - 1}): relative degree {r} < 1")
+        # Straight from the polynomials, no state-space detour (a companion realisation of a
+        # plant with poles over 1-1e3 rad/s has ||A|| near 1e12): D = Qr N + R gives
+        # Qr(s) y = b u - (R/N) y, i.e. xi_r' = a xi + h0 z + b u with z the state of R/N
+        # driven by y (controllable canonical form of N: F0 has the zeros as eigenvalues).
+        b = float(num[0] / den[0])
+        N, D = num / num[0], den / den[0]
+        Qr, R = np.polydiv(D, N)
+        q = N.size - 1
+        a = 0.0 - Qr[::-1][:r]  # 0.0 - x: no negative zeros in the coefficients
+        F0 = np.zeros((q, q))
+        if q:
+            F0[:-1, 1:] = np.eye(q - 1)
+            F0[-1, :] = 0.0 - N[::-1][:q]
+        G0 = np.zeros((q, r))
+        if q:
+            G0[-1, 0] = 1.0
+        Rfull = np.concatenate([np.zeros(max(q - R.size, 0)), R])[-q:] if q else np.zeros(0)
+        h0 = 0.0 - Rfull[::-1]
+        return cls(a, b, F0, G0, h0)
 
     @classmethod
     def from_normal_form(cls, nf: NormalForm) -> LinearNormalForm:

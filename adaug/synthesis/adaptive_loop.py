@@ -274,6 +274,10 @@ class AdaptationEdge:
                 "plant": self.plant, "margin": self.margin, "stable": self.stable}
 
 
+#: how far (decades around the design's value) :func:`adaptation_edge` extends its scan
+_DECADE_LIMIT = (-30.0, 30.0)
+
+
 def adaptation_edge(design, *, parameter: str = "q_scale", plant=None,
                     plant_name: str | None = None, decades: tuple[float, float] = (-6.0, 6.0),
                     per_decade: int = 10, rtol: float = 1e-3) -> AdaptationEdge:
@@ -295,7 +299,11 @@ def adaptation_edge(design, *, parameter: str = "q_scale", plant=None,
     plant_name : str, optional
         How to name the plant in the result; default ``"model"`` or ``"given plant"``.
     decades : (float, float), default (-6.0, 6.0)
-        The scan runs from ``10^decades[0]`` to ``10^decades[1]`` times the design's value.
+        The scan runs from ``10^decades[0]`` to ``10^decades[1]`` times the design's value,
+        extended by six decades at a time (to ``10^-30`` and ``10^30``) while no stable value
+        is found although the loop is stable with the NN's gain at zero, or while the loop
+        is still stable at the top: the edge of a plant with a large high-frequency gain
+        ``b`` can lie many decades below a unit ``Q``.
     per_decade : int, default 10
         Grid points per decade.
     rtol : float, default 1e-3
@@ -349,11 +357,22 @@ def adaptation_edge(design, *, parameter: str = "q_scale", plant=None,
     def rho(x: float) -> float:
         return spectral_radius(A0 + (x / x0) * D)
 
-    grid = x0 * np.logspace(decades[0], decades[1],
-                            int(round((decades[1] - decades[0]) * per_decade)) + 1)
-    grid = np.unique(np.append(grid, x0))
-    r = np.array([rho(x) for x in grid])
-    ok = r < 1.0
+    lo_dec, hi_dec = decades
+    rho_zero = spectral_radius(A0)
+    while True:
+        grid = x0 * np.logspace(lo_dec, hi_dec, int(round((hi_dec - lo_dec) * per_decade)) + 1)
+        grid = np.unique(np.append(grid, x0))
+        r = np.array([rho(x) for x in grid])
+        ok = r < 1.0
+        # the scan follows the loop's own scale: with the NN's gain at zero the loop is
+        # stable, so a stable interval exists below any unstable value; look further out
+        # while it has not been found, or while the loop is still stable at the top
+        if not ok.any() and rho_zero < 1.0 and lo_dec > _DECADE_LIMIT[0]:
+            lo_dec -= 6.0
+        elif ok[-1] and hi_dec < _DECADE_LIMIT[1]:
+            hi_dec += 6.0
+        else:
+            break
     i0 = int(np.flatnonzero(grid == x0)[0])
     rho0 = float(r[i0])
     if ok[i0]:

@@ -41,6 +41,7 @@ import numpy as np
 
 from adaug.arrays import as_matrix, as_vector
 from adaug.errors import DimensionError, ParameterError, UnknownNameError, UnobservableError
+from adaug.modeling.linear import balancing_scale
 from adaug.synthesis.poles import (
     UnassignableSpectrumError,
     conjugate_closed,
@@ -479,6 +480,12 @@ def lmi_observer_gain(Phi, C, region: PoleRegion, T: float, *, margin: float = 1
                                 "more outputs")
     q, rho = region.z_disk(T)
     p = C.shape[0]
+    # solved in balanced coordinates, Phi_b = D^-1 Phi D, C_b = C D (K = D K_b: the spectrum
+    # of Phi - K C is that of Phi_b - K_b C_b), so that the bound p_max on P is not spent on
+    # the scaling of a companion form
+    d = balancing_scale(Phi - np.eye(n))  # Phi = I + O(T): balance what is not I
+    Phi_o, C_o = Phi, C
+    Phi, C = (Phi / d[:, None]) * d[None, :], C * d[None, :]
     P = cp.Variable((n, n), symmetric=True)
     Y = cp.Variable((n, p))
     M = P @ Phi - Y @ C - q * P
@@ -499,7 +506,8 @@ def lmi_observer_gain(Phi, C, region: PoleRegion, T: float, *, margin: float = 1
             f"{prob.status}; the z-plane disk |z - {q:.4g}| < {rho:.4g} inside its image at "
             f"T = {T:g} s is sufficient, not necessary); enlarge the radius, widen the cone, "
             "lower alpha, or place poles")
-    K = np.linalg.solve(P.value, Y.value)
+    K = d[:, None] * np.linalg.solve(P.value, Y.value)
+    Phi, C = Phi_o, C_o
     w = eigenvalues(Phi - K @ C)
     ws = np.log(w.astype(complex)) / T
     if not (np.all(np.abs(w - q) < rho) and np.all(region.contains(ws))):

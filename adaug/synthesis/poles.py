@@ -17,6 +17,7 @@ from adaug.errors import (
     UnassignableSpectrumError,
     UnobservableError,
 )
+from adaug.modeling import balanced
 
 
 def sort_eigenvalues(w) -> np.ndarray:
@@ -74,13 +75,22 @@ def conjugate_closed(name: str, poles) -> np.ndarray:
 
 
 def uncontrollable_modes(A: np.ndarray, B: np.ndarray, tol: float = 1e-9) -> np.ndarray:
-    """Eigenvalues ``lam`` of ``A`` with ``rank [A - lam I, B] < n`` (PBH test)."""
+    """Eigenvalues ``lam`` of ``A`` with ``rank [A - lam I, B] < n`` (PBH test).
+
+    Decided scale-free: ``A`` balanced by a diagonal similarity and ``B`` brought to the size
+    of ``A`` (:func:`adaug.modeling.linear.balanced`; neither changes the rank), then
+    ``sigma_min <= tol sigma_max`` of the PBH matrix.
+    """
     n = A.shape[0]
+    Ab, Bb, _ = balanced(A, B, np.zeros((0, n)))
+    nA, nB = float(np.linalg.norm(Ab, 2)), float(np.linalg.norm(Bb, 2))
+    if nA > 0 and nB > 0:
+        Bb = Bb * (nA / nB)
     out = []
-    for lam in eigenvalues(A):
-        M = np.hstack([A - lam * np.eye(n), B.astype(complex)])
+    for lam in eigenvalues(Ab):
+        M = np.hstack([Ab - lam * np.eye(n), Bb.astype(complex)])
         s = np.linalg.svd(M, compute_uv=False)
-        if s[-1] <= tol * max(1.0, s[0]):
+        if s[-1] <= tol * max(np.finfo(float).tiny, s[0]):
             out.append(lam)
     return np.array(out, dtype=complex)
 

@@ -143,6 +143,10 @@ def sampled_adaptive_loop(design, *, plant=None, plant_name: str | None = None
                + sch.detail)
 
 
+#: the name ending of the SDP cross-check of P (informational in :func:`verify_design`)
+LMI_CROSS_CHECK = "LMI solution re-checked"
+
+
 def design_checks(design, *, plants=None) -> list[CheckResult]:
     """Re-check the matrices of a design that its stability argument relies on.
 
@@ -210,7 +214,7 @@ def design_checks(design, *, plants=None) -> list[CheckResult]:
         eq = "(16)" if design.compensator is None else "(26)"
         sol = lyapunov_lmi(design.A_error, design.Q, coordinates=design.coordinates)
         out.append(_named(sol.check_scipy, f"P of {eq}: SciPy solution re-checked"))
-        out.append(_named(sol.check_lmi, f"P of {eq}: LMI solution re-checked"))
+        out.append(_named(sol.check_lmi, f"P of {eq}: {LMI_CROSS_CHECK}"))
         out.append(sampled_adaptive_loop(design))
         for nm, pl in dict(plants or {}).items():
             out.append(sampled_adaptive_loop(design, plant=pl, plant_name=nm))
@@ -351,13 +355,14 @@ def verify_design(design, *, uncertainties=None, region=None, plants=None,
                   name: str | None = None) -> Verification:
     """Every check of a design: the entry point of verification.
 
-    Required: the design checks (:func:`design_checks`), and with ``uncertainties``: the
+    Required: the design checks (:func:`design_checks`) but the SDP cross-check of ``P``
+    (the design uses SciPy's ``P``, whose certificate is required), and with ``uncertainties``: the
     relative degree on ``Omega`` (:func:`relative_degree_on_region`), Assumptions 1 and 2
     (condition (17)), the ``gamma_1`` the error dynamics tolerate (:func:`gamma1_tolerance`)
     and Assumption 3 at 0.9 of it (a finite ``gamma_2`` then bounds the error ultimately).
     Without ``uncertainties`` the ``gamma_1`` tolerance is still checked. Informational: the
-    ultimate bound (with ``ultimate``) and minimum phase (the approach allows
-    non-minimum-phase plants when the model captures the zeros).
+    SDP cross-check, the ultimate bound (with ``ultimate``) and minimum phase (the approach
+    allows non-minimum-phase plants when the model captures the zeros).
 
     Parameters
     ----------
@@ -415,7 +420,7 @@ def verify_design(design, *, uncertainties=None, region=None, plants=None,
     >>> ver.all_required_hold
     True
     >>> [c.name for c, required in ver if not required]
-    ['minimum phase (zero dynamics)']
+    ['P of (16): LMI solution re-checked', 'minimum phase (zero dynamics)']
 
     A real cart of 0.4 kg has ``dh/du = 2.5`` per kg where the model has ``b = 1``: condition
     (17), ``|dh/du| / 2 < |b|``, fails by ``1 - 2.5 / 2``:
@@ -428,8 +433,10 @@ def verify_design(design, *, uncertainties=None, region=None, plants=None,
     >>> a2.status, round(a2.margin, 6)
     ('violated', -0.25)
     """
-    checks: list[tuple[CheckResult, bool]] = [(c, True) for c in design_checks(design,
-                                                                               plants=plants)]
+    # the design's P is SciPy's; the SDP's P is an independent cross-check of it, which an
+    # interior-point solver may fail on an ill-conditioned P: informational
+    checks: list[tuple[CheckResult, bool]] = [
+        (c, not c.name.endswith(LMI_CROSS_CHECK)) for c in design_checks(design, plants=plants)]
     tol = gamma1_tolerance(design)
     gmax = None if tol is None else float(tol.numbers.get("gamma1_lmi", float("nan")))
     use_g1 = 0.9 * gmax if (gmax is not None and np.isfinite(gmax) and gmax > 0) else None

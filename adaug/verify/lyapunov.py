@@ -20,10 +20,13 @@ import scipy.linalg as sla
 import scipy.optimize as so
 
 from adaug.errors import DimensionError, NotHurwitzError
+from adaug.modeling import balanced
 from adaug.verify.result import CheckResult
 from adaug.verify.spectrum import arb_matrix, enclose_eigenvalues
 
 EPS = float(np.finfo(float).eps)
+#: a PBH sigma_min below this (relative, times n) is rounding: the mode is unobservable
+PBH_ZERO = 100 * EPS
 _SOLVER = "CLARABEL"
 
 
@@ -71,8 +74,10 @@ def check_lyapunov_certificate(A, P, Q, *, margin: float | None = None,
     margin : float, optional
         Slack allowed in the inequality (in the coordinates ``S``): the check passes when
         ``lambda_max(S^T (A^T P + P A + Q) S) <= margin`` with ``margin <
-        lambda_min(S^T Q S)``. Default ``1e-6 lambda_min(S^T Q S)``: a solution of the equality
-        (16) sits on the boundary and passes when its residual is below that.
+        lambda_min(S^T Q S)``. Default ``1e-6 lambda_min(S^T Q S)``, or the rounding level
+        ``4 n eps (2 ||A|| ||P|| + ||Q||)`` (in the coordinates ``S``) when that is larger: a
+        solution of the equality (16) sits on the boundary and passes when its residual is
+        below that.
     sym_tol : float
         Largest accepted ``||P - P^T||_F / ||P||_F``.
     coordinates : array_like, shape (n, n), optional
@@ -121,7 +126,13 @@ def check_lyapunov_certificate(A, P, Q, *, margin: float | None = None,
     lS_lo, lS_hi = float(eS.real[:, 0].max()), float(eS.real[:, 1].max())
     lL_hi = float(eL.real[:, 1].max())
     if margin is None:
-        margin = 1e-6 * lq_lo
+        # a P that solves (16) exactly in float64 still leaves a residual of the order of the
+        # rounding of A^T P + P A + Q; demanding less than that would call an exact solution
+        # "violated" whenever P is ill-conditioned
+        Ai = np.linalg.solve(S, A @ S)
+        rounding = 4 * n * EPS * (2 * np.linalg.norm(Ai, 2) * np.linalg.norm(S.T @ Ps @ S, 2)
+                                  + np.linalg.norm(S.T @ Qs @ S, 2))
+        margin = max(1e-6 * lq_lo, float(rounding))
     mu = -lL_hi
     numbers: dict[str, Any] = {
         "asymmetry": asym, "lambda_min_P": lp_lo, "lambda_max_P": lp_hi,
@@ -133,19 +144,23 @@ def check_lyapunov_certificate(A, P, Q, *, margin: float | None = None,
     problems = []
     if asym > sym_tol:
         problems.append(f"P is not symmetric (||P - P^T||/||P|| = {asym:.2e} > {sym_tol:.0e})")
-    if lq_lo <= margin:
-        problems.append(f"the slack margin {margin:g} is not below lambda_min(Q) = {lq_lo:.3e}")
     p_upper_min = float(eP.real[:, 1].min())
-    if problems or p_upper_min < 0 or lS_lo > margin:
+    lL_lo = float(eL.real[:, 0].max())  # lambda_max(A^T P + P A) is at least this
+    if problems or p_upper_min < 0 or lL_lo >= 0 or lS_lo > margin:
         status = "violated"
         detail = "; ".join(problems + [
-            f"lambda_min(P) <= {p_upper_min:.3e}", f"lambda_max(A^T P + P A + Q) >= "
-            f"{lS_lo:.3e} vs margin {margin:g}"])
+            f"lambda_min(P) <= {p_upper_min:.3e}", f"lambda_max(A^T P + P A) >= {lL_lo:.3e}",
+            f"lambda_max(A^T P + P A + Q) >= {lS_lo:.3e} vs margin {margin:g}"])
     elif lp_lo > 0 and lS_hi <= margin and mu > 0:
+        # the decay mu > 0 is proved directly, so the slack need not stay below lambda_min(Q)
+        limited = (f"; (16) is checked only to the rounding level {margin:.2e}, above "
+                   f"lambda_min(Q) = {lq_lo:.2e} at this conditioning of P (the Q scale is "
+                   "small against |A| |P|): P certifies the decay mu, not Q itself"
+                   if margin >= lq_lo else "")
         status, detail = "holds", (
-            f"P > 0 (lambda_min >= {lp_lo:.3e}, cond <= {numbers['cond_P']:.2e}) and "
-            f"A^T P + P A + Q <= {margin:.3g} (lambda_max <= {lS_hi:.3e}); backward residual "
-            f"of (16) {resid:.1e}")
+            f"P > 0 (lambda_min >= {lp_lo:.3e}, cond <= {numbers['cond_P']:.2e}), "
+            f"A^T P + P A <= -{mu:.3e} and A^T P + P A + Q <= {margin:.3g} (lambda_max <= "
+            f"{lS_hi:.3e}); backward residual of (16) {resid:.1e}" + limited)
     else:
         status, detail = "inconclusive", (
             f"lambda_min(P) >= {lp_lo:.3e}, lambda_max(A^T P + P A + Q) in [{lS_lo:.3e}, "
@@ -238,10 +253,17 @@ def lyapunov_lmi(A, Q, *, margin: float | None = None, coordinates=None) -> Lyap
     P_lmi = None if Pv.value is None else back(scale * np.asarray(Pv.value))
     chk_sp = check_lyapunov_certificate(A, P_sp, Qs, margin=margin, coordinates=S)
     if P_lmi is None:
-        chk_lmi = CheckResult(name="Lyapunov certificate (16), LMI", status="inconclusive",
-                              margin=float("nan"), numbers={"sdp_status": status},
-                              method="cvxpy/Clarabel SDP",
-                              detail=f"the SDP returned no P (status {status})")
+        w = np.linalg.eigvalsh(S.T @ P_sp @ S)
+        cond = float(w[-1] / w[0]) if w[0] > 0 else float("inf")
+        chk_lmi = CheckResult(
+            name="Lyapunov certificate (16), LMI", status="inconclusive",
+            margin=float("nan"), numbers={"sdp_status": status, "cond_P": cond},
+            method="cvxpy/Clarabel SDP",
+            detail=f"the SDP returned no P (status {status}); the SciPy solution has "
+                   f"condition number {cond:.1e} in these coordinates, where interior-point "
+                   "solvers lose their accuracy (above about 1e8). This cross-check does not "
+                   "affect the SciPy certificate; a weight Q in coordinates with physical "
+                   "units (a model with coordinates of its own) conditions P better")
         rel = float("nan")
     else:
         c = check_lyapunov_certificate(A, P_lmi, Qs, margin=margin, coordinates=S)
@@ -387,11 +409,14 @@ def schur(A, *, margin: float = 0.0) -> CheckResult:
 def observable(A, C, *, state_names=None, rtol: float = 1e-9) -> CheckResult:
     """Test the observability of ``(A, C)``: rank of the observability matrix and the PBH test.
 
-    PBH: mode ``lambda`` of ``A`` is unobservable when ``sigma_min([lambda I - A; C])``
-    is below ``rtol * ||[A; C]||``. Each unobservable mode is named by its eigenvalue and the
-    state that dominates its (right) eigenvector. ``holds`` when no mode is unobservable and
-    the observability matrix has full numerical rank, ``violated`` when a mode is
-    unobservable, ``inconclusive`` when only the rank test fails (ill-conditioning).
+    Both tests run in balanced coordinates with ``C`` scaled to the size of ``A``
+    (:func:`adaug.modeling.linear.balanced`; neither changes a rank). PBH: mode ``lambda`` is
+    unobservable when ``sigma_min([lambda I - A; C])`` is at the rounding level
+    (``n PBH_ZERO`` relative to ``||[A; C]||``), nearly unobservable when it is below
+    ``rtol`` times that. Each such mode is named by its eigenvalue and the state that
+    dominates its (right) eigenvector. ``holds`` when no mode is (nearly) unobservable and the
+    observability matrix has full numerical rank, ``violated`` when a mode is unobservable,
+    ``inconclusive`` when a mode is only nearly so or only the rank test fails.
 
     Parameters
     ----------
@@ -424,22 +449,29 @@ def observable(A, C, *, state_names=None, rtol: float = 1e-9) -> CheckResult:
     names = [f"x{i + 1}" for i in range(n)] if state_names is None else list(state_names)
     if len(names) != n:
         raise DimensionError(f"state_names must have {n} names, got {len(names)}")
-    scale = max(float(np.linalg.norm(np.vstack([A, C]), 2)), np.finfo(float).tiny)
-    O = np.vstack([C @ np.linalg.matrix_power(A, k) for k in range(n)])
+    # Scale-free: balance A (a diagonal similarity) and bring C to the size of A (a non-zero
+    # factor); neither changes a rank, so the tests below compare numbers of the same size
+    # (a companion form with ||A|| = 1e4 and C = e_1 is as observable as it looks).
+    Ab, _, Cb = balanced(A, np.zeros((n, 0)), C)
+    nA = max(float(np.linalg.norm(Ab, 2)), np.finfo(float).tiny)
+    nC = float(np.linalg.norm(Cb, 2))
+    Cs = Cb * (nA / nC) if nC > 0 else Cb
+    scale = max(float(np.linalg.norm(np.vstack([Ab, Cs]), 2)), np.finfo(float).tiny)
+    O = np.vstack([Cs @ np.linalg.matrix_power(Ab / nA, k) for k in range(n)])
     sv = np.linalg.svd(O, compute_uv=False)
     rank = int(np.sum(sv > max(O.shape) * EPS * (sv[0] if sv.size else 0.0)))
-    w, V = np.linalg.eig(A)
-    pbh = []
-    bad = []
+    w, V = np.linalg.eig(Ab)
+    pbh, bad, weak = [], [], []
     for i, lam in enumerate(w):
-        M = np.vstack([lam * np.eye(n) - A, C.astype(complex)])
+        M = np.vstack([lam * np.eye(n) - Ab, Cs.astype(complex)])
         smin = float(np.linalg.svd(M, compute_uv=False)[-1]) / scale
         pbh.append(smin)
         if smin <= rtol:
             v = np.abs(V[:, i])
-            bad.append(f"lambda = {lam:.4g} (mostly {names[int(np.argmax(v))]})")
+            what = f"lambda = {lam:.4g} (mostly {names[int(np.argmax(v))]}, sigma {smin:.1e})"
+            (bad if smin <= PBH_ZERO * n else weak).append(what)
     m = (min(pbh) if pbh else np.inf) - rtol
-    if not bad and rank == n:
+    if not bad and not weak and rank == n:
         status = "holds"
         detail = f"rank O = {n}; smallest PBH sigma_min {min(pbh) if pbh else np.inf:.3e}"
     elif bad:
@@ -447,8 +479,12 @@ def observable(A, C, *, state_names=None, rtol: float = 1e-9) -> CheckResult:
         detail = f"unobservable modes: {'; '.join(bad)} (rank O = {rank} of {n})"
     else:
         status = "inconclusive"
-        detail = (f"the PBH test passes but the observability matrix has numerical rank "
-                  f"{rank} < {n} (ill-conditioned); smallest PBH sigma_min {min(pbh):.3e}")
+        detail = (f"nearly unobservable modes, PBH sigma_min between rounding and {rtol:.0e}: "
+                  f"{'; '.join(weak)}; " if weak else
+                  f"the PBH test passes but the observability matrix has numerical rank "
+                  f"{rank} < {n}; ") + (
+            "measure another output, or check the model's units (relative sizes in balanced "
+            "coordinates)")
     return CheckResult(name="observability", status=status, margin=m,
                        numbers={"rank": rank, "n": n, "pbh_sigma_min": pbh,
                                 "unobservable_modes": bad, "singular_values_O": sv},
