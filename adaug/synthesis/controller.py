@@ -315,7 +315,8 @@ class LinearController:
 
     @classmethod
     def observer_based(cls, model: LinearNormalForm, K, L, C_meas, *,
-                       description: str = "observer-based") -> LinearController:
+                       description: str = "observer-based", k_i: float | None = None
+                       ) -> LinearController:
         """State feedback ``u = -K x_hat`` on a full-order observer of the model.
 
         ``x_hat' = A x_hat + B u + L (y_meas - C_meas x_hat)``; with ``e = r - y_meas`` and
@@ -338,12 +339,19 @@ class LinearController:
             Measured outputs in the model's normal coordinates (regulated output first).
         description : str, default "observer-based"
             The controller's description.
+        k_i : float, optional
+            Integral action: a state ``x_i' = e_1 = y_c - y`` and ``u = -K x_hat - k_i x_i``
+            (units of ``u`` per unit of ``y`` s). With it the reference model tracks a constant
+            ``y_c`` without steady-state error whatever the plant's DC gain (at equilibrium
+            ``x_i' = 0`` forces ``y = y_c``); ``K`` and ``k_i`` come from the augmented plant
+            ``[[A, 0], [-c_m^T, 0]]``, ``[B; 0]`` (:meth:`pole_placement`, :meth:`lqg` with
+            ``integral=True``).
 
         Returns
         -------
         LinearController
-            Order ``n_c = m``; its :attr:`coordinates` are the model's ``T`` (the controller
-            state estimates the model's coordinates).
+            Order ``n_c = m`` (``m + 1`` with ``k_i``); its :attr:`coordinates` are the model's
+            ``T`` (the controller state estimates the model's coordinates), and 1 for ``x_i``.
 
         Raises
         ------
@@ -358,10 +366,22 @@ class LinearController:
         L = as_matrix("L", L.reshape(m, p) if (L.ndim == 1 and L.size == m * p) else L, (m, p))
         A_c = model.A - model.B @ K.reshape(1, -1) - L @ C
         # x_c estimates the model's normal coordinates; its own coordinates are the model's x
-        return cls(A_c, -L, -K, np.zeros(p), description, model.T)
+        if k_i is None:
+            return cls(A_c, -L, -K, np.zeros(p), description, model.T)
+        k_i = float(k_i)
+        if not np.isfinite(k_i):
+            raise DimensionError(f"k_i must be a finite number; found {k_i}")
+        A_c = np.block([[A_c, -model.B * k_i], [np.zeros((1, m + 1))]])
+        e1 = np.zeros((1, p))
+        e1[0, 0] = 1.0
+        T = None if model.T is None else np.block([[model.T, np.zeros((m, 1))],
+                                                   [np.zeros((1, m)), np.ones((1, 1))]])
+        return cls(A_c, np.vstack([-L, e1]), np.concatenate([-K, [-k_i]]), np.zeros(p),
+                   description + ", with integral action", T)
 
     @classmethod
-    def lqg(cls, model: LinearNormalForm, C_meas, Q, R, W, V) -> LinearController:
+    def lqg(cls, model: LinearNormalForm, C_meas, Q, R, W, V, *, integral: bool = False
+            ) -> LinearController:
         """LQG controller (``control.lqr`` + ``control.lqe``) of the model, as (7).
 
         The design is in the model's normal coordinates; the result is
@@ -373,19 +393,24 @@ class LinearController:
             The plant model (3), order ``m``.
         C_meas : array_like, shape (p, m)
             Measured outputs in the model's normal coordinates (regulated output first).
-        Q : array_like, shape (m, m)
-            State weight of the LQR.
+        Q : array_like, shape (m, m), or (m + 1, m + 1) with ``integral``
+            State weight of the LQR (with ``integral``, the last row and column weigh the
+            integral of the tracking error).
         R : array_like, shape (1, 1)
             Input weight (a scalar is accepted).
         W : array_like, shape (m, m)
             Process-noise intensity (noise enters every state).
         V : array_like, shape (p, p)
             Measurement-noise intensity (a scalar is accepted when ``p = 1``).
+        integral : bool, default False
+            Add integral action on the tracking error (:meth:`observer_based` ``k_i``), so
+            that the reference model has DC gain 1 for a plant model without an integrator.
 
         Returns
         -------
         LinearController
-            Order ``n_c = m``, description ``"LQG (control.lqr + control.lqe)"``.
+            Order ``n_c = m`` (``m + 1`` with ``integral``), description ``"LQG
+            (control.lqr + control.lqe)"``.
 
         Raises
         ------
@@ -395,18 +420,22 @@ class LinearController:
         m = model.m
         C = as_matrix("C_meas", np.atleast_2d(np.asarray(C_meas, dtype=float)), (None, m))
         p = C.shape[0]
-        Q = as_matrix("Q", Q, (m, m))
+        n_k = m + 1 if integral else m
+        Q = as_matrix("Q", Q, (n_k, n_k))
         R = as_matrix("R", np.atleast_2d(R), (1, 1))
         W = as_matrix("W", W, (m, m))
         V = as_matrix("V", np.atleast_2d(V), (p, p))
-        K, _, _ = control.lqr(model.A, model.B, Q, R)
+        A_k, B_k = _with_integrator(model) if integral else (model.A, model.B)
+        K, _, _ = control.lqr(A_k, B_k, Q, R)
+        K = np.asarray(K).reshape(-1)
         L, _, _ = control.lqe(model.A, np.eye(m), C, W, V)
-        return cls.observer_based(model, np.asarray(K), np.asarray(L), C,
-                                  description="LQG (control.lqr + control.lqe)")
+        return cls.observer_based(model, K[:m], np.asarray(L), C,
+                                  description="LQG (control.lqr + control.lqe)",
+                                  k_i=float(K[m]) if integral else None)
 
     @classmethod
     def pole_placement(cls, model: LinearNormalForm, C_meas, regulator_poles,
-                       observer_poles) -> LinearController:
+                       observer_poles, *, integral: bool = False) -> LinearController:
         """Observer-based controller with ``eig(A - B K)`` and ``eig(A - L C_meas)`` assigned.
 
         By the separation principle the reference-model matrix (9) then has exactly the union
@@ -418,15 +447,19 @@ class LinearController:
             The plant model (3), order ``m``.
         C_meas : array_like, shape (p, m)
             Measured outputs in the model's normal coordinates (regulated output first).
-        regulator_poles : sequence of complex, length m
-            ``eig(A - B K)`` (1/s), closed under conjugation.
+        regulator_poles : sequence of complex, length m (m + 1 with ``integral``)
+            ``eig(A - B K)`` (1/s), closed under conjugation; with ``integral``, the
+            eigenvalues of the plant augmented with the integral of the tracking error.
         observer_poles : sequence of complex, length m
             ``eig(A - L C_meas)`` (1/s), closed under conjugation.
+        integral : bool, default False
+            Add integral action on the tracking error (:meth:`observer_based` ``k_i``): the
+            reference model then has DC gain 1 for a plant model without an integrator.
 
         Returns
         -------
         LinearController
-            Order ``n_c = m``, as :meth:`observer_based`.
+            Order ``n_c = m`` (``m + 1`` with ``integral``), as :meth:`observer_based`.
 
         Raises
         ------
@@ -437,9 +470,70 @@ class LinearController:
         """
         m = model.m
         C = as_matrix("C_meas", np.atleast_2d(np.asarray(C_meas, dtype=float)), (None, m))
-        K = place(model.A, model.B, regulator_poles, name="regulator poles")
+        A_k, B_k = _with_integrator(model) if integral else (model.A, model.B)
+        K = np.asarray(place(A_k, B_k, regulator_poles, name="regulator poles")).reshape(-1)
         L = place_observer(model.A, C, observer_poles, name="controller observer poles")
-        return cls.observer_based(model, K, L, C, description="observer-based pole placement")
+        return cls.observer_based(model, K[:m], L, C,
+                                  description="observer-based pole placement",
+                                  k_i=float(K[m]) if integral else None)
+
+    def with_integrator(self, k_i: float) -> LinearController:
+        """This controller with integral action on the tracking error added.
+
+        A state ``x_i' = e_1 = y_c - y`` and ``u = c_c^T x_c + d_c e + k_i x_i``: for a
+        controller of your own (:meth:`from_control`) on a plant model without an integrator,
+        so that the reference model tracks a constant ``y_c`` without steady-state error.
+        ``k_i`` is yours to choose: :func:`~adaug.synthesis.augmented_design` then checks that
+        the reference model is still Hurwitz (``Abar`` of (9)) and the design check "reference
+        model tracks y_c" that its DC gain is 1.
+
+        Parameters
+        ----------
+        k_i : float
+            Integral gain (units of ``u`` per unit of ``y`` s), of the sign of the
+            controller's proportional action (positive for a controller with positive DC gain
+            from ``e`` to ``u``).
+
+        Returns
+        -------
+        LinearController
+            Order ``n_c + 1``; ``x_i`` is its last state.
+
+        Raises
+        ------
+        DimensionError
+            When ``k_i`` is not finite.
+
+        Examples
+        --------
+        A proportional controller ``u = 2 e`` (no state) becomes the PI ``2 + 3/s``:
+
+        >>> import numpy as np
+        >>> from adaug.synthesis import LinearController
+        >>> p = LinearController(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros(0), [2.0])
+        >>> pi = p.with_integrator(3.0)
+        >>> pi.n_c, pi.A_c.tolist(), pi.b_c.tolist(), pi.c_c.tolist(), pi.d_c.tolist()
+        (1, [[0.0]], [[1.0]], [3.0], [2.0])
+        """
+        k_i = float(k_i)
+        if not np.isfinite(k_i):
+            raise DimensionError(f"k_i must be a finite number; found {k_i}")
+        n, p = self.n_c, self.p
+        A = np.block([[self.A_c, np.zeros((n, 1))], [np.zeros((1, n + 1))]])
+        e1 = np.zeros((1, p))
+        e1[0, 0] = 1.0
+        T = None if self.T is None else np.block([[self.T, np.zeros((n, 1))],
+                                                  [np.zeros((1, n)), np.ones((1, 1))]])
+        return LinearController(A, np.vstack([self.b_c, e1]), np.concatenate([self.c_c, [k_i]]),
+                                self.d_c, self.description + f", with integrator k_i = {k_i:g}",
+                                T)
+
+
+def _with_integrator(model: LinearNormalForm) -> tuple[np.ndarray, np.ndarray]:
+    """The model augmented with ``x_i' = -y`` (the tracking error's integral at ``y_c = 0``)."""
+    m = model.m
+    A = np.block([[model.A, np.zeros((m, 1))], [-model.C, np.zeros((1, 1))]])
+    return A, np.vstack([model.B, np.zeros((1, 1))])
 
 
 def _sign_factor(sign: str) -> float:

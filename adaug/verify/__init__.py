@@ -28,6 +28,7 @@ from adaug.verify.design_checks import (
     gamma1_tolerance,
     relative_degree_on_region,
     sampled_adaptive_loop,
+    tracks_command,
     verify_design,
 )
 from adaug.verify.interval import Bound, compile_enclosure, enclose, maximize, minimize
@@ -55,5 +56,5 @@ __all__ = [
     "gamma1_tolerance", "hinf_norm", "hurwitz", "in_original_coordinates", "lyapunov_lmi",
     "max_gamma1_bounded_real", "maximize", "minimize", "minimum_phase", "observable",
     "reference_state_gain", "relative_degree_on_region", "sampled_adaptive_loop", "schur",
-    "ultimate_bound", "unmatched_bound", "verify_design",
+    "tracks_command", "ultimate_bound", "unmatched_bound", "verify_design",
 ]

@@ -147,10 +147,51 @@ def sampled_adaptive_loop(design, *, plant=None, plant_name: str | None = None
 LMI_CROSS_CHECK = "LMI solution re-checked"
 
 
-def design_checks(design, *, plants=None) -> list[CheckResult]:
+#: relative tolerance of "reference model tracks y_c": |DC gain - 1| below it
+DC_GAIN_RTOL = 1e-6
+
+
+def tracks_command(design, *, rtol: float = DC_GAIN_RTOL) -> CheckResult:
+    """Check that the reference model (8) tracks a constant command: DC gain ``y_l / y_c = 1``.
+
+    The adaptive element makes the plant follow the reference model, so the reference model's
+    own steady-state error is the loop's: a plant model without an integrator under a
+    controller without integral action leaves one (a DC gain of 0.3 or -0.1 is common), which
+    no adaptation removes.
+
+    Parameters
+    ----------
+    design : AugmentedDesign
+        The design; ``Abar`` must be Hurwitz (else the DC gain says nothing).
+    rtol : float, default ``DC_GAIN_RTOL`` (1e-6)
+        Largest accepted ``|DC gain - 1|``.
+
+    Returns
+    -------
+    CheckResult
+        Named ``"reference model tracks y_c (DC gain 1)"``; ``margin = rtol - |DC gain - 1|``,
+        ``numbers["dc_gain"]`` the measured value.
+    """
+    dc = float(design.reference.dc_gain())
+    err = abs(dc - 1.0)
+    ok = err <= rtol
+    detail = (f"DC gain y_l/y_c = {dc:.10g} (|error| {err:.2e} <= {rtol:g})" if ok else
+              f"DC gain y_l/y_c = {dc:.6g}, not 1 (|error| {err:.3g} > {rtol:g}): the reference "
+              "model, and so the augmented loop, keeps a steady-state error for a constant "
+              "command. Add integral action (LinearController.pole_placement / lqg with "
+              "integral=True, or controller.with_integrator(k_i) for your own), or pass "
+              "tracking=False for a regulator that is not meant to follow y_c")
+    return CheckResult(name="reference model tracks y_c (DC gain 1)",
+                       status="holds" if ok else "violated", margin=rtol - err,
+                       numbers={"dc_gain": dc, "rtol": rtol},
+                       method="-cbar_y^T Abar^-1 bbar_r of (8)", detail=detail)
+
+
+def design_checks(design, *, plants=None, tracking: bool = True) -> list[CheckResult]:
     """Re-check the matrices of a design that its stability argument relies on.
 
-    In order: ``A_bar`` Hurwitz (eq. (9)), ``(A_m, C_meas)`` observable, the sampled error
+    In order: ``A_bar`` Hurwitz (eq. (9)), its DC gain 1 (with ``tracking``),
+    ``(A_m, C_meas)`` observable, the sampled error
     observer stable (Schur), ``L`` of (26) Hurwitz when the design has ``u_dc``; then, when
     ``A_bar`` is Hurwitz, ``P`` of (16) (of ``L`` in (26) with ``u_dc``) from SciPy and from
     the LMI, each re-checked as a certificate, and the sampled adaptive loop with the NN
@@ -163,6 +204,9 @@ def design_checks(design, *, plants=None) -> list[CheckResult]:
         The design to re-check (nothing is redesigned).
     plants : mapping of str to LinearSystem or control.StateSpace, optional
         Further linear plants, by name, the sampled adaptive loop is checked on.
+    tracking : bool, default True
+        The design must follow a constant command: check that the reference model's DC gain
+        is 1 (:func:`tracks_command`, after ``A_bar`` Hurwitz). False for a regulator.
 
     Returns
     -------
@@ -191,7 +235,7 @@ def design_checks(design, *, plants=None) -> list[CheckResult]:
     ...                                         gamma_N=0.5, k=1.0))
     >>> checks = design_checks(design)
     >>> [c.name for c in checks]
-    ['Abar Hurwitz (9)', '(A_m, C_meas) observable',
+    ['Abar Hurwitz (9)', 'reference model tracks y_c (DC gain 1)', '(A_m, C_meas) observable',
      'sampled reduced-order observer error dynamics stable',
      'P of (16): SciPy solution re-checked', 'P of (16): LMI solution re-checked',
      'sampled adaptive loop (NN linearised) on the model']
@@ -202,6 +246,8 @@ def design_checks(design, *, plants=None) -> list[CheckResult]:
     """
     ref = design.reference
     out = [_named(hurwitz(ref.Abar), "Abar Hurwitz (9)")]
+    if tracking and ref.hurwitz:
+        out.append(tracks_command(design))
     names = [f"xi{i + 1}" for i in range(design.model.r)] + [
         f"z{j + 1}" for j in range(design.model.m - design.model.r)]
     out.append(_named(observable(design.model.A, design.C_meas, state_names=names),
@@ -352,7 +398,7 @@ class Verification:
 
 def verify_design(design, *, uncertainties=None, region=None, plants=None,
                   ultimate: Mapping[str, float] | None = None,
-                  name: str | None = None) -> Verification:
+                  name: str | None = None, tracking: bool = True) -> Verification:
     """Every check of a design: the entry point of verification.
 
     Required: the design checks (:func:`design_checks`) but the SDP cross-check of ``P``
@@ -383,6 +429,9 @@ def verify_design(design, *, uncertainties=None, region=None, plants=None,
         (informational).
     name : str, optional
         Label (default the design's name).
+    tracking : bool, default True
+        Require the reference model's DC gain to be 1 (:func:`tracks_command`); False for a
+        regulator.
 
     Returns
     -------
@@ -436,7 +485,8 @@ def verify_design(design, *, uncertainties=None, region=None, plants=None,
     # the design's P is SciPy's; the SDP's P is an independent cross-check of it, which an
     # interior-point solver may fail on an ill-conditioned P: informational
     checks: list[tuple[CheckResult, bool]] = [
-        (c, not c.name.endswith(LMI_CROSS_CHECK)) for c in design_checks(design, plants=plants)]
+        (c, not c.name.endswith(LMI_CROSS_CHECK))
+        for c in design_checks(design, plants=plants, tracking=tracking)]
     tol = gamma1_tolerance(design)
     gmax = None if tol is None else float(tol.numbers.get("gamma1_lmi", float("nan")))
     use_g1 = 0.9 * gmax if (gmax is not None and np.isfinite(gmax) and gmax > 0) else None
