@@ -133,3 +133,70 @@ def test_udc_that_destabilises_the_linear_physics_is_refused():
         augmented_design(d.model, d.controller, nn=d.nn, observer_poles=d.observer.requested,
                          u_dc=weights, T=d.T,
                          edge_plants={"plant": get_case("torsional-bottom").physics_linear})
+
+
+def _cart_and_design():
+    """A 1 kg cart pushed by a force (y'' = u / m) and a design on its exact model."""
+    import sympy as sp
+
+    from adaug.modeling import (
+        LinearNormalForm,
+        Parameter,
+        ParameterSet,
+        from_mechanical,
+        normal_form,
+    )
+    from adaug.synthesis import LinearController, NNSettings, augmented_design
+
+    x, v, a, u, m = sp.symbols("x v a u m")
+    cart = from_mechanical(
+        "cart", q=(x,), qd=(v,), qdd=(a,), equations=[m * a - u], input=u, input_unit="N",
+        q_units=("m",), outputs=[("x", x)], regulated="x",
+        parameters=ParameterSet.of([Parameter(m, 1.0, "kg", "test")]))
+    model = LinearNormalForm.from_normal_form(normal_form(cart))
+    ctl = LinearController.pole_placement(model, model.C, [-2 + 1j, -2 - 1j], [-10, -11])
+    design = augmented_design(model, ctl, observer_poles=[-30 + 30j, -30 - 30j],
+                              nn=NNSettings(n_hidden=3, n_u=1, n_y=2))
+    return cart, design
+
+
+OMEGA = {"x": (-1, 1), "v": (-5, 5), "u": (-10, 10)}
+
+
+def test_verify_design_with_a_plant_but_no_region_says_the_assumptions_were_not_checked():
+    from adaug.verify import verify_design
+
+    cart, design = _cart_and_design()
+    ver = verify_design(design, cart)
+    c = ver.by_name()["assumptions not checked (no region Omega)"]
+    assert c.status == "inconclusive"
+    assert ver.failed == ("assumptions not checked (no region Omega)",)
+    assert "region=" in ver.advice[ver.checks.index(c)]
+    # the plant's linearisation is one of the plants the sampled adaptive loop is checked on
+    assert "sampled adaptive loop (NN linearised) on the cart linearised at the origin" \
+        in ver.by_name()
+
+
+@pytest.mark.parametrize("mass", [0.6, 0.4])
+def test_condition_17_margin_on_a_lighter_cart_is_one_minus_half_the_gain_ratio(mass):
+    """dh/du = 1/m against the model's b = 1: condition (17) margin 1 - (1/m)/2."""
+    from adaug.verify import verify_design
+
+    cart, design = _cart_and_design()
+    ver = verify_design(design, cart.with_values(m=mass), region=OMEGA)
+    a2 = ver.by_name()["assumption 2 (condition (17))"]
+    assert a2.margin == pytest.approx(1 - 0.5 / mass, abs=1e-9)
+    assert a2.holds == (1 - 0.5 / mass > 0)
+    doc = ver.to_json()
+    json.dumps(doc, allow_nan=False)
+    entry = next(e for e in doc["checks"] if e["name"] == a2.name)
+    assert (entry["advice"] == "") == a2.holds
+    assert ("condition (17) fails" in ver.text()) == (not a2.holds)
+
+
+def test_verification_rejects_advice_of_the_wrong_length():
+    from adaug.verify import CheckResult, Verification
+
+    c = CheckResult("Abar Hurwitz (9)", "holds", margin=1.0)
+    with pytest.raises(ValueError, match="one entry per check"):
+        Verification("x", checks=(c,), required=(True,), advice=("a", "b"))

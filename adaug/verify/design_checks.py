@@ -6,12 +6,15 @@ and re-check it with the certificate tools of :mod:`adaug.verify.lyapunov`; they
 
 from __future__ import annotations
 
+import html
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
-from adaug.errors import DimensionError
+from adaug.errors import AdaugError, ExportError
+from adaug.modeling import linearize, normal_form
+from adaug.modeling import uncertainties as derive_uncertainties
 from adaug.synthesis.adaptive_loop import adaptation_edge, adaptive_loop_matrix
 from adaug.verify.assumptions import assumption1, assumption2, assumption3, minimum_phase
 from adaug.verify.interval import maximize, minimize
@@ -147,6 +150,83 @@ def sampled_adaptive_loop(design, *, plant=None, plant_name: str | None = None
 LMI_CROSS_CHECK = "LMI solution re-checked"
 
 
+#: what to try when a check does not hold, by the start of its name (violated, inconclusive)
+ADVICE: dict[str, tuple[str, str]] = {
+    "Abar Hurwitz": (
+        "the linear controller does not stabilise the plant model: check its sign convention "
+        "(LinearController.from_control(sign=...)) and redesign it", ""),
+    "reference model tracks": (
+        "add integral action (pole_placement/lqg with integral=True, or "
+        "controller.with_integrator(k_i)), or pass tracking=False for a regulator", ""),
+    "(A_m, C_meas) observable": (
+        "measure another output (C_meas), or check the model", "a mode is nearly unobservable: "
+        "measure another output, or expect a slow or large observer for it"),
+    "sampled adaptive loop": (
+        "the adaptive loop with the NN linearised is unstable at the design's gain: lower "
+        "q_scale (default: half the edge) or Gamma_M, or move the observer poles", ""),
+    "sampled": (
+        "move the observer poles (observer_poles) closer to the controller's, or shorten T",
+        "give observer poles instead of a region"),
+    "L of (26)": ("lower the u_dc LQG weights, or design without u_dc (u_dc=None)", ""),
+    "P of": (
+        "the Lyapunov certificate fails: Abar (or L) must be Hurwitz and its P well "
+        "conditioned; give the model in coordinates with physical units",
+        "the enclosures could not decide: give the model in coordinates with physical units"),
+    "relative degree": (
+        "dh/du changes sign on the region: shrink the region Omega to where it keeps one sign",
+        "shrink the region Omega, or split it"),
+    "assumption 1": (
+        "the unmodelled internal dynamics are unstable on Omega: model them (a model of "
+        "higher order), or shrink Omega", "the unmodelled dynamics are shown stable only near "
+        "the origin (nonlinear f2): shrink Omega, or accept the local result"),
+    "assumption 2": (
+        "condition (17) fails: the model's b must exceed |dh/du|/2 with the same sign over "
+        "Omega; use a model with more of the plant's high-frequency gain, or shrink Omega",
+        "the bound could not be decided: shrink Omega or raise the interval search budget"),
+    "gamma_1 tolerated": (
+        "the error dynamics tolerate no unmatched uncertainty: a faster reference model or a "
+        "model that captures more of the internal dynamics", "the bounded-real LMI could not "
+        "be solved reliably: give the model in coordinates with physical units"),
+    "assumption 3": (
+        "Delta_2 grows faster than the tolerated gamma_1: shrink Omega, or model the "
+        "unmatched dynamics", "shrink Omega, or raise the interval search budget"),
+    "assumptions not checked": ("", "give region={name: (lo, hi), ...}, the box of the "
+                                    "plant's states and u the loop operates in"),
+    "ultimate bound": (
+        "the Lyapunov estimate gives no finite bound: a larger Q scale margin, a faster "
+        "reference model, or a smaller sigma-modification k", "give ultimate={'M_bar': ..., "
+        "'eps_star': ..., 'y_c_max': ...} to evaluate it"),
+    "minimum phase": (
+        "the plant is non-minimum phase: the model must capture its unstable zeros (the paper's "
+        "cart pendulum does)", ""),
+}
+
+
+def advice_for(check: CheckResult) -> str:
+    """What to try when ``check`` does not hold: one sentence (empty when it holds).
+
+    Parameters
+    ----------
+    check : CheckResult
+        A check of :func:`verify_design`.
+
+    Returns
+    -------
+    str
+        From :data:`ADVICE` by the start of the check's name and its status; empty for a
+        check that holds or that has no entry.
+    """
+    if check.holds:
+        return ""
+    for start, (violated, inconclusive) in ADVICE.items():
+        if check.name.startswith(start):
+            return violated if check.status == "violated" else (inconclusive or violated)
+    return ""
+
+
+#: the constants of Theorem 1 :func:`verify_design` evaluates the ultimate bound with by default
+UNIT_ULTIMATE = {"M_bar": 1.0, "eps_star": 0.0, "y_c_max": 1.0}
+
 #: relative tolerance of "reference model tracks y_c": |DC gain - 1| below it
 DC_GAIN_RTOL = 1e-6
 
@@ -185,6 +265,17 @@ def tracks_command(design, *, rtol: float = DC_GAIN_RTOL) -> CheckResult:
                        status="holds" if ok else "violated", margin=rtol - err,
                        numbers={"dc_gain": dc, "rtol": rtol},
                        method="-cbar_y^T Abar^-1 bbar_r of (8)", detail=detail)
+
+
+def _from_plant(design, plant, uncertainties):
+    """The uncertainties of ``plant`` against the design's model, and its linearisation."""
+    if uncertainties is None:
+        uncertainties = derive_uncertainties(normal_form(plant), design.model)
+    try:
+        lin = linearize(plant)
+    except AdaugError:  # no equilibrium at the origin, or not differentiable there
+        lin = None
+    return uncertainties, lin
 
 
 def design_checks(design, *, plants=None, tracking: bool = True) -> list[CheckResult]:
@@ -308,6 +399,9 @@ class Verification:
         The checks, in the order they ran.
     required : tuple of bool
         For each check, whether it must hold (``False``: informational).
+    advice : tuple of str, default ()
+        For each check, what to try when it does not hold (empty when it holds); default
+        :func:`advice_for` of each check.
 
     Raises
     ------
@@ -334,10 +428,51 @@ class Verification:
     name: str
     checks: tuple[CheckResult, ...]
     required: tuple[bool, ...]
+    advice: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if len(self.checks) != len(self.required):
             raise ValueError("checks and required must have the same length")
+        if not self.advice:
+            object.__setattr__(self, "advice", tuple(advice_for(c) for c in self.checks))
+        elif len(self.advice) != len(self.checks):
+            raise ValueError("advice must have one entry per check")
+
+    def __str__(self) -> str:
+        return self.text()
+
+    def _repr_html_(self) -> str:
+        rows = "".join(
+            f"<tr><td>{html.escape(c.name)}{'' if req else ' (info)'}</td>"
+            f"<td>{html.escape(c.status)}</td><td>{c.margin:.4g}</td>"
+            f"<td>{html.escape(a)}</td></tr>" for (c, req), a in zip(self, self.advice,
+                                                                      strict=True))
+        verdict = ("all required checks hold" if not self.failed else
+                   "NOT all required checks hold: " + "; ".join(self.failed))
+        return (f"<p><b>verify {html.escape(self.name)}</b>: {html.escape(verdict)}</p>"
+                "<table><tr><th>check</th><th>status</th><th>margin</th><th>what to try"
+                f"</th></tr>{rows}</table>")
+
+    def to_pandas(self):
+        """The checks as a ``pandas.DataFrame``: one row per check.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Columns ``check``, ``status``, ``margin``, ``required``, ``method``, ``advice``.
+
+        Raises
+        ------
+        ExportError
+            pandas is not installed (``pip install pandas``).
+        """
+        try:
+            import pandas as pd  # optional: not a dependency of adaug
+        except ImportError as exc:
+            raise ExportError("Verification.to_pandas needs pandas: pip install pandas") from exc
+        return pd.DataFrame([{"check": c.name, "status": c.status, "margin": c.margin,
+                              "required": req, "method": c.method, "advice": a}
+                             for (c, req), a in zip(self, self.advice, strict=True)])
 
     def __iter__(self) -> Iterator[tuple[CheckResult, bool]]:
         return iter(zip(self.checks, self.required, strict=True))
@@ -375,7 +510,8 @@ class Verification:
             :meth:`CheckResult.to_json` with a ``required`` flag.
         """
         return {"name": self.name, "all_required_hold": self.all_required_hold,
-                "checks": [c.to_json() | {"required": req} for c, req in self]}
+                "checks": [c.to_json() | {"required": req, "advice": a}
+                           for (c, req), a in zip(self, self.advice, strict=True)]}
 
     def text(self) -> str:
         """A table: check, status, margin, method; then the verdict.
@@ -384,7 +520,8 @@ class Verification:
         -------
         str
             One line per check (informational ones tagged ``(info)``, names and methods
-            truncated to fit), then ``all required checks hold`` or the failed checks.
+            truncated to fit), then ``all required checks hold`` or the failed checks, then
+            what to try for each check that does not hold.
         """
         lines = [f"verify {self.name}", f"{'check':58s} {'status':13s} {'margin':>11s}  method"]
         for c, req in self:
@@ -393,10 +530,13 @@ class Verification:
             lines.append(f"{(c.name + tag)[:58]:58s} {c.status:13s} {m}  {c.method[:60]}")
         lines.append("all required checks hold" if not self.failed else
                      "NOT all required checks hold: " + "; ".join(self.failed))
+        for (c, req), a in zip(self, self.advice, strict=True):
+            if a and not c.holds:
+                lines.append(f"  {'' if req else '(info) '}{c.name}: {a}")
         return "\n".join(lines)
 
 
-def verify_design(design, *, uncertainties=None, region=None, plants=None,
+def verify_design(design, plant=None, *, region=None, uncertainties=None, plants=None,
                   ultimate: Mapping[str, float] | None = None,
                   name: str | None = None, tracking: bool = True) -> Verification:
     """Every check of a design: the entry point of verification.
@@ -407,26 +547,33 @@ def verify_design(design, *, uncertainties=None, region=None, plants=None,
     (condition (17)), the ``gamma_1`` the error dynamics tolerate (:func:`gamma1_tolerance`)
     and Assumption 3 at 0.9 of it (a finite ``gamma_2`` then bounds the error ultimately).
     Without ``uncertainties`` the ``gamma_1`` tolerance is still checked. Informational: the
-    SDP cross-check, the ultimate bound (with ``ultimate``) and minimum phase (the approach
+    SDP cross-check, the ultimate bound and minimum phase (the approach
     allows non-minimum-phase plants when the model captures the zeros).
 
     Parameters
     ----------
     design : AugmentedDesign
         The design to verify.
-    uncertainties : Uncertainties, optional
-        ``Delta_1``, ``Delta_2`` of the plant against the design's model
-        (:func:`adaug.modeling.uncertainties`); with ``region``, Assumptions 1-3, the relative
-        degree on the region and minimum phase are checked too.
+    plant : SymbolicPlant, optional
+        The plant the design is for (its nonlinear equations). Its uncertainties against the
+        design's model are derived (:func:`adaug.modeling.uncertainties` of its
+        :func:`~adaug.modeling.normal_form`), and the sampled adaptive loop is also checked
+        on its linearisation at the origin (when it has one). Without ``region`` the
+        assumption checks are reported as not checked.
     region : mapping of str to (lo, hi), optional
         ``Omega`` of the assumption checks, by variable name (the plant's states and ``u``),
         in their units.
+    uncertainties : Uncertainties, optional
+        ``Delta_1``, ``Delta_2`` of the plant against the design's model, when you have them
+        in internal coordinates of your own (the paper's cases do); instead of deriving them
+        from ``plant``.
     plants : mapping of str to LinearSystem or control.StateSpace, optional
         Linear plants, by name, the sampled adaptive loop is also checked on (e.g. an
         identified model).
     ultimate : mapping of str to float, optional
         ``M_bar``, ``eps_star``, ``y_c_max`` of :func:`~adaug.verify.ultimate_bound`
-        (informational).
+        (informational); default ``UNIT_ULTIMATE`` (1, 0, 1): whether a bound exists does not
+        depend on them, its size does.
     name : str, optional
         Label (default the design's name).
     tracking : bool, default True
@@ -440,8 +587,9 @@ def verify_design(design, *, uncertainties=None, region=None, plants=None,
 
     Raises
     ------
-    DimensionError
-        When ``uncertainties`` is given without ``region``.
+    ModelError
+        When ``plant`` has no normal form of the design's relative degree (its uncertainties
+        against the model cannot be formed).
 
     Examples
     --------
@@ -450,7 +598,7 @@ def verify_design(design, *, uncertainties=None, region=None, plants=None,
 
     >>> import sympy as sp
     >>> from adaug.modeling import (LinearNormalForm, Parameter, ParameterSet,
-    ...                             from_mechanical, normal_form, uncertainties)
+    ...                             from_mechanical, normal_form)
     >>> from adaug.synthesis import LinearController, NNSettings, augmented_design
     >>> from adaug.verify import verify_design
     >>> x, v, a, u, m = sp.symbols("x v a u m")
@@ -464,24 +612,33 @@ def verify_design(design, *, uncertainties=None, region=None, plants=None,
     ...                           nn=NNSettings(n_hidden=3, n_u=1, n_y=2, gamma_M=0.5,
     ...                                         gamma_N=0.5, k=1.0))
     >>> omega = {"x": (-1, 1), "v": (-5, 5), "u": (-10, 10)}
-    >>> ver = verify_design(design, uncertainties=uncertainties(normal_form(cart), model),
-    ...                     region=omega)
+    >>> ver = verify_design(design, cart, region=omega)
     >>> ver.all_required_hold
     True
     >>> [c.name for c, required in ver if not required]
-    ['P of (16): LMI solution re-checked', 'minimum phase (zero dynamics)']
+    ['P of (16): LMI solution re-checked', 'ultimate bound (Lyapunov, sigma-modification)',
+     'minimum phase (zero dynamics)']
 
     A real cart of 0.4 kg has ``dh/du = 2.5`` per kg where the model has ``b = 1``: condition
-    (17), ``|dh/du| / 2 < |b|``, fails by ``1 - 2.5 / 2``:
+    (17), ``|dh/du| / 2 < |b|``, fails by ``1 - 2.5 / 2``; and the sampled adaptive loop on
+    that cart's linearisation is unstable at the design's ``q_scale``. The report says what to
+    try for each:
 
-    >>> light = uncertainties(normal_form(cart.with_values(m=0.4)), model)
-    >>> ver = verify_design(design, uncertainties=light, region=omega)
+    >>> ver = verify_design(design, cart.with_values(m=0.4), region=omega)
     >>> ver.failed
-    ('assumption 2 (condition (17))',)
+    ('sampled adaptive loop (NN linearised) on the cart linearised at the origin',
+     'assumption 2 (condition (17))')
     >>> a2 = ver.by_name()["assumption 2 (condition (17))"]
     >>> a2.status, round(a2.margin, 6)
     ('violated', -0.25)
+    >>> print(ver.text().splitlines()[-1])
+      assumption 2 (condition (17)): condition (17) fails: the model's b must exceed ...
     """
+    plants = dict(plants or {})
+    if plant is not None:
+        uncertainties, lin = _from_plant(design, plant, uncertainties)
+        if lin is not None:
+            plants.setdefault(f"{plant.name} linearised at the origin", lin)
     # the design's P is SciPy's; the SDP's P is an independent cross-check of it, which an
     # interior-point solver may fail on an ill-conditioned P: informational
     checks: list[tuple[CheckResult, bool]] = [
@@ -491,10 +648,14 @@ def verify_design(design, *, uncertainties=None, region=None, plants=None,
     gmax = None if tol is None else float(tol.numbers.get("gamma1_lmi", float("nan")))
     use_g1 = 0.9 * gmax if (gmax is not None and np.isfinite(gmax) and gmax > 0) else None
     a3 = None
+    if uncertainties is not None and region is None:
+        checks.append((CheckResult(
+            name="assumptions not checked (no region Omega)", status="inconclusive",
+            margin=float("nan"), method="-",
+            detail="Assumptions 1-3, condition (17) and the relative degree on Omega need the "
+                   "region the loop operates in"), True))
+        uncertainties = None
     if uncertainties is not None:
-        if region is None:
-            raise DimensionError("verify_design: uncertainties need the region Omega of the "
-                                 "assumption checks: pass region={variable: (lo, hi), ...}")
         nf = uncertainties.truth
         checks.append((relative_degree_on_region(nf, region), True))
         checks += [(assumption1(uncertainties, region), True),
@@ -511,7 +672,11 @@ def verify_design(design, *, uncertainties=None, region=None, plants=None,
         checks.append((a3, True))
     elif tol is not None:
         checks.append((tol, True))
-    if ultimate is not None:
+    # whether an ultimate bound exists (lambda_min(Q) > 2 ||P B|| gamma_1) does not depend on
+    # the constants of Theorem 1, only its size does: evaluated always, with unit constants
+    # when none are given
+    ultimate = dict(UNIT_ULTIMATE if ultimate is None else ultimate)
+    if ultimate:
         g2 = a3.numbers.get("gamma2", 0.0) if (a3 is not None and use_g1 is not None) else 0.0
         checks.append((ultimate_bound(
             design, M_bar=float(ultimate["M_bar"]), eps_star=float(ultimate["eps_star"]),
