@@ -38,6 +38,8 @@ _EXPORTS = {
     "Simulator": "sim", "Campaign": "sim",
     # export
     "export_fmu": "export", "controller_code": "export",
+    # your own plant for the command line
+    "PlantSetup": "plant_file",
     # the paper
     "get_case": "paper", "design_for_case": "paper", "get_scenario": "paper",
     "run_scenario": "paper", "verify_case": "paper",

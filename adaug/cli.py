@@ -37,7 +37,26 @@ def _cases(args: argparse.Namespace) -> tuple[object, str]:
     return {"cases": rows}, text
 
 
+def _setup(args: argparse.Namespace, *paper_only: str):
+    """The user's :class:`~adaug.PlantSetup` when CASE is a plant file, else None."""
+    from adaug.plant_file import is_plant_file, load_setup
+
+    if not is_plant_file(args.case):
+        return None
+    given = [o for o in paper_only if getattr(args, o.lstrip("-").replace("-", "_"), None)]
+    if given:
+        raise AdaugError(f"{', '.join(given)}: only for the paper's cases, not for a plant "
+                         f"file ({args.case})")
+    return load_setup(args.case)
+
+
 def _derive(args: argparse.Namespace) -> tuple[object, str]:
+    setup = _setup(args)
+    if setup is not None:
+        from adaug.modeling import derivation_dict, derivation_text
+
+        d = derivation_dict(setup.plant, setup.design.model)
+        return d, derivation_text(d)
     from adaug.paper.derivation import derive, derive_text
 
     d = derive(args.case)
@@ -45,20 +64,42 @@ def _derive(args: argparse.Namespace) -> tuple[object, str]:
 
 
 def _design(args: argparse.Namespace) -> tuple[object, str]:
-    from adaug.paper.designs import design_report
     from adaug.synthesis.report import design_text
+
+    setup = _setup(args, "--variant")
+    if setup is not None:
+        from adaug.modeling import linearize
+        from adaug.synthesis.report import adaptive_loop_summary, design_dict
+
+        d = design_dict(setup.design)
+        if setup.design.usable:
+            where = f"{setup.plant.name} linearised at the origin"
+            try:
+                lin = linearize(setup.plant)
+            except AdaugError:
+                lin = None
+            if lin is not None:
+                d["sampled_adaptive_loop"][where] = adaptive_loop_summary(
+                    setup.design, plant=lin, name=where)
+        return d, design_text(d)
+    from adaug.paper.designs import design_report
 
     d = design_report(args.case, args.variant)
     return d, design_text(d)
 
 
 def _verify(args: argparse.Namespace) -> tuple[object, str]:
-    from adaug.paper.designs import design_for_case
-    from adaug.paper.verify import verify_case
+    setup = _setup(args, "--variant")
+    if setup is not None:
+        checks = setup.verify()
+        data = {"case": args.case} | checks.to_json()
+    else:
+        from adaug.paper.designs import design_for_case
+        from adaug.paper.verify import verify_case
 
-    checks = verify_case(args.case, design_for_case(args.case, args.variant))
+        checks = verify_case(args.case, design_for_case(args.case, args.variant))
+        data = {"case": args.case, "variant": args.variant} | checks.to_json()
     args.exit_status = 0 if checks.all_required_hold else 1
-    data = {"case": args.case, "variant": args.variant} | checks.to_json()
     return data, checks.text()
 
 
@@ -72,12 +113,11 @@ def _progress_bar(what: str, width: int = 30) -> Callable[[int, int], None]:
     return progress
 
 
-def _montecarlo(args: argparse.Namespace) -> tuple[object, str]:
+def _campaign_out(args: argparse.Namespace) -> Path:
+    """``--out`` checked before any run: a .csv or .parquet file in a writable folder."""
     from adaug.io import check_writable_dir
-    from adaug.paper.campaigns import run_campaign
-    from adaug.sim.montecarlo import parse_spec, require_parquet
+    from adaug.sim.montecarlo import require_parquet
 
-    specs = [parse_spec(x) for x in args.spec or ()]  # bad text fails before the runs
     out = Path(args.out)
     if out.suffix.lower() not in (".csv", ".parquet"):
         raise AdaugError(f"--out {out}: the table is written as .csv or .parquet; name the "
@@ -85,16 +125,44 @@ def _montecarlo(args: argparse.Namespace) -> tuple[object, str]:
     if out.suffix.lower() == ".parquet":
         require_parquet()  # before the runs, not after
     check_writable_dir(out.parent)
-    camp = run_campaign(args.case, args.scenario, samples=args.samples, seed=args.seed,
-                        spreads=args.param or (), faults=args.fault or (), mode=args.mode,
-                        workers=args.workers, batch=args.batch, t_final=args.t_final,
-                        scheduler=args.scheduler,
-                        progress=None if args.json else _progress_bar("runs"))
+    return out
+
+
+def _user_campaign(args: argparse.Namespace, setup):
+    import dataclasses
+
+    from adaug.sim import monte_carlo
+
+    sc = setup.scenario(args.scenario, args.t_final)
+    camp = monte_carlo(setup.design, setup.plant, samples=args.samples, t_final=sc["t_final"],
+                       spreads=args.param or (), y_c=sc["y_c"], d=sc["d"], x0=sc["x0"],
+                       mode=args.mode, seed=args.seed, workers=args.workers, name=setup.name,
+                       progress=None if args.json else _progress_bar("runs"))
+    return dataclasses.replace(camp, scenario=args.scenario), "no sensor model"
+
+
+def _montecarlo(args: argparse.Namespace) -> tuple[object, str]:
+    from adaug.sim.montecarlo import parse_spec
+
+    specs = [parse_spec(x) for x in args.spec or ()]  # bad text fails before the runs
+    setup = _setup(args, "--fault", "--scheduler")
+    out = _campaign_out(args)
+    if setup is not None:
+        camp, sensors = _user_campaign(args, setup)
+    else:
+        from adaug.paper.campaigns import run_campaign
+
+        camp = run_campaign(args.case, args.scenario, samples=args.samples, seed=args.seed,
+                            spreads=args.param or (), faults=args.fault or (), mode=args.mode,
+                            workers=args.workers, batch=args.batch, t_final=args.t_final,
+                            scheduler=args.scheduler,
+                            progress=None if args.json else _progress_bar("runs"))
+        sensors = "encoders on"
     path = camp.save(out)
     summ = camp.summary(spec=specs) | {"table": str(path)}
     text = (f"{camp.case} / {camp.scenario} ({camp.mode}): {summ['samples']} runs, seed "
             f"{camp.seed}, spreads {', '.join(summ['spreads']) or 'none'}, faults "
-            f"{', '.join(camp.faults) or 'none'} (encoders on)\n"
+            f"{', '.join(camp.faults) or 'none'} ({sensors})\n"
             f"within bounds: {summ['fraction_within_bounds']:.1%}"
             + (f"; meeting {' and '.join(summ['spec'])}: {summ['fraction_meeting_spec']:.1%}"
                if summ["spec"] else "")
@@ -112,18 +180,39 @@ def _paper_check(args: argparse.Namespace) -> tuple[object, str]:
     return [c.to_json() for c in claims], paper_check_text(claims)
 
 
+def _user_run(args: argparse.Namespace, setup) -> tuple[object, str]:
+    from adaug.sim import COMPARED_MODES, ablation
+
+    sc = setup.scenario(args.scenario, args.t_final)
+    modes = (args.mode,) if args.mode else COMPARED_MODES
+    ab = ablation(setup.design, setup.plant, modes=modes, name=f"{setup.name} {args.scenario}",
+                  **sc)
+    files = ab.save(Path(args.out))
+    # the run fails when the design's own run (adaptive, or the one mode asked) diverged
+    args.exit_status = 1 if modes[-1] in ab.diverged else 0
+    data = ab.to_json() | {"files": {k: str(v) for k, v in files.items()}}
+    return data, ab.text() + "\nfiles: " + ", ".join(str(v) for v in files.values())
+
+
 def _run(args: argparse.Namespace) -> tuple[object, str]:
     from adaug.io import check_writable_dir
+
+    setup = _setup(args, "--fault", "--seed")
+    check_writable_dir(Path(args.out))
+    if setup is not None:
+        return _user_run(args, setup)
     from adaug.paper.faults import check_faults
     from adaug.paper.scenarios import get_scenario, run_scenario, scenario_text
 
+    if args.t_final is not None:
+        raise AdaugError("--t-final: the paper's scenarios have the horizons of its figures; "
+                         "it sets the horizon of a plant file's scenario")
     scn = get_scenario(args.case, args.scenario)
     faults = check_faults(args.fault or (), args.case)
     if args.seed is not None and not faults:
         raise AdaugError("--seed sets the random sequences of --fault (noise, jitter, "
                          "nn-init); without a fault the run is deterministic and takes no "
                          "seed")
-    check_writable_dir(Path(args.out))
     sr = run_scenario(scn, args.mode, faults=faults, seed=args.seed)
     files = sr.save(Path(args.out))
     data = sr.to_json()
@@ -138,9 +227,16 @@ def _reproduce(args: argparse.Namespace) -> tuple[object, str]:
 
 
 def _export_fmu(args: argparse.Namespace) -> tuple[object, str]:
-    from adaug.paper.exports import export_case_fmu
+    setup = _setup(args)
+    if setup is not None:
+        from adaug.export import export_fmu
 
-    e = export_case_fmu(args.case, Path(args.output), what=args.what, fmi=args.fmi)
+        e = export_fmu(setup.design, Path(args.output), plant=setup.plant, what=args.what,
+                       fmi=args.fmi, name=setup.name)
+    else:
+        from adaug.paper.exports import export_case_fmu
+
+        e = export_case_fmu(args.case, Path(args.output), what=args.what, fmi=args.fmi)
     text = (f"wrote {e.path} ({e.size} bytes): FMI {e.fmi}.0 Co-Simulation, {e.what} of "
             f"{e.case}, model identifier {e.identifier}\n"
             + "  " + ", ".join(f"{n} (vr {vr})" for n, vr in e.variables.items()))
@@ -149,9 +245,16 @@ def _export_fmu(args: argparse.Namespace) -> tuple[object, str]:
 
 def _codegen(args: argparse.Namespace) -> tuple[object, str]:
     from adaug.export.c_code import write_controller_code
-    from adaug.paper.exports import case_controller_code
 
-    code = case_controller_code(args.case)
+    setup = _setup(args)
+    if setup is not None:
+        from adaug.export import controller_code
+
+        code = controller_code(setup.design, setup.plant, name=setup.name)
+    else:
+        from adaug.paper.exports import case_controller_code
+
+        code = case_controller_code(args.case)
     paths = write_controller_code(code, Path(args.output))
     data = code.to_json() | {"paths": [str(p) for p in paths]}
     text = (f"wrote {', '.join(str(p) for p in paths)}: {code.prefix}_init/_step/_reset, "
@@ -168,11 +271,24 @@ def _add(sub, name: str, handler: Handler, help: str, *, json_flag: bool = True)
     return p
 
 
+def _case_or_plant_file(text: str) -> str:
+    from adaug.paper import CASE_NAMES
+
+    path, sep, name = text.rpartition(":")
+    if text in CASE_NAMES or (sep and path.endswith(".py") and name):
+        return text
+    raise argparse.ArgumentTypeError(
+        f"invalid choice: {text!r} (choose from {', '.join(CASE_NAMES)}, or give your own "
+        "plant as path/to/file.py:NAME)")
+
+
 def _case_argument(p: argparse.ArgumentParser) -> None:
     from adaug.paper import CASE_NAMES
 
-    p.add_argument("case", choices=CASE_NAMES, metavar="CASE",
-                   help=f"one of {', '.join(CASE_NAMES)}")
+    p.add_argument("case", type=_case_or_plant_file, metavar="CASE",
+                   help=f"one of {', '.join(CASE_NAMES)}, or path/to/file.py:NAME: a "
+                        "function NAME of that file returning an adaug.PlantSetup (your "
+                        "plant and design; see the README)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -207,7 +323,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = _add(sub, "montecarlo", _montecarlo,
              "run a scenario over random spreads of truth-model parameters (fixed design)")
     _case_argument(p)
-    p.add_argument("scenario", metavar="SCENARIO", help="a scenario of the case (adaug run)")
+    p.add_argument("scenario", metavar="SCENARIO",
+                   help="a scenario of the case or plant file (adaug run)")
     p.add_argument("--samples", type=int, required=True, help="number of runs")
     p.add_argument("--seed", type=int, default=0, help="seed of the campaign (default 0)")
     p.add_argument("--param", action="append", metavar="NAME=DIST",
@@ -240,10 +357,13 @@ def build_parser() -> argparse.ArgumentParser:
     _case_argument(p)
     p.add_argument("scenario", metavar="SCENARIO",
                    help="tracking, disturbance (torsional cases); regulation, square-wave "
-                        "(cart-pendulum)")
+                        "(cart-pendulum); for a plant file: step, square-wave or one of its "
+                        "own")
     p.add_argument("--mode", choices=RUN_MODES, default=None,
                    help="run only this controller mode (default: every mode the scenario "
-                        "compares)")
+                        "compares; for a plant file linear, nn-frozen and adaptive)")
+    p.add_argument("--t-final", type=float, default=None, dest="t_final",
+                   help="horizon of a plant file's scenario (s)")
     p.add_argument("--out", default="results/sim",
                    help="output directory for the .npz, metrics JSON and figure "
                         "(default: results/sim)")

@@ -11,7 +11,7 @@ from __future__ import annotations
 __all__ = ["AdaugError", "DimensionError", "ParameterError", "ModelError", "RelativeDegreeError",
            "NormalFormError", "NotHurwitzError", "UnobservableError", "UnassignableSpectrumError",
            "DesignInfeasible", "CompilationError", "ExportError", "AssumptionViolated",
-           "SimulationDiverged", "UnknownNameError"]
+           "SimulationDiverged", "UnknownNameError", "PlantFileError"]
 
 
 class AdaugError(Exception):
@@ -91,3 +91,7 @@ class UnknownNameError(AdaugError, KeyError):
 
     def __str__(self) -> str:  # KeyError would repr() the message
         return str(self.args[0]) if self.args else ""
+
+
+class PlantFileError(AdaugError, ValueError):
+    """A plant file (``path/to/file.py:NAME``) cannot be loaded, or ``NAME`` failed in it."""

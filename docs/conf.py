@@ -55,7 +55,8 @@ nb_execution_show_tb = True
 nb_merge_streams = True
 
 #: the subpackages whose ``__all__`` makes the API reference, in reading order
-SUBPACKAGES = ["modeling", "synthesis", "verify", "sim", "export", "paper", "errors"]
+SUBPACKAGES = ["modeling", "synthesis", "verify", "sim", "export", "paper", "plant_file",
+               "errors"]
 
 
 def _kind(obj) -> str:

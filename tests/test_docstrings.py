@@ -20,7 +20,8 @@ from numpydoc.validate import validate
 import adaug
 
 CONF = Path(__file__).resolve().parents[1] / "docs" / "conf.py"
-SUBPACKAGES = ["modeling", "synthesis", "verify", "sim", "export", "paper", "errors"]
+SUBPACKAGES = ["modeling", "synthesis", "verify", "sim", "export", "paper", "plant_file",
+               "errors"]
 
 
 def _conf_value(name: str):

@@ -13,6 +13,7 @@ from adaug.modeling.normal_form import NormalForm, construct_internal_coordinate
 from adaug.modeling.parameters import Parameter, ParameterSet
 from adaug.modeling.plant import MechanicalStructure, SymbolicPlant
 from adaug.modeling.relative_degree import RelativeDegree, relative_degree
+from adaug.modeling.report import derivation_dict, derivation_text
 from adaug.modeling.transfer import (
     Factors,
     factor,
@@ -25,7 +26,8 @@ from adaug.modeling.uncertainty import Uncertainties, uncertainties
 __all__ = [
     "Factors", "LinearNormalForm", "LinearSystem", "MechanicalStructure", "NormalForm",
     "Parameter", "ParameterSet", "RelativeDegree", "SymbolicPlant", "Uncertainties",
-    "balanced", "construct_internal_coordinates", "coulomb", "factor", "from_factors",
+    "balanced", "construct_internal_coordinates", "coulomb", "derivation_dict",
+    "derivation_text", "factor", "from_factors",
     "from_mechanical",
     "linear_coefficients", "linearize", "low_frequency_gain", "normal_form", "relative_degree",
     "rigid_body_model", "stribeck", "symbolic_linearization", "tooth_ripple", "uncertainties",

@@ -7,10 +7,12 @@ controller of a design is :func:`sampled_controller` and :func:`controller_funct
 a :class:`ClosedLoop`, run by a :class:`Simulator` (its step compiled to C with a driver loop
 and cached, :func:`native_loop`; CasADi's virtual machine without a compiler) into a
 :class:`SimResult`. :func:`simulate_design` runs a design on a plant; :func:`monte_carlo`
-runs it on many perturbed plants (sensors and actuator faults: :mod:`adaug.sim.sensors`).
+runs it on many perturbed plants (sensors and actuator faults: :mod:`adaug.sim.sensors`);
+:func:`ablation` runs it once per controller mode (linear alone, NN frozen, adaptive).
 The paper's experiments are :mod:`adaug.paper`.
 """
 
+from adaug.sim.ablation import COMPARED_MODES, Ablation, ablation
 from adaug.sim.augmented import (
     MODES,
     SampledController,
@@ -55,9 +57,11 @@ from adaug.sim.sensors import fault_controller, fault_inputs, fault_loop, fault_
 from adaug.sim.sympy_casadi import output_function, plant_function, to_casadi
 
 __all__ = [
-    "Campaign", "ClosedLoop", "CompilationError", "DEFAULT_SUBSTEPS", "DIVERGENCE_FACTOR",
+    "Ablation", "COMPARED_MODES", "Campaign", "ClosedLoop", "CompilationError",
+    "DEFAULT_SUBSTEPS", "DIVERGENCE_FACTOR",
     "MODES", "NativeLoop",
-    "NativeRun", "SampledController", "SimResult", "Simulator", "Spread", "cache_dir",
+    "NativeRun", "SampledController", "SimResult", "Simulator", "Spread", "ablation",
+    "cache_dir",
     "closed_loop", "compile_function", "controller_function", "design_closed_loop",
     "default_bounds", "design_metrics", "design_simulator", "fault_controller", "fault_inputs",
     "fault_loop",
