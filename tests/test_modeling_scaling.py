@@ -7,6 +7,8 @@ expected values come from the transfer function's polynomials, not from the code
 and the frequency response of the normal form equals ``G(jw)`` evaluated by python-control.
 """
 
+import re
+
 import control
 import numpy as np
 import pytest
@@ -176,3 +178,53 @@ def test_every_observer_route_designs_for_a_relative_degree_4_plant(observer):
             assert np.allclose(lam.imag, 0, atol=1e-3)
         else:
             assert np.all(region.contains(lam))
+
+
+#: relative degree 4 with modes at 19.6 and 36 rad/s: 1.43e4 / ((s^2 + 3.88 s + 1296.2)
+#: (s^2 + 8 s + 400)), a companion-form ||A|| of 5.2e5
+DEN_FAST = np.polymul([1, 3.88, 1296.2], [1, 8, 400])
+
+
+def test_relative_degree_4_with_a_companion_norm_above_1e4_tracks_and_verifies():
+    from adaug.synthesis import LinearController, NNSettings, augmented_design
+    from adaug.verify import verify_design
+
+    G = control.tf([1.43e4], DEN_FAST)
+    companion = np.vstack([np.eye(3, 4, 1), -DEN_FAST[:0:-1][None, :]])
+    assert np.linalg.norm(companion, 2) > 1e4
+    model = LinearNormalForm.from_transfer_function(G)
+    assert (model.r, model.b) == (4, 1.43e4)
+    ctl = LinearController.pole_placement(model, model.C,
+                                          [-5 + 15j, -5 - 15j, -6 + 30j, -6 - 30j, -4],
+                                          [-30 + 30j, -30 - 30j, -40 + 20j, -40 - 20j],
+                                          integral=True)
+    design = augmented_design(model, ctl, nn=NNSettings(n_hidden=3),
+                              observer_poles=[-60, -61, -62, -63])
+    assert design.reference.dc_gain() == pytest.approx(1.0, abs=1e-9)
+    ver = verify_design(design)
+    assert ver.all_required_hold, ver.text()
+    assert not [c.name for c in ver.checks if c.status == "violated"]
+
+
+def test_a_controller_whose_digital_implementation_destabilises_the_model_is_refused():
+    """Regulator poles at -3 +- 2j, -6, -7 for modes at 19.6 and 36 rad/s: Abar is Hurwitz,
+    but the controller (an unstable pole at +24 rad/s, gains of 1e5) sampled at 1 ms is not:
+    python-control's c2d of model and controller closes a loop with a pole outside the unit
+    circle, and the design says so instead of blaming the adaptive loop."""
+    from adaug.errors import DesignInfeasible
+    from adaug.synthesis import LinearController, NNSettings, augmented_design
+
+    model = LinearNormalForm.from_transfer_function(control.tf([1.43e4], DEN_FAST))
+    ctl = LinearController.pole_placement(model, model.C, [-3 + 2j, -3 - 2j, -6, -7],
+                                          [-40, -41, -42, -43])
+    assert np.linalg.eigvals(ctl.A_c).real.max() > 20
+    T = 1e-3
+    Gd = control.c2d(control.ss(model.A, model.B, model.C, 0), T, "zoh")
+    Cd = control.c2d(control.ss(ctl.A_c, ctl.b_c, ctl.c_c, ctl.d_c), T, "zoh")
+    rho = np.abs(control.feedback(Gd * Cd, 1).poles()).max()
+    assert rho > 1
+    with pytest.raises(DesignInfeasible, match=r"digital implementation at T = 0.001 s "
+                       r"destabilises the model although Abar is Hurwitz.*\|z\| = "
+                       + re.escape(f"{rho:.6g}")):
+        augmented_design(model, ctl, nn=NNSettings(n_hidden=3), observer_poles=[-60, -61, -62,
+                                                                                -63], T=T)

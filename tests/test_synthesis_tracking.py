@@ -58,7 +58,7 @@ def test_integral_action_gives_dc_gain_one(kind):
         expected = np.sort_complex(np.array(reg + [-10, -11], dtype=complex))
         np.testing.assert_allclose(spectrum, expected, atol=1e-6)
     names = [c.name for c in design_checks(d)]
-    assert names[1] == "reference model tracks y_c (DC gain 1)"
+    assert "reference model tracks y_c (DC gain 1)" in names
     assert all(c.holds for c in design_checks(d) if not c.name.endswith("LMI solution re-checked"))
 
 

@@ -293,6 +293,20 @@ def _q_shape(Q, n: int, n_a: int) -> np.ndarray:
     return Qs
 
 
+def _check_sampled_reference(smp) -> None:
+    """Refuse a controller whose digital implementation at ``T`` destabilises the model."""
+    z = np.linalg.eigvals(smp.Abar_d)
+    k = int(np.argmax(np.abs(z)))
+    if abs(z[k]) >= 1:
+        lam = np.log(complex(z[k])) / smp.T
+        raise DesignInfeasible(
+            f"the linear controller's digital implementation at T = {smp.T:g} s destabilises "
+            f"the model although Abar is Hurwitz: the reference model sampled at T (model "
+            f"and controller under zero-order hold) has |z| = {abs(z[k]):.6g} (continuous "
+            f"equivalent {lam.real:+.4g} 1/s); shorten T, or design a controller with lower "
+            "gains (or in discrete time)")
+
+
 def augmented_design(model: LinearNormalForm, controller: LinearController, C_meas=None, *,
                      nn: NNSettings, observer: str = "reduced-order", observer_poles=None,
                      observer_region: PoleRegion | None = None, Q=None,
@@ -370,7 +384,9 @@ def augmented_design(model: LinearNormalForm, controller: LinearController, C_me
         Inconsistent sizes; ``C_meas`` not starting with the regulated output; a sample time
         too long for the poles; a bad ``q_scale``.
     DesignInfeasible
-        ``q_scale`` not given and the sampled adaptive loop is unstable at every scale.
+        ``q_scale`` not given and the reference model sampled at ``T`` is unstable (the
+        controller's digital implementation destabilises the model), or the sampled adaptive
+        loop is unstable at every scale.
     UnknownNameError
         Unknown ``observer`` or ``Q_coordinates``.
 
@@ -430,6 +446,7 @@ def augmented_design(model: LinearNormalForm, controller: LinearController, C_me
 
     if q_scale is not None or not ref.hurwitz:
         return build(1.0 if q_scale is None else q_scale, "given" if q_scale else "unit")
+    _check_sampled_reference(smp)
     unit = build(1.0, "unit")
     named = (dict(edge_plants) if isinstance(edge_plants, Mapping) else
              {f"edge plant {i + 1}": pl for i, pl in enumerate(edge_plants)})

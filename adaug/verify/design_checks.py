@@ -149,12 +149,19 @@ def sampled_adaptive_loop(design, *, plant=None, plant_name: str | None = None
 #: the name ending of the SDP cross-check of P (informational in :func:`verify_design`)
 LMI_CROSS_CHECK = "LMI solution re-checked"
 
+#: name of the check that the digital implementation keeps the reference model stable
+SAMPLED_REFERENCE = "sampled reference model stable (controller at T)"
+
 
 #: what to try when a check does not hold, by the start of its name (violated, inconclusive)
 ADVICE: dict[str, tuple[str, str]] = {
     "Abar Hurwitz": (
         "the linear controller does not stabilise the plant model: check its sign convention "
         "(LinearController.from_control(sign=...)) and redesign it", ""),
+    SAMPLED_REFERENCE: (
+        "the controller's digital implementation at T destabilises the model although Abar "
+        "is Hurwitz: shorten T, or design a controller with lower gains (or in discrete "
+        "time)", ""),
     "reference model tracks": (
         "add integral action (pole_placement/lqg with integral=True, or "
         "controller.with_integrator(k_i)), or pass tracking=False for a regulator", ""),
@@ -281,7 +288,9 @@ def _from_plant(design, plant, uncertainties):
 def design_checks(design, *, plants=None, tracking: bool = True) -> list[CheckResult]:
     """Re-check the matrices of a design that its stability argument relies on.
 
-    In order: ``A_bar`` Hurwitz (eq. (9)), its DC gain 1 (with ``tracking``),
+    In order: ``A_bar`` Hurwitz (eq. (9)), the reference model sampled at ``T`` stable (the
+    controller's digital implementation: model and controller under zero-order hold, Schur),
+    its DC gain 1 (with ``tracking``),
     ``(A_m, C_meas)`` observable, the sampled error
     observer stable (Schur), ``L`` of (26) Hurwitz when the design has ``u_dc``; then, when
     ``A_bar`` is Hurwitz, ``P`` of (16) (of ``L`` in (26) with ``u_dc``) from SciPy and from
@@ -326,7 +335,8 @@ def design_checks(design, *, plants=None, tracking: bool = True) -> list[CheckRe
     ...                                         gamma_N=0.5, k=1.0))
     >>> checks = design_checks(design)
     >>> [c.name for c in checks]
-    ['Abar Hurwitz (9)', 'reference model tracks y_c (DC gain 1)', '(A_m, C_meas) observable',
+    ['Abar Hurwitz (9)', 'sampled reference model stable (controller at T)',
+     'reference model tracks y_c (DC gain 1)', '(A_m, C_meas) observable',
      'sampled reduced-order observer error dynamics stable',
      'P of (16): SciPy solution re-checked', 'P of (16): LMI solution re-checked',
      'sampled adaptive loop (NN linearised) on the model']
@@ -337,6 +347,8 @@ def design_checks(design, *, plants=None, tracking: bool = True) -> list[CheckRe
     """
     ref = design.reference
     out = [_named(hurwitz(ref.Abar), "Abar Hurwitz (9)")]
+    if ref.hurwitz:
+        out.append(_named(schur(design.sampled.Abar_d), SAMPLED_REFERENCE))
     if tracking and ref.hurwitz:
         out.append(tracks_command(design))
     names = [f"xi{i + 1}" for i in range(design.model.r)] + [
