@@ -3,14 +3,18 @@
 Each verb is a function ``(args) -> (data, text)``: ``--json`` prints ``data`` as one JSON
 object, otherwise ``text`` is printed. Each verb imports what it needs inside its function, so
 that ``adaug --help`` and ``adaug cases`` start without loading CasADi, cvxpy or matplotlib.
-Errors raised on purpose (:class:`AdaugError`) become one line on stderr and exit status 2;
-``--debug`` shows the traceback instead.
+Exit status: 0 done; 1 done, but a check, a claim or the design's run failed (``verify``,
+``run``); 2 bad input or an environment problem (an :class:`AdaugError`, an unwritable path, a
+full disk, memory), as one line on stderr naming it and the fix; 3 an internal error (one line;
+``--debug`` shows the traceback, which is a bug to report); 130 interrupted (Ctrl-C).
+``--debug`` shows the traceback of every error instead of the line. Warnings are one line.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import traceback
 from collections.abc import Callable
@@ -119,6 +123,8 @@ def _campaign_out(args: argparse.Namespace) -> Path:
     from adaug.sim.montecarlo import require_parquet
 
     out = Path(args.out)
+    if out.is_dir():
+        raise AdaugError(f"--out {out}: is a folder; name the table's file (.csv or .parquet)")
     if out.suffix.lower() not in (".csv", ".parquet"):
         raise AdaugError(f"--out {out}: the table is written as .csv or .parquet; name the "
                          "file with one of these suffixes")
@@ -137,7 +143,8 @@ def _user_campaign(args: argparse.Namespace, setup):
     camp = monte_carlo(setup.design, setup.plant, samples=args.samples, t_final=sc["t_final"],
                        spreads=args.param or (), y_c=sc["y_c"], d=sc["d"], x0=sc["x0"],
                        mode=args.mode, seed=args.seed, workers=args.workers, name=setup.name,
-                       progress=None if args.json else _progress_bar("runs"))
+                       progress=None if args.json else _progress_bar("runs"),
+                       spec=args.spec or ())
     return dataclasses.replace(camp, scenario=args.scenario), "no sensor model"
 
 
@@ -155,7 +162,7 @@ def _montecarlo(args: argparse.Namespace) -> tuple[object, str]:
         camp = run_campaign(args.case, args.scenario, samples=args.samples, seed=args.seed,
                             spreads=args.param or (), faults=args.fault or (), mode=args.mode,
                             workers=args.workers, batch=args.batch, t_final=args.t_final,
-                            scheduler=args.scheduler,
+                            scheduler=args.scheduler, spec=args.spec or (),
                             progress=None if args.json else _progress_bar("runs"))
         sensors = "encoders on"
     path = camp.save(out)
@@ -214,6 +221,11 @@ def _run(args: argparse.Namespace) -> tuple[object, str]:
                          "nn-init); without a fault the run is deterministic and takes no "
                          "seed")
     sr = run_scenario(scn, args.mode, faults=faults, seed=args.seed)
+    # like verify: 1 when a claim fails or the design's own (adaptive) run diverged; the
+    # linear loop falling where the paper says it falls is no failure
+    adaptive = sr.metrics.get("adaptive", {})
+    args.exit_status = int(any(not c.passed for c in sr.claims)
+                           or bool(adaptive.get("diverged", False)))
     files = sr.save(Path(args.out))
     data = sr.to_json()
     data["files"] = {k: str(v) for k, v in files.items()}
@@ -263,6 +275,44 @@ def _codegen(args: argparse.Namespace) -> tuple[object, str]:
 
 
 # ----------------------------------------------------------------------------- parser
+class _Parser(argparse.ArgumentParser):
+    """Usage errors as one line (and exit status 2), like every other error."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        v = 0
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a positive integer")
+    return v
+
+
+def _seed(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        v = -1
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer >= 0")
+    return v
+
+
+def _seconds(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        v = float("nan")
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a positive, finite number of "
+                                         "seconds")
+    return v
+
+
 def _add(sub, name: str, handler: Handler, help: str, *, json_flag: bool = True):
     p = sub.add_parser(name, help=help, description=help)
     if json_flag:
@@ -293,7 +343,7 @@ def _case_argument(p: argparse.ArgumentParser) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
 
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="adaug",
         description="Adaptive output-feedback augmentation of linear controllers: derive, "
                     "design, verify, simulate and export the paper's cases or your own plant.",
@@ -325,24 +375,25 @@ def build_parser() -> argparse.ArgumentParser:
     _case_argument(p)
     p.add_argument("scenario", metavar="SCENARIO",
                    help="a scenario of the case or plant file (adaug run)")
-    p.add_argument("--samples", type=int, required=True, help="number of runs")
-    p.add_argument("--seed", type=int, default=0, help="seed of the campaign (default 0)")
+    p.add_argument("--samples", type=_positive_int, required=True, help="number of runs")
+    p.add_argument("--seed", type=_seed, default=0, help="seed of the campaign (default 0)")
     p.add_argument("--param", action="append", metavar="NAME=DIST",
                    help="factor on a truth parameter: NAME=normal(m,s) or NAME=uniform(a,b); "
                         "repeatable")
     p.add_argument("--fault", action="append", metavar="NAME[=VALUE]",
                    help="a fault of adaug run in every run, e.g. noise=1 (sensor noise of one "
                         "encoder quantum, a new realisation per run); repeatable")
-    p.add_argument("--workers", type=int, default=1, help="threads (results do not depend "
-                   "on it)")
-    p.add_argument("--batch", type=int, default=16, help="runs per task (progress update, "
-                   "Dask task); results do not depend on it")
+    p.add_argument("--workers", type=_positive_int, default=1,
+                   help="threads (results do not depend on it)")
+    p.add_argument("--batch", type=_positive_int, default=16,
+                   help="runs per task (progress update, Dask task); results do not depend on "
+                        "it")
     p.add_argument("--spec", action="append", metavar="METRIC<=VALUE",
                    help="a condition a run must meet (>=, <, > too), e.g. "
                         "rms_error<=0.005; the summary gives the fraction of runs "
                         "within bounds that meet all of them; repeatable")
     p.add_argument("--mode", default="adaptive", help="the scenario's run to perturb")
-    p.add_argument("--t-final", type=float, default=None, dest="t_final",
+    p.add_argument("--t-final", type=_seconds, default=None, dest="t_final",
                    help="shorter horizon (s, absolute time)")
     p.add_argument("--out", default="results/montecarlo.csv",
                    help="the table: .csv, or .parquet (needs pyarrow: adaug[parquet])")
@@ -362,12 +413,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--mode", choices=RUN_MODES, default=None,
                    help="run only this controller mode (default: every mode the scenario "
                         "compares; for a plant file linear, nn-frozen and adaptive)")
-    p.add_argument("--t-final", type=float, default=None, dest="t_final",
+    p.add_argument("--t-final", type=_seconds, default=None, dest="t_final",
                    help="horizon of a plant file's scenario (s)")
     p.add_argument("--out", default="results/sim",
                    help="output directory for the .npz, metrics JSON and figure "
                         "(default: results/sim)")
-    p.add_argument("--seed", type=int, default=None,
+    p.add_argument("--seed", type=_seed, default=None,
                    help="seed of the fault's random sequences (default "
                         "CHOICES['simulation']['fault_seed'])")
     p.add_argument("--fault", action="append", default=[], metavar="NAME[=VALUE]",
@@ -395,23 +446,79 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: what to do about an OSError, by errno name (the default: check the path)
+_OS_FIX = {"ENOSPC": "free some space or write elsewhere (--out / -o)",
+           "EDQUOT": "free some space or write elsewhere (--out / -o)",
+           "EACCES": "choose a path you may write (--out / -o)",
+           "EPERM": "choose a path you may write (--out / -o)",
+           "EROFS": "the file system is read-only: write elsewhere (--out / -o)"}
+
+
+def _one_line(exc: BaseException) -> tuple[int, str]:
+    """Exit status and the line of an exception that reached the top (module docstring)."""
+    if isinstance(exc, AdaugError):
+        return 2, f"error: {exc}"
+    if isinstance(exc, OSError):
+        import errno
+
+        name = errno.errorcode.get(exc.errno or 0, "")
+        where = f"{exc.filename}: " if exc.filename else ""
+        fix = _OS_FIX.get(name, "check the path and its permissions")
+        return 2, f"error: {where}{exc.strerror or exc}; {fix}"
+    if isinstance(exc, MemoryError):
+        return 2, ("error: out of memory; use a shorter --t-final, fewer --samples or fewer "
+                   "--workers")
+    return 3, (f"internal error: {type(exc).__name__}: {exc}; rerun with --debug for the "
+               "traceback, and report it")
+
+
+def _warning_line(message, category, filename, lineno, line=None) -> str:
+    return f"adaug: warning: {message}\n"
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Run the ``adaug`` command (module docstring: exit statuses).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
+    import warnings
+
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # a usage error (one line, status 2), --help or --version (0)
+        return exc.code if isinstance(exc.code, int) else 2
+    saved = warnings.formatwarning
+    warnings.formatwarning = _warning_line
     try:
         data, text = args.handler(args)
-    except AdaugError as exc:
+        if getattr(args, "json", False):
+            from adaug.io import to_jsonable
+
+            out = json.dumps(to_jsonable(data), indent=2, allow_nan=False)
+        else:
+            out = text
+    except KeyboardInterrupt:
+        print(f"adaug {args.verb}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # noqa: BLE001  (the one place every error becomes a line)
         if args.debug:
             traceback.print_exc()
-        else:
-            print(f"adaug {args.verb}: error: {exc}", file=sys.stderr)
-        return 2
-    if getattr(args, "json", False):
-        from adaug.io import to_jsonable
-
-        print(json.dumps(to_jsonable(data), indent=2))
-    else:
-        print(text)
+        status, line = _one_line(exc)
+        if not args.debug:
+            print(f"adaug {args.verb}: {line}", file=sys.stderr)
+        return status
+    finally:
+        warnings.formatwarning = saved
+    print(out)
     return int(getattr(args, "exit_status", 0))
 
 

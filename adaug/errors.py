@@ -11,7 +11,8 @@ from __future__ import annotations
 __all__ = ["AdaugError", "DimensionError", "ParameterError", "ModelError", "RelativeDegreeError",
            "NormalFormError", "NotHurwitzError", "UnobservableError", "UnassignableSpectrumError",
            "DesignInfeasible", "CompilationError", "ExportError", "AssumptionViolated",
-           "SimulationDiverged", "UnknownNameError", "PlantFileError"]
+           "SimulationDiverged", "UnknownNameError", "PlantFileError",
+           "CacheError", "CacheWarning"]
 
 
 class AdaugError(Exception):
@@ -58,6 +59,14 @@ class DesignInfeasible(AdaugError, ValueError):
 
 class CompilationError(AdaugError, RuntimeError):
     """The C compiler failed on generated code (a bug to report, with the compiler output)."""
+
+class CacheError(CompilationError):
+    """The compile cache is not safe to load code from (owner, permissions, tampering)."""
+
+
+class CacheWarning(UserWarning):
+    """A cached compiled library failed its checks and is rebuilt."""
+
 
 class ExportError(AdaugError, ValueError):
     """An FMU or C export cannot be made as asked (unknown kind, version, missing headers)."""

@@ -1,5 +1,6 @@
-"""Files adaug writes (atomically, with an adaug error naming the path when it cannot) and the
-one JSON encoder of the package (:func:`to_jsonable`)."""
+"""Files adaug writes (atomically, with an adaug error naming the path when it cannot), the
+one JSON encoder of the package (:func:`to_jsonable`), and the memory guard of large runs
+(:func:`require_memory`)."""
 
 from __future__ import annotations
 
@@ -10,7 +11,53 @@ from pathlib import Path
 
 import numpy as np
 
-from adaug.errors import AdaugError
+from adaug.errors import AdaugError, DimensionError
+
+
+def available_memory() -> int | None:
+    """Bytes of memory available to a new allocation (``MemAvailable``), or None if unknown.
+
+    Returns
+    -------
+    int or None
+        From ``/proc/meminfo`` on Linux, else ``os.sysconf`` (available physical pages);
+        None where neither tells.
+    """
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return int(os.sysconf("SC_AVPHYS_PAGES")) * int(os.sysconf("SC_PAGE_SIZE"))
+    except (AttributeError, ValueError, OSError):
+        return None
+
+
+def require_memory(n_bytes: float, what: str, fix: str) -> None:
+    """Refuse, before allocating, a computation that needs more memory than is available.
+
+    Parameters
+    ----------
+    n_bytes : float
+        The estimated need (bytes).
+    what : str
+        What needs it (e.g. ``"a run of 1e+300 s at T = 0.001 s"``).
+    fix : str
+        What to change.
+
+    Raises
+    ------
+    DimensionError
+        ``n_bytes`` is not finite, or exceeds the available memory.
+    """
+    free = available_memory()
+    if not math.isfinite(n_bytes) or (free is not None and n_bytes > free):
+        need = f"{n_bytes / 2**30:.3g} GiB" if math.isfinite(n_bytes) else "unbounded memory"
+        have = "" if free is None else f"; {free / 2**30:.3g} GiB are available"
+        raise DimensionError(f"{what} needs {need}{have}: {fix}")
 
 
 def write_atomic(path: Path, data: str | bytes) -> None:

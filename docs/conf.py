@@ -122,8 +122,14 @@ def _write_cli_page() -> None:
     parser = build_parser()
     lines = ["Command line", "============", "",
              "``adaug`` is installed with the package; every verb prints this help with "
-             "``--help``. Errors in the input are reported in one line naming the problem and "
-             "the fix, with exit status 2.", "", ".. code-block:: text", ""]
+             "``--help``. Every CASE may also be your own plant, ``path/to/file.py:NAME`` "
+             "(:class:`adaug.plant_file.PlantSetup`).", "",
+             "Exit status: 0 done; 1 done, but a required check (``verify``), a claim or the "
+             "design's own run (``run``) failed; 2 bad input or an environment problem (an "
+             "unwritable path, a full disk, an unsafe compile cache, too little memory), "
+             "reported in one line naming the problem and the fix; 3 an internal error (one "
+             "line; ``--debug`` shows the traceback, to report); 130 interrupted.", "",
+             ".. code-block:: text", ""]
     lines += ["   " + ln for ln in parser.format_help().splitlines()] + [""]
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
     for verb, verb_parser in sub.choices.items():

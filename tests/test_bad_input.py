@@ -83,10 +83,7 @@ def cli_in_process(capsys, *args) -> tuple[int, str, str]:
     run the real command."""
     from adaug.cli import main
 
-    try:
-        status = main(list(args))
-    except SystemExit as exc:  # argparse's usage errors
-        status = exc.code
+    status = main(list(args))  # usage errors too return 2 (not SystemExit)
     out = capsys.readouterr()
     return status, out.out, out.err
 
@@ -214,7 +211,7 @@ def _unknown_mode():
 ENTRY_CASES = [
     ("NaN parameter override", _nan_override, ParameterError, r"J3 = nan is not finite"),
     ("negative parameter override", _negative_override, ParameterError,
-     r"J3 = -0.01 kg\*m\^2 is negative.* must be >= 0"),
+     r"J3 = -0.01 kg\*m\^2 is a mass or inertia and must be > 0"),
     ("unknown parameter override", _unknown_override, ParameterError,
      r"cannot override unknown parameter\(s\) J9; known: J1"),
     ("non-Hurwitz Abar", _non_hurwitz, NotHurwitzError, r"Hurwitz"),
@@ -304,3 +301,40 @@ def test_same_inputs_bit_identical_simulation():
     runs = [simulate_design(design, plant, t_final=1.0, y_c=yc, d=0.2) for _ in range(2)]
     for name in runs[0].signals:
         np.testing.assert_array_equal(runs[0][name], runs[1][name])
+
+
+# ------------------------------------------------------------------------ physical parameters
+def test_a_zero_inertia_is_refused_where_it_is_declared():
+    """A zero inertia used to pass until SymPy's KeyError 'ComplexInfinity' in linearize."""
+    import sympy as sp
+
+    from adaug.modeling import Parameter
+
+    J = sp.Symbol("J")
+    for unit in ("kg*m^2", "kg m^2", "kg*m**2", "kg"):
+        with pytest.raises(ParameterError, match=r"J = 0.0 .* is a mass or inertia and must "
+                                                 r"be > 0.*positive=False"):
+            Parameter(J, 0.0, unit, "a typo")
+    # a negative inertia is refused even with nonnegative=False; positive=False means it
+    with pytest.raises(ParameterError, match="must be > 0"):
+        Parameter(J, -1.0, "kg*m^2", "x", nonnegative=False)
+    assert Parameter(J, -1.0, "kg*m^2", "meant", nonnegative=False, positive=False).value == -1
+    # a zero friction or spring is physical
+    assert Parameter(sp.Symbol("f_c"), 0.0, "N*m", "no friction").value == 0.0
+
+
+def test_a_campaign_drawing_a_zero_inertia_is_refused_before_the_runs():
+    from adaug.paper import run_campaign
+
+    with pytest.raises(ParameterError, match=r"draws J3 = 0 <= 0 \(factor 0\)"):
+        run_campaign("torsional-bottom", "tracking", samples=2,
+                     spreads=["J3=uniform(0,0)"], t_final=0.1)
+
+
+def test_a_model_with_non_finite_coefficients_is_refused():
+    from adaug.errors import DimensionError
+    from adaug.modeling import LinearNormalForm
+
+    with pytest.raises(DimensionError, match="a has non-finite entries"):
+        LinearNormalForm(a=[float("nan"), 1.0], b=1.0, F0=np.zeros((0, 0)),
+                         G0=np.zeros((0, 2)), h0=np.zeros(0))

@@ -222,8 +222,10 @@ def test_parameters_validate():
     s = sp.Symbol("J", positive=True)
     with pytest.raises(ParameterError, match="not finite"):
         Parameter(s, float("nan"), "kg*m^2", "test")
-    with pytest.raises(ParameterError, match="negative"):
+    with pytest.raises(ParameterError, match="mass or inertia and must be > 0"):
         Parameter(s, -1.0, "kg*m^2", "test")
+    with pytest.raises(ParameterError, match="negative"):
+        Parameter(s, -1.0, "N*m/rad", "test")
     with pytest.raises(ParameterError, match="not a number"):
         Parameter(s, "heavy", "kg*m^2", "test")
     ps = ParameterSet.of([Parameter(s, 1.0, "kg*m^2", "test")])

@@ -153,7 +153,7 @@ def test_unknown_parameter_and_negative_draw():
 @pytest.mark.parametrize("args, pattern", [
     (["--out", "x.xlsx"], "written as .csv or .parquet"),
     (["--fault", "wobble=1"], "unknown fault"),
-    (["--batch", "0"], "batch must be a positive integer"),
+    (["--batch", "0"], "--batch: '0' is not a positive integer"),
     (["--spec", "rms_u=<1"], "cannot read the specification"),
 ])
 def test_command_bad_input(args, pattern, tmp_path, capsys):

@@ -226,7 +226,7 @@ def test_a_missing_file(capsys, tmp_path):
     (["run", EXAMPLE, "step", "--fault", "noise"], "--fault: only for the paper's cases"),
     (["run", EXAMPLE, "ramp"], "unknown scenario 'ramp' of two_mass_drive; choose from step, "
                                "square-wave"),
-    (["run", EXAMPLE, "step", "--t-final", "-1"], "t_final must be a positive number"),
+    (["run", EXAMPLE, "step", "--t-final=-1"], "'-1' is not a positive, finite number"),
     (["run", "torsional-bottom", "tracking", "--t-final", "3"],
      "--t-final: the paper's scenarios have the horizons of its figures"),
 ])
@@ -237,9 +237,7 @@ def test_options_that_do_not_apply_are_refused(capsys, tmp_path, argv, needle):
 
 
 def test_an_unknown_case_names_both_forms(capsys):
-    with pytest.raises(SystemExit) as exc:
-        main(["verify", "crane"])
-    assert exc.value.code == 2
+    assert main(["verify", "crane"]) == 2
     err = capsys.readouterr().err
     assert "invalid choice: 'crane'" in err and "path/to/file.py:NAME" in err
 

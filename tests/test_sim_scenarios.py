@@ -310,13 +310,16 @@ def test_run_json(tmp_path, capsys):
 
 
 def test_run_every_mode_and_claims_json(tmp_path, capsys):
-    assert main(["run", "torsional-bottom", "disturbance", "--out", str(tmp_path),
-                 "--json"]) == 0
+    status = main(["run", "torsional-bottom", "disturbance", "--out", str(tmp_path),
+                   "--json"])
     data = json.loads(capsys.readouterr().out)
     assert set(data["metrics"]) == {"open", "linear", "nn-frozen", "adaptive"}
     for c in data["claims"]:
         assert set(c) >= {"claim", "measured", "required", "passed"}
         assert isinstance(c["passed"], bool)
+    # like verify, the run exits 1 when a claim fails: Fig. 5's ratio (0.53 against <= 0.25)
+    failed = [c["claim"] for c in data["claims"] if not c["passed"]]
+    assert failed and status == 1
 
 
 def test_run_bad_scenario_is_one_line(capsys):

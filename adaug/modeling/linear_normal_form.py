@@ -93,6 +93,9 @@ class LinearNormalForm:
         r = a.size
         if r < 1:
             raise DimensionError("a needs at least one coefficient (r >= 1)")
+        if not np.all(np.isfinite(a)):
+            raise DimensionError(f"a has non-finite entries: {a}; give the r coefficients of "
+                                 "xi_r' = a xi + ... as finite numbers")
         F0 = np.asarray(self.F0, dtype=float)
         q = F0.shape[0] if F0.ndim == 2 else (0 if F0.size == 0 else -1)
         F0 = as_matrix("F0", F0.reshape(q, q) if F0.size == 0 else F0, (q, q))

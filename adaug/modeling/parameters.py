@@ -10,6 +10,15 @@ import sympy as sp
 
 from adaug.errors import ParameterError
 
+#: units of masses and inertias (spaces removed, ``**`` written ``^``): such a parameter must
+#: be > 0 unless it says ``positive=False``
+MASS_UNITS = frozenset({"kg", "g", "kg*m^2", "kgm^2", "kg.m^2", "kg·m^2", "kg*m²", "kg·m²",
+                        "g*cm^2"})
+
+
+def _unit_key(unit: str) -> str:
+    return str(unit).replace(" ", "").replace("**", "^")
+
 
 @dataclass(frozen=True)
 class Parameter:
@@ -33,12 +42,17 @@ class Parameter:
     nonnegative : bool, default True
         Whether a negative value is physically meaningless (masses, inertias, friction);
         such a value is then refused.
+    positive : bool, optional
+        Whether zero is meaningless too. Default: True for a mass or an inertia (``unit`` one
+        of :data:`MASS_UNITS`), whose zero makes the equations of motion singular (and then
+        ``nonnegative`` cannot switch the check off); False otherwise. Give
+        ``positive=False`` where you mean a zero or negative one.
 
     Raises
     ------
     ParameterError
-        When ``symbol`` is not a ``sympy.Symbol``, ``value`` is not a finite number, or it is
-        negative while ``nonnegative`` is True.
+        When ``symbol`` is not a ``sympy.Symbol``, ``value`` is not a finite number, it is
+        negative while ``nonnegative`` is True, or not positive while ``positive`` is.
 
     Examples
     --------
@@ -50,7 +64,11 @@ class Parameter:
     >>> Parameter(sp.Symbol("m"), -1.0, "kg", "a typo")
     Traceback (most recent call last):
     ...
-    adaug.errors.ParameterError: parameter m = -1.0 kg is negative, ...
+    adaug.errors.ParameterError: parameter m = -1.0 kg is a mass or inertia and must be > 0 ...
+    >>> Parameter(sp.Symbol("c"), -1.0, "N*s/m", "a typo")
+    Traceback (most recent call last):
+    ...
+    adaug.errors.ParameterError: parameter c = -1.0 N*s/m is negative, ...
     """
 
     symbol: sp.Symbol
@@ -58,6 +76,7 @@ class Parameter:
     unit: str
     source: str
     nonnegative: bool = True
+    positive: bool | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.symbol, sp.Symbol):
@@ -76,6 +95,13 @@ class Parameter:
                 f"parameter {self.symbol} = {value} is not finite; give a finite value in "
                 f"{self.unit}"
             )
+        if self.positive is None:
+            object.__setattr__(self, "positive", _unit_key(self.unit) in MASS_UNITS)
+        if self.positive and not value > 0:
+            raise ParameterError(
+                f"parameter {self.symbol} = {value} {self.unit} is a mass or inertia and must "
+                "be > 0 (a zero one makes the equations of motion singular); give "
+                "positive=False if you mean it")
         if self.nonnegative and value < 0:
             raise ParameterError(
                 f"parameter {self.symbol} = {value} {self.unit} is negative, but it is a "
@@ -222,7 +248,8 @@ class ParameterSet(Mapping):
         for p in self.items_:
             if p.name in overrides:
                 out.append(
-                    Parameter(p.symbol, overrides[p.name], p.unit, source, p.nonnegative)
+                    Parameter(p.symbol, overrides[p.name], p.unit, source, p.nonnegative,
+                              p.positive)
                 )
             else:
                 out.append(p)

@@ -15,15 +15,23 @@ import numpy as np
 from adaug.errors import DimensionError, UnknownNameError
 from adaug.paper.cases import get_case
 from adaug.paper.faults import case_fault_simulator, check_faults, simulate_faults
+from adaug.paper.parameters import CHOICES
 from adaug.paper.scenarios import get_scenario, run_metrics
-from adaug.sim.montecarlo import Campaign, campaign_row, draw_factors, map_runs
+from adaug.sim.montecarlo import (
+    PROBE_SAMPLES,
+    Campaign,
+    campaign_row,
+    check_columns,
+    draw_factors,
+    map_runs,
+)
 
 
 def run_campaign(case: str, scenario: str, *, samples: int, seed: int = 0,
                  spreads=(), faults=(), mode: str = "adaptive", workers: int = 1,
                  batch: int = 16, t_final: float | None = None,
                  scheduler: str | None = None,
-                 progress: Callable[[int, int], None] | None = None) -> Campaign:
+                 progress: Callable[[int, int], None] | None = None, spec=()) -> Campaign:
     """Run ``samples`` perturbed copies of a scenario run (see the module docstring).
 
     Parameters
@@ -58,6 +66,10 @@ def run_campaign(case: str, scenario: str, *, samples: int, seed: int = 0,
         its workers (each builds the loop from its disk cache); the table is the same.
     progress : callable, optional
         ``progress(done, samples)`` after each batch.
+    spec : sequence of Spec or ``"METRIC<=VALUE"``, default ()
+        Conditions the caller will summarise with: checked to name columns of the table
+        before the runs (on a probe run of :data:`adaug.sim.montecarlo.PROBE_SAMPLES`
+        samples).
 
     Returns
     -------
@@ -96,6 +108,12 @@ def run_campaign(case: str, scenario: str, *, samples: int, seed: int = 0,
     def args(job):
         return list(job), factors[job.start:job.stop], run_seeds[job.start:job.stop]
 
+    if spec:
+        T = CHOICES["simulation"]["T"].value
+        probe = _run_batch(*args(range(1)), **task | {
+            "t_final": scn.t0 + PROBE_SAMPLES * T, "threads": 1})
+        check_columns(spec, list(probe[0]))
+
     parts, done = [], 0
     if scheduler is None:
         for job in jobs:
@@ -109,7 +127,7 @@ def run_campaign(case: str, scenario: str, *, samples: int, seed: int = 0,
         except ImportError:
             raise DimensionError("--scheduler needs the Dask distributed package: pip install "
                                  "'adaug[cluster]'") from None
-        with Client(scheduler) as client:
+        with _connect(Client, scheduler) as client:
             futs = [client.submit(_run_batch, *args(job), pure=False, **task) for job in jobs]
             for fut in as_completed(futs):
                 done += len(jobs[futs.index(fut)])
@@ -118,6 +136,25 @@ def run_campaign(case: str, scenario: str, *, samples: int, seed: int = 0,
             parts = client.gather(futs)
     rows = [r for part in parts for r in part]
     return Campaign(case, scenario, mode, seed, spreads, fault_labels, tuple(rows))
+
+
+#: seconds to wait for a Dask scheduler to answer before giving up
+CONNECT_TIMEOUT = 10.0
+
+
+def _connect(client_class, address: str):
+    """A Dask client of ``address``, or a DimensionError saying why it cannot be reached."""
+    if not isinstance(address, str) or "://" not in address:
+        raise DimensionError(f"--scheduler {address!r}: give the scheduler's address as "
+                             "tcp://host:port")
+    try:
+        return client_class(address, timeout=f"{CONNECT_TIMEOUT:g}s")
+    except (OSError, TimeoutError) as exc:
+        raise DimensionError(f"--scheduler {address}: no Dask scheduler answered within "
+                             f"{CONNECT_TIMEOUT:g} s ({type(exc).__name__}: {exc}); start one "
+                             "(dask scheduler) or check the address") from exc
+    except ValueError as exc:  # an unknown protocol
+        raise DimensionError(f"--scheduler {address}: {exc}; give tcp://host:port") from exc
 
 
 def _run_batch(run_ids: list[int], factors: np.ndarray, seeds: list[int], *, case: str,

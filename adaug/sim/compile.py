@@ -1,9 +1,24 @@
 """Generate C for a CasADi function, compile it to a shared library, load it; cached on disk.
 
-The cache key is a hash of the generated C source, the compiler's path, the flags and the
-CasADi version, so a function that generates the same C is compiled once per machine and then
-only loaded (no compiler call). The compiler's *version* is not part of the key (asking for it
-would call the compiler on every run); clear the cache after upgrading the compiler.
+The cache key is a hash of the generated C source, the compiler's path, the flags, the
+CasADi version and adaug's, so a function that generates the same C is compiled once per
+machine and then only loaded (no compiler call). The compiler's *version* is not part of the
+key (asking for it would call the compiler on every run); clear the cache after upgrading the
+compiler.
+
+Nothing in the cache is loaded on trust (a shared library runs code as soon as it is loaded):
+
+- the cache folders are created ``0700`` whatever the umask, and a folder owned by another
+  user, or writable by group or others, is refused (:class:`CacheError`, with the fix);
+- each library carries its key, compiled into it as a string (the *seal*), and a checksum file
+  ``<stem>.so.sha256`` beside it holds the key and the library's SHA-256;
+- before a library is returned for loading it must be a regular file owned by the current
+  user, not writable by group or others, match its checksum and carry its own key's seal.
+  A library that fails is rebuilt once, with a :class:`CacheWarning` naming it and the
+  reason; if the rebuilt one fails too, :class:`CacheError` is raised.
+
+Files are flushed (``fsync``) before they are renamed into place, so a crash leaves either the
+old state or the new one; a stale temporary file of a killed compile is removed after an hour.
 
 Without a C compiler, or with ``ADAUG_NO_COMPILE=1``, the plain function (CasADi's virtual
 machine, same results, slower) is returned with a warning.
@@ -15,6 +30,7 @@ import hashlib
 import logging
 import os
 import shutil
+import stat
 import subprocess
 import tempfile
 import time
@@ -24,9 +40,16 @@ from pathlib import Path
 
 import casadi
 
-from adaug.errors import CompilationError
+from adaug import __version__
+from adaug.errors import CacheError, CacheWarning, CompilationError
 
 log = logging.getLogger(__name__)
+
+#: prefix of the string compiled into every cached library: the seal of its key
+SEAL_PREFIX = "adaug-cache-key:"
+
+#: a temporary file of a compile older than this (s) belongs to a killed process
+STALE_TMP_AGE = 3600.0
 
 DEFAULT_FLAGS: tuple[str, ...] = ("-O3", "-fno-semantic-interposition")
 """Optimisation flags; ``-shared -fPIC`` are always added. ``-fno-semantic-interposition``
@@ -159,34 +182,191 @@ def compile_source(name: str, source: str, *, cache: str | os.PathLike | None = 
         return None
     all_flags = [*flags, *_REQUIRED_FLAGS]
     h = hashlib.sha256()
-    for part in (source, cc, "\0".join(all_flags), casadi.__version__):
+    for part in (source, cc, "\0".join(all_flags), casadi.__version__, __version__):
         h.update(part.encode())
         h.update(b"\0")
     key = h.hexdigest()[:24]
-    folder = Path(cache) if cache is not None else cache_dir()
+    folder = secure_folder(Path(cache) if cache is not None else cache_dir(),
+                           root=cache is None)
     stem = f"{name}_{key}"
     lib = folder / f"{stem}.so"
-    if lib.exists():
-        log.debug("cache hit for %s: %s", name, lib)
-        return lib
-    folder.mkdir(parents=True, exist_ok=True)
+    if lib.exists() or lib.is_symlink():
+        why = rejection(lib, key)
+        if why is None:
+            log.debug("cache hit for %s: %s", name, lib)
+            return lib
+        warnings.warn(f"adaug: the cached library {lib} is not loaded ({why}); rebuilding it",
+                      CacheWarning, stacklevel=stacklevel)
+    _remove_stale(folder)
+    _build(name, _sealed(source, key), cc, all_flags, folder, stem, key)
+    why = rejection(lib, key)
+    if why is not None:
+        raise CacheError(f"the library just built, {lib}, fails its own check ({why}); "
+                         "another process may be writing the cache: set ADAUG_CACHE to a "
+                         "folder of your own")
+    return lib
+
+
+def _sealed(source: str, key: str) -> str:
+    # an exported constant: the compiler keeps it, so the key can be read from the bytes
+    # without loading the library
+    return (f"{source}\n/* adaug: the cache key of this library */\n"
+            f"const char adaug_cache_seal_{key}[] = \"{SEAL_PREFIX}{key}\";\n")
+
+
+def _build(name: str, source: str, cc: str, all_flags: list[str], folder: Path,
+           stem: str, key: str) -> None:
     c_file = folder / f"{stem}.c"
     _atomic_write(c_file, source)
     fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{stem}.", suffix=".so.tmp")
     os.close(fd)
     cmd = [cc, *all_flags, "-o", tmp, str(c_file), "-lm"]
     t0 = time.perf_counter()
-    proc = _run_compiler(cmd)
-    if proc.returncode != 0:
+    try:
+        proc = _run_compiler(cmd)
+        if proc.returncode != 0:
+            raise CompilationError(
+                f"compiling {name} failed ({' '.join(cmd)}), exit code {proc.returncode}:\n"
+                f"{proc.stderr.strip()}\nThe generated source is kept in {c_file}; set "
+                "ADAUG_NO_COMPILE=1 to run in the CasADi virtual machine meanwhile")
+        os.chmod(tmp, 0o700)
+        digest = _sha256(Path(tmp))
+        _fsync(Path(tmp))
+        lib = folder / f"{stem}.so"
+        os.replace(tmp, lib)
+        _atomic_write(folder / f"{stem}.so.sha256", f"{key} {digest}\n")
+        _fsync_dir(folder)
+    except BaseException:
         Path(tmp).unlink(missing_ok=True)
-        raise CompilationError(
-            f"compiling {name} failed ({' '.join(cmd)}), exit code {proc.returncode}:\n"
-            f"{proc.stderr.strip()}\nThe generated source is kept in {c_file}; set "
-            "ADAUG_NO_COMPILE=1 to run in the CasADi virtual machine meanwhile"
-        )
-    os.replace(tmp, lib)
-    log.info("compiled %s in %.2f s -> %s", name, time.perf_counter() - t0, lib)
-    return lib
+        raise
+    log.info("compiled %s in %.2f s -> %s", name, time.perf_counter() - t0, folder / stem)
+
+
+def _sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def _fsync(path: Path) -> None:
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def _fsync_dir(path: Path) -> None:
+    try:
+        _fsync(path)
+    except OSError:  # a folder cannot be opened for fsync on some systems
+        pass
+
+
+def rejection(lib: Path, key: str) -> str | None:
+    """Why the cached library ``lib`` (of cache key ``key``) must not be loaded, or None.
+
+    Parameters
+    ----------
+    lib : pathlib.Path
+        ``<cache>/<name>_<key>.so``.
+    key : str
+        The cache key it must have been built for.
+
+    Returns
+    -------
+    str or None
+        The first failed check, in words; None when the library is a regular file of the
+        current user, not writable by group or others, whose SHA-256 and key match its
+        checksum file and whose bytes carry the seal of ``key``.
+    """
+    try:
+        st = os.lstat(lib)
+    except OSError as exc:
+        return f"cannot be read: {exc.strerror}"
+    if not stat.S_ISREG(st.st_mode):
+        return "not a regular file"
+    if hasattr(os, "getuid") and st.st_uid != os.getuid():
+        return f"owned by uid {st.st_uid}, not by you (uid {os.getuid()})"
+    if st.st_mode & 0o022:
+        return f"writable by group or others (mode {stat.S_IMODE(st.st_mode):o})"
+    side = lib.with_name(lib.name + ".sha256")
+    try:
+        stored_key, digest = side.read_text().split()
+    except (OSError, ValueError):
+        return f"no valid checksum file {side.name}"
+    if stored_key != key:
+        return f"its checksum file is of another build (key {stored_key}, expected {key})"
+    data = lib.read_bytes()
+    if hashlib.sha256(data).hexdigest() != digest:
+        return "its SHA-256 does not match its checksum file (truncated or modified)"
+    if f"{SEAL_PREFIX}{key}".encode() not in data:
+        return "it does not carry the seal of its key (a library of another build)"
+    return None
+
+
+def _check_folder(path: Path) -> None:
+    st = os.stat(path)
+    if not stat.S_ISDIR(st.st_mode):
+        raise CacheError(f"the compile cache {path} is not a folder; remove it or set "
+                         "ADAUG_CACHE to a folder of your own")
+    if hasattr(os, "getuid") and st.st_uid != os.getuid():
+        raise CacheError(f"the compile cache {path} is owned by uid {st.st_uid}, not by you "
+                         f"(uid {os.getuid()}): adaug does not load code from it; remove it "
+                         "or set ADAUG_CACHE to a folder of your own")
+    if st.st_mode & 0o022:
+        raise CacheError(f"the compile cache {path} is writable by group or others (mode "
+                         f"{stat.S_IMODE(st.st_mode):o}): adaug does not load code from it; "
+                         f"run chmod 700 {path}, or set ADAUG_CACHE to a folder of your own")
+
+
+def secure_folder(folder: Path, *, root: bool = False) -> Path:
+    """Create ``folder`` (``0700``, whatever the umask) or check an existing one.
+
+    Parameters
+    ----------
+    folder : pathlib.Path
+        The cache folder.
+    root : bool, default False
+        Also create or check its parent (the cache root of :func:`cache_dir`).
+
+    Returns
+    -------
+    pathlib.Path
+        ``folder``.
+
+    Raises
+    ------
+    CacheError
+        A folder (or with ``root`` its parent) that is not a folder, is owned by another
+        user, or is writable by group or others; or that cannot be created.
+    """
+    for path in ([folder.parent] if root else []) + [folder]:
+        if not path.exists():
+            try:
+                path.parent.mkdir(parents=True, exist_ok=True)
+                os.mkdir(path, 0o700)
+            except FileExistsError:  # another process made it meanwhile: checked below
+                pass
+            except OSError as exc:
+                raise CacheError(f"cannot create the compile cache {path}: {exc.strerror}; "
+                                 "set ADAUG_CACHE to a writable folder") from exc
+            else:
+                os.chmod(path, 0o700)  # the umask may have removed more, never less
+        _check_folder(path)
+    return folder
+
+
+def _remove_stale(folder: Path) -> None:
+    now = time.time()
+    for tmp in folder.glob(".*.tmp"):
+        try:
+            if now - tmp.stat().st_mtime > STALE_TMP_AGE:
+                tmp.unlink()
+        except OSError:  # removed by another process meanwhile
+            pass
 
 
 def _atomic_write(path: Path, text: str) -> None:
@@ -194,6 +374,8 @@ def _atomic_write(path: Path, text: str) -> None:
     try:
         with os.fdopen(fd, "w") as fh:
             fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

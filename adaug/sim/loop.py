@@ -25,6 +25,7 @@ import casadi
 import numpy as np
 
 from adaug.errors import DimensionError, ModelError, SimulationDiverged
+from adaug.io import require_memory
 from adaug.modeling.plant import SymbolicPlant
 from adaug.sim.compile import compile_function
 from adaug.sim.integrator import rk4_step
@@ -542,6 +543,10 @@ class Simulator:
             raise DimensionError("p given but the loop has its parameter values substituted; "
                                  "build it with parameters_as_input=True")
         labels = loop.row_labels()
+        # the record, the inputs and the times, in float64, before any of them is allocated
+        require_memory(8.0 * N * (len(labels) + loop.n_yc + loop.n_d + 2),
+                       f"a run of {N} samples ({(N - 1) * loop.T:g} s at T = {loop.T:g} s)",
+                       "use a shorter horizon (t_final, --t-final)")
         t_all = t0 + loop.T * np.arange(N)
         YC = _samples(y_c, t_all, loop.n_yc, "y_c")
         D = _samples(d, t_all, loop.n_d, "d")
@@ -618,11 +623,23 @@ class Simulator:
 def sample_count(n_samples, t_final, t0, T) -> int:
     """Number of samples: ``n_samples``, or ``floor((t_final - t0) / T) + 1``."""
     if (n_samples is None) == (t_final is None):
-        raise ValueError("give exactly one of n_samples and t_final")
+        raise DimensionError("give exactly one of n_samples and t_final")
     if n_samples is None:
-        n_samples = int(math.floor((t_final - t0) / T + 1e-9)) + 1
-    if not (isinstance(n_samples, int | np.integer) and n_samples >= 1):
-        raise ValueError(f"the number of samples must be a positive integer, got {n_samples!r}")
+        for what, v in (("t_final", t_final), ("t0", t0)):
+            if isinstance(v, bool) or not isinstance(v, int | float | np.floating | np.integer) \
+                    or not math.isfinite(v):
+                raise DimensionError(f"{what} must be a finite number of seconds, got {v!r}")
+        if t_final < t0:
+            raise DimensionError(f"t_final = {t_final!r} s is before t0 = {t0!r} s")
+        n = math.floor((t_final - t0) / T + 1e-9) + 1
+        # a lower bound of any run's memory (times, command, a few records per sample)
+        require_memory(64.0 * n, f"a run of {t_final - t0:g} s at T = {T:g} s",
+                       "use a shorter horizon (t_final, --t-final)")
+        n_samples = int(n)
+    if isinstance(n_samples, bool) or not (isinstance(n_samples, int | np.integer)
+                                           and n_samples >= 1):
+        raise DimensionError(f"the number of samples must be a positive integer, got "
+                             f"{n_samples!r}")
     return int(n_samples)
 
 

@@ -22,9 +22,10 @@ from __future__ import annotations
 import csv
 import importlib.util
 import io
+import math
 import re
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -32,11 +33,24 @@ from pathlib import Path
 import numpy as np
 
 from adaug.errors import DimensionError, ExportError, ParameterError
-from adaug.io import to_jsonable, write_atomic
+from adaug.io import require_memory, to_jsonable, write_atomic
 from adaug.sim.sensors import fault_inputs, fault_loop, fault_state, parameter_vector
 
-_SPREAD = re.compile(r"^\s*([A-Za-z_]\w*)\s*=\s*(normal|uniform)\(\s*([-+0-9.eE]+)\s*,"
-                     r"\s*([-+0-9.eE]+)\s*\)\s*$")
+_SPREAD = re.compile(r"^\s*([A-Za-z_]\w*)\s*=\s*(normal|uniform)\(\s*([^,()]*?)\s*,"
+                     r"\s*([^,()]*?)\s*\)\s*$")
+
+
+def _number(text: str, what: str, *, allow_inf: bool = False) -> float:
+    """``float(text)``, or a :class:`ParameterError` naming ``what`` (finite unless
+    ``allow_inf``; NaN never)."""
+    try:
+        v = float(text)
+    except ValueError:
+        v = None
+    if v is None or math.isnan(v) or (math.isinf(v) and not allow_inf):
+        raise ParameterError(f"cannot read {what}: {text!r} is not a "
+                             f"{'' if allow_inf else 'finite '}number")
+    return v
 
 
 @dataclass(frozen=True)
@@ -119,7 +133,8 @@ def parse_spread(text: str) -> Spread:
         raise ParameterError(
             f"cannot read the parameter spread {text!r}; write NAME=normal(mean,std) or "
             "NAME=uniform(lo,hi), a factor on the nominal value, e.g. J3=normal(1,0.05)")
-    return Spread(m.group(1), m.group(2), float(m.group(3)), float(m.group(4)))
+    return Spread(m.group(1), m.group(2), _number(m.group(3), f"the parameter spread {text!r}"),
+                  _number(m.group(4), f"the parameter spread {text!r}"))
 
 
 def parquet_available() -> bool:
@@ -343,14 +358,8 @@ class Campaign:
             A spec or ``metric`` names no column of the table.
         """
         n = len(self.rows)
-        specs = tuple(parse_spec(x) if isinstance(x, str) else x for x in spec)
+        specs = check_columns(spec, self.columns, metric)
         cols = self.columns
-        unknown = [x.metric for x in specs if x.metric not in cols]
-        if metric is not None and metric not in cols:
-            unknown.append(metric)
-        if unknown:
-            raise ParameterError(f"no column {', '.join(map(repr, unknown))} in the table; it "
-                                 f"has {', '.join(cols)}")
         ok = [r for r in self.rows if not r["diverged"]]
         meets = [r for r in ok if all(x.holds(r) for x in specs)]
         metric = metric or next((k for k in ("rms_error", "rms_y")
@@ -371,7 +380,7 @@ class Campaign:
                                              if k in r} for r in worst_rows]}
 
 
-_SPEC = re.compile(r"^\s*([A-Za-z_]\w*)\s*(<=|>=|<|>)\s*([-+0-9.eE]+|inf)\s*$")
+_SPEC = re.compile(r"^\s*([A-Za-z_]\w*)\s*(<=|>=|<|>)\s*([^<>=\s]+)\s*$")
 _OPS = {"<=": np.less_equal, ">=": np.greater_equal, "<": np.less, ">": np.greater}
 
 
@@ -391,6 +400,38 @@ class Spec:
 
     def __str__(self) -> str:
         return f"{self.metric}{self.op}{self.value:g}"
+
+
+def check_columns(spec, columns: Sequence[str], metric: str | None = None) -> tuple[Spec, ...]:
+    """The conditions of ``spec``, checked to name columns of a campaign's table.
+
+    Parameters
+    ----------
+    spec : sequence of Spec or str
+        Conditions (``"METRIC<=VALUE"``).
+    columns : sequence of str
+        The table's columns (:attr:`Campaign.columns`, or a probe run's row).
+    metric : str, optional
+        A ranking column to check too.
+
+    Returns
+    -------
+    tuple of Spec
+        The parsed conditions.
+
+    Raises
+    ------
+    ParameterError
+        A condition that cannot be read, or a name that is not a column.
+    """
+    specs = tuple(parse_spec(x) if isinstance(x, str) else x for x in spec)
+    unknown = [x.metric for x in specs if x.metric not in columns]
+    if metric is not None and metric not in columns:
+        unknown.append(metric)
+    if unknown:
+        raise ParameterError(f"no column {', '.join(map(repr, unknown))} in the table; it "
+                             f"has {', '.join(columns)}")
+    return specs
 
 
 def parse_spec(text: str) -> Spec:
@@ -416,7 +457,8 @@ def parse_spec(text: str) -> Spec:
         raise ParameterError(f"cannot read the specification {text!r}; write METRIC<=VALUE "
                              "(or >=, <, >) with a metric column of the table, e.g. "
                              "rms_error<=0.005")
-    return Spec(m.group(1), m.group(2), float(m.group(3)))
+    return Spec(m.group(1), m.group(2), _number(m.group(3), f"the specification {text!r}",
+                                                allow_inf=True))
 
 
 def campaign_row(run: int, names: list[str], factors: np.ndarray, metrics: dict, res) -> dict:
@@ -438,18 +480,35 @@ def map_runs(one: Callable[[int], dict], n: int, threads: int) -> list[dict]:
         return list(pool.map(one, range(n)))
 
 
+#: samples of the probe run that finds a campaign's columns before its runs
+PROBE_SAMPLES = 10
+
+#: memory of one run's share of a campaign (its row, seed sequence and factors), bytes:
+#: tracemalloc measures 1.94 kB per run for a row of 16 columns and its SeedSequence child
+#: (2026-12-16), rounded up
+ROW_BYTES = 3000
+
+
 def draw_factors(plant, spreads, samples: int, seed: int):
     """``(spreads, factors (samples, len(spreads)), run seeds)``, checked against ``plant``.
 
     Run ``i`` draws its factors and its fault seed from child ``i`` of
     ``SeedSequence(seed)``, so a run does not depend on how the runs are batched.
     """
+    if isinstance(seed, bool) or not (isinstance(seed, int | np.integer) and seed >= 0):
+        raise DimensionError(f"the seed must be an integer >= 0, got {seed!r}")
     spreads = tuple(parse_spread(x) if isinstance(x, str) else x for x in spreads)
     params = plant.parameters
     unknown = [x.name for x in spreads if x.name not in params]
     if unknown:
         raise ParameterError(f"unknown parameter(s) {', '.join(unknown)} of {plant.name}; "
                              f"known: {', '.join(params)}")
+    twice = sorted({x.name for x in spreads if [y.name for y in spreads].count(x.name) > 1})
+    if twice:
+        raise ParameterError(f"parameter(s) {', '.join(twice)} spread more than once; give "
+                             "one distribution per parameter")
+    require_memory(ROW_BYTES * samples, f"a campaign of {samples} runs",
+                   "use fewer --samples (or split the campaign by seed)")
     children = np.random.SeedSequence(seed).spawn(samples)
     factors = np.ones((samples, len(spreads)))
     for i, child in enumerate(children):
@@ -458,11 +517,14 @@ def draw_factors(plant, spreads, samples: int, seed: int):
     run_seeds = [int(child.generate_state(1)[0]) for child in children]
     values = np.array([params[x.name].value for x in spreads]) * factors
     for j, x in enumerate(spreads):
-        bad = np.flatnonzero(values[:, j] < 0) if params[x.name].nonnegative else []
-        if len(bad):
-            i = int(bad[0])
-            raise ParameterError(f"run {i} draws {x.name} = {values[i, j]:.4g} < 0 "
-                                 f"(factor {factors[i, j]:.4g}); narrow the spread")
+        par = params[x.name]
+        for ok, what in ((not par.positive, "<= 0"), (not par.nonnegative, "< 0")):
+            bad = [] if ok else np.flatnonzero(values[:, j] <= 0 if what == "<= 0"
+                                               else values[:, j] < 0)
+            if len(bad):
+                i = int(bad[0])
+                raise ParameterError(f"run {i} draws {x.name} = {values[i, j]:.4g} {what} "
+                                     f"(factor {factors[i, j]:.4g}); narrow the spread")
     return spreads, factors, run_seeds
 
 
@@ -516,7 +578,7 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
                 d=0.0, x0=None, bounds=None, noise_std=None, quanta=None,
                 mode: str = "adaptive", seed: int = 0, workers: int = 1,
                 metrics: Callable | None = None, name: str | None = None,
-                progress: Callable[[int, int], None] | None = None) -> Campaign:
+                progress: Callable[[int, int], None] | None = None, spec=()) -> Campaign:
     """A campaign of a user's design: ``plant`` with spread parameters under ``design``.
 
     Every run simulates ``plant`` with its spread parameters (nominal value times the run's
@@ -565,6 +627,9 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
         Name in the table's metadata (default the plant's).
     progress : callable ``(done, samples) -> None``, optional
         Called after each run with the number of runs done.
+    spec : sequence of Spec or ``"METRIC<=VALUE"``, default ()
+        Conditions the caller will summarise with (:meth:`Campaign.summary`): checked to name
+        columns of the table before the runs, on a probe run of a few samples.
 
     Returns
     -------
@@ -634,6 +699,8 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
     nominal = np.array([plant.parameters[n].value for n in names])
     metrics = metrics or design_metrics
     done, lock = [0], threading.Lock()
+    W0 = fault_inputs(cmd, np.ones(N), p, quanta=q, noise=None)
+    pv0 = parameter_vector(plant, dict(zip(names, nominal, strict=True)))
 
     def one(j: int) -> dict:
         rng = np.random.default_rng(run_seeds[j])
@@ -650,6 +717,11 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
                 progress(done[0], samples)
         return row
 
+    if spec:
+        probe = sim.run(x0, c0=c0, n_samples=min(N, PROBE_SAMPLES), y_c=W0[:PROBE_SAMPLES],
+                        d=D[:PROBE_SAMPLES], p=pv0 if pv0.size else None, bounds=bounds,
+                        on_divergence="record")
+        check_columns(spec, list(campaign_row(0, names, factors[0], metrics(probe), probe)))
     rows = map_runs(one, samples, workers)
     labels = tuple(f"{what}={','.join(f'{x:g}' for x in v)}"
                    for what, v in (("noise_std", noise_std), ("quanta", q)) if v is not None)
