@@ -144,7 +144,7 @@ def _user_campaign(args: argparse.Namespace, setup):
                        spreads=args.param or (), y_c=sc["y_c"], d=sc["d"], x0=sc["x0"],
                        mode=args.mode, seed=args.seed, workers=args.workers, name=setup.name,
                        progress=None if args.json else _progress_bar("runs"),
-                       spec=args.spec or ())
+                       spec=args.spec or (), out=args.out)
     return dataclasses.replace(camp, scenario=args.scenario), "no sensor model"
 
 
@@ -156,16 +156,17 @@ def _montecarlo(args: argparse.Namespace) -> tuple[object, str]:
     out = _campaign_out(args)
     if setup is not None:
         camp, sensors = _user_campaign(args, setup)
+        camp.save(out)  # with the scenario's name in its metadata
     else:
         from adaug.paper.campaigns import run_campaign
 
         camp = run_campaign(args.case, args.scenario, samples=args.samples, seed=args.seed,
                             spreads=args.param or (), faults=args.fault or (), mode=args.mode,
                             workers=args.workers, batch=args.batch, t_final=args.t_final,
-                            scheduler=args.scheduler, spec=args.spec or (),
+                            scheduler=args.scheduler, spec=args.spec or (), out=out,
                             progress=None if args.json else _progress_bar("runs"))
         sensors = "encoders on"
-    path = camp.save(out)
+    path = out
     summ = camp.summary(spec=specs) | {"table": str(path)}
     text = (f"{camp.case} / {camp.scenario} ({camp.mode}): {summ['samples']} runs, seed "
             f"{camp.seed}, spreads {', '.join(summ['spreads']) or 'none'}, faults "
@@ -506,8 +507,8 @@ def main(argv: list[str] | None = None) -> int:
             out = json.dumps(to_jsonable(data), indent=2, allow_nan=False)
         else:
             out = text
-    except KeyboardInterrupt:
-        print(f"adaug {args.verb}: interrupted", file=sys.stderr)
+    except KeyboardInterrupt as exc:
+        print(f"adaug {args.verb}: {str(exc) or 'interrupted'}", file=sys.stderr)
         return 130
     except Exception as exc:  # noqa: BLE001  (the one place every error becomes a line)
         if args.debug:

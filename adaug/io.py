@@ -4,9 +4,11 @@ one JSON encoder of the package (:func:`to_jsonable`), and the memory guard of l
 
 from __future__ import annotations
 
+import errno
 import math
 import os
 import tempfile
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -60,27 +62,67 @@ def require_memory(n_bytes: float, what: str, fix: str) -> None:
         raise DimensionError(f"{what} needs {need}{have}: {fix}")
 
 
+def new_file_mode() -> int:
+    """The permissions a new file gets under the user's umask: ``0666 & ~umask``.
+
+    Returns
+    -------
+    int
+        The mode bits (e.g. ``0o644`` under the usual umask ``022``).
+    """
+    with _UMASK_LOCK:  # reading the umask means setting it: keep other threads out
+        mask = os.umask(0o077)
+        os.umask(mask)
+    return 0o666 & ~mask
+
+
+_UMASK_LOCK = threading.Lock()
+
+
 def write_atomic(path: Path, data: str | bytes) -> None:
     """Write a file through a temporary file in the same folder and rename it.
 
-    Nothing is left half-written when the process dies mid-way.
+    Nothing is left half-written when the process dies mid-way, and nothing is left behind
+    when the write fails (a full disk): the temporary file is removed. The data is flushed to
+    the disk before the rename; the file gets the permissions of a new file under the user's
+    umask (``0666 & ~umask``), like any file the user creates.
+
+    Parameters
+    ----------
+    path : path
+        The file; its folder is created when missing.
+    data : str or bytes
+        The content (text is written as UTF-8).
+
+    Raises
+    ------
+    AdaugError
+        The file cannot be written: the path and the reason.
     """
     path = Path(path)
     blocker = next((a for a in path.parents if a.exists() and not a.is_dir()), None)
     if blocker is not None:
         raise AdaugError(f"cannot write {path}: {blocker} is a file, not a directory; choose "
                          "a writable output directory")
+    tmp = None
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        mode = "wb" if isinstance(data, bytes) else "w"
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-        with os.fdopen(fd, mode) as fh:
-            fh.write(data)
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data if isinstance(data, bytes) else data.encode())
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.chmod(tmp, new_file_mode())
         os.replace(tmp, path)
+        tmp = None
     except OSError as exc:
         raise AdaugError(
             f"cannot write {path}: {exc.strerror or exc}; choose a writable output directory"
+            + (" or free some space" if exc.errno in (errno.ENOSPC, errno.EDQUOT) else "")
         ) from exc
+    finally:
+        if tmp is not None:
+            Path(tmp).unlink(missing_ok=True)
 
 
 def check_writable_dir(path: Path) -> None:

@@ -20,6 +20,7 @@ from adaug.paper.scenarios import get_scenario, run_metrics
 from adaug.sim.montecarlo import (
     PROBE_SAMPLES,
     Campaign,
+    TableCheckpoint,
     campaign_row,
     check_columns,
     draw_factors,
@@ -31,7 +32,8 @@ def run_campaign(case: str, scenario: str, *, samples: int, seed: int = 0,
                  spreads=(), faults=(), mode: str = "adaptive", workers: int = 1,
                  batch: int = 16, t_final: float | None = None,
                  scheduler: str | None = None,
-                 progress: Callable[[int, int], None] | None = None, spec=()) -> Campaign:
+                 progress: Callable[[int, int], None] | None = None, spec=(),
+                 out=None) -> Campaign:
     """Run ``samples`` perturbed copies of a scenario run (see the module docstring).
 
     Parameters
@@ -70,6 +72,9 @@ def run_campaign(case: str, scenario: str, *, samples: int, seed: int = 0,
         Conditions the caller will summarise with: checked to name columns of the table
         before the runs (on a probe run of :data:`adaug.sim.montecarlo.PROBE_SAMPLES`
         samples).
+    out : path, optional
+        Where the table is written while the batches finish and at the end (``.csv`` or
+        ``.parquet``): an interrupted or failed campaign keeps its finished runs there.
 
     Returns
     -------
@@ -85,7 +90,9 @@ def run_campaign(case: str, scenario: str, *, samples: int, seed: int = 0,
         Unknown case, scenario, mode or fault.
     DimensionError
         ``samples``, ``workers`` or ``batch`` not a positive integer, or ``scheduler`` without
-        the Dask distributed package.
+        the Dask distributed package or not answering.
+    CampaignInterrupted
+        Ctrl-C during the runs (a ``KeyboardInterrupt``; the finished runs are in ``out``).
     """
     for name, v in (("samples", samples), ("workers", workers), ("batch", batch)):
         if isinstance(v, bool) or not (isinstance(v, int) and v >= 1):
@@ -114,10 +121,22 @@ def run_campaign(case: str, scenario: str, *, samples: int, seed: int = 0,
             "t_final": scn.t0 + PROBE_SAMPLES * T, "threads": 1})
         check_columns(spec, list(probe[0]))
 
-    parts, done = [], 0
+    def make(rows: tuple[dict, ...]) -> Campaign:
+        return Campaign(case, scenario, mode, seed, spreads, fault_labels, rows)
+
+    cp = TableCheckpoint(out, make)
+    with cp.guard(samples):
+        _run_jobs(jobs, args, task, scheduler, cp, progress, samples)
+        cp.save()
+    return cp.campaign()
+
+
+def _run_jobs(jobs, args, task, scheduler, cp, progress, samples) -> None:
+    """Run the batches here or on a Dask cluster, each finished row into ``cp``."""
+    done = 0
     if scheduler is None:
         for job in jobs:
-            parts.append(_run_batch(*args(job), **task))
+            _run_batch(*args(job), **task, on_row=cp.add)
             done += len(job)
             if progress:
                 progress(done, samples)
@@ -130,12 +149,11 @@ def run_campaign(case: str, scenario: str, *, samples: int, seed: int = 0,
         with _connect(Client, scheduler) as client:
             futs = [client.submit(_run_batch, *args(job), pure=False, **task) for job in jobs]
             for fut in as_completed(futs):
+                for row in fut.result():
+                    cp.add(row)
                 done += len(jobs[futs.index(fut)])
                 if progress:
                     progress(done, samples)
-            parts = client.gather(futs)
-    rows = [r for part in parts for r in part]
-    return Campaign(case, scenario, mode, seed, spreads, fault_labels, tuple(rows))
 
 
 #: seconds to wait for a Dask scheduler to answer before giving up
@@ -159,7 +177,7 @@ def _connect(client_class, address: str):
 
 def _run_batch(run_ids: list[int], factors: np.ndarray, seeds: list[int], *, case: str,
                scenario: str, mode: str, t_final, threads: int, names: list[str],
-               faults: tuple[str, ...]) -> list[dict]:
+               faults: tuple[str, ...], on_row=None) -> list[dict]:
     """Rows of the runs ``run_ids`` (a batch; runs on any process or Dask worker)."""
     scn = get_scenario(case, scenario)
     run = {r.key: r for r in scn.runs}[mode]
@@ -173,4 +191,4 @@ def _run_batch(run_ids: list[int], factors: np.ndarray, seeds: list[int], *, cas
                               parameters=dict(zip(names, nominal * factors[j], strict=True)))
         return campaign_row(run_ids[j], names, factors[j], run_metrics(scn, res), res)
 
-    return map_runs(one, len(run_ids), threads)
+    return map_runs(one, len(run_ids), threads, on_row=on_row)

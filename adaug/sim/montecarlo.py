@@ -25,8 +25,9 @@ import io
 import math
 import re
 import threading
+import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -471,13 +472,105 @@ def campaign_row(run: int, names: list[str], factors: np.ndarray, metrics: dict,
     return row
 
 
-def map_runs(one: Callable[[int], dict], n: int, threads: int) -> list[dict]:
+def map_runs(one: Callable[[int], dict], n: int, threads: int,
+             on_row: Callable[[dict], None] | None = None) -> list[dict]:
     """``[one(0), ..., one(n - 1)]`` on ``threads`` threads (the compiled loop runs without
-    the GIL, so the threads run it in parallel)."""
+    the GIL, so the threads run it in parallel); ``on_row(row)`` in the calling thread as
+    each run finishes. On an exception or Ctrl-C the runs not started are cancelled (the
+    ones running finish) before it propagates."""
     if threads == 1 or n == 1:
-        return [one(j) for j in range(n)]
-    with ThreadPoolExecutor(max_workers=min(threads, n)) as pool:
-        return list(pool.map(one, range(n)))
+        rows = []
+        for j in range(n):
+            rows.append(one(j))
+            if on_row:
+                on_row(rows[-1])
+        return rows
+    pool = ThreadPoolExecutor(max_workers=min(threads, n))
+    futs = [pool.submit(one, j) for j in range(n)]
+    try:
+        for fut in as_completed(futs):
+            if on_row:
+                on_row(fut.result())
+    except BaseException:
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
+    pool.shutdown()
+    return [f.result() for f in futs]
+
+
+class CampaignInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a campaign: the finished runs are on disk (when it was given ``out``).
+
+    Parameters
+    ----------
+    done : int
+        Runs finished.
+    total : int
+        Runs asked for.
+    path : pathlib.Path or None
+        The table of the finished runs.
+    """
+
+    def __init__(self, done: int, total: int, path: Path | None):
+        where = (f"; the {done} finished runs are in {path}" if path is not None and done
+                 else "")
+        super().__init__(f"interrupted after {done} of {total} runs{where}")
+        self.done, self.total, self.path = done, total, path
+
+
+#: the longest time (s) between two writes of a campaign's table while it runs
+CHECKPOINT_INTERVAL = 1.0
+
+
+class TableCheckpoint:
+    """The rows of a running campaign, written to ``path`` as they finish (at most every
+    :data:`CHECKPOINT_INTERVAL` s, in run order, atomically) so that an interruption or a
+    failure keeps every finished run."""
+
+    def __init__(self, path, make: Callable[[tuple[dict, ...]], Campaign]):
+        self.path = None if path is None else Path(path)
+        self.make, self.rows, self._last = make, {}, 0.0
+
+    def add(self, row: dict) -> None:
+        """Record a finished run's row, and write the table when it is due."""
+        self.rows[row["run"]] = row
+        if self.path is not None and time.monotonic() - self._last > CHECKPOINT_INTERVAL:
+            self.save()
+
+    def campaign(self) -> Campaign:
+        """The campaign of the rows so far, in run order."""
+        return self.make(tuple(self.rows[k] for k in sorted(self.rows)))
+
+    def save(self) -> Path | None:
+        """Write the table now (when there is a path and a row)."""
+        if self.path is None or not self.rows:
+            return None
+        self._last = time.monotonic()
+        return self.campaign().save(self.path)
+
+    def guard(self, total: int):
+        """A context that writes the table on the way out of an exception (Ctrl-C becomes
+        :class:`CampaignInterrupted`)."""
+        return _Guard(self, total)
+
+
+class _Guard:
+    def __init__(self, cp: TableCheckpoint, total: int):
+        self.cp, self.total = cp, total
+
+    def __enter__(self) -> TableCheckpoint:
+        return self.cp
+
+    def __exit__(self, kind, exc, tb) -> bool:
+        if exc is None:
+            return False
+        try:
+            path = self.cp.save()
+        except Exception:  # noqa: BLE001  (the original error matters more)
+            path = None
+        if isinstance(exc, KeyboardInterrupt) and not isinstance(exc, CampaignInterrupted):
+            raise CampaignInterrupted(len(self.cp.rows), self.total, path) from exc
+        return False
 
 
 #: samples of the probe run that finds a campaign's columns before its runs
@@ -578,7 +671,8 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
                 d=0.0, x0=None, bounds=None, noise_std=None, quanta=None,
                 mode: str = "adaptive", seed: int = 0, workers: int = 1,
                 metrics: Callable | None = None, name: str | None = None,
-                progress: Callable[[int, int], None] | None = None, spec=()) -> Campaign:
+                progress: Callable[[int, int], None] | None = None, spec=(),
+                out: str | Path | None = None) -> Campaign:
     """A campaign of a user's design: ``plant`` with spread parameters under ``design``.
 
     Every run simulates ``plant`` with its spread parameters (nominal value times the run's
@@ -630,6 +724,10 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
     spec : sequence of Spec or ``"METRIC<=VALUE"``, default ()
         Conditions the caller will summarise with (:meth:`Campaign.summary`): checked to name
         columns of the table before the runs, on a probe run of a few samples.
+    out : path, optional
+        Where the table is written while the runs finish (:class:`TableCheckpoint`) and at
+        the end (``.csv`` or ``.parquet``): an interrupted or failed campaign keeps its
+        finished runs there.
 
     Returns
     -------
@@ -643,6 +741,8 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
     DimensionError
         ``samples`` or ``workers`` not a positive integer, or the plant measures another
         number of outputs than the design reads.
+    CampaignInterrupted
+        Ctrl-C during the runs (a ``KeyboardInterrupt``; the finished runs are in ``out``).
     UnknownNameError
         ``mode`` is not one of :data:`adaug.sim.MODES`.
 
@@ -722,7 +822,14 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
                         d=D[:PROBE_SAMPLES], p=pv0 if pv0.size else None, bounds=bounds,
                         on_divergence="record")
         check_columns(spec, list(campaign_row(0, names, factors[0], metrics(probe), probe)))
-    rows = map_runs(one, samples, workers)
     labels = tuple(f"{what}={','.join(f'{x:g}' for x in v)}"
                    for what, v in (("noise_std", noise_std), ("quanta", q)) if v is not None)
-    return Campaign(name or plant.name, "custom", mode, seed, spreads, labels, tuple(rows))
+
+    def make(rows: tuple[dict, ...]) -> Campaign:
+        return Campaign(name or plant.name, "custom", mode, seed, spreads, labels, rows)
+
+    cp = TableCheckpoint(out, make)
+    with cp.guard(samples):
+        map_runs(one, samples, workers, on_row=cp.add)
+        cp.save()
+    return cp.campaign()

@@ -13,7 +13,7 @@ from types import MappingProxyType
 import numpy as np
 
 from adaug.errors import DimensionError
-from adaug.io import to_jsonable
+from adaug.io import new_file_mode, to_jsonable
 
 _METADATA_KEY = "_metadata"
 
@@ -153,7 +153,7 @@ class SimResult:
             with os.fdopen(fd, "wb") as fh:
                 np.savez_compressed(fh, t=self.t, **dict(self.signals),
                                     **{_METADATA_KEY: meta})
-            os.chmod(tmp, 0o644)
+            os.chmod(tmp, new_file_mode())
             os.replace(tmp, target)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)
