@@ -41,6 +41,14 @@ def _cases(args: argparse.Namespace) -> tuple[object, str]:
     return {"cases": rows}, text
 
 
+def _check_out(args: argparse.Namespace) -> None:
+    """An empty ``--out`` would write into the current folder: refused."""
+    for name in ("out", "output"):
+        if getattr(args, name, None) is not None and not str(getattr(args, name)).strip():
+            raise AdaugError(f"--{name if name == 'out' else 'output'} is empty; name the "
+                             "output (a folder, or a file where the verb writes one)")
+
+
 def _setup(args: argparse.Namespace, *paper_only: str):
     """The user's :class:`~adaug.PlantSetup` when CASE is a plant file, else None."""
     from adaug.plant_file import is_plant_file, load_setup
@@ -227,7 +235,12 @@ def _run(args: argparse.Namespace) -> tuple[object, str]:
     adaptive = sr.metrics.get("adaptive", {})
     args.exit_status = int(any(not c.passed for c in sr.claims)
                            or bool(adaptive.get("diverged", False)))
-    files = sr.save(Path(args.out))
+    from adaug.paper.faults import SEEDED_FAULTS
+    from adaug.paper.parameters import CHOICES
+
+    seeded = any(f.name in SEEDED_FAULTS for f in faults)
+    seed = CHOICES["simulation"]["fault_seed"].value if args.seed is None else args.seed
+    files = sr.save(Path(args.out), tag=f"-seed{int(seed)}" if seeded else "")
     data = sr.to_json()
     data["files"] = {k: str(v) for k, v in files.items()}
     return data, scenario_text(sr, files)
@@ -500,6 +513,7 @@ def main(argv: list[str] | None = None) -> int:
     saved = warnings.formatwarning
     warnings.formatwarning = _warning_line
     try:
+        _check_out(args)
         data, text = args.handler(args)
         if getattr(args, "json", False):
             from adaug.io import to_jsonable

@@ -338,3 +338,20 @@ def test_a_model_with_non_finite_coefficients_is_refused():
     with pytest.raises(DimensionError, match="a has non-finite entries"):
         LinearNormalForm(a=[float("nan"), 1.0], b=1.0, F0=np.zeros((0, 0)),
                          G0=np.zeros((0, 2)), h0=np.zeros(0))
+
+
+def test_a_bad_horizon_or_an_improper_transfer_function_is_an_adaug_error():
+    import control
+
+    from adaug.errors import DimensionError, RelativeDegreeError
+    from adaug.modeling import LinearNormalForm
+    from adaug.paper import design_for_case, get_case
+    from adaug.sim import simulate_design
+
+    with pytest.raises(RelativeDegreeError, match="not strictly proper"):
+        LinearNormalForm.from_transfer_function(control.tf([1, 2, 3], [1, 1]))
+    design, plant = design_for_case("torsional-bottom"), get_case("torsional-bottom").truth
+    for t_final, needle in ((float("nan"), "t_final must be a finite number of seconds"),
+                            (-1.0, "is before t0"), (1e300, "needs 5.96e+295 GiB")):
+        with pytest.raises(DimensionError, match=re.escape(needle)):
+            simulate_design(design, plant, t_final=t_final)

@@ -145,3 +145,9 @@ def test_spread_and_spec_text_is_rejected_in_one_line_or_read(capsys, text):
             parse(text)
         except ParameterError as exc:
             assert "\n" not in str(exc)
+
+
+@pytest.mark.parametrize("argv", [["run", "torsional-bottom", "tracking", "--out", ""],
+                                  ["codegen", "torsional-bottom", "-o", " "]])
+def test_an_empty_output_is_refused(capsys, argv):
+    assert "is empty; name the output" in _one_line(capsys, argv)

@@ -210,3 +210,25 @@ def test_a_scenario_with_another_design():
     with pytest.raises(DimensionError, match="the design reads 2 measured output.*has 1"):
         simulate_faults("torsional-bottom", "tracking", t_final=0.1,
                         design=design_for_case("cart-pendulum"))
+
+
+def test_two_seeds_in_one_folder_keep_both_runs(tmp_path, capsys):
+    out = tmp_path / "sim"
+    for seed in (1, 2):
+        assert main(["run", CASE, SCN, "--mode", "adaptive", "--fault", "noise", "--seed",
+                     str(seed), "--out", str(out), "--json"]) == 0
+        files = json.loads(capsys.readouterr().out)["files"]
+        assert f"-seed{seed}-" in files["adaptive"] and f"-seed{seed}-" in files["metrics"]
+    assert len(list(out.glob("*.npz"))) == 2
+    # a deterministic fault takes no seed and keeps the plain names
+    assert main(["run", CASE, SCN, "--mode", "adaptive", "--fault", "saturation=5", "--out",
+                 str(out), "--json"]) == 0
+    assert "-seed" not in json.loads(capsys.readouterr().out)["files"]["adaptive"]
+
+
+def test_an_absurd_nn_init_is_refused():
+    from adaug.errors import ParameterError
+    from adaug.paper.faults import Fault
+
+    with pytest.raises(ParameterError, match=r"nn-init: the value must be <= 1000"):
+        Fault("nn-init", 1e300)

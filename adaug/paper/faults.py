@@ -98,6 +98,13 @@ FAULT_KINDS: dict[str, FaultKind] = {k.name: k for k in (
 )}
 FAULT_NAMES = tuple(FAULT_KINDS)
 
+#: the faults drawn from the seeded pseudo-random sequences (their runs depend on the seed)
+SEEDED_FAULTS = ("noise", "jitter", "nn-init")
+
+#: the largest ``nn-init`` standard deviation: a weight beyond it saturates every sigmoid and
+#: overflows exp() in float64 long before it means anything
+NN_INIT_MAX = 1e3
+
 #: the stepped parameter of ``mass-step`` per plant
 _MASS = {"torsional-bottom": "J3", "torsional-middle": "J3", "cart-pendulum": "M"}
 
@@ -140,6 +147,9 @@ class Fault:
         if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
             raise ParameterError(f"fault {self.name}: the value must be a finite number "
                                  f"({kind.unit}), found {v!r}")
+        if self.name == "nn-init" and v > NN_INIT_MAX:
+            raise ParameterError(f"fault nn-init: the value must be <= {NN_INIT_MAX:g} (the "
+                                 f"std of the initial weights), found {v:g}")
         bad = {"positive": not v > 0, "nonneg": not v >= 0, "fraction": not 0 <= v < 1,
                "one": v != 1}[kind.check]
         if bad:

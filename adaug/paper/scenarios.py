@@ -210,7 +210,7 @@ class ScenarioResult:
 
         return scenario_figure(self)
 
-    def save(self, out: str | Path, *, figure: bool = True) -> dict[str, Path]:
+    def save(self, out: str | Path, *, figure: bool = True, tag: str = "") -> dict[str, Path]:
         """Write the runs, their metrics and the figure into the directory ``out``.
 
         Parameters
@@ -219,6 +219,9 @@ class ScenarioResult:
             The output directory (created when missing).
         figure : bool, default True
             Also draw the figure (:func:`plot_scenario`) as ``<case>-<stem>.png``.
+        tag : str, default ""
+            Added to the scenario's name in every file name (``adaug run`` tags runs with
+            seeded faults ``-seed<N>``, so that two seeds in one folder keep both).
 
         Returns
         -------
@@ -234,12 +237,12 @@ class ScenarioResult:
         """
         out = Path(out)
         try:
-            files = {k: r.save(out, f"{self.scenario.name}-{k}")
+            files = {k: r.save(out, f"{self.scenario.name}{tag}-{k}")
                      for k, r in self.results.items()}
         except OSError as exc:
             raise AdaugError(f"cannot write {out}: {exc.strerror or exc}; choose a writable "
                              "output directory") from exc
-        stem = f"{self.scenario.name}-{'-'.join(self.results)}"
+        stem = f"{self.scenario.name}{tag}-{'-'.join(self.results)}"
         mpath = out / f"{stem}-metrics.json"
         write_atomic(mpath, json.dumps(self.to_json(), indent=2))
         files["metrics"] = mpath
