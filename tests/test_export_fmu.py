@@ -152,7 +152,8 @@ def test_model_description_keeps_the_contract(fmus, sc_loop, what, fmi):
     platform = "linux64" if fmi == 2 else "x86_64-linux"
     assert f"binaries/{platform}/{cs.modelIdentifier}.so" in files
     sources = md.buildConfigurations[0].sourceFileSets[0].sourceFiles
-    assert all(f"sources/{s}" in files for s in sources) and len(sources) == 3
+    # one unity C file that includes the others (every non-FMI function static)
+    assert sources == [f"{cs.modelIdentifier}.c"] and f"sources/{sources[0]}" in files
 
 
 def test_direct_dependencies_are_structural():
@@ -305,9 +306,10 @@ def test_bad_calls_give_an_error_status_not_a_crash(fmus, capsys, what, fmi):
 
     fmu = Slave(fmus[what, fmi].path, log=log)
     try:
-        with pytest.raises(FMICallException) as e:
-            fmu.fmu.doStep(0.0, 0.0015)
-        assert _status(e) == 3  # Error
+        for h in (0.0, -1e-3, float("nan")):
+            with pytest.raises(FMICallException) as e:
+                fmu.fmu.doStep(0.0, h)
+            assert _status(e) == 3  # Error
         with pytest.raises(FMICallException):
             fmu.fmu.getFloat64([999]) if fmu.v3 else fmu.fmu.getReal([999])
         with pytest.raises(FMICallException):
@@ -321,7 +323,7 @@ def test_bad_calls_give_an_error_status_not_a_crash(fmus, capsys, what, fmi):
     finally:
         fmu.close()
     text = " ".join(messages) + capsys.readouterr().out
-    assert "not a positive multiple of the sample time" in text
+    assert "it must be a positive, finite number of seconds" in text
     assert "value reference 999" in text
     assert "must be finite" in text
     assert "is an output and cannot be set" in text
@@ -374,3 +376,149 @@ def test_direct_feedthrough_of_the_command_torsional_bottom(tmp_path):
                     atol=TOL)
     jumps = np.flatnonzero(np.diff(y_c)) + 1
     assert np.all(np.abs(np.diff(s["u"])[jumps - 1]) > 0.1)  # u jumps with the command
+
+
+# --------------------------------------------------------------------------- any step size
+def _at_instants(t, y, T):
+    """The rows of ``y`` at sample instants, and their sample numbers."""
+    k = np.round(t / T)
+    on = np.abs(t - k * T) < 1e-9
+    return k[on].astype(int), y[on]
+
+
+@pytest.mark.parametrize("what,fmi", KINDS)
+@pytest.mark.parametrize("interval, stop", [(0.5, 1.0), (1.5, 1.0), (1.0, 1.0005),
+                                            (2.5, 1.0)])
+def test_any_communication_step_gives_the_same_samples(fmus, sc_loop, what, fmi, interval,
+                                                       stop):
+    """FMPy shortens the last step to the stop time and steps at any output interval (as
+    canHandleVariableCommunicationStepSize allows): at the instants k T the outputs are those
+    of the run at steps of T, bit for bit."""
+    sc, _ = sc_loop
+    path = str(fmus[what, fmi].path)
+    names = ["u"] if what == "controller" else ["y[1]", "y[2]", "u"]
+    start = {"y_c": 0.1} | ({"d": 0.3} if what == "closed-loop" else {"x": 0.01,
+                                                                        "theta": 0.002})
+    ref = simulate_fmu(path, stop_time=1.0, output_interval=sc.T, start_values=start,
+                       output=names)
+    got = simulate_fmu(path, stop_time=stop, output_interval=interval * sc.T,
+                       start_values=start, output=names)
+    assert got["time"][-1] == pytest.approx(stop, abs=1e-12)
+    y_ref = np.column_stack([ref[n] for n in names])
+    k, y = _at_instants(got["time"], np.column_stack([got[n] for n in names]), sc.T)
+    keep = k < len(y_ref)
+    assert keep.sum() >= int(1.0 / (interval * sc.T)) // (2 if interval % 1 else 1) - 1
+    assert np.array_equal(y[keep], y_ref[k[keep]])
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_between_two_instants_the_plant_runs_and_an_input_waits_for_the_next(fmus, sc_loop,
+                                                                             simulator, fmi):
+    """Stop half-way through a sample: y is the plant integrated from the last instant with
+    that sample's u held (an independent SciPy integration); a command set there reaches the
+    controller at the next instant, so the samples equal a run whose command steps there."""
+    from scipy.integrate import solve_ivp
+
+    sc, loop = sc_loop
+    T, n = sc.T, 300
+    truth = get_case(CASE).truth
+    f = plant_function(truth)
+    fmu = Slave(fmus["closed-loop", fmi].path)
+    try:
+        fmu.set(y_c=0.1, d=0.3)
+        fmu.step(100 * T)
+        y_k = np.array(fmu.get("y[1]", "y[2]"))
+        state = fmu.get_state()
+        u_k = fmu.get("u")[0]
+        fmu.step(0.5 * T)
+        y_half = fmu.get("y[1]", "y[2]")
+        assert fmu.get("u")[0] == u_k           # the controller's output is held
+        fmu.set(y_c=0.2)                        # an input event between two instants
+        assert fmu.get("u")[0] == u_k
+        fmu.step(0.5 * T)
+        for _ in range(n - 102):  # to the instant of the last native sample, n - 1
+            fmu.step(T)
+        last = fmu.get("y[1]", "y[2]", "u")
+        fmu.set_state(state)
+        assert np.array_equal(fmu.get("y[1]", "y[2]"), y_k)  # back at the instant
+    finally:
+        fmu.close()
+    # the native run with the command stepping at sample 101
+    y_c = np.r_[np.full(101, 0.1), np.full(n - 101, 0.2)]
+    _, s = _native(simulator, sc, y_c, np.full(n, 0.3))
+    assert_allclose(last, [s["y"][-1, 0], s["y"][-1, 1], s["u"][-1]], rtol=0, atol=TOL)
+    # y half a sample after instant 100: SciPy from the native state at 100 with u held
+    x100 = s["x"][100]
+    sol = solve_ivp(lambda t, x: np.asarray(f(x, s["u"][100], 0.3)).ravel(), (0, 0.5 * T),
+                    x100, rtol=1e-12, atol=1e-14)
+    y_ref = [sol.y[0, -1], sol.y[1, -1]]  # the cart's outputs are x and theta
+    assert_allclose(y_half, y_ref, rtol=0, atol=1e-10)
+
+
+def test_only_the_fmi_functions_are_exported(fmus):
+    nm = shutil.which("nm")
+    if nm is None:
+        pytest.skip("needs nm")
+    for (what, fmi), e in fmus.items():
+        d = extract(str(e.path))
+        (lib,) = (p for p in zipfile.ZipFile(e.path).namelist() if p.endswith(".so"))
+        out = subprocess.run([nm, "-D", "--defined-only", f"{d}/{lib}"], capture_output=True,
+                             text=True, check=True).stdout
+        names = [ln.split()[-1] for ln in out.splitlines() if ln.strip()]
+        assert names and all(n.startswith(f"fmi{fmi}") for n in names), (what, fmi, names)
+
+
+def test_two_fmus_loaded_globally_in_one_process_each_run_their_own_code(tmp_path):
+    """With RTLD_GLOBAL, a second FMU's calls used to resolve to the first one's code."""
+    script = f"""
+import ctypes, os, sys
+import numpy as np
+from fmpy import simulate_fmu, extract
+from adaug.paper.exports import export_case_fmu
+a = export_case_fmu("cart-pendulum", {str(tmp_path / "a.fmu")!r})
+b = export_case_fmu("torsional-bottom", {str(tmp_path / "b.fmu")!r})
+for e in (a, b):  # load both binaries into the global scope first
+    d = extract(str(e.path))
+    ctypes.CDLL(os.path.join(d, "binaries", "linux64", e.identifier + ".so"),
+                mode=ctypes.RTLD_GLOBAL)
+ra = simulate_fmu(str(a.path), stop_time=0.2, start_values={{"y_c": 0.05}})
+rb = simulate_fmu(str(b.path), stop_time=0.2, start_values={{"y_c": 0.05}})
+print(len(ra), len(rb), float(rb["y"][-1]))
+"""
+    res = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         timeout=600)
+    assert res.returncode == 0, res.stderr[-2000:]
+    n_a, n_b, y_b = res.stdout.split()
+    assert int(n_a) == int(n_b) == 201 and float(y_b) > 0
+
+
+def test_two_source_fmus_link_into_one_program_with_the_function_prefix(fmus, tmp_path):
+    """The sources of two FMUs compiled with FMI2_FUNCTION_PREFIX link into one program:
+    no symbol but the prefixed FMI functions is shared."""
+    from adaug.paper.exports import export_case_fmu
+
+    cc = find_compiler()
+    other = export_case_fmu("torsional-bottom", tmp_path / "tb.fmu")
+    objs, prefixes = [], []
+    for e in (fmus["closed-loop", 2], other):
+        d = extract(str(e.path))
+        prefix = f"{e.identifier}_"
+        obj = tmp_path / f"{e.identifier}.o"
+        subprocess.run([cc, "-c", "-O1", f"-DFMI2_FUNCTION_PREFIX={prefix}", f"-I{d}/sources",
+                        "-o", str(obj), f"{d}/sources/{e.identifier}.c"], check=True,
+                       capture_output=True)
+        objs.append(str(obj))
+        prefixes.append(prefix)
+    main_c = tmp_path / "main.c"
+    main_c.write_text("#include <stdio.h>\n"
+                      + "".join(f"const char *{p}fmi2GetVersion(void);\n" for p in prefixes)
+                      + "int main(void) {\n"
+                      + "".join(f'  printf("%s\\n", {p}fmi2GetVersion());\n'
+                                for p in prefixes)
+                      + "  return 0;\n}\n")
+    exe = tmp_path / "both"
+    res = subprocess.run([cc, "-o", str(exe), str(main_c), *objs, "-lm"], capture_output=True,
+                         text=True)
+    assert res.returncode == 0, res.stderr
+    assert subprocess.run([str(exe)], capture_output=True, text=True,
+                          check=True).stdout.split() == ["2.0", "2.0"]

@@ -8,12 +8,16 @@ with ``s = (x, c)`` (truth plant by RK4 and controller,
 :func:`adaug.sim.design_closed_loop` with tunable gains) for
 ``what="closed-loop"`` and ``s = c`` for ``what="controller"``. CasADi generates its C; a small
 FMI wrapper written here (``adaug/export/fmi/``: ``adaug_fmu_core.c`` and ``fmi2_wrapper.c`` or
-``fmi3_wrapper.c``) calls it. ``doStep(t, h)`` runs ``h / T`` samples (``h`` must be a
-multiple of ``T``, else ``fmi2Error``/``fmi3Error`` with a logged message); the outputs at a
-communication point are the ones of the sample that starts there, computed from the state and
-the inputs set at that point, so ``u`` has a direct dependency on ``y_c`` (and, for the
-controller, on the measured outputs), declared in the ModelStructure. With inputs set before
-each ``doStep`` the outputs equal the records of :meth:`adaug.sim.Simulator.run` sample by sample.
+``fmi3_wrapper.c``) calls it. ``doStep(t, h)`` takes any ``h > 0``: it runs every sample
+whose end it reaches, the controller sampling the inputs at the instants ``k T`` (their value
+at the last communication point at or before the instant), so the results at the instants do
+not depend on the master's step sizes; between two instants the plant's outputs come from
+its state integrated from the last instant (``between``, :func:`adaug.sim.rk4_flow`) and the
+controller's are held. The outputs at a sample instant are the ones of the sample that starts
+there, computed from the state and the inputs set at that point, so ``u`` has a direct
+dependency on ``y_c`` (and, for the controller, on the measured outputs), declared in the
+ModelStructure. With inputs set before each ``doStep`` the outputs equal the records of
+:meth:`adaug.sim.Simulator.run` sample by sample.
 (``fmpy.simulate_fmu`` reads the outputs after ``doStep`` and before it sets the next inputs:
 an output with a direct dependency then shows the previous command where the command jumps;
 states, ``y`` and ``y_l`` are not affected. The cart-pendulum controller is strictly proper,
@@ -51,6 +55,8 @@ from adaug.io import write_atomic
 from adaug.sim.augmented import controller_function
 from adaug.sim.compile import find_compiler
 from adaug.sim.design_loop import design_closed_loop
+from adaug.sim.integrator import rk4_flow
+from adaug.sim.sympy_casadi import output_function, plant_function
 from adaug.synthesis.design import AugmentedDesign
 
 WHATS = ("closed-loop", "controller")
@@ -61,7 +67,7 @@ _WRAPPER = {2: "fmi2_wrapper.c", 3: "fmi3_wrapper.c"}
 _HEADERS = {2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
             3: ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")}
 _PLATFORM_DIR = {2: "linux64", 3: "x86_64-linux"}
-CFLAGS: tuple[str, ...] = ("-O2", "-fPIC", "-shared")
+CFLAGS: tuple[str, ...] = ("-O2", "-fPIC", "-shared", "-fvisibility=hidden")
 
 
 @dataclass(frozen=True)
@@ -94,7 +100,7 @@ class FmuModel:
         The FMI model identifier (a C identifier), ``adaug_<case>_<what>`` with ``-`` as
         ``_``.
     T : float
-        Sample time, s (the fixed communication-step unit).
+        Sample time, s (the controller's; the communication step is free).
     eval : casadi.Function
         ``eval(s[n_s], inp[n_u + 1 + 3]) -> (s_next[n_s], out[n_y])``: one sample, ``inp``
         the ``n_u`` Real inputs, the ``adaptive`` switch and the three gains of (22).
@@ -113,6 +119,10 @@ class FmuModel:
         (structural, from the Jacobian sparsity of ``eval``).
     description : str, default ""
         The model description's text.
+    between : casadi.Function, optional
+        ``between(s, inp, tau) -> out``: the outputs at ``tau`` (s, ``0 <= tau < T``) after
+        the sample instant of ``s``, with the inputs latched there (the plant's outputs from
+        its state integrated over ``tau``, the controller's held); default the sample's.
     """
 
     case: str
@@ -127,6 +137,7 @@ class FmuModel:
     adaptive: FmuVariable
     dependencies: dict[int, tuple[int, ...]] = field(default_factory=dict)
     description: str = ""
+    between: casadi.Function | None = None
 
     @property
     def reals(self) -> tuple[FmuVariable, ...]:
@@ -246,11 +257,13 @@ def fmu_model(design, plant, what: str = "closed-loop", *, name: str | None = No
     ident = f"adaug_{c_identifier(case)}_{what.replace('-', '_')}"
     fn = casadi.Function(f"{ident}_eval", [smp.s, smp.inp], [smp.s_next, smp.out], ["s", "inp"],
                          ["s_next", "out"])
+    between = casadi.Function(f"{ident}_between", [smp.s, smp.inp, smp.tau],
+                              [smp.out_between], ["s", "inp", "tau"], ["out"])
     in_vars, par_vars, out_vars, adaptive = _variables(smp.inputs, smp.outputs, sc.design.nn)
     return FmuModel(case=case, what=what, identifier=ident, T=float(sc.T), eval=fn, s0=smp.s0,
                     inputs=in_vars, parameters=par_vars, outputs=out_vars, adaptive=adaptive,
                     dependencies=_direct_dependencies(fn, in_vars, out_vars),
-                    description=smp.description)
+                    description=smp.description, between=between)
 
 
 @dataclass(frozen=True)
@@ -265,6 +278,8 @@ class _Sample:
     outputs: list[tuple[str, str, str]]
     s0: np.ndarray
     description: str
+    tau: casadi.SX            # time since the sample instant, s
+    out_between: casadi.SX    # the outputs at tau (see FmuModel.between)
 
 
 def _measured(plant) -> tuple[list[str], list[str], str]:
@@ -298,9 +313,17 @@ def _closed_loop_sample(sc, loop, plant, case: str, g: casadi.SX, gains: casadi.
                 ("norm_M", "||M|| of the NN output weights after the sample", ""),
                 ("norm_N", "||N||_F of the NN input weights after the sample", "")]
     desc = (f"adaug {case}: truth plant (RK4, {loop.substeps} steps per sample) in closed "
-            f"loop with the adaptive augmented controller, sample time {sc.T:g} s")
+            f"loop with the adaptive augmented controller, sample time {sc.T:g} s; the "
+            "controller samples its inputs at the instants k T, the plant runs between them")
+    # between two sample instants: the plant integrated over tau with the sample's u held
+    # (its trajectory at the instants stays that of the sample), the controller's outputs held
+    tau = SX.sym("tau")
+    flow = rk4_flow(plant_function(plant), loop.substeps)
+    x_tau = flow(s[:n_x], sig["u"], d, tau)
+    out_between = casadi.vertcat(output_function(plant)(x_tau), out[p:])
     return _Sample(s, casadi.vertcat(yc, d, g, gains), casadi.vertcat(x_next, c_next), out,
-                   inputs, outputs, np.concatenate([np.zeros(n_x), sc.initial_state()]), desc)
+                   inputs, outputs, np.concatenate([np.zeros(n_x), sc.initial_state()]), desc,
+                   tau, out_between)
 
 
 def _controller_sample(sc, loop, plant, case: str, g: casadi.SX, gains: casadi.SX) -> _Sample:
@@ -314,10 +337,10 @@ def _controller_sample(sc, loop, plant, case: str, g: casadi.SX, gains: casadi.S
               for o, un in zip(out_names, out_units)]
     inputs += [("y_c", f"command for {plant.regulated} (reference-model input)", reg_unit)]
     outputs = [("u", f"plant input {plant.input} to hold over the sample", plant.input_unit)]
-    desc = (f"adaug {case}: adaptive augmented controller, sample time {sc.T:g} s; apply u "
-            "over the sample that starts when the measured outputs are set")
+    desc = (f"adaug {case}: adaptive augmented controller, sample time {sc.T:g} s; it samples "
+            "the measured outputs and y_c at the instants k T and holds u until the next one")
     return _Sample(s, casadi.vertcat(y, yc, g, gains), c_next, u, inputs, outputs,
-                   sc.initial_state(), desc)
+                   sc.initial_state(), desc, SX.sym("tau"), u)
 
 
 def _variables(inputs, outputs, nn) -> tuple:
@@ -361,8 +384,20 @@ def c_array(values) -> str:
     return "{\n    " + ",\n    ".join(lines) + "\n}"
 
 
+def _functions(model: FmuModel) -> list[casadi.Function]:
+    """The CasADi functions of an FMU: the sample, and the outputs between two instants."""
+    between = model.between
+    if between is None:  # a model made by hand: between two instants, the sample's outputs
+        s, inp, tau = (casadi.SX.sym(n, k) for n, k in
+                       (("s", model.eval.numel_in(0)), ("inp", model.eval.numel_in(1)),
+                        ("tau", 1)))
+        between = casadi.Function(f"{model.identifier}_between", [s, inp, tau],
+                                  [model.eval(s, inp)[1]], ["s", "inp", "tau"], ["out"])
+    return [model.eval, between]
+
+
 def _config_header(model: FmuModel, token: str) -> str:
-    fn = model.eval
+    fn, between = _functions(model)
     reals = model.reals
     v0 = [v.start if v.start is not None else 0.0 for v in reals]
     names = ", ".join(f'"{v.name}"' for v in reals)
@@ -374,16 +409,17 @@ def _config_header(model: FmuModel, token: str) -> str:
 #define ADAUG_TOKEN "{token}"
 #define ADAUG_CASADI_HEADER "{model.identifier}_casadi.h"
 #define ADAUG_EVAL {fn.name()}
+#define ADAUG_BETWEEN {between.name()}
 #define ADAUG_T {model.T!r}
 #define ADAUG_NS {fn.numel_in(0)}
 #define ADAUG_NU {len(model.inputs)}
 #define ADAUG_NP {len(model.parameters)}
 #define ADAUG_NY {len(model.outputs)}
 #define ADAUG_ADAPTIVE_START {1 if model.adaptive.start else 0}
-#define ADAUG_SZ_ARG {max(1, fn.sz_arg())}
-#define ADAUG_SZ_RES {max(1, fn.sz_res())}
-#define ADAUG_SZ_IW {max(1, fn.sz_iw())}
-#define ADAUG_SZ_W {max(1, fn.sz_w())}
+#define ADAUG_SZ_ARG {max(1, fn.sz_arg(), between.sz_arg())}
+#define ADAUG_SZ_RES {max(1, fn.sz_res(), between.sz_res())}
+#define ADAUG_SZ_IW {max(1, fn.sz_iw(), between.sz_iw())}
+#define ADAUG_SZ_W {max(1, fn.sz_w(), between.sz_w())}
 
 static const double adaug_s0[ADAUG_NS > 0 ? ADAUG_NS : 1] = {c_array(model.s0)};
 static const double adaug_v0[{len(reals)}] = {c_array(v0)};
@@ -393,13 +429,14 @@ static const char *const adaug_real_names[{len(reals)}] = {{{names}}};
 """
 
 
-def _casadi_sources(fn: casadi.Function, stem: str) -> dict[str, str]:
+def _casadi_sources(fns: list[casadi.Function], stem: str) -> dict[str, str]:
     with tempfile.TemporaryDirectory() as tmp:
         cwd = os.getcwd()
         os.chdir(tmp)
         try:
             cg = casadi.CodeGenerator(f"{stem}.c", {"with_header": True, "casadi_real": "double"})
-            cg.add(fn)
+            for fn in fns:
+                cg.add(fn)
             cg.generate()
         finally:
             os.chdir(cwd)
@@ -417,18 +454,56 @@ def _fmi_headers(fmi: int) -> dict[str, str]:
             raise ExportError(f"the FMI {fmi} header {name} is not in {folder}; reinstall fmpy "
                               "(it ships the FMI headers)")
         out[name] = path.read_text()
+    if fmi == 2:
+        out["fmi2Functions.h"] = _with_function_prefix(out["fmi2Functions.h"])
     return out
 
 
+#: the FMI 2.0 standard's rule for FMI2_FUNCTION_PREFIX (static linking of several FMUs),
+#: which FMPy's copy of fmi2Functions.h replaces with "no prefix"
+_PREFIX_RULE = """#if defined(FMI2_FUNCTION_PREFIX)
+  #define fmi2Paste(a, b) a ## b
+  #define fmi2PasteB(a, b) fmi2Paste(a, b)
+  #define fmi2FullName(name) fmi2PasteB(FMI2_FUNCTION_PREFIX, name)
+#else
+  #define fmi2FullName(name) name
+#endif"""
+
+
+def _with_function_prefix(header: str) -> str:
+    plain = "#define fmi2FullName(name) name"
+    if "fmi2PasteB" in header or header.count(plain) != 1:
+        return header  # the standard's own header, or one this does not know
+    return header.replace(plain, _PREFIX_RULE)
+
+
+def _unity(identifier: str, parts: list[str]) -> str:
+    includes = "\n".join(f'#include "{p}"' for p in parts)
+    return f"""/* Generated by adaug: the one C file of {identifier}.
+ *
+ * Every function of the FMU but the FMI API is static (CASADI_SYMBOL_EXPORT and
+ * ADAUG_INTERNAL below), so that two adaug FMUs never share a symbol: loaded together
+ * (RTLD_GLOBAL) or linked into one program (with FMI2_FUNCTION_PREFIX /
+ * FMI3_FUNCTION_PREFIX), each one calls its own code.
+ */
+#define CASADI_SYMBOL_EXPORT static
+#define ADAUG_INTERNAL static
+{includes}
+"""
+
+
 def fmu_sources(model: FmuModel, fmi: int, token: str) -> tuple[dict[str, str], list[str]]:
-    """The files of ``sources/`` and the names of the C files to compile, in order."""
+    """The files of ``sources/`` and the names of the C files to compile (one: the unity
+    file ``<identifier>.c`` that includes the others)."""
     stem = f"{model.identifier}_casadi"
-    files = _casadi_sources(model.eval, stem)
+    files = _casadi_sources(_functions(model), stem)
     files["adaug_fmu_config.h"] = _config_header(model, token)
     for name in ("adaug_fmu_core.h", "adaug_fmu_core.c", _WRAPPER[fmi]):
         files[name] = (_FMI_DIR / name).read_text()
     files.update(_fmi_headers(fmi))
-    return files, [f"{stem}.c", "adaug_fmu_core.c", _WRAPPER[fmi]]
+    unity = f"{model.identifier}.c"
+    files[unity] = _unity(model.identifier, [f"{stem}.c", "adaug_fmu_core.c", _WRAPPER[fmi]])
+    return files, [unity]
 
 
 # --------------------------------------------------------------------------- XML

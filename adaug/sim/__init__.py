@@ -32,7 +32,7 @@ from adaug.sim.design_loop import (
     design_simulator,
     simulate_design,
 )
-from adaug.sim.integrator import rk4_step
+from adaug.sim.integrator import rk4_flow, rk4_step
 from adaug.sim.loop import (
     DIVERGENCE_FACTOR,
     ClosedLoop,
@@ -67,6 +67,6 @@ __all__ = [
     "fault_loop",
     "fault_state", "find_compiler", "generate_c", "input_sequence_controller", "monte_carlo",
     "native_loop", "output_function", "parquet_available", "parse_spec", "parse_spread",
-    "plant_function", "plant_loop", "rk4_step", "sampled_controller",
+    "plant_function", "plant_loop", "rk4_flow", "rk4_step", "sampled_controller",
     "simulate_design", "to_casadi",
 ]

@@ -7,7 +7,7 @@
 #include "adaug_fmu_core.h"
 #include ADAUG_CASADI_HEADER
 
-void adaug_core_logf(adaug_core *core, int is_error, const char *fmt, ...) {
+ADAUG_INTERNAL void adaug_core_logf(adaug_core *core, int is_error, const char *fmt, ...) {
     char buf[512];
     va_list ap;
     va_start(ap, fmt);
@@ -16,7 +16,7 @@ void adaug_core_logf(adaug_core *core, int is_error, const char *fmt, ...) {
     if (core->log) core->log(core, is_error, buf);
 }
 
-void adaug_core_init(adaug_core *core) {
+ADAUG_INTERNAL void adaug_core_init(adaug_core *core) {
     size_t i;
     memset(&core->d, 0, sizeof core->d);
     core->d.magic = ADAUG_STATE_MAGIC;
@@ -24,18 +24,29 @@ void adaug_core_init(adaug_core *core) {
     for (i = 0; i < ADAUG_NS; i++) core->d.s[i] = adaug_s0[i];
     for (i = 0; i < ADAUG_NR; i++) core->d.v[i] = adaug_v0[i];
     core->d.adaptive = ADAUG_ADAPTIVE_START;
-    core->d.time = 0.0;
+    adaug_core_start(core, 0.0);
     core->d.phase = ADAUG_INSTANTIATED;
+}
+
+ADAUG_INTERNAL void adaug_core_start(adaug_core *core, double start_time) {
+    core->d.time = start_time;
+    core->d.t0 = start_time;
+    core->d.k = 0;
+    core->d.inside = 0;
     core->out_valid = 0;
 }
 
-/* One sample: s_next (may equal core->s_tmp) and the outputs from the current data. */
-static int eval(adaug_core *core, const double *s, double *s_next, double *out) {
-    double inp[ADAUG_NI];
+/* The inputs of the model as they are set now: inputs, adaptive, real parameters. */
+static void inputs_now(const adaug_core *core, double *inp) {
     size_t i;
     for (i = 0; i < ADAUG_NU; i++) inp[i] = core->d.v[i];
     inp[ADAUG_NU] = core->d.adaptive ? 1.0 : 0.0;
     for (i = 0; i < ADAUG_NP; i++) inp[ADAUG_NU + 1 + i] = core->d.v[ADAUG_NU + i];
+}
+
+/* One sample from s with the inputs inp: s_next (may be core->s_tmp) and its outputs. */
+static int eval(adaug_core *core, const double *s, const double *inp, double *s_next,
+                double *out) {
     core->arg[0] = s;
     core->arg[1] = inp;
     core->res[0] = s_next;
@@ -43,9 +54,26 @@ static int eval(adaug_core *core, const double *s, double *s_next, double *out) 
     return ADAUG_EVAL(core->arg, core->res, core->iw, core->w, 0);
 }
 
+static double instant(const adaug_core *core) {
+    return core->d.t0 + (double)core->d.k * ADAUG_T;
+}
+
 static int update_outputs(adaug_core *core) {
+    int rc;
+    double inp[ADAUG_NI], tau;
     if (core->out_valid) return 0;
-    if (eval(core, core->d.s, core->s_tmp, core->out) != 0) {
+    if (core->d.inside) {
+        tau = core->d.time - instant(core);
+        core->arg[0] = core->d.s;
+        core->arg[1] = core->d.inp_k;
+        core->arg[2] = &tau;
+        core->res[0] = core->out;
+        rc = ADAUG_BETWEEN(core->arg, core->res, core->iw, core->w, 0);
+    } else {
+        inputs_now(core, inp);
+        rc = eval(core, core->d.s, inp, core->s_tmp, core->out);
+    }
+    if (rc != 0) {
         adaug_core_logf(core, 1, "evaluating the outputs failed");
         return 1;
     }
@@ -59,7 +87,7 @@ static int bad_vr(adaug_core *core, unsigned vr, const char *type) {
     return 1;
 }
 
-int adaug_core_get_real(adaug_core *core, unsigned vr, double *value) {
+ADAUG_INTERNAL int adaug_core_get_real(adaug_core *core, unsigned vr, double *value) {
     if (vr == ADAUG_VR_TIME) {
         *value = core->d.time;
         return 0;
@@ -74,7 +102,7 @@ int adaug_core_get_real(adaug_core *core, unsigned vr, double *value) {
     return 0;
 }
 
-int adaug_core_set_real(adaug_core *core, unsigned vr, double value) {
+ADAUG_INTERNAL int adaug_core_set_real(adaug_core *core, unsigned vr, double value) {
     if (vr == ADAUG_VR_TIME || vr > ADAUG_NR) {
         if (vr == ADAUG_VR_TIME) {
             adaug_core_logf(core, 1, "time (value reference 0) cannot be set");
@@ -101,40 +129,47 @@ int adaug_core_set_real(adaug_core *core, unsigned vr, double value) {
     return 0;
 }
 
-int adaug_core_get_boolean(adaug_core *core, unsigned vr, int *value) {
+ADAUG_INTERNAL int adaug_core_get_boolean(adaug_core *core, unsigned vr, int *value) {
     if (vr != ADAUG_VR_ADAPTIVE) return bad_vr(core, vr, "Boolean");
     *value = core->d.adaptive;
     return 0;
 }
 
-int adaug_core_set_boolean(adaug_core *core, unsigned vr, int value) {
+ADAUG_INTERNAL int adaug_core_set_boolean(adaug_core *core, unsigned vr, int value) {
     if (vr != ADAUG_VR_ADAPTIVE) return bad_vr(core, vr, "Boolean");
     core->d.adaptive = value ? 1 : 0;
     core->out_valid = 0;
     return 0;
 }
 
-int adaug_core_do_step(adaug_core *core, double t, double h) {
-    double n_real, s_work[ADAUG_NS];
-    long long n, k;
+ADAUG_INTERNAL int adaug_core_do_step(adaug_core *core, double t, double h) {
+    adaug_data saved;
+    double target, eps = 1e-9 * ADAUG_T, inp[ADAUG_NI];
+    const double *use;
     size_t i;
     if (core->d.phase != ADAUG_STEP) {
         adaug_core_logf(core, 1, "doStep called before the initialization mode was left "
                         "(or after terminate)");
         return 1;
     }
-    n_real = h / ADAUG_T;
-    n = (long long)floor(n_real + 0.5);
-    if (!(h > 0.0) || !isfinite(h) || n < 1 || fabs(n_real - (double)n) > 1e-6) {
-        adaug_core_logf(core, 1, "communication step size %.17g s is not a positive multiple "
-                        "of the sample time %.17g s; use a multiple of it (DefaultExperiment "
-                        "stepSize)", h, (double)ADAUG_T);
+    if (!(h > 0.0) || !isfinite(h) || !isfinite(t)) {
+        adaug_core_logf(core, 1, "communication step size %.17g s at t = %.17g s: it must be a "
+                        "positive, finite number of seconds", h, t);
         return 1;
     }
-    memcpy(s_work, core->d.s, sizeof s_work);
-    for (k = 0; k < n; k++) {
-        if (eval(core, s_work, core->s_tmp, core->out) != 0) {
-            adaug_core_logf(core, 1, "evaluating sample %lld of the step failed", k);
+    target = t + h;
+    saved = core->d;  /* a failed step leaves the FMU as it was */
+    while (core->d.t0 + (double)(core->d.k + 1) * ADAUG_T <= target + eps) {
+        if (core->d.inside) {
+            use = core->d.inp_k;  /* the sample started at its instant, with those inputs */
+        } else {
+            inputs_now(core, inp);
+            use = inp;
+        }
+        if (eval(core, core->d.s, use, core->s_tmp, core->out) != 0) {
+            adaug_core_logf(core, 1, "evaluating the sample at t = %.9g s failed",
+                            instant(core));
+            core->d = saved;
             core->out_valid = 0;
             return 1;
         }
@@ -142,20 +177,26 @@ int adaug_core_do_step(adaug_core *core, double t, double h) {
             if (!isfinite(core->s_tmp[i])) {
                 adaug_core_logf(core, 1, "state %u is not finite after the sample at t = %.9g "
                                 "s; the step is rejected and the state kept (lower the gains "
-                                "or the inputs)", (unsigned)i, t + (double)k * ADAUG_T);
+                                "or the inputs)", (unsigned)i, instant(core));
+                core->d = saved;
                 core->out_valid = 0;
                 return 1;
             }
         }
-        memcpy(s_work, core->s_tmp, sizeof s_work);
+        memcpy(core->d.s, core->s_tmp, sizeof core->d.s);
+        core->d.k += 1;
+        core->d.inside = 0;
     }
-    memcpy(core->d.s, s_work, sizeof s_work);
-    core->d.time = t + h;
+    if (!core->d.inside && target > instant(core) + eps) {
+        inputs_now(core, core->d.inp_k);  /* the controller sampled them at the instant */
+        core->d.inside = 1;
+    }
+    core->d.time = target;
     core->out_valid = 0;
     return 0;
 }
 
-int adaug_core_check_state(adaug_core *core, const adaug_data *d) {
+ADAUG_INTERNAL int adaug_core_check_state(adaug_core *core, const adaug_data *d) {
     if (d->magic != ADAUG_STATE_MAGIC || d->size != (unsigned long long)sizeof(adaug_data)) {
         adaug_core_logf(core, 1, "the FMU state is not one of this FMU (wrong size or tag)");
         return 1;

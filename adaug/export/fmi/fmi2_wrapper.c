@@ -85,7 +85,7 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined,
     (void)stopTimeDefined;
     (void)stopTime;
     if (!c) return fmi2Error;
-    ((Instance *)c)->core.d.time = startTime;
+    adaug_core_start(&((Instance *)c)->core, startTime);
     return fmi2OK;
 }
 

@@ -124,7 +124,7 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean tolera
     (void)stopTimeDefined;
     (void)stopTime;
     if (!instance) return fmi3Error;
-    CORE(instance)->d.time = startTime;
+    adaug_core_start(CORE(instance), startTime);
     CORE(instance)->d.phase = ADAUG_INITIALIZATION;
     return fmi3OK;
 }
