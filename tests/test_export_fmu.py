@@ -522,3 +522,21 @@ def test_two_source_fmus_link_into_one_program_with_the_function_prefix(fmus, tm
     assert res.returncode == 0, res.stderr
     assert subprocess.run([str(exe)], capture_output=True, text=True,
                           check=True).stdout.split() == ["2.0", "2.0"]
+
+
+@pytest.mark.parametrize("what,fmi", KINDS)
+def test_log_categories_are_declared_and_terminate_freezes_the_parameters(fmus, what, fmi):
+    md = read_model_description(str(fmus[what, fmi].path))
+    declared = {c.name for c in md.logCategories} if hasattr(md, "logCategories") else None
+    text = zipfile.ZipFile(fmus[what, fmi].path).read("modelDescription.xml").decode()
+    for name in ("logStatusError", "logAll"):
+        assert f'<Category name="{name}"' in text
+        assert declared is None or name in declared
+    fmu = Slave(fmus[what, fmi].path)
+    try:
+        fmu.step(0.01)
+        fmu.fmu.terminate()
+        with pytest.raises(FMICallException):
+            fmu.fmu.setBoolean([fmu.vr["adaptive"]], [False])
+    finally:
+        fmu.fmu.freeInstance()

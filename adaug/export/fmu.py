@@ -524,6 +524,13 @@ def _units(model: FmuModel) -> str:
     return f"  <UnitDefinitions>\n{body}\n  </UnitDefinitions>\n"
 
 
+#: the log categories the FMI wrappers use (``fmi2_wrapper.c``, ``fmi3_wrapper.c``)
+LOG_CATEGORIES = """  <LogCategories>
+    <Category name="logStatusError" description="a call that failed: what and why"/>
+    <Category name="logAll" description="every other message"/>
+  </LogCategories>
+"""
+
 STOP_TIME = 10.0
 """DefaultExperiment stopTime, s (a suggestion; the FMU runs for any horizon)."""
 
@@ -577,7 +584,7 @@ def model_description_fmi2(model: FmuModel, token: str, sources: list[str]) -> s
 {files}
     </SourceFiles>
   </CoSimulation>
-{units}{_experiment(model)}
+{units}{LOG_CATEGORIES}{_experiment(model)}
   <ModelVariables>
 {nl.join(var_xml)}
   </ModelVariables>
@@ -627,7 +634,7 @@ def model_description_fmi3(model: FmuModel, token: str) -> str:
     return f"""<?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription {head}>
   <CoSimulation {cs}/>
-{_units(model)}{_experiment(model)}
+{_units(model)}{LOG_CATEGORIES}{_experiment(model)}
   <ModelVariables>
 {nl.join(var_xml)}
   </ModelVariables>

@@ -72,6 +72,7 @@ static int update_outputs(adaug_core *core) {
     } else {
         inputs_now(core, inp);
         rc = eval(core, core->d.s, inp, core->s_tmp, core->out);
+        core->next_valid = rc == 0;  /* s_tmp is the next sample's state: doStep reuses it */
     }
     if (rc != 0) {
         adaug_core_logf(core, 1, "evaluating the outputs failed");
@@ -137,6 +138,10 @@ ADAUG_INTERNAL int adaug_core_get_boolean(adaug_core *core, unsigned vr, int *va
 
 ADAUG_INTERNAL int adaug_core_set_boolean(adaug_core *core, unsigned vr, int value) {
     if (vr != ADAUG_VR_ADAPTIVE) return bad_vr(core, vr, "Boolean");
+    if (core->d.phase == ADAUG_TERMINATED) {
+        adaug_core_logf(core, 1, "adaptive cannot be set after fmiTerminate");
+        return 1;
+    }
     core->d.adaptive = value ? 1 : 0;
     core->out_valid = 0;
     return 0;
@@ -144,6 +149,7 @@ ADAUG_INTERNAL int adaug_core_set_boolean(adaug_core *core, unsigned vr, int val
 
 ADAUG_INTERNAL int adaug_core_do_step(adaug_core *core, double t, double h) {
     adaug_data saved;
+    int cached;
     double target, eps = 1e-9 * ADAUG_T, inp[ADAUG_NI];
     const double *use;
     size_t i;
@@ -159,6 +165,10 @@ ADAUG_INTERNAL int adaug_core_do_step(adaug_core *core, double t, double h) {
     }
     target = t + h;
     saved = core->d;  /* a failed step leaves the FMU as it was */
+    /* s_tmp holds the sample of this instant with the inputs set now when the outputs were
+       read here and nothing changed since (any set or step clears out_valid) */
+    cached = core->out_valid && core->next_valid && !core->d.inside;
+    core->next_valid = 0;
     while (core->d.t0 + (double)(core->d.k + 1) * ADAUG_T <= target + eps) {
         if (core->d.inside) {
             use = core->d.inp_k;  /* the sample started at its instant, with those inputs */
@@ -166,7 +176,9 @@ ADAUG_INTERNAL int adaug_core_do_step(adaug_core *core, double t, double h) {
             inputs_now(core, inp);
             use = inp;
         }
-        if (eval(core, core->d.s, use, core->s_tmp, core->out) != 0) {
+        if (cached) {
+            cached = 0;  /* the outputs read at this instant already ran this sample */
+        } else if (eval(core, core->d.s, use, core->s_tmp, core->out) != 0) {
             adaug_core_logf(core, 1, "evaluating the sample at t = %.9g s failed",
                             instant(core));
             core->d = saved;

@@ -69,7 +69,8 @@ typedef void (*adaug_log_fn)(adaug_core *core, int is_error, const char *message
 struct adaug_core {
     adaug_data d;
     double out[ADAUG_NY];
-    int out_valid;
+    int out_valid;               /* out holds the outputs of the current data */
+    int next_valid;              /* ... and s_tmp the state after the sample at this instant */
     adaug_log_fn log;
     void *owner;
     /* CasADi work arrays */
