@@ -55,3 +55,19 @@ def built_docs(tmp_path_factory) -> BuiltDocs:
         out.returncode = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT, env=env,
                                         check=False, timeout=1800).returncode
     return out
+
+
+@pytest.fixture
+def compiler_calls(monkeypatch):
+    """The compiler command lines ``adaug.sim.compile`` runs during the test, in order."""
+    import adaug.sim.compile as comp
+
+    calls = []
+    real = comp._run_compiler
+
+    def counting(cmd):
+        calls.append(cmd)
+        return real(cmd)
+
+    monkeypatch.setattr(comp, "_run_compiler", counting)
+    return calls

@@ -23,23 +23,15 @@ pytestmark = pytest.mark.skipif(comp.find_compiler() is None, reason="no C compi
 
 
 @pytest.fixture
+def calls(compiler_calls):
+    return compiler_calls
+
+
+@pytest.fixture
 def root(tmp_path, monkeypatch):
     monkeypatch.setenv("ADAUG_CACHE", str(tmp_path / "cache"))
     monkeypatch.delenv("ADAUG_NO_COMPILE", raising=False)
     return tmp_path / "cache"
-
-
-@pytest.fixture
-def calls(monkeypatch):
-    seen = []
-    real = comp._run_compiler
-
-    def counting(cmd):
-        seen.append(cmd)
-        return real(cmd)
-
-    monkeypatch.setattr(comp, "_run_compiler", counting)
-    return seen
 
 
 def _fn(k: float = 2.0, name: str = "tiny"):

@@ -22,19 +22,6 @@ def cache(tmp_path, monkeypatch):
     return tmp_path / "sim"
 
 
-@pytest.fixture
-def compiler_calls(monkeypatch):
-    calls = []
-    real = comp._run_compiler
-
-    def counting(cmd):
-        calls.append(cmd)
-        return real(cmd)
-
-    monkeypatch.setattr(comp, "_run_compiler", counting)
-    return calls
-
-
 def test_cache_dir_follows_environment(tmp_path, monkeypatch):
     monkeypatch.setenv("ADAUG_CACHE", str(tmp_path))
     assert cache_dir() == tmp_path / "sim"
