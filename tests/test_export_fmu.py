@@ -29,6 +29,16 @@ from adaug.sim import Simulator, find_compiler, plant_function, rk4_step
 
 CASE = "cart-pendulum"
 TOL = 1e-9
+
+#: a closed-loop FMU's start values that make it the plain loop of case_loop (exact sensors,
+#: the origin as initial state); its defaults are the loop of adaug run
+PLAIN = {"quantum[1]": 0.0, "quantum[2]": 0.0, "x_0": 0.0, "theta_0": 0.0}
+
+
+def plain(md) -> dict:
+    """:data:`PLAIN` for any closed-loop FMU: every quantum and initial state 0."""
+    return {v.name: 0.0 for v in md.modelVariables if v.causality == "parameter"
+            and (v.name.startswith("quantum") or v.variability == "fixed")}
 KINDS = [(w, f) for w in ("closed-loop", "controller") for f in (2, 3)]
 
 pytestmark = pytest.mark.skipif(find_compiler() is None, reason="needs a C compiler")
@@ -69,7 +79,9 @@ def _native(simulator, sc, y_c, d, gate=None):
 class Slave:
     """FMI 2 / FMI 3 slaves behind one small interface (names instead of references)."""
 
-    def __init__(self, path, log=None):
+    def __init__(self, path, log=None, *, plain_loop=True, start=None, start_time=0.0):
+        """``plain_loop``: a closed loop's exact sensors and zero initial state (the loop of
+        :func:`case_loop`); ``start``: other start values."""
         md = read_model_description(str(path))
         self.md = md
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
@@ -80,14 +92,15 @@ class Slave:
         if self.v3:
             self.fmu = FMU3Slave(**kw)
             self.fmu.instantiate(logMessage=log)
-            self.fmu.enterInitializationMode(startTime=0.0)
+            self.fmu.enterInitializationMode(startTime=start_time)
         else:
             self.fmu = FMU2Slave(**kw)
             self.fmu.instantiate()
-            self.fmu.setupExperiment(startTime=0.0)
+            self.fmu.setupExperiment(startTime=start_time)
             self.fmu.enterInitializationMode()
+        self.set(**(plain(md) if plain_loop else {}), **(start or {}))
         self.fmu.exitInitializationMode()
-        self.t = 0.0
+        self.t = start_time
 
     def set(self, **values):
         for name, v in values.items():
@@ -136,6 +149,8 @@ def test_model_description_keeps_the_contract(fmus, sc_loop, what, fmi):
     by = {v.name: v for v in md.modelVariables}
     params = ["Gamma_M", "Gamma_N", "k_sigma", "adaptive"]
     if what == "closed-loop":
+        params += ["quantum[1]", "quantum[2]", "u_max", "rate_limit", "x_0", "theta_0",
+                   "xdot_0", "thetadot_0", *map(str, get_case(CASE).truth.parameters.symbols)]
         ins, outs = ["y_c", "d"], ["y[1]", "y[2]", "y_l[1]", "y_l[2]", "u", "u_ad", "norm_M",
                                    "norm_N"]
     else:
@@ -143,7 +158,9 @@ def test_model_description_keeps_the_contract(fmus, sc_loop, what, fmi):
     assert sorted(n for n, v in by.items() if v.causality == "input") == sorted(ins)
     assert sorted(n for n, v in by.items() if v.causality == "output") == sorted(outs)
     assert sorted(n for n, v in by.items() if v.causality == "parameter") == sorted(params)
-    assert all(by[p].variability == "tunable" for p in params)
+    # the initial state is fixed once initialised; every other parameter is tunable
+    assert all(by[p].variability == ("fixed" if p.endswith("_0") else "tunable")
+               for p in params)
     assert by["adaptive"].type == "Boolean" and by["adaptive"].start in ("true", True)
     assert float(md.defaultExperiment.stepSize) == sc_loop[0].T
     cs = md.coSimulation
@@ -190,7 +207,8 @@ def test_simulate_fmu_equals_native_simulation(fmus, simulator, sc_loop, fmi):
     ref = _native(simulator, sc, np.full(n, y_c), np.full(n, d))
     names = ["y[1]", "y[2]", "y_l[1]", "y_l[2]", "u", "u_ad", "norm_M", "norm_N"]
     res = simulate_fmu(str(fmus["closed-loop", fmi].path), stop_time=(n - 1) * sc.T,
-                       output_interval=sc.T, start_values={"y_c": y_c, "d": d}, output=names)
+                       output_interval=sc.T, start_values={"y_c": y_c, "d": d} | PLAIN,
+                       output=names)
     assert res.size == n
     t, s = ref
     expect = {"y[1]": s["y"][:, 0], "y[2]": s["y"][:, 1], "y_l[1]": s["y_l"][:, 0],
@@ -540,3 +558,35 @@ def test_log_categories_are_declared_and_terminate_freezes_the_parameters(fmus, 
             fmu.fmu.setBoolean([fmu.vr["adaptive"]], [False])
     finally:
         fmu.fmu.freeInstance()
+
+
+@pytest.mark.slow  # the six experiments, each run natively and stepped through its FMU
+@pytest.mark.parametrize("case, scenario", [
+    ("torsional-bottom", "tracking"), ("torsional-bottom", "disturbance"),
+    ("torsional-middle", "tracking"), ("torsional-middle", "disturbance"),
+    ("cart-pendulum", "regulation"), ("cart-pendulum", "square-wave")])
+def test_the_closed_loop_fmu_reproduces_adaug_run(tmp_path, case, scenario):
+    """With its defaults (encoders at the stated resolutions, the scenarios' initial state),
+    a master that sets only what the scenario changes (the command, the disturbance, the
+    adaptive switch) at each sample gets the y of ``adaug run``'s adaptive run."""
+    from adaug.paper.scenarios import get_scenario, run_scenario
+
+    scn = get_scenario(case, scenario)
+    ref = run_scenario(scn, "adaptive").results["adaptive"]
+    path = export_case_fmu(case, tmp_path / f"{case}.fmu").path
+    fmu = Slave(path, plain_loop=False, start_time=scn.t0)
+    t = np.asarray(ref.t)
+    y_c, d, g = scn.command(t), scn.disturbance(t), scn.gate(t)
+    names = [v.name for v in fmu.md.modelVariables if v.causality == "output"
+             and v.name.startswith("y") and not v.name.startswith("y_l")]
+    has_d = "d" in fmu.vr
+    got = np.empty((len(t), len(names)))
+    try:
+        for k in range(len(t)):
+            fmu.set(y_c=y_c[k], adaptive=bool(g[k]), **({"d": d[k]} if has_d else {}))
+            got[k] = fmu.get(*names)
+            fmu.step(float(t[1] - t[0]) if k + 1 < len(t) else 1e-3)
+    finally:
+        fmu.close()
+    y_ref = np.asarray(ref["y"]).reshape(len(t), -1)
+    assert np.max(np.abs(got - y_ref)) <= 1e-12

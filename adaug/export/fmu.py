@@ -24,7 +24,13 @@ states, ``y`` and ``y_l`` are not affected. The cart-pendulum controller is stri
 so none of its closed-loop outputs has a direct dependency.)
 
 Variables (value references): ``time`` 0, the Real inputs, parameters ``Gamma_M``,
-``Gamma_N``, ``k_sigma`` and outputs from 1 in that order, then the Boolean ``adaptive``.
+``Gamma_N``, ``k_sigma`` (tunable) and, for a closed loop, the encoder quanta ``quantum[i]``,
+the input limits ``u_max``, ``rate_limit`` (tunable), the initial plant state ``<state>_0``
+(fixed once initialised) and the plant's parameters (tunable), then the outputs, from 1 in
+that order, then the Boolean ``adaptive``. A closed-loop FMU is the loop of
+:func:`adaug.sim.sensors.fault_loop`, the one ``adaug run`` and :func:`adaug.sim.monte_carlo`
+simulate (the same expression graph: the same numbers to the last bit; with the quanta 0 and
+no limits it is the loop of :func:`adaug.sim.simulate_design`).
 A vector output of ``p > 1`` entries is ``name[1]`` .. ``name[p]`` (structured naming).
 
 The FMU holds the generated sources (listed in the model description, FMI 3:
@@ -56,12 +62,13 @@ from adaug.sim.augmented import controller_function
 from adaug.sim.compile import find_compiler
 from adaug.sim.design_loop import design_closed_loop
 from adaug.sim.integrator import rk4_flow
+from adaug.sim.sensors import NO_LIMIT, fault_closed_loop
 from adaug.sim.sympy_casadi import output_function, plant_function
 from adaug.synthesis.design import AugmentedDesign
 
 WHATS = ("closed-loop", "controller")
 FMI_VERSIONS = (2, 3)
-PARAMETERS = ("Gamma_M", "Gamma_N", "k_sigma")
+PARAMETERS = ("Gamma_M", "Gamma_N", "k_sigma")  # the tunable gains, first of the parameters
 _FMI_DIR = Path(__file__).with_name("fmi")
 _WRAPPER = {2: "fmi2_wrapper.c", 3: "fmi3_wrapper.c"}
 _HEADERS = {2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
@@ -123,6 +130,9 @@ class FmuModel:
         ``between(s, inp, tau) -> out``: the outputs at ``tau`` (s, ``0 <= tau < T``) after
         the sample instant of ``s``, with the inputs latched there (the plant's outputs from
         its state integrated over ``tau``, the controller's held); default the sample's.
+    init : casadi.Function, optional
+        ``init(inp) -> s0``: the state at the start from the parameters (a closed loop's
+        initial plant state); default the constant ``s0``.
     """
 
     case: str
@@ -138,6 +148,7 @@ class FmuModel:
     dependencies: dict[int, tuple[int, ...]] = field(default_factory=dict)
     description: str = ""
     between: casadi.Function | None = None
+    init: casadi.Function | None = None
 
     @property
     def reals(self) -> tuple[FmuVariable, ...]:
@@ -208,12 +219,15 @@ def check_export_design(design, plant) -> None:
 
 
 def fmu_model(design, plant, what: str = "closed-loop", *, name: str | None = None,
-              substeps: int | None = None) -> FmuModel:
+              substeps: int | None = None, quanta=None, x0=None) -> FmuModel:
     """The variables and the sample function of the FMU ``what``.
 
-    The sample function is that of :func:`adaug.sim.design_closed_loop` (adaptive mode,
-    tunable gains) for a closed-loop FMU and of :func:`adaug.sim.controller_function` for a
-    controller FMU; the module description gives the variables and their value references.
+    The sample function is that of :func:`adaug.sim.sensors.fault_closed_loop` (adaptive
+    mode, tunable gains: the loop ``adaug run`` and :func:`adaug.sim.monte_carlo` simulate,
+    its sensors quantised by the parameters ``quantum[i]``, its input limited by ``u_max``
+    and ``rate_limit``, its initial state the parameters ``<state>_0``) for a closed-loop FMU
+    and of :func:`adaug.sim.controller_function` for a controller FMU; the module
+    description gives the variables and their value references.
 
     Parameters
     ----------
@@ -231,6 +245,11 @@ def fmu_model(design, plant, what: str = "closed-loop", *, name: str | None = No
     substeps : int, optional
         RK4 steps per sample of the plant (closed loop; default
         :data:`~adaug.sim.design_loop.DEFAULT_SUBSTEPS`).
+    quanta : array_like, shape (p,), optional
+        Start values of the encoder quanta ``quantum[i]`` of the measured outputs (their
+        units; 0: exact, the default).
+    x0 : array_like, shape (n,), optional
+        Start values of the initial plant state ``<state>_0`` (default the origin).
 
     Returns
     -------
@@ -250,20 +269,35 @@ def fmu_model(design, plant, what: str = "closed-loop", *, name: str | None = No
     _check_what(what)
     check_export_design(design, plant)
     case = _label(name or getattr(design, "name", "design"))
-    sc, loop = design_closed_loop(design, plant, "adaptive", tunable=True, substeps=substeps)
     g, gains = casadi.SX.sym("adaptive"), casadi.SX.sym("gains", 3)
-    build = _closed_loop_sample if what == "closed-loop" else _controller_sample
-    smp = build(sc, loop, plant, case, g, gains)
+    if what == "closed-loop":
+        sc, loop = fault_closed_loop(design, plant, "adaptive", substeps=substeps,
+                                     parameters_as_input=True, tunable=True)
+        smp = _closed_loop_sample(sc, loop, plant, case, g, gains, quanta, x0)
+    else:
+        sc, loop = design_closed_loop(design, plant, "adaptive", tunable=True,
+                                      substeps=substeps)
+        smp = _controller_sample(sc, loop, plant, case, g, gains)
     ident = f"adaug_{c_identifier(case)}_{what.replace('-', '_')}"
     fn = casadi.Function(f"{ident}_eval", [smp.s, smp.inp], [smp.s_next, smp.out], ["s", "inp"],
                          ["s_next", "out"])
     between = casadi.Function(f"{ident}_between", [smp.s, smp.inp, smp.tau],
                               [smp.out_between], ["s", "inp", "tau"], ["out"])
-    in_vars, par_vars, out_vars, adaptive = _variables(smp.inputs, smp.outputs, sc.design.nn)
-    return FmuModel(case=case, what=what, identifier=ident, T=float(sc.T), eval=fn, s0=smp.s0,
+    init = casadi.Function(f"{ident}_init", [smp.inp], [smp.s_init], ["inp"], ["s0"])
+    in_vars, par_vars, out_vars, adaptive = _variables(smp.inputs, smp.outputs,
+                                                       _gain_parameters(sc.design.nn)
+                                                       + smp.parameters)
+    return FmuModel(case=case, what=what, identifier=ident, T=float(sc.T), eval=fn,
+                    s0=np.asarray(init(_start_inputs(in_vars, par_vars, adaptive))).ravel(),
                     inputs=in_vars, parameters=par_vars, outputs=out_vars, adaptive=adaptive,
                     dependencies=_direct_dependencies(fn, in_vars, out_vars),
-                    description=smp.description, between=between)
+                    description=smp.description, between=between, init=init)
+
+
+def _start_inputs(in_vars, par_vars, adaptive) -> np.ndarray:
+    """The model input ``inp`` at the start values (inputs 0)."""
+    return np.concatenate([[v.start for v in in_vars], [float(adaptive.start)],
+                           [v.start for v in par_vars]]).astype(float)
 
 
 @dataclass(frozen=True)
@@ -276,10 +310,11 @@ class _Sample:
     out: casadi.SX
     inputs: list[tuple[str, str, str]]   # (name, description, unit), value-reference order
     outputs: list[tuple[str, str, str]]
-    s0: np.ndarray
     description: str
     tau: casadi.SX            # time since the sample instant, s
     out_between: casadi.SX    # the outputs at tau (see FmuModel.between)
+    s_init: casadi.SX         # the initial state from inp (the parameters)
+    parameters: list          # (name, start, description, unit, variability) after the gains
 
 
 def _measured(plant) -> tuple[list[str], list[str], str]:
@@ -290,21 +325,43 @@ def _measured(plant) -> tuple[list[str], list[str], str]:
     return out_names, out_units, out_units[out_names.index(plant.regulated)]
 
 
-def _closed_loop_sample(sc, loop, plant, case: str, g: casadi.SX, gains: casadi.SX) -> _Sample:
-    """The closed-loop FMU: state ``s = (x, c)``, inputs ``y_c`` and the disturbances."""
+def _closed_loop_sample(sc, loop, plant, case: str, g: casadi.SX, gains: casadi.SX, quanta,
+                        x0) -> _Sample:
+    """The closed-loop FMU: the loop of ``adaug run`` (sensor and actuator wrapper of
+    :func:`adaug.sim.sensors.fault_controller`); state ``s = (x, c, y_held, u_last)``, inputs
+    ``y_c`` and the disturbances, parameters the quanta, the input limits and ``x0``."""
     out_names, out_units, reg_unit = _measured(plant)
     p, n_x, n_c, n_d = len(out_names), loop.n_x, loop.n_c, loop.n_d
     SX = casadi.SX
     yc, d = SX.sym("y_c"), SX.sym("d", n_d)
+    q, u_max, rate, xs = SX.sym("q", p), SX.sym("u_max"), SX.sym("rate"), SX.sym("x0", n_x)
+    # the plant's parameters are inputs of the sample, as in the runs of adaug run and
+    # monte_carlo (the same expression graph: the same numbers to the last bit)
+    pp = SX.sym("p", loop.n_p)
     inputs = [("y_c", f"command for {plant.regulated} (reference-model input)", reg_unit)]
     inputs += [(nm, f"disturbance {sym} at the plant input", u) for nm, sym, u
                in zip(_names("d", n_d), plant.disturbances, plant.disturbance_units)]
+    quanta = np.zeros(p) if quanta is None else np.asarray(quanta, dtype=float).reshape(p)
+    x0 = np.zeros(n_x) if x0 is None else np.asarray(x0, dtype=float).reshape(n_x)
+    parameters = [(nm, float(v), f"encoder quantum of {o} (0: exact)", u, "tunable")
+                  for nm, v, o, u in zip(_names("quantum", p), quanta, out_names, out_units)]
+    parameters += [("u_max", NO_LIMIT, f"limit of |{plant.input}|", plant.input_unit,
+                    "tunable"),
+                   ("rate_limit", NO_LIMIT, f"limit of |d{plant.input}/dt|",
+                    f"{plant.input_unit}/s", "tunable")]
+    parameters += [(f"{st}_0", float(v), f"initial {st}", un, "fixed")
+                   for st, v, un in zip(map(str, plant.states), x0, plant.state_units)]
+    parameters += [(str(sym), float(par.value), f"plant parameter {sym} ({par.source})",
+                    par.unit, "tunable")
+                   for sym, par in ((sym, plant.parameters[str(sym)])
+                                    for sym in plant.parameters.symbols)]
     s = SX.sym("s", n_x + n_c)
-    x_next, c_next, rec = loop.step(s[:n_x], s[n_x:], casadi.vertcat(yc, g, gains), d)
+    w = casadi.vertcat(yc, g, SX.zeros(p), q, 0, 0, u_max, rate, gains)
+    x_next, c_next, rec = loop.step(s[:n_x], s[n_x:], w, d, pp)
     sig = {name: rec[sl] for name, sl in loop.record_slices().items()}
     out = casadi.vertcat(sig["y"], sig["y_l"], sig["u"], sig["u_ad"], sig["norm_M"],
                          sig["norm_N"])
-    outputs = [(nm, f"measured output {o} at the sample", u)
+    outputs = [(nm, f"measured output {o} at the sample (true value)", u)
                for nm, o, u in zip(_names("y", p), out_names, out_units)]
     outputs += [(nm, f"reference-model output for {o}", u)
                 for nm, o, u in zip(_names("y_l", p), out_names, out_units)]
@@ -313,17 +370,20 @@ def _closed_loop_sample(sc, loop, plant, case: str, g: casadi.SX, gains: casadi.
                 ("norm_M", "||M|| of the NN output weights after the sample", ""),
                 ("norm_N", "||N||_F of the NN input weights after the sample", "")]
     desc = (f"adaug {case}: truth plant (RK4, {loop.substeps} steps per sample) in closed "
-            f"loop with the adaptive augmented controller, sample time {sc.T:g} s; the "
-            "controller samples its inputs at the instants k T, the plant runs between them")
+            f"loop with the adaptive augmented controller behind quantised encoders, sample "
+            f"time {sc.T:g} s; the controller samples its inputs at the instants k T, the "
+            "plant runs between them")
     # between two sample instants: the plant integrated over tau with the sample's u held
     # (its trajectory at the instants stays that of the sample), the controller's outputs held
     tau = SX.sym("tau")
-    flow = rk4_flow(plant_function(plant), loop.substeps)
-    x_tau = flow(s[:n_x], sig["u"], d, tau)
+    flow = rk4_flow(plant_function(plant, parameters_as_input=True), loop.substeps)
+    x_tau = flow(s[:n_x], sig["u"], d, pp, tau)
     out_between = casadi.vertcat(output_function(plant)(x_tau), out[p:])
-    return _Sample(s, casadi.vertcat(yc, d, g, gains), casadi.vertcat(x_next, c_next), out,
-                   inputs, outputs, np.concatenate([np.zeros(n_x), sc.initial_state()]), desc,
-                   tau, out_between)
+    # the state at the start: (x0, c0, the first held measurement y(x0), u_last = 0)
+    s_init = casadi.vertcat(xs, casadi.DM(sc.initial_state()), output_function(plant)(xs), 0)
+    inp = casadi.vertcat(yc, d, g, gains, q, u_max, rate, xs, pp)
+    return _Sample(s, inp, casadi.vertcat(x_next, c_next), out, inputs, outputs, desc, tau,
+                   out_between, s_init, parameters)
 
 
 def _controller_sample(sc, loop, plant, case: str, g: casadi.SX, gains: casadi.SX) -> _Sample:
@@ -339,26 +399,37 @@ def _controller_sample(sc, loop, plant, case: str, g: casadi.SX, gains: casadi.S
     outputs = [("u", f"plant input {plant.input} to hold over the sample", plant.input_unit)]
     desc = (f"adaug {case}: adaptive augmented controller, sample time {sc.T:g} s; it samples "
             "the measured outputs and y_c at the instants k T and holds u until the next one")
-    return _Sample(s, casadi.vertcat(y, yc, g, gains), c_next, u, inputs, outputs,
-                   sc.initial_state(), desc, SX.sym("tau"), u)
+    return _Sample(s, casadi.vertcat(y, yc, g, gains), c_next, u, inputs, outputs, desc,
+                   SX.sym("tau"), u, casadi.DM(sc.initial_state()), [])
 
 
-def _variables(inputs, outputs, nn) -> tuple:
+def _gain_parameters(nn) -> list:
+    """The tunable gains of (22): ``(name, start, description, unit, variability)``."""
+    return [("Gamma_M", float(nn.gamma_M), "adaptation gain Gamma_M = gamma_M I of the output "
+             "weights M (22)", "", "tunable"),
+            ("Gamma_N", float(nn.gamma_N), "adaptation gain Gamma_N = gamma_N I of the input "
+             "weights N (22)", "", "tunable"),
+            ("k_sigma", float(nn.k), "sigma-modification gain k of (22)", "", "tunable")]
+
+
+def _variables(inputs, outputs, parameters) -> tuple:
     """``(inputs, parameters, outputs, adaptive)`` as :class:`FmuVariable` with their value
-    references: ``time`` 0, then inputs, the gains of (22), outputs, and the Boolean."""
-    n_u = len(inputs)
+    references: ``time`` 0, then inputs, parameters (the gains of (22) first), outputs, and
+    the Boolean."""
+    n_u, n_p = len(inputs), len(parameters)
+    names = [n for n, *_ in inputs] + [n for n, *_ in parameters] + [n for n, *_ in outputs]
+    twice = sorted({n for n in names if names.count(n) > 1} | ({"adaptive"} & set(names)))
+    if twice:
+        raise ExportError(f"FMU variable name(s) {', '.join(twice)} used twice (a plant "
+                          "parameter named like an input, output or FMU parameter); rename it")
     in_vars = tuple(FmuVariable(n, 1 + i, "input", "continuous", 0.0, dsc, un)
                     for i, (n, dsc, un) in enumerate(inputs))
-    starts = (nn.gamma_M, nn.gamma_N, nn.k)
-    par_desc = ("adaptation gain Gamma_M = gamma_M I of the output weights M (22)",
-                "adaptation gain Gamma_N = gamma_N I of the input weights N (22)",
-                "sigma-modification gain k of (22)")
-    par_vars = tuple(FmuVariable(n, 1 + n_u + i, "parameter", "tunable", float(v), dsc)
-                     for i, (n, v, dsc) in enumerate(zip(PARAMETERS, starts, par_desc)))
-    out_vars = tuple(FmuVariable(n, 1 + n_u + 3 + i, "output", "continuous", None, dsc, un)
+    par_vars = tuple(FmuVariable(n, 1 + n_u + i, "parameter", var, float(v), dsc, un)
+                     for i, (n, v, dsc, un, var) in enumerate(parameters))
+    out_vars = tuple(FmuVariable(n, 1 + n_u + n_p + i, "output", "continuous", None, dsc, un)
                      for i, (n, dsc, un) in enumerate(outputs))
-    adaptive = FmuVariable("adaptive", 1 + n_u + 3 + len(outputs), "parameter", "tunable", True,
-                           "adaptive element on (u = u_lc - u_ad) or off (u = u_lc)",
+    adaptive = FmuVariable("adaptive", 1 + n_u + n_p + len(outputs), "parameter", "tunable",
+                           True, "adaptive element on (u = u_lc - u_ad) or off (u = u_lc)",
                            kind="Boolean")
     return in_vars, par_vars, out_vars, adaptive
 
@@ -393,14 +464,20 @@ def _functions(model: FmuModel) -> list[casadi.Function]:
                         ("tau", 1)))
         between = casadi.Function(f"{model.identifier}_between", [s, inp, tau],
                                   [model.eval(s, inp)[1]], ["s", "inp", "tau"], ["out"])
-    return [model.eval, between]
+    init = model.init
+    if init is None:
+        inp = casadi.SX.sym("inp", model.eval.numel_in(1))
+        init = casadi.Function(f"{model.identifier}_init", [inp],
+                               [casadi.DM(np.asarray(model.s0, dtype=float))], ["inp"], ["s0"])
+    return [model.eval, between, init]
 
 
 def _config_header(model: FmuModel, token: str) -> str:
-    fn, between = _functions(model)
+    fn, between, init = _functions(model)
     reals = model.reals
     v0 = [v.start if v.start is not None else 0.0 for v in reals]
     names = ", ".join(f'"{v.name}"' for v in reals)
+    fixed = ", ".join("1" if v.variability == "fixed" else "0" for v in reals)
     return f"""/* Generated by adaug for {model.identifier}: sizes, start values, names. */
 #ifndef ADAUG_FMU_CONFIG_H
 #define ADAUG_FMU_CONFIG_H
@@ -410,20 +487,23 @@ def _config_header(model: FmuModel, token: str) -> str:
 #define ADAUG_CASADI_HEADER "{model.identifier}_casadi.h"
 #define ADAUG_EVAL {fn.name()}
 #define ADAUG_BETWEEN {between.name()}
+#define ADAUG_INIT {init.name()}
 #define ADAUG_T {model.T!r}
 #define ADAUG_NS {fn.numel_in(0)}
 #define ADAUG_NU {len(model.inputs)}
 #define ADAUG_NP {len(model.parameters)}
 #define ADAUG_NY {len(model.outputs)}
 #define ADAUG_ADAPTIVE_START {1 if model.adaptive.start else 0}
-#define ADAUG_SZ_ARG {max(1, fn.sz_arg(), between.sz_arg())}
-#define ADAUG_SZ_RES {max(1, fn.sz_res(), between.sz_res())}
-#define ADAUG_SZ_IW {max(1, fn.sz_iw(), between.sz_iw())}
-#define ADAUG_SZ_W {max(1, fn.sz_w(), between.sz_w())}
+#define ADAUG_SZ_ARG {max(1, fn.sz_arg(), between.sz_arg(), init.sz_arg())}
+#define ADAUG_SZ_RES {max(1, fn.sz_res(), between.sz_res(), init.sz_res())}
+#define ADAUG_SZ_IW {max(1, fn.sz_iw(), between.sz_iw(), init.sz_iw())}
+#define ADAUG_SZ_W {max(1, fn.sz_w(), between.sz_w(), init.sz_w())}
 
 static const double adaug_s0[ADAUG_NS > 0 ? ADAUG_NS : 1] = {c_array(model.s0)};
 static const double adaug_v0[{len(reals)}] = {c_array(v0)};
 static const char *const adaug_real_names[{len(reals)}] = {{{names}}};
+/* 1: a parameter that is fixed once the initialization mode is left */
+static const unsigned char adaug_fixed[{len(reals)}] = {{{fixed}}};
 
 #endif
 """
@@ -802,7 +882,7 @@ def fmu_bytes(model: FmuModel, fmi: int = 2, *, compiler: str | None = None) -> 
 
 def export_fmu(design, path: str | os.PathLike, *, plant=None, what: str = "closed-loop",
                fmi: int = 2, compiler: str | None = None, name: str | None = None,
-               substeps: int | None = None) -> FmuExport:
+               substeps: int | None = None, quanta=None, x0=None) -> FmuExport:
     """Write the FMU ``what`` (``"closed-loop"`` or ``"controller"``) of ``design`` to ``path``.
 
     Parameters
@@ -826,6 +906,9 @@ def export_fmu(design, path: str | os.PathLike, *, plant=None, what: str = "clos
     substeps : int, optional
         RK4 steps per sample of the plant in a closed-loop FMU (default
         :data:`~adaug.sim.design_loop.DEFAULT_SUBSTEPS`).
+    quanta, x0 : array_like, optional
+        Start values of a closed-loop FMU's encoder quanta and initial plant state (see
+        :func:`fmu_model`).
 
     Returns
     -------
@@ -873,12 +956,14 @@ def export_fmu(design, path: str | os.PathLike, *, plant=None, what: str = "clos
     (True, 'adaug_cart_closed_loop', '2.0', 'adaug_cart_closed_loop')
 
     The variables in value-reference order (module description): ``time``, the input
-    ``y_c``, the gains of (22), the outputs, the switch ``adaptive``:
+    ``y_c``, the parameters (the gains of (22), the encoder quantum, the input limits, the
+    initial state, the plant's parameters), the outputs, the switch ``adaptive``:
 
     >>> [(v.name, v.valueReference) for v in md.modelVariables][:5]
     [('time', 0), ('y_c', 1), ('Gamma_M', 2), ('Gamma_N', 3), ('k_sigma', 4)]
     >>> [v.name for v in md.modelVariables][5:]
-    ['y', 'y_l', 'u', 'u_ad', 'norm_M', 'norm_N', 'adaptive']
+    ['quantum', 'u_max', 'rate_limit', 'x_0', 'v_0', 'm', 'y', 'y_l', 'u', 'u_ad', 'norm_M',
+     'norm_N', 'adaptive']
     """
     _check_what(what)
     _check_fmi(fmi)
@@ -886,7 +971,7 @@ def export_fmu(design, path: str | os.PathLike, *, plant=None, what: str = "clos
     path = Path(path)
     if path.suffix.lower() != ".fmu":
         raise ExportError(f"the FMU file name must end in .fmu, got {str(path)!r}")
-    model = fmu_model(design, plant, what, name=name, substeps=substeps)
+    model = fmu_model(design, plant, what, name=name, substeps=substeps, quanta=quanta, x0=x0)
     data, token = fmu_bytes(model, fmi, compiler=compiler)
     write_atomic(path, data)
     names = {v.name: v.vr for v in (*model.reals, model.adaptive)}

@@ -10,6 +10,9 @@ from adaug.export.c_code import ControllerCode, controller_code
 from adaug.export.fmu import FmuExport, FmuModel, export_fmu, fmu_model
 from adaug.paper.cases import case_substeps, get_case
 from adaug.paper.designs import design_for_case
+from adaug.paper.faults import encoder_quanta
+from adaug.paper.parameters import CHOICES
+from adaug.paper.scenarios import get_scenario, scenario_names
 from adaug.sim.design_loop import design_closed_loop
 
 
@@ -35,7 +38,7 @@ def case_fmu_model(case: str, what: str = "closed-loop") -> FmuModel:
         An unknown case or kind.
     """
     return fmu_model(design_for_case(case), get_case(case).truth, what, name=case,
-                     substeps=case_substeps(case))
+                     substeps=case_substeps(case), **_run_defaults(case))
 
 
 def export_case_fmu(case: str, path: str | os.PathLike, *, what: str = "closed-loop",
@@ -71,7 +74,19 @@ def export_case_fmu(case: str, path: str | os.PathLike, *, what: str = "closed-l
         No compiler, or it failed.
     """
     return export_fmu(design_for_case(case), path, plant=get_case(case).truth, what=what,
-                      fmi=fmi, compiler=compiler, name=case, substeps=case_substeps(case))
+                      fmi=fmi, compiler=compiler, name=case, substeps=case_substeps(case),
+                      **_run_defaults(case))
+
+
+def _run_defaults(case: str) -> dict:
+    """The start values of a case's closed-loop FMU that make it the loop of ``adaug run``:
+    the encoders at their stated resolutions (one quantum, as the runs read them) and the
+    scenarios' initial state."""
+    x0 = {tuple(get_scenario(case, n).x0) for n in scenario_names(case)}
+    if len(x0) != 1:  # every scenario of a case starts from one state (checked, not assumed)
+        raise AssertionError(f"the scenarios of {case} start from different states: {x0}")
+    q = CHOICES["simulation"]["fault_quantisation"].value * encoder_quanta(case)
+    return {"quanta": q, "x0": next(iter(x0))}
 
 
 def case_controller_code(case: str) -> ControllerCode:

@@ -59,7 +59,13 @@ from adaug.sim import metrics as mt
 from adaug.sim.augmented import check_mode
 from adaug.sim.loop import sample_count
 from adaug.sim.result import SimResult
-from adaug.sim.sensors import fault_inputs, fault_loop, fault_state, parameter_vector
+from adaug.sim.sensors import (
+    design_gains,
+    fault_inputs,
+    fault_loop,
+    fault_state,
+    parameter_vector,
+)
 
 _SIM = CHOICES["simulation"]
 
@@ -285,7 +291,7 @@ def _inject(sc, case: str, scn, t: np.ndarray, fs: Sequence[Fault], seed: int
     initial state, with every measurement, actuator, gate and NN fault of ``fs`` in them
     (the layout of :func:`adaug.sim.sensors.fault_inputs`); one random stream per fault."""
     N, p = len(t), sc.design.reference.p
-    W = fault_inputs(scn.command(t), scn.gate(t), p)
+    W = fault_inputs(scn.command(t), scn.gate(t), p, gains=design_gains(sc))
     c0 = sc.initial_state()
     quanta = encoder_quanta(case)
     t_event = scn.t0 + _c("fault_event_time")

@@ -53,7 +53,13 @@ from adaug.sim.montecarlo import (
 )
 from adaug.sim.native import NativeLoop, NativeRun, native_loop
 from adaug.sim.result import SimResult
-from adaug.sim.sensors import fault_controller, fault_inputs, fault_loop, fault_state
+from adaug.sim.sensors import (
+    design_gains,
+    fault_controller,
+    fault_inputs,
+    fault_loop,
+    fault_state,
+)
 from adaug.sim.sympy_casadi import output_function, plant_function, to_casadi
 
 __all__ = [
@@ -63,7 +69,8 @@ __all__ = [
     "NativeRun", "SampledController", "SimResult", "Simulator", "Spread", "ablation",
     "cache_dir",
     "closed_loop", "compile_function", "controller_function", "design_closed_loop",
-    "default_bounds", "design_metrics", "design_simulator", "fault_controller", "fault_inputs",
+    "default_bounds", "design_gains", "design_metrics", "design_simulator", "fault_controller",
+    "fault_inputs",
     "fault_loop",
     "fault_state", "find_compiler", "generate_c", "input_sequence_controller", "monte_carlo",
     "native_loop", "output_function", "parquet_available", "parse_spec", "parse_spread",

@@ -35,7 +35,13 @@ import numpy as np
 
 from adaug.errors import DimensionError, ExportError, ParameterError
 from adaug.io import require_memory, to_jsonable, write_atomic
-from adaug.sim.sensors import fault_inputs, fault_loop, fault_state, parameter_vector
+from adaug.sim.sensors import (
+    design_gains,
+    fault_inputs,
+    fault_loop,
+    fault_state,
+    parameter_vector,
+)
 
 _SPREAD = re.compile(r"^\s*([A-Za-z_]\w*)\s*=\s*(normal|uniform)\(\s*([^,()]*?)\s*,"
                      r"\s*([^,()]*?)\s*\)\s*$")
@@ -799,12 +805,12 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
     nominal = np.array([plant.parameters[n].value for n in names])
     metrics = metrics or design_metrics
     done, lock = [0], threading.Lock()
-    W0 = fault_inputs(cmd, np.ones(N), p, quanta=q, noise=None)
+    W0 = fault_inputs(cmd, np.ones(N), p, gains=design_gains(sc), quanta=q, noise=None)
     pv0 = parameter_vector(plant, dict(zip(names, nominal, strict=True)))
 
     def one(j: int) -> dict:
         rng = np.random.default_rng(run_seeds[j])
-        W = fault_inputs(cmd, np.ones(N), p, quanta=q,
+        W = fault_inputs(cmd, np.ones(N), p, gains=design_gains(sc), quanta=q,
                          noise=None if noise_std is None
                          else rng.standard_normal((N, p)) * noise_std)
         pv = parameter_vector(plant, dict(zip(names, nominal * factors[j], strict=True)))

@@ -29,7 +29,7 @@ def n_fault_inputs(p: int) -> int:
     return 6 + 2 * p
 
 
-def fault_controller(sc, mode: str = "adaptive") -> casadi.Function:
+def fault_controller(sc, mode: str = "adaptive", *, tunable: bool = False) -> casadi.Function:
     """The sampled controller of ``sc`` behind faulty sensors and a faulty actuator.
 
     ``ctrl_fault(c_f, y, w_f) -> (u, c_f_next, record)`` with
@@ -43,7 +43,8 @@ def fault_controller(sc, mode: str = "adaptive") -> casadi.Function:
     - ``record = (controller record, u_cmd, y_meas[p])``.
 
     Measured: ``y_meas = drop y_held + (1 - drop) (q round(y / q) + noise)``. Applied:
-    ``u_rl = u_last + clip(clip(u_cmd, +-u_max) - u_last, +-rate T)``,
+    ``u_rl = u_last + clip(clip(u_cmd, +-u_max) - u_last, +-rate T)`` (exactly
+    ``clip(u_cmd, +-u_max)`` within the rate limit),
     ``u = (1 - a) u_rl + a u_last``. The controller's own buffers keep ``u_cmd`` (it does not
     measure the actuator).
 
@@ -53,11 +54,14 @@ def fault_controller(sc, mode: str = "adaptive") -> casadi.Function:
         The discretised design (:func:`adaug.sim.sampled_controller`).
     mode : {"adaptive", "nn-frozen", "linear", "open"}, default "adaptive"
         The controller's mode (see :func:`adaug.sim.controller_function`).
+    tunable : bool, default False
+        Append the gains ``(Gamma_M, Gamma_N, k)`` of (22) to ``w_f`` as inputs (an FMU's
+        tunable parameters) instead of the design's values.
 
     Returns
     -------
     casadi.Function
-        ``adaug_ctrl_fault_<mode>(c[n_state + p + 1], y[p], w[6 + 2 p]) -> (u, c_next,
+        ``adaug_ctrl_fault_<mode>(c[n_state + p + 1], y[p], w[6 + 2 p (+ 3)]) -> (u, c_next,
         record)``, the record that of ``sc.record_layout`` followed by ``u_cmd`` and
         ``y_meas``.
 
@@ -66,19 +70,24 @@ def fault_controller(sc, mode: str = "adaptive") -> casadi.Function:
     UnknownNameError
         ``mode`` is not one of :data:`adaug.sim.MODES`.
     """
-    base = controller_function(sc, mode)
+    base = controller_function(sc, mode, tunable=tunable)
     p, nc, T = sc.design.reference.p, sc.n_state, sc.T
     SX = casadi.SX
-    cf, y, w = SX.sym("c", nc + p + 1), SX.sym("y", p), SX.sym("w", n_fault_inputs(p))
+    nw = n_fault_inputs(p)
+    cf, y, w = SX.sym("c", nc + p + 1), SX.sym("y", p), SX.sym("w", nw + (3 if tunable else 0))
     c, y_held, u_last = cf[:nc], cf[nc:nc + p], cf[nc + p]
     noise, q = w[2:2 + p], w[2 + p:2 + 2 * p]
     drop, a, u_max, rate = w[2 + 2 * p], w[3 + 2 * p], w[4 + 2 * p], w[5 + 2 * p]
     yq = casadi.vertcat(*[casadi.if_else(q[i] > 0, q[i] * casadi.floor(y[i] / q[i] + 0.5), y[i])
                           for i in range(p)])
     y_meas = drop * y_held + (1 - drop) * (yq + noise)
-    u_cmd, c_next, rec = base(c, y_meas, w[0:2])
+    u_cmd, c_next, rec = base(c, y_meas, casadi.vertcat(w[0:2], w[nw:]) if tunable else w[0:2])
     u_sat = casadi.fmin(casadi.fmax(u_cmd, -u_max), u_max)
-    u_rl = u_last + casadi.fmin(casadi.fmax(u_sat - u_last, -rate * T), rate * T)
+    # within the rate limit u_rl is u_sat itself, not u_last + (u_sat - u_last): without
+    # faults the wrapped loop is the plain one bit for bit (an FMU of it equals simulate_design)
+    du = u_sat - u_last
+    u_rl = casadi.if_else(casadi.fabs(du) <= rate * T, u_sat,
+                          u_last + casadi.fmin(casadi.fmax(du, -rate * T), rate * T))
     u = (1 - a) * u_rl + a * u_last
     return casadi.Function(f"adaug_ctrl_fault_{mode.replace('-', '_')}", [cf, y, w],
                            [u, casadi.vertcat(c_next, y_meas, u_rl),
@@ -90,8 +99,9 @@ def fault_loop(design, plant, mode: str = "adaptive", *, substeps: int | None = 
     """``(sc, Simulator)``: ``plant`` under ``design`` behind the fault wrapper.
 
     Any design and plant (a user's too); the plant's parameters are a run input ``p``
-    (:func:`parameter_vector`), the command input is :func:`fault_inputs`, the controller
-    state :func:`fault_state`.
+    (:func:`parameter_vector`), the command input is :func:`fault_inputs` (with the gains of
+    (22) as inputs: the graph a closed-loop FMU runs), the controller state
+    :func:`fault_state`.
 
     Parameters
     ----------
@@ -118,20 +128,55 @@ def fault_loop(design, plant, mode: str = "adaptive", *, substeps: int | None = 
     UnknownNameError
         ``mode`` is not one of :data:`adaug.sim.MODES`.
     """
-    check_outputs(design, plant)
-    sc = sampled_controller(design)
-    p = sc.design.reference.p
-    loop = plant_loop(plant, fault_controller(sc, mode), sc.T,
-                      substeps=DEFAULT_SUBSTEPS if substeps is None else substeps,
-                      record=[*sc.record_layout, ("u_cmd", 1), ("y_meas", p)],
-                      parameters_as_input=True)
+    sc, loop = fault_closed_loop(design, plant, mode, substeps=substeps, tunable=True)
     return sc, Simulator(loop)
 
 
-def fault_inputs(command: np.ndarray, gate: np.ndarray, p: int, *,
+def fault_closed_loop(design, plant, mode: str = "adaptive", *, substeps: int | None = None,
+                      parameters_as_input: bool = True, tunable: bool = False):
+    """``(sc, ClosedLoop)``: the loop :func:`fault_loop` simulates (and an FMU exports).
+
+    Parameters
+    ----------
+    design : AugmentedDesign
+        The augmented design.
+    plant : SymbolicPlant
+        The plant; it measures the outputs the design reads.
+    mode : {"adaptive", "nn-frozen", "linear", "open"}, default "adaptive"
+        The controller's mode.
+    substeps : int, optional
+        RK4 steps per sample (default :data:`~adaug.sim.design_loop.DEFAULT_SUBSTEPS`).
+    parameters_as_input : bool, default True
+        The plant's parameters as a run input ``p`` (False: their values substituted).
+    tunable : bool, default False
+        The gains of (22) as inputs after ``w_f`` (:func:`fault_controller`).
+
+    Returns
+    -------
+    tuple of (SampledController, ClosedLoop)
+        The discretised controller and the loop of :func:`fault_controller`.
+
+    Raises
+    ------
+    DimensionError
+        The plant measures another number of outputs than the design reads.
+    UnknownNameError
+        ``mode`` is not one of :data:`adaug.sim.MODES`.
+    """
+    check_outputs(design, plant)
+    sc = sampled_controller(design)
+    p = sc.design.reference.p
+    loop = plant_loop(plant, fault_controller(sc, mode, tunable=tunable), sc.T,
+                      substeps=DEFAULT_SUBSTEPS if substeps is None else substeps,
+                      record=[*sc.record_layout, ("u_cmd", 1), ("y_meas", p)],
+                      parameters_as_input=parameters_as_input)
+    return sc, loop
+
+
+def fault_inputs(command: np.ndarray, gate: np.ndarray, p: int, *, gains,
                  noise: np.ndarray | None = None,
                  quanta: np.ndarray | None = None) -> np.ndarray:
-    """The command input ``w_f`` of :func:`fault_controller`, one row per sample.
+    """The command input ``w_f`` of :func:`fault_loop`'s controller, one row per sample.
 
     No dropout, no delay, no input limits: set those columns yourself (as
     :func:`adaug.paper.faults.simulate_faults` does).
@@ -142,6 +187,9 @@ def fault_inputs(command: np.ndarray, gate: np.ndarray, p: int, *,
         ``y_c`` (unit of the regulated output) and ``g`` (1: adaptive element on).
     p : int
         Number of measured outputs.
+    gains : array_like, shape (3,)
+        ``(Gamma_M, Gamma_N, k)`` of (22) (:func:`design_gains`): inputs of the loop, so
+        that its graph is the one an FMU of it runs with tunable gains.
     noise : (N, p), optional
         Sensor noise added to each measurement (units of the outputs).
     quanta : (p,), optional
@@ -149,12 +197,13 @@ def fault_inputs(command: np.ndarray, gate: np.ndarray, p: int, *,
 
     Returns
     -------
-    numpy.ndarray, shape (N, 6 + 2 p)
-        ``(y_c, g, noise[p], quantum[p], drop = 0, a = 0, u_max, rate)`` per sample, the
-        limits at :data:`NO_LIMIT`.
+    numpy.ndarray, shape (N, 9 + 2 p)
+        ``(y_c, g, noise[p], quantum[p], drop = 0, a = 0, u_max, rate, gains[3])`` per
+        sample, the limits at :data:`NO_LIMIT`.
     """
     N = len(command)
-    W = np.zeros((N, n_fault_inputs(p)))
+    W = np.zeros((N, n_fault_inputs(p) + 3))
+    W[:, n_fault_inputs(p):] = np.asarray(gains, dtype=float).reshape(3)
     W[:, 0], W[:, 1] = command, gate
     if noise is not None:
         W[:, 2:2 + p] = noise
@@ -162,6 +211,23 @@ def fault_inputs(command: np.ndarray, gate: np.ndarray, p: int, *,
         W[:, 2 + p:2 + 2 * p] = quanta
     W[:, 4 + 2 * p] = W[:, 5 + 2 * p] = NO_LIMIT
     return W
+
+
+def design_gains(sc) -> np.ndarray:
+    """``(Gamma_M, Gamma_N, k)`` of (22) of a sampled controller's design, for :func:`fault_inputs`.
+
+    Parameters
+    ----------
+    sc : SampledController
+        The discretised design.
+
+    Returns
+    -------
+    numpy.ndarray, shape (3,)
+        The gains of its NN settings.
+    """
+    nn = sc.design.nn
+    return np.array([nn.gamma_M, nn.gamma_N, nn.k], dtype=float)
 
 
 def fault_state(sc, plant, x0, c0=None) -> np.ndarray:

@@ -44,6 +44,23 @@ static void inputs_now(const adaug_core *core, double *inp) {
     for (i = 0; i < ADAUG_NP; i++) inp[ADAUG_NU + 1 + i] = core->d.v[ADAUG_NU + i];
 }
 
+/* Leave the initialization mode: the state at the start from the parameters set now (a
+   closed loop's initial plant state and the first held measurement). */
+ADAUG_INTERNAL int adaug_core_enter_step(adaug_core *core) {
+    double inp[ADAUG_NI];
+    inputs_now(core, inp);
+    core->arg[0] = inp;
+    core->res[0] = core->d.s;
+    if (ADAUG_INIT(core->arg, core->res, core->iw, core->w, 0) != 0) {
+        adaug_core_logf(core, 1, "computing the initial state failed");
+        return 1;
+    }
+    core->d.phase = ADAUG_STEP;
+    core->out_valid = 0;
+    core->next_valid = 0;
+    return 0;
+}
+
 /* One sample from s with the inputs inp: s_next (may be core->s_tmp) and its outputs. */
 static int eval(adaug_core *core, const double *s, const double *inp, double *s_next,
                 double *out) {
@@ -125,6 +142,11 @@ ADAUG_INTERNAL int adaug_core_set_real(adaug_core *core, unsigned vr, double val
         adaug_core_logf(core, 1, "%s cannot be set after fmiTerminate", adaug_real_names[vr - 1]);
         return 1;
     }
+    if (adaug_fixed[vr - 1] && core->d.phase == ADAUG_STEP) {
+        adaug_core_logf(core, 1, "%s is fixed once the initialization mode is left; set it "
+                        "before (or reset the FMU)", adaug_real_names[vr - 1]);
+        return 1;
+    }
     core->d.v[vr - 1] = value;
     core->out_valid = 0;
     return 0;
@@ -150,7 +172,9 @@ ADAUG_INTERNAL int adaug_core_set_boolean(adaug_core *core, unsigned vr, int val
 ADAUG_INTERNAL int adaug_core_do_step(adaug_core *core, double t, double h) {
     adaug_data saved;
     int cached;
-    double target, eps = 1e-9 * ADAUG_T, inp[ADAUG_NI];
+    /* a communication point within 1e-6 T of an instant is that instant: a master that
+       adds its step sizes drifts from k T by rounding (1e-12 s after 8000 steps of 1 ms) */
+    double target, eps = 1e-6 * ADAUG_T, inp[ADAUG_NI];
     const double *use;
     size_t i;
     if (core->d.phase != ADAUG_STEP) {

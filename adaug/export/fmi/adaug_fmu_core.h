@@ -4,6 +4,7 @@
  *
  *     ADAUG_EVAL(s[ADAUG_NS], inp[ADAUG_NI]) -> (s_next[ADAUG_NS], out[ADAUG_NY])
  *     ADAUG_BETWEEN(s, inp, tau) -> out[ADAUG_NY]
+ *     ADAUG_INIT(inp) -> s0[ADAUG_NS]   (at the end of the initialization mode)
  *
  * The first advances the state s by one sample of ADAUG_T seconds with the inputs held, and
  * gives the outputs of that sample, inp = (inputs, adaptive, real parameters); the second
@@ -83,6 +84,7 @@ struct adaug_core {
 
 ADAUG_INTERNAL void adaug_core_init(adaug_core *core);
 ADAUG_INTERNAL void adaug_core_start(adaug_core *core, double start_time);
+ADAUG_INTERNAL int adaug_core_enter_step(adaug_core *core);
 ADAUG_INTERNAL int adaug_core_get_real(adaug_core *core, unsigned vr, double *value);
 ADAUG_INTERNAL int adaug_core_set_real(adaug_core *core, unsigned vr, double value);
 ADAUG_INTERNAL int adaug_core_get_boolean(adaug_core *core, unsigned vr, int *value);

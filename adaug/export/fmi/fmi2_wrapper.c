@@ -97,8 +97,7 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
 
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     if (!c) return fmi2Error;
-    ((Instance *)c)->core.d.phase = ADAUG_STEP;
-    return fmi2OK;
+    return status(adaug_core_enter_step(&((Instance *)c)->core));
 }
 
 fmi2Status fmi2Terminate(fmi2Component c) {

@@ -131,7 +131,7 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean tolera
 
 fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) {
     if (!instance) return fmi3Error;
-    CORE(instance)->d.phase = ADAUG_STEP;
+    if (adaug_core_enter_step(CORE(instance))) return fmi3Error;
     return fmi3OK;
 }
 
