@@ -590,3 +590,31 @@ def test_the_closed_loop_fmu_reproduces_adaug_run(tmp_path, case, scenario):
         fmu.close()
     y_ref = np.asarray(ref["y"]).reshape(len(t), -1)
     assert np.max(np.abs(got - y_ref)) <= 1e-12
+
+
+def test_a_second_importer_runs_the_fmu_as_fmpy_does(fmus):
+    """libcosim (the Open Simulation Platform's co-simulation library, through libcosimpy)
+    steps the closed-loop FMU at T: y and u after each step are FMPy's, bit for bit."""
+    pytest.importorskip("libcosimpy")
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    path = str(fmus["closed-loop", 2].path)
+    md = read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    T, n = float(md.defaultExperiment.stepSize), 500
+    ex = CosimExecution.from_step_size(step_size=int(round(T * 1e9)))  # nanoseconds
+    slave = ex.add_local_slave(local_slave=CosimLocalSlave(fmu_path=path, instance_name="cl"))
+    obs = CosimObserver.create_last_value()
+    ex.add_observer(observer=obs)
+    ex.real_initial_value(slave_index=slave, variable_reference=vr["y_c"], value=0.1)
+    names = ["y[1]", "y[2]", "u"]
+    got = []
+    for _ in range(n):
+        assert ex.step()
+        got.append(obs.last_real_values(slave_index=slave,
+                                        variable_references=[vr[m] for m in names]))
+    ref = simulate_fmu(path, stop_time=n * T, output_interval=T, start_values={"y_c": 0.1},
+                       output=names)
+    assert np.array_equal(np.array(got), np.column_stack([ref[m] for m in names])[1:])
