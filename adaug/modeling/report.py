@@ -16,11 +16,13 @@ from adaug.modeling.transfer import factor
 from adaug.modeling.uncertainty import uncertainties
 
 
-def _pairs(w) -> list[list[float]]:
+def eigenvalue_pairs(w) -> list[list[float]]:
+    """Eigenvalues as ``[[re, im], ...]`` in their order (for JSON)."""
     return [[float(np.real(v)), float(np.imag(v))] for v in np.atleast_1d(w)]
 
 
-def _eigs(w: list[list[float]] | None) -> str:
+def eigenvalues_text(w: list[list[float]] | None) -> str:
+    """``[[re, im], ...]`` as ``-1+2i, -1-2i`` text; ``(none)`` empty, ``(not defined)`` None."""
     if w is None:
         return "(not defined)"
     return ", ".join(f"{re:.4g}{im:+.4g}i" for re, im in w) or "(none)"
@@ -53,7 +55,7 @@ def normal_form_summary(nf) -> dict:
     except (TypeError, ValueError):  # not a number at rest (a free symbol left)
         dhdu0 = float("nan")
     try:
-        w = _pairs(nf.zero_dynamics_eigenvalues())
+        w = eigenvalue_pairs(nf.zero_dynamics_eigenvalues())
         mp = bool(all(re < 0 for re, _ in w))
     except (TypeError, ValueError, AdaugError):  # not differentiable at the origin
         w, mp = None, None
@@ -84,7 +86,7 @@ def model_summary(model) -> dict:
     return {"r": model.r, "m": model.m, "a": model.a.tolist(), "b": model.b,
             "A_m": model.A_m.tolist(), "b_m": model.b_m.tolist(), "F0": model.F0.tolist(),
             "G0": model.G0.tolist(), "h0": model.h0.tolist(),
-            "zero_dynamics_eigenvalues": _pairs(model.zero_dynamics_eigenvalues())}
+            "zero_dynamics_eigenvalues": eigenvalue_pairs(model.zero_dynamics_eigenvalues())}
 
 
 def uncertainties_summary(U) -> dict:
@@ -200,7 +202,7 @@ def sections_text(d: dict, zero_dynamics_lines: list[str] | None = None) -> list
     if zero_dynamics_lines is not None:
         L += zero_dynamics_lines
     elif "eigenvalues" in z:
-        L += [f"  eigenvalues at the origin: {_eigs(z['eigenvalues'])}",
+        L += [f"  eigenvalues at the origin: {eigenvalues_text(z['eigenvalues'])}",
               f"  minimum phase: {z['minimum_phase']}"]
     m = d.get("model")
     if m is not None:

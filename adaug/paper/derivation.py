@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-import numpy as np
 import sympy as sp
 
 from adaug.modeling.report import (
+    eigenvalue_pairs,
+    eigenvalues_text,
     factors_text,
     model_summary,
     normal_form_summary,
@@ -15,10 +16,6 @@ from adaug.modeling.report import (
 )
 from adaug.modeling.transfer import factor
 from adaug.paper.cases import get_case
-
-
-def _cplx(w) -> list[list[float]]:
-    return [[float(np.real(v)), float(np.imag(v))] for v in np.atleast_1d(w)]
 
 
 def derive(name: str) -> dict:
@@ -59,8 +56,8 @@ def derive(name: str) -> dict:
         "normal_form": shared["normal_form"],
         "zero_dynamics": {
             "equations": shared["zero_dynamics"]["equations"],
-            "eigenvalues_linear_physics": _cplx(lnf.zero_dynamics_eigenvalues()),
-            "eigenvalues_truth": _cplx(nf.zero_dynamics_eigenvalues()),
+            "eigenvalues_linear_physics": eigenvalue_pairs(lnf.zero_dynamics_eigenvalues()),
+            "eigenvalues_truth": eigenvalue_pairs(nf.zero_dynamics_eigenvalues()),
             "minimum_phase": lnf.is_minimum_phase(),
             "note": "linear physics: the truth with " + ", ".join(
                 f"{k} = 0" for k in c.linear_overrides) + " (the paper's setting); truth: "
@@ -83,17 +80,13 @@ def _fmt_factors(f: dict | None) -> str:
     return "(the paper states none)" if f is None else factors_text(f)
 
 
-def _fmt_eigs(w: list[list[float]]) -> str:
-    return ", ".join(f"{re:.4g}{im:+.4g}i" for re, im in w) or "(none)"
-
-
 def derive_text(d: dict) -> str:
     """Human-readable rendering of :func:`derive`."""
     z = d["zero_dynamics"]
     L = [f"{d['case']}: {d['title']}", f"  ({d['section']})", ""]
     L += sections_text(d, [
-        f"  eigenvalues (linear physics): {_fmt_eigs(z['eigenvalues_linear_physics'])}",
-        f"  eigenvalues (truth, friction linearised): {_fmt_eigs(z['eigenvalues_truth'])}",
+        f"  eigenvalues (linear physics): {eigenvalues_text(z['eigenvalues_linear_physics'])}",
+        f"  eigenvalues (truth, friction linearised): {eigenvalues_text(z['eigenvalues_truth'])}",
         f"  minimum phase: {z['minimum_phase']}"])
     t = d["transfer_functions"]
     L += ["", "transfer functions u -> y:",
