@@ -143,8 +143,6 @@ def _campaign_out(args: argparse.Namespace) -> Path:
 
 
 def _user_campaign(args: argparse.Namespace, setup):
-    import dataclasses
-
     from adaug.sim import monte_carlo
 
     sc = setup.scenario(args.scenario, args.t_final)
@@ -152,8 +150,8 @@ def _user_campaign(args: argparse.Namespace, setup):
                        spreads=args.param or (), y_c=sc["y_c"], d=sc["d"], x0=sc["x0"],
                        mode=args.mode, seed=args.seed, workers=args.workers, name=setup.name,
                        progress=None if args.json else _progress_bar("runs"),
-                       spec=args.spec or (), out=args.out)
-    return dataclasses.replace(camp, scenario=args.scenario), "no sensor model"
+                       spec=args.spec or (), out=args.out, scenario=args.scenario)
+    return camp, "no sensor model"
 
 
 def _montecarlo(args: argparse.Namespace) -> tuple[object, str]:
@@ -164,7 +162,6 @@ def _montecarlo(args: argparse.Namespace) -> tuple[object, str]:
     out = _campaign_out(args)
     if setup is not None:
         camp, sensors = _user_campaign(args, setup)
-        camp.save(out)  # with the scenario's name in its metadata
     else:
         from adaug.paper.campaigns import run_campaign
 
@@ -236,10 +233,9 @@ def _run(args: argparse.Namespace) -> tuple[object, str]:
     args.exit_status = int(any(not c.passed for c in sr.claims)
                            or bool(adaptive.get("diverged", False)))
     from adaug.paper.faults import SEEDED_FAULTS
-    from adaug.paper.parameters import CHOICES
 
     seeded = any(f.name in SEEDED_FAULTS for f in faults)
-    seed = CHOICES["simulation"]["fault_seed"].value if args.seed is None else args.seed
+    seed = next(iter(sr.results.values())).metadata["seed"]  # the one the runs used
     files = sr.save(Path(args.out), tag=f"-seed{int(seed)}" if seeded else "")
     data = sr.to_json()
     data["files"] = {k: str(v) for k, v in files.items()}

@@ -272,7 +272,7 @@ def fmu_model(design, plant, what: str = "closed-loop", *, name: str | None = No
     g, gains = casadi.SX.sym("adaptive"), casadi.SX.sym("gains", 3)
     if what == "closed-loop":
         sc, loop = fault_closed_loop(design, plant, "adaptive", substeps=substeps,
-                                     parameters_as_input=True, tunable=True)
+                                     parameters_as_input=True)
         smp = _closed_loop_sample(sc, loop, plant, case, g, gains, quanta, x0)
     else:
         sc, loop = design_closed_loop(design, plant, "adaptive", tunable=True,

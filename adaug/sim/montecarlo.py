@@ -28,6 +28,7 @@ import threading
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor, as_completed
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -554,29 +555,20 @@ class TableCheckpoint:
         self._last = time.monotonic()
         return self.campaign().save(self.path)
 
+    @contextmanager
     def guard(self, total: int):
         """A context that writes the table on the way out of an exception (Ctrl-C becomes
         :class:`CampaignInterrupted`)."""
-        return _Guard(self, total)
-
-
-class _Guard:
-    def __init__(self, cp: TableCheckpoint, total: int):
-        self.cp, self.total = cp, total
-
-    def __enter__(self) -> TableCheckpoint:
-        return self.cp
-
-    def __exit__(self, kind, exc, tb) -> bool:
-        if exc is None:
-            return False
         try:
-            path = self.cp.save()
-        except Exception:  # noqa: BLE001  (the original error matters more)
-            path = None
-        if isinstance(exc, KeyboardInterrupt) and not isinstance(exc, CampaignInterrupted):
-            raise CampaignInterrupted(len(self.cp.rows), self.total, path) from exc
-        return False
+            yield self
+        except BaseException as exc:
+            try:
+                path = self.save()
+            except Exception:  # noqa: BLE001  (the original error matters more)
+                path = None
+            if isinstance(exc, KeyboardInterrupt) and not isinstance(exc, CampaignInterrupted):
+                raise CampaignInterrupted(len(self.rows), total, path) from exc
+            raise
 
 
 #: samples of the probe run that finds a campaign's columns before its runs
@@ -678,7 +670,7 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
                 mode: str = "adaptive", seed: int = 0, workers: int = 1,
                 metrics: Callable | None = None, name: str | None = None,
                 progress: Callable[[int, int], None] | None = None, spec=(),
-                out: str | Path | None = None) -> Campaign:
+                out: str | Path | None = None, scenario: str = "custom") -> Campaign:
     """A campaign of a user's design: ``plant`` with spread parameters under ``design``.
 
     Every run simulates ``plant`` with its spread parameters (nominal value times the run's
@@ -734,11 +726,13 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
         Where the table is written while the runs finish (:class:`TableCheckpoint`) and at
         the end (``.csv`` or ``.parquet``): an interrupted or failed campaign keeps its
         finished runs there.
+    scenario : str, default "custom"
+        The scenario's name in the table's metadata.
 
     Returns
     -------
     Campaign
-        ``scenario = "custom"``; one row per run: factors, metrics, diverged.
+        One row per run: factors, metrics, diverged.
 
     Raises
     ------
@@ -805,8 +799,6 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
     nominal = np.array([plant.parameters[n].value for n in names])
     metrics = metrics or design_metrics
     done, lock = [0], threading.Lock()
-    W0 = fault_inputs(cmd, np.ones(N), p, gains=design_gains(sc), quanta=q, noise=None)
-    pv0 = parameter_vector(plant, dict(zip(names, nominal, strict=True)))
 
     def one(j: int) -> dict:
         rng = np.random.default_rng(run_seeds[j])
@@ -824,6 +816,8 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
         return row
 
     if spec:
+        W0 = fault_inputs(cmd, np.ones(N), p, gains=design_gains(sc), quanta=q, noise=None)
+        pv0 = parameter_vector(plant, dict(zip(names, nominal, strict=True)))
         probe = sim.run(x0, c0=c0, n_samples=min(N, PROBE_SAMPLES), y_c=W0[:PROBE_SAMPLES],
                         d=D[:PROBE_SAMPLES], p=pv0 if pv0.size else None, bounds=bounds,
                         on_divergence="record")
@@ -832,7 +826,7 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
                    for what, v in (("noise_std", noise_std), ("quanta", q)) if v is not None)
 
     def make(rows: tuple[dict, ...]) -> Campaign:
-        return Campaign(name or plant.name, "custom", mode, seed, spreads, labels, rows)
+        return Campaign(name or plant.name, scenario, mode, seed, spreads, labels, rows)
 
     cp = TableCheckpoint(out, make)
     with cp.guard(samples):

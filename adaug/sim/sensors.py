@@ -29,14 +29,15 @@ def n_fault_inputs(p: int) -> int:
     return 6 + 2 * p
 
 
-def fault_controller(sc, mode: str = "adaptive", *, tunable: bool = False) -> casadi.Function:
+def fault_controller(sc, mode: str = "adaptive") -> casadi.Function:
     """The sampled controller of ``sc`` behind faulty sensors and a faulty actuator.
 
     ``ctrl_fault(c_f, y, w_f) -> (u, c_f_next, record)`` with
 
     - ``c_f = (c, y_held[p], u_last)``: the controller state, the last measurement used, the
       last (saturated, rate-limited) input;
-    - ``w_f = (y_c, g, noise[p], quantum[p], drop, a, u_max, rate)``: ``quantum = 0`` means no
+    - ``w_f = (y_c, g, noise[p], quantum[p], drop, a, u_max, rate, gains[3])``: the gains
+      ``(Gamma_M, Gamma_N, k)`` of (22) are inputs (:func:`design_gains`); ``quantum = 0`` means no
       quantisation; ``drop = 1`` holds ``y_held``; ``a`` in [0, 1] is the delay fraction of
       the input update (1: one sample of delay); ``u_max``, ``rate`` (V, V/s; a huge
       value for none);
@@ -54,14 +55,11 @@ def fault_controller(sc, mode: str = "adaptive", *, tunable: bool = False) -> ca
         The discretised design (:func:`adaug.sim.sampled_controller`).
     mode : {"adaptive", "nn-frozen", "linear", "open"}, default "adaptive"
         The controller's mode (see :func:`adaug.sim.controller_function`).
-    tunable : bool, default False
-        Append the gains ``(Gamma_M, Gamma_N, k)`` of (22) to ``w_f`` as inputs (an FMU's
-        tunable parameters) instead of the design's values.
 
     Returns
     -------
     casadi.Function
-        ``adaug_ctrl_fault_<mode>(c[n_state + p + 1], y[p], w[6 + 2 p (+ 3)]) -> (u, c_next,
+        ``adaug_ctrl_fault_<mode>(c[n_state + p + 1], y[p], w[9 + 2 p]) -> (u, c_next,
         record)``, the record that of ``sc.record_layout`` followed by ``u_cmd`` and
         ``y_meas``.
 
@@ -70,18 +68,18 @@ def fault_controller(sc, mode: str = "adaptive", *, tunable: bool = False) -> ca
     UnknownNameError
         ``mode`` is not one of :data:`adaug.sim.MODES`.
     """
-    base = controller_function(sc, mode, tunable=tunable)
+    base = controller_function(sc, mode, tunable=True)
     p, nc, T = sc.design.reference.p, sc.n_state, sc.T
     SX = casadi.SX
     nw = n_fault_inputs(p)
-    cf, y, w = SX.sym("c", nc + p + 1), SX.sym("y", p), SX.sym("w", nw + (3 if tunable else 0))
+    cf, y, w = SX.sym("c", nc + p + 1), SX.sym("y", p), SX.sym("w", nw + 3)
     c, y_held, u_last = cf[:nc], cf[nc:nc + p], cf[nc + p]
     noise, q = w[2:2 + p], w[2 + p:2 + 2 * p]
     drop, a, u_max, rate = w[2 + 2 * p], w[3 + 2 * p], w[4 + 2 * p], w[5 + 2 * p]
     yq = casadi.vertcat(*[casadi.if_else(q[i] > 0, q[i] * casadi.floor(y[i] / q[i] + 0.5), y[i])
                           for i in range(p)])
     y_meas = drop * y_held + (1 - drop) * (yq + noise)
-    u_cmd, c_next, rec = base(c, y_meas, casadi.vertcat(w[0:2], w[nw:]) if tunable else w[0:2])
+    u_cmd, c_next, rec = base(c, y_meas, casadi.vertcat(w[0:2], w[nw:]))
     u_sat = casadi.fmin(casadi.fmax(u_cmd, -u_max), u_max)
     # within the rate limit u_rl is u_sat itself, not u_last + (u_sat - u_last): without
     # faults the wrapped loop is the plain one bit for bit (an FMU of it equals simulate_design)
@@ -128,12 +126,12 @@ def fault_loop(design, plant, mode: str = "adaptive", *, substeps: int | None = 
     UnknownNameError
         ``mode`` is not one of :data:`adaug.sim.MODES`.
     """
-    sc, loop = fault_closed_loop(design, plant, mode, substeps=substeps, tunable=True)
+    sc, loop = fault_closed_loop(design, plant, mode, substeps=substeps)
     return sc, Simulator(loop)
 
 
 def fault_closed_loop(design, plant, mode: str = "adaptive", *, substeps: int | None = None,
-                      parameters_as_input: bool = True, tunable: bool = False):
+                      parameters_as_input: bool = True):
     """``(sc, ClosedLoop)``: the loop :func:`fault_loop` simulates (and an FMU exports).
 
     Parameters
@@ -148,8 +146,6 @@ def fault_closed_loop(design, plant, mode: str = "adaptive", *, substeps: int | 
         RK4 steps per sample (default :data:`~adaug.sim.design_loop.DEFAULT_SUBSTEPS`).
     parameters_as_input : bool, default True
         The plant's parameters as a run input ``p`` (False: their values substituted).
-    tunable : bool, default False
-        The gains of (22) as inputs after ``w_f`` (:func:`fault_controller`).
 
     Returns
     -------
@@ -166,7 +162,7 @@ def fault_closed_loop(design, plant, mode: str = "adaptive", *, substeps: int | 
     check_outputs(design, plant)
     sc = sampled_controller(design)
     p = sc.design.reference.p
-    loop = plant_loop(plant, fault_controller(sc, mode, tunable=tunable), sc.T,
+    loop = plant_loop(plant, fault_controller(sc, mode), sc.T,
                       substeps=DEFAULT_SUBSTEPS if substeps is None else substeps,
                       record=[*sc.record_layout, ("u_cmd", 1), ("y_meas", p)],
                       parameters_as_input=parameters_as_input)
