@@ -330,9 +330,9 @@ def _add(sub, name: str, handler: Handler, help: str, *, json_flag: bool = True)
 
 def _case_or_plant_file(text: str) -> str:
     from adaug.paper import CASE_NAMES
+    from adaug.plant_file import is_plant_file
 
-    path, sep, name = text.rpartition(":")
-    if text in CASE_NAMES or (sep and path.endswith(".py") and name):
+    if text in CASE_NAMES or is_plant_file(text):
         return text
     raise argparse.ArgumentTypeError(
         f"invalid choice: {text!r} (choose from {', '.join(CASE_NAMES)}, or give your own "

@@ -32,9 +32,6 @@ from pathlib import Path
 import numpy as np
 
 from adaug.errors import AdaugError, PlantFileError, UnknownNameError
-from adaug.modeling import SymbolicPlant
-from adaug.synthesis import AugmentedDesign
-from adaug.verify import verify_design
 
 __all__ = ["BUILTIN_SCENARIOS", "SCENARIO_KEYS", "PlantSetup", "is_plant_file", "load_setup"]
 
@@ -116,6 +113,10 @@ class PlantSetup:
     name: str | None = None
 
     def __post_init__(self) -> None:
+        # here, not at the top: the CLI's parser reads is_plant_file without SymPy or CasADi
+        from adaug.modeling import SymbolicPlant
+        from adaug.synthesis import AugmentedDesign  # (the same reason)
+
         for what, value, cls in (("plant", self.plant, SymbolicPlant),
                                  ("design", self.design, AugmentedDesign)):
             if not isinstance(value, cls):
@@ -198,6 +199,8 @@ class PlantSetup:
         Verification
             Every check, each required or informational, with what to try.
         """
+        from adaug.verify import verify_design  # cvxpy only when a setup is verified
+
         return verify_design(self.design, self.plant, region=self.region,
                              ultimate=self.ultimate, name=self.name, tracking=self.tracking)
 
