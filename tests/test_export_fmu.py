@@ -618,3 +618,17 @@ def test_a_second_importer_runs_the_fmu_as_fmpy_does(fmus):
     ref = simulate_fmu(path, stop_time=n * T, output_interval=T, start_values={"y_c": 0.1},
                        output=names)
     assert np.array_equal(np.array(got), np.column_stack([ref[m] for m in names])[1:])
+
+
+def test_the_initial_state_is_fixed_once_initialised(fmus, capsys):
+    messages = []
+    fmu = Slave(fmus["closed-loop", 2].path,
+                log=lambda env, status, cat, msg: messages.append(msg.decode()))
+    try:
+        with pytest.raises(FMICallException):
+            fmu.set(theta_0=0.1)
+        fmu.set(**{"quantum[2]": 0.0})  # a tunable parameter still can be set
+    finally:
+        fmu.close()
+    text = " ".join(messages) + capsys.readouterr().out
+    assert "theta_0 is fixed once the initialization mode is left" in text

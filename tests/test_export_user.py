@@ -44,3 +44,31 @@ def test_user_design_needs_its_plant(user, tmp_path):
     with pytest.raises(ExportError, match=r"expected an AugmentedDesign to export; found str "
                                           r"'cart-pendulum'.*adaug.paper.export_case_fmu"):
         export_fmu("cart-pendulum", tmp_path / "x.fmu", plant=user[1])
+
+
+def test_a_plant_parameter_named_like_an_fmu_variable_is_refused():
+    """The plant's parameters become FMU parameters: a name an input, output or other
+    parameter already has would make two variables of one name."""
+    import sympy as sp
+
+    from adaug.export import fmu_model
+    from adaug.modeling import (
+        LinearNormalForm,
+        Parameter,
+        ParameterSet,
+        from_mechanical,
+        linearize,
+    )
+
+    x, v, a, F, m = sp.symbols("x v a F u_max")
+    cart = from_mechanical("cart", q=(x,), qd=(v,), qdd=(a,), equations=[m * a - F],
+                           input=F, input_unit="N", q_units=("m",), outputs=[("x", x)],
+                           regulated="x",
+                           parameters=ParameterSet.of([Parameter(m, 2.0, "kg", "test")]))
+    model = LinearNormalForm.from_transfer_function(linearize(cart).transfer_function())
+    ctl = LinearController.pole_placement(model, model.C, [-2 + 1j, -2 - 1j], [-10, -11])
+    design = augmented_design(model, ctl, nn=NNSettings(n_hidden=3, n_y=2),
+                              observer_poles=[-30, -31])
+    with pytest.raises(ExportError, match=r"FMU variable name\(s\) u_max used twice .*"
+                                          r"rename it"):
+        fmu_model(design, cart)
