@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 import traceback
 from collections.abc import Callable
@@ -113,6 +114,14 @@ def _verify(args: argparse.Namespace) -> tuple[object, str]:
         data = {"case": args.case, "variant": args.variant} | checks.to_json()
     args.exit_status = 0 if checks.all_required_hold else 1
     return data, checks.text()
+
+
+def _cores() -> int:
+    """The CPU cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
 
 
 def _progress_bar(what: str, width: int = 30) -> Callable[[int, int], None]:
@@ -390,11 +399,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--fault", action="append", metavar="NAME[=VALUE]",
                    help="a fault of adaug run in every run, e.g. noise=1 (sensor noise of one "
                         "encoder quantum, a new realisation per run); repeatable")
-    p.add_argument("--workers", type=_positive_int, default=1,
-                   help="threads (results do not depend on it)")
+    p.add_argument("--workers", type=_positive_int, default=_cores(),
+                   help="threads (default: the cores this process may use, "
+                        f"{_cores()} here); results do not depend on it")
     p.add_argument("--batch", type=_positive_int, default=16,
-                   help="runs per task (progress update, Dask task); results do not depend on "
-                        "it")
+                   help="runs per Dask task (with --scheduler); results do not depend on it")
     p.add_argument("--spec", action="append", metavar="METRIC<=VALUE",
                    help="a condition a run must meet (>=, <, > too), e.g. "
                         "rms_error<=0.005; the summary gives the fraction of runs "

@@ -119,6 +119,107 @@ def libm_seconds(reps: int = 300) -> dict[str, float]:
             for i, op in enumerate(("OP_EXP", "OP_TANH", "OP_SIN", "OP_COS"))}
 
 
+_VECTOR_BENCH_HEAD = r"""
+#include <math.h>
+#include <time.h>
+typedef double vd __attribute__((vector_size(W * 8)));
+static double now(void) {
+  struct timespec t; clock_gettime(CLOCK_MONOTONIC, &t); return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+"""
+
+_LIBMVEC_BENCH = r"""
+extern vd PREFIX(exp)(vd);
+extern vd PREFIX(tanh)(vd);
+extern vd PREFIX(sin)(vd);
+extern vd PREFIX(cos)(vd);
+/* Best time per call (s) of libmvec's W-lane exp, tanh, sin, cos (which = 0..3) over n
+   independent vectors spread over [-lim, lim], best of reps (as adaug_libm_seconds). */
+double adaug_libmvec_seconds(int which, int n, int reps, double lim) {
+  static vd a[512], b[512];
+  double best = 1e9, sink = 0;
+  if (n > 512) n = 512;
+  for (int i = 0; i < n; ++i)
+    for (int l = 0; l < W; ++l) a[i][l] = -lim + 2 * lim * (i * W + l) / (n * W);
+  for (int r = 0; r < reps; ++r) {
+    double t0 = now();
+    if (which == 0) for (int i = 0; i < n; ++i) b[i] = PREFIX(exp)(a[i]);
+    else if (which == 1) for (int i = 0; i < n; ++i) b[i] = PREFIX(tanh)(a[i]);
+    else if (which == 2) for (int i = 0; i < n; ++i) b[i] = PREFIX(sin)(a[i]);
+    else for (int i = 0; i < n; ++i) b[i] = PREFIX(cos)(a[i]);
+    double t = (now() - t0) / n;
+    if (t < best) best = t;
+    sink += b[n / 3][0];
+  }
+  return sink == 12345.678 ? 0 : best;
+}
+"""
+
+_DIV_BENCH = r"""
+/* Best time per division (s) of independent W-lane divisions (W = 1: scalar). */
+double adaug_div_seconds(int n, int reps) {
+  static vd a[512], b[512];
+  double best = 1e9, sink = 0;
+  if (n > 512) n = 512;
+  for (int i = 0; i < n; ++i)
+    for (int l = 0; l < W; ++l) { a[i][l] = 1.0 + i + l; b[i][l] = 3.0 + l; }
+  for (int r = 0; r < reps; ++r) {
+    double t0 = now();
+    for (int i = 0; i < n; ++i) a[i] = b[i] / a[i];
+    double t = (now() - t0) / n;
+    if (t < best) best = t;
+    sink += a[n / 2][0];
+  }
+  return sink == 12345.678 ? 0 : best;
+}
+"""
+
+
+def libmvec_seconds(width: int, reps: int = 300) -> dict[str, float]:
+    """Measured time of one ``width``-lane libmvec call (exp, tanh, sin, cos) and of one
+    ``width``-lane division, s, by CasADi operation name (``OP_DIV``): throughput of
+    independent calls, best of three passes; ``width`` 1 measures the scalar division."""
+    import ctypes
+
+    from adaug.sim.compile import compile_source
+    from adaug.sim.lanes import WIDTHS
+
+    flags, prefix = WIDTHS.get(width, ((), ""))
+    src = (f"#define W {width}\n#define PREFIX(f) {prefix}v_##f\n" + _VECTOR_BENCH_HEAD
+           + (_LIBMVEC_BENCH if width > 1 else "") + _DIV_BENCH)
+    with tempfile.TemporaryDirectory() as tmp:
+        lib = ctypes.CDLL(str(compile_source(
+            f"libmvec_bench{width}", src, cache=tmp,
+            flags=("-O2", "-fno-builtin", "-ffp-contract=off", *flags),
+            libraries=("-lmvec",) if width > 1 else ())))
+    div = lib.adaug_div_seconds
+    div.restype, div.argtypes = ctypes.c_double, [ctypes.c_int, ctypes.c_int]
+    out = {"OP_DIV": min(div(512, reps) for _ in range(3))}
+    if width > 1:
+        fn = lib.adaug_libmvec_seconds
+        fn.restype = ctypes.c_double
+        fn.argtypes = [ctypes.c_int, ctypes.c_int, ctypes.c_int, ctypes.c_double]
+        out |= {op: min(fn(i, 256, reps, 3.0) for _ in range(3))
+                for i, op in enumerate(("OP_EXP", "OP_TANH", "OP_SIN", "OP_COS"))}
+    return out
+
+
+def lane_run(ctx, seconds: float, repeat: int):
+    """Seconds per run and sample of the design loop in SIMD lanes (one group of W copies of
+    the benchmark's run through the lane library, every record written), and W."""
+    sim = ctx["sim"]
+    lanes = sim.lanes
+    if lanes is None:
+        return float("nan"), 1
+    W, T = lanes.width, ctx["design"].T
+    n = int(round(seconds / T)) + 1
+    YC, D = command(np.arange(n) * T), np.zeros((n, 1))
+    x0, c0 = np.zeros((W, ctx["plant"].n)), np.tile(ctx["sc"].initial_state(), (W, 1))
+    recs = [np.empty((n, lanes.n_r)) for _ in range(W)]
+    wall = median_time(lambda: lanes.run(x0, c0, [YC] * W, [D] * W, records=recs), repeat)
+    return wall / (W * n), W
+
+
 def command(t):
     A = np.deg2rad(20.0)
     return np.stack([A * ((np.asarray(t) % 20.0) < 10.0), np.ones_like(np.asarray(t))], axis=1)
@@ -156,6 +257,7 @@ def adaug_run(seconds: float, repeat: int):
     step = sim.loop.step
     n_instr = step.n_instructions() if hasattr(step, "n_instructions") else float("nan")
     return {"result": res, "wall_s": wall, "native_s": native_s, "compile_s": compile_s,
+            "sim": sim,
             "cached_compile_s": cached_s,
             "n_steps": len(res.t), "instructions_per_step": n_instr, "design": design,
             "plant": plant, "sc": sc, "step": step, "step_loop": sim.loop}
@@ -297,7 +399,24 @@ def main(argv=None) -> int:
     # a lower bound: the step can be no faster than its arithmetic at peak rate, nor than its
     # library calls at their best throughput (the two overlap in an out-of-order core, so
     # their sum is not a bound)
-    floor = max(t_basic, t_calls)
+    div = libmvec_seconds(1)["OP_DIV"]
+    t_div = counts.get("OP_DIV", 0) * div
+    floor = max(t_basic, t_calls, t_div)
+    # the same bound per run for a W-lane step: W runs per vector instruction at the same
+    # instruction rate, libmvec's W-lane calls and divisions at their measured throughput
+    lane_s, W = lane_run(ctx, a.seconds, a.repeat)
+    lane = {}
+    if W > 1:
+        vec = libmvec_seconds(W)
+        lane_calls = sum(n * vec[k] for k, n in n_calls.items()) / W
+        lane_basic = t_basic / W
+        lane_div = counts.get("OP_DIV", 0) * vec["OP_DIV"] / W
+        lane_floor = max(lane_basic, lane_calls, lane_div)
+        lane = {"lanes": W, "lane_s_per_run_step": lane_s,
+                "lane_call_s_measured": vec, "lane_floor_arithmetic_s": lane_basic,
+                "lane_floor_library_calls_s": lane_calls, "lane_floor_divisions_s": lane_div,
+                "lane_floor_s_per_run_step": lane_floor, "lane_floor_ratio": lane_s / lane_floor,
+                "lane_speedup_over_one_run": per_step / lane_s}
     out = {
         "case": CASE, "scenario": "tracking", "mode": "adaptive", "seconds": a.seconds,
         "substeps": SUBSTEPS, "steps": ctx["n_steps"], "wall_s": ctx["wall_s"],
@@ -308,7 +427,8 @@ def main(argv=None) -> int:
         "arithmetic_ops_per_step": n_basic, "data_moves_per_step": n_moves,
         "library_calls_per_step": n_calls, "library_call_s_measured": libm,
         "floor_arithmetic_s": t_basic, "floor_library_calls_s": t_calls,
-        "floor_s_per_step": floor, "floor_ratio": per_step / floor,
+        "division_s_measured": div, "floor_divisions_s": t_div,
+        "floor_s_per_step": floor, "floor_ratio": per_step / floor, **lane,
         "compile_s": ctx["compile_s"], "cached_compile_s": ctx["cached_compile_s"],
         "peer_seconds": a.peer_seconds,
     }
@@ -329,8 +449,21 @@ def main(argv=None) -> int:
         print(f"  one step: {ctx['instructions_per_step']} CasADi instructions = {n_basic} "
               f"arithmetic + {n_moves} data moves + {calls} (measured throughput)")
         print(f"  floor = max(arithmetic at {FLOP_RATE:.3g} flop/s (2 per cycle) = "
-              f"{t_basic * 1e9:.0f} ns, library calls = {t_calls * 1e9:.0f} ns) = "
-              f"{floor * 1e9:.0f} ns; adaug is {out['floor_ratio']:.2f}x the floor")
+              f"{t_basic * 1e9:.0f} ns, library calls = {t_calls * 1e9:.0f} ns, "
+              f"{counts.get('OP_DIV', 0)} divisions at {div * 1e9:.2f} ns = "
+              f"{t_div * 1e9:.0f} ns) = {floor * 1e9:.0f} ns; adaug is "
+              f"{out['floor_ratio']:.2f}x the floor")
+        if lane:
+            vec = lane["lane_call_s_measured"]
+            calls = ", ".join(f"{k[3:].lower()} {vec[k] * 1e9:.1f} ns" for k in n_calls)
+            print(f"  in {W} SIMD lanes: {lane_s * 1e9:.0f} ns per run and step "
+                  f"({lane['lane_speedup_over_one_run']:.2f}x one run); floor per run = "
+                  f"max(arithmetic {lane['lane_floor_arithmetic_s'] * 1e9:.0f} ns, libmvec "
+                  f"calls {lane['lane_floor_library_calls_s'] * 1e9:.0f} ns ({W}-lane "
+                  f"{calls}), divisions {lane['lane_floor_divisions_s'] * 1e9:.0f} ns "
+                  f"({vec['OP_DIV'] * 1e9:.2f} ns each)) = "
+                  f"{lane['lane_floor_s_per_run_step'] * 1e9:.0f} ns; "
+                  f"{lane['lane_floor_ratio']:.2f}x the floor")
     return 0
 
 

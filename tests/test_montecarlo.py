@@ -34,23 +34,30 @@ def test_each_run_equals_its_own_single_run(campaign):
     assert alone.rows[3] == campaign.rows[3]
 
 
-def test_a_run_is_the_scenario_run_of_adaug_run():
+@pytest.mark.parametrize("lanes", [1, None])
+def test_a_run_is_the_scenario_run_of_adaug_run(lanes):
     """Factor 1 on every parameter: the row's metrics are those of the scenario's own run
-    (same loop, same encoders), so a campaign perturbs exactly what adaug run simulates."""
+    (same loop, same encoders), so a campaign perturbs exactly what adaug run simulates:
+    bit for bit on the scalar path (lanes=1); in SIMD lanes up to the last-ulp differences
+    of the vector libm, which this loop does not amplify (measured 1.2e-11 relative at most
+    on 8 runs with noise, 2026-12-16; tolerance 1e-9)."""
     from adaug.paper.scenarios import get_scenario, run_metrics, simulate_run
 
     scn = get_scenario("torsional-bottom", "tracking")
     run = {r.key: r for r in scn.runs}["adaptive"]
     ref = run_metrics(scn, simulate_run(scn, run, t_final=11.0))
     camp = run_campaign("torsional-bottom", "tracking", samples=1, t_final=11.0,
-                        spreads=["J3=uniform(1,1)"])
+                        spreads=["J3=uniform(1,1)"], lanes=lanes)
     row = camp.rows[0]
     assert row["factor_J3"] == 1.0
     assert np.isfinite(ref["rms_error"])
     assert row["diverged"] is False and row["divergence_time"] is None  # empty in the table
     for k, v in ref.items():
         if np.isscalar(v) and k != "divergence_time":
-            assert row[k] == v, k
+            if lanes == 1 or isinstance(v, bool | str):
+                assert row[k] == v, k
+            else:
+                assert row[k] == pytest.approx(v, rel=1e-9, abs=1e-15), k
 
 
 def test_sensor_noise_is_a_new_realisation_per_run_and_reproducible():
@@ -117,11 +124,11 @@ def test_bad_specifications(text):
         parse_spec(text)
 
 
-def test_progress_is_reported_per_batch():
+def test_progress_is_reported_per_run():
     calls = []
     run_campaign("torsional-bottom", "tracking", samples=5, batch=2, t_final=0.5,
                  progress=lambda done, total: calls.append((done, total)))
-    assert calls == [(2, 5), (4, 5), (5, 5)]
+    assert calls == [(1, 5), (2, 5), (3, 5), (4, 5), (5, 5)]
 
 
 def test_table_rows_and_factors(campaign, tmp_path):

@@ -14,16 +14,20 @@ import numpy as np
 
 from adaug.errors import DimensionError, UnknownNameError
 from adaug.paper.cases import get_case
-from adaug.paper.faults import case_fault_simulator, check_faults, simulate_faults
+from adaug.paper.faults import case_fault_simulator, check_faults, simulate_faults_group
 from adaug.paper.parameters import CHOICES
-from adaug.paper.scenarios import get_scenario, run_metrics
+from adaug.paper.scenarios import METRIC_SIGNALS, get_scenario, run_metrics
+from adaug.sim.lanes import lane_width
+from adaug.sim.loop import sample_count
 from adaug.sim.montecarlo import (
     PROBE_SAMPLES,
     Campaign,
+    RecordPool,
     TableCheckpoint,
     campaign_row,
     check_columns,
     draw_factors,
+    lane_count,
     map_runs,
 )
 
@@ -33,7 +37,7 @@ def run_campaign(case: str, scenario: str, *, samples: int, seed: int = 0,
                  batch: int = 16, t_final: float | None = None,
                  scheduler: str | None = None,
                  progress: Callable[[int, int], None] | None = None, spec=(),
-                 out=None) -> Campaign:
+                 out=None, lanes: int | str | None = None) -> Campaign:
     """Run ``samples`` perturbed copies of a scenario run (see the module docstring).
 
     Parameters
@@ -60,14 +64,16 @@ def run_campaign(case: str, scenario: str, *, samples: int, seed: int = 0,
     workers : int
         Threads on this machine (results do not depend on it).
     batch : int
-        Runs per task (one progress update, one Dask task).
+        Runs per Dask task (with ``scheduler``). On this machine the threads take groups of
+        SIMD lanes (:func:`adaug.sim.lanes.lane_width` runs each) from all the runs, and
+        ``progress`` is called after each run.
     t_final : float, optional
         Shorter horizon (s, absolute time); default the scenario's.
     scheduler : str, optional
         Address of a Dask distributed scheduler (``tcp://host:port``): the batches run on
         its workers (each builds the loop from its disk cache); the table is the same.
     progress : callable, optional
-        ``progress(done, samples)`` after each batch.
+        ``progress(done, samples)`` as runs finish.
     spec : sequence of Spec or ``"METRIC<=VALUE"``, default ()
         Conditions the caller will summarise with: checked to name columns of the table
         before the runs (on a probe run of :data:`adaug.sim.montecarlo.PROBE_SAMPLES`
@@ -75,6 +81,12 @@ def run_campaign(case: str, scenario: str, *, samples: int, seed: int = 0,
     out : path, optional
         Where the table is written while the batches finish and at the end (``.csv`` or
         ``.parquet``): an interrupted or failed campaign keeps its finished runs there.
+    lanes : int or str, optional
+        Runs per SIMD group (:func:`adaug.sim.lanes.lane_width`: default ``$ADAUG_LANES``,
+        else the widest this machine runs; 1: the scalar path, each run exactly as
+        :func:`adaug.paper.simulate_faults` gives it). A row depends on the width only
+        through the last-ulp differences of the vector libm, never on ``workers``,
+        ``batch`` or ``scheduler``.
 
     Returns
     -------
@@ -97,6 +109,7 @@ def run_campaign(case: str, scenario: str, *, samples: int, seed: int = 0,
     for name, v in (("samples", samples), ("workers", workers), ("batch", batch)):
         if isinstance(v, bool) or not (isinstance(v, int) and v >= 1):
             raise DimensionError(f"{name} must be a positive integer, got {v!r}")
+    lane_width(lanes)  # a width this machine cannot run: refused before any run
     scn = get_scenario(case, scenario)
     runs = {r.key: r for r in scn.runs}
     if mode not in runs:
@@ -110,7 +123,7 @@ def run_campaign(case: str, scenario: str, *, samples: int, seed: int = 0,
     jobs = [range(b0, min(b0 + batch, samples)) for b0 in range(0, samples, batch)]
     # (Dask's submit has a keyword of its own called workers: pass the thread count as threads)
     task = dict(case=case, scenario=scenario, mode=mode, t_final=t_final, threads=workers,
-                names=[s.name for s in spreads], faults=fault_labels)
+                names=[s.name for s in spreads], faults=fault_labels, lanes=lanes)
 
     def args(job):
         return list(job), factors[job.start:job.stop], run_seeds[job.start:job.stop]
@@ -135,11 +148,16 @@ def _run_jobs(jobs, args, task, scheduler, cp, progress, samples) -> None:
     """Run the batches here or on a Dask cluster, each finished row into ``cp``."""
     done = 0
     if scheduler is None:
-        for job in jobs:
-            _run_batch(*args(job), **task, on_row=cp.add)
-            done += len(job)
+        # one batch of every run: the threads take groups of lanes without waiting at the
+        # end of each batch
+        def on_row(row):
+            nonlocal done
+            cp.add(row)
+            done += 1
             if progress:
                 progress(done, samples)
+
+        _run_batch(*args(range(samples)), **task, on_row=on_row)
     else:
         try:
             from distributed import Client, as_completed  # optional: adaug[cluster]
@@ -177,18 +195,27 @@ def _connect(client_class, address: str):
 
 def _run_batch(run_ids: list[int], factors: np.ndarray, seeds: list[int], *, case: str,
                scenario: str, mode: str, t_final, threads: int, names: list[str],
-               faults: tuple[str, ...], on_row=None) -> list[dict]:
+               faults: tuple[str, ...], lanes=None, on_row=None) -> list[dict]:
     """Rows of the runs ``run_ids`` (a batch; runs on any process or Dask worker)."""
     scn = get_scenario(case, scenario)
     run = {r.key: r for r in scn.runs}[mode]
     params = get_case(case).truth.parameters
     nominal = np.array([params[n].value for n in names])
-    case_fault_simulator(case, run.variant, run.mode)  # build (or load) the loop once, here
+    # build (or load) the loop and its lanes once, here
+    _, sim = case_fault_simulator(case, run.variant, run.mode)
+    signals = [k for k in METRIC_SIGNALS if k in sim.loop.record_slices()]
+    pool, n_kept = RecordPool(), sim.record_rows(signals)[0].size
+    t_end = scn.t_final if t_final is None else t_final
+    N = sample_count(None, t_end, scn.t0, sim.loop.T)
 
-    def one(j: int) -> dict:
-        res = simulate_faults(case, scn, faults, t_final=t_final, seed=seeds[j],
-                              mode=run.mode, variant=run.variant,
-                              parameters=dict(zip(names, nominal * factors[j], strict=True)))
-        return campaign_row(run_ids[j], names, factors[j], run_metrics(scn, res), res)
+    def group(js: range, emit) -> None:
+        results = simulate_faults_group(
+            case, scn, faults, [(seeds[j], dict(zip(names, nominal * factors[j], strict=True)))
+                                for j in js],
+            t_final=t_final, mode=run.mode, variant=run.variant, signals=signals,
+            lanes=lanes, records=pool.get(len(js), (N, n_kept)))
+        for j, res in zip(js, results, strict=True):
+            emit(campaign_row(run_ids[j], names, factors[j], run_metrics(scn, res), res))
 
-    return map_runs(one, len(run_ids), threads, on_row=on_row)
+    return map_runs(group, len(run_ids), threads, on_row=on_row,
+                    group=lane_count(sim, lanes))

@@ -285,13 +285,19 @@ def _horizon(scn, t_final: float | None) -> float:
     return t_end
 
 
-def _inject(sc, case: str, scn, t: np.ndarray, fs: Sequence[Fault], seed: int
-            ) -> tuple[np.ndarray, np.ndarray]:
+#: the faults whose data are drawn from the run's seed (the others are the same in every run)
+RANDOM_FAULTS = ("noise", "jitter", "nn-init")
+
+
+def _inject(sc, case: str, scn, t: np.ndarray, fs: Sequence[Fault], seed: int,
+            base: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The command input ``W`` (N, 6 + 2 p) of the fault wrapper and the controller's
     initial state, with every measurement, actuator, gate and NN fault of ``fs`` in them
-    (the layout of :func:`adaug.sim.sensors.fault_inputs`); one random stream per fault."""
+    (the layout of :func:`adaug.sim.sensors.fault_inputs`); one random stream per fault.
+    ``base``: the fault-free ``W`` of ``t`` (computed when not given; copied)."""
     N, p = len(t), sc.design.reference.p
-    W = fault_inputs(scn.command(t), scn.gate(t), p, gains=design_gains(sc))
+    W = (fault_inputs(scn.command(t), scn.gate(t), p, gains=design_gains(sc)) if base is None
+         else base.copy())
     c0 = sc.initial_state()
     quanta = encoder_quanta(case)
     t_event = scn.t0 + _c("fault_event_time")
@@ -412,10 +418,47 @@ def simulate_faults(case: str, scenario, faults: Sequence[Fault | str] = (), *,
         A fault value out of its range, a fault given twice, a seed that is not an integer
         >= 0, or a ``t_final`` that is not finite and after the scenario's start.
     """
+    return simulate_faults_group(case, scenario, faults, [(seed, parameters)],
+                                 t_final=t_final, mode=mode, variant=variant, design=design,
+                                 lanes=1)[0]
+
+
+def simulate_faults_group(case: str, scenario, faults: Sequence[Fault | str] = (),
+                          runs: Sequence[tuple[int | None, Mapping[str, float] | None]] = (),
+                          *, t_final: float | None = None, mode: str = "adaptive",
+                          variant: str | None = None, design=None,
+                          lanes: int | str | None = None,
+                          signals: Sequence[str] | None = None,
+                          records: Sequence[np.ndarray] | None = None) -> list[SimResult]:
+    """Several runs of :func:`simulate_faults`, each with its own seed and parameters, in SIMD
+    lanes (:meth:`adaug.sim.Simulator.run_group`).
+
+    Parameters
+    ----------
+    case, scenario, faults, t_final, mode, variant, design
+        As in :func:`simulate_faults`, the same for every run.
+    runs : sequence of (seed, parameters)
+        Each run's ``seed`` and ``parameters`` (see :func:`simulate_faults`; None: the
+        default).
+    lanes : int or str, optional
+        The lane width (:func:`adaug.sim.lanes.lane_width`; default ``$ADAUG_LANES``, else
+        the widest the machine runs). 1, or a run with a ``mass-step`` (two segments): one
+        run after the other on the scalar path, each exactly as :func:`simulate_faults`.
+    signals : sequence of str, optional
+        The signals the results keep in lanes (default all;
+        :meth:`adaug.sim.Simulator.run_group`).
+    records : sequence of numpy.ndarray, optional
+        Memory for the runs' records in lanes (:meth:`adaug.sim.Simulator.run_group`).
+
+    Returns
+    -------
+    list of SimResult
+        What :func:`simulate_faults` returns for each run, except for last-ulp differences
+        of the vector libm where the runs go through lanes (:mod:`adaug.sim.lanes`).
+    """
     scn = get_scenario(case, scenario) if isinstance(scenario, str) else scenario
     check_mode(mode)
     fs = _faults(faults, case)
-    seed = _check_seed(seed)
     t_end = _horizon(scn, t_final)
     if design is None:
         sc, sim = case_fault_simulator(case, variant, mode)
@@ -423,16 +466,40 @@ def simulate_faults(case: str, scenario, faults: Sequence[Fault | str] = (), *,
         sc, sim = fault_loop(design, get_case(case).truth, mode, substeps=case_substeps(case))
     truth = get_case(case).truth
     t = scn.t0 + sc.T * np.arange(sample_count(None, t_end, scn.t0, sc.T))
-    W, c0 = _inject(sc, case, scn, t, fs, seed)
     x0 = np.asarray(scn.x0, dtype=float)
-    c0 = fault_state(sc, truth, x0, c0)
-    res = _run_segments(sim, scn, t, W, x0, c0, _segments(truth, case, scn, t, fs, parameters))
+    dist = np.asarray(scn.disturbance(t), dtype=float)[:, None]
+    base = fault_inputs(scn.command(t), scn.gate(t), sc.design.reference.p,
+                        gains=design_gains(sc))
+    shared = None
+    if not any(f.name in RANDOM_FAULTS for f in fs):
+        # the same command input for every run: built once, read-only, shared
+        shared = _inject(sc, case, scn, t, fs, 0, base)
+        shared[0].setflags(write=False)
+    prepared = []
+    for seed, parameters in runs:
+        seed = _check_seed(seed)
+        W, c0 = (shared[0], shared[1].copy()) if shared else _inject(sc, case, scn, t, fs,
+                                                                      seed, base)
+        c0 = fault_state(sc, truth, x0, c0)
+        prepared.append((seed, W, c0, _segments(truth, case, scn, t, fs, parameters)))
+    if all(len(segs) == 1 for *_, segs in prepared):
+        results = sim.run_group([dict(x0=x0, c0=c0, t0=float(t[0]), n_samples=len(t), y_c=W,
+                                      d=dist, p=segs[0][2], bounds=dict(scn.bounds),
+                                      on_divergence="record")
+                                 for _, W, c0, segs in prepared], signals=signals,
+                                records=records, lanes=lanes)
+    else:
+        results = [_run_segments(sim, scn, t, W, x0, c0, segs)
+                   for _, W, c0, segs in prepared]
     sl = sc.slices()
-    meta = dict(res.metadata, case=case, scenario=scenario, mode=mode, variant=variant,
-                seed=seed, faults=[f.label for f in fs],
-                initial_weight_norm=float(np.linalg.norm(c0[sl["M"]])
-                                          + np.linalg.norm(c0[sl["N"]])))
-    return SimResult(res.t, dict(res.signals), meta)
+    out = []
+    for (seed, _, c0, _), res in zip(prepared, results, strict=True):
+        meta = dict(res.metadata, case=case, scenario=scenario, mode=mode, variant=variant,
+                    seed=seed, faults=[f.label for f in fs],
+                    initial_weight_norm=float(np.linalg.norm(c0[sl["M"]])
+                                              + np.linalg.norm(c0[sl["N"]])))
+        out.append(SimResult(res.t, dict(res.signals), meta))
+    return out
 
 
 # ------------------------------------------------------------------------ the table

@@ -262,6 +262,21 @@ def _window(scn: Scenario, t: np.ndarray):
     return (t >= scn.settle) & (t < end), []
 
 
+#: the signals :func:`run_metrics` reads (those a loop records): a campaign keeps only these
+METRIC_SIGNALS = ("y", "y_l", "u", "u_ad", "u_nn", "u_dc")
+
+
+@functools.lru_cache(maxsize=64)
+def _scenario_windows(scn: Scenario):
+    """The windows of :func:`run_metrics` over the scenario's full horizon (the same for every
+    run of a campaign: computed once; read-only)."""
+    t = scn.t0 + _SIM["T"].value * np.arange(int(round((scn.t_final - scn.t0) / _c("T"))) + 1)
+    window, ends = _window(scn, t)
+    for m in (window, *ends):
+        m.setflags(write=False)
+    return window, tuple(ends)
+
+
 def run_metrics(scn: Scenario, res: SimResult) -> dict:
     """The metrics of one run of a scenario, over the windows "after the transient".
 
@@ -287,8 +302,7 @@ def run_metrics(scn: Scenario, res: SimResult) -> dict:
         a square wave ``dominant_error_frequency`` (rad/s); ``window_complete`` (the run
         reached the window's end) and ``diverged``.
     """
-    t = scn.t0 + _SIM["T"].value * np.arange(int(round((scn.t_final - scn.t0) / _c("T"))) + 1)
-    window, ends = _window(scn, t)
+    window, ends = _scenario_windows(scn)
     m = mt.common_metrics(res, window)
     m.update(mt.tracking_metrics(res, window, ends))  # the schema of every campaign table
     if scn.case == "cart-pendulum":

@@ -9,6 +9,9 @@ and cached, :func:`native_loop`; CasADi's virtual machine without a compiler) in
 :class:`SimResult`. :func:`simulate_design` runs a design on a plant; :func:`monte_carlo`
 runs it on many perturbed plants (sensors and actuator faults: :mod:`adaug.sim.sensors`);
 :func:`ablation` runs it once per controller mode (linear alone, NN frozen, adaptive).
+Campaigns run their runs W at a time in the CPU's SIMD lanes (:func:`lane_loop`, C over
+vector types generated from the same CasADi step; W = 8 with AVX-512, 4 with AVX2,
+:func:`lane_width`; :meth:`Simulator.run_group`).
 The paper's experiments are :mod:`adaug.paper`.
 """
 
@@ -33,6 +36,7 @@ from adaug.sim.design_loop import (
     simulate_design,
 )
 from adaug.sim.integrator import rk4_flow, rk4_step
+from adaug.sim.lanes import LaneLoop, best_width, lane_loop, lane_width
 from adaug.sim.loop import (
     DIVERGENCE_FACTOR,
     ClosedLoop,
@@ -65,14 +69,15 @@ from adaug.sim.sympy_casadi import output_function, plant_function, to_casadi
 __all__ = [
     "Ablation", "COMPARED_MODES", "Campaign", "ClosedLoop", "CompilationError",
     "DEFAULT_SUBSTEPS", "DIVERGENCE_FACTOR",
-    "MODES", "NativeLoop",
+    "LaneLoop", "MODES", "NativeLoop",
     "NativeRun", "SampledController", "SimResult", "Simulator", "Spread", "ablation",
     "cache_dir",
-    "closed_loop", "compile_function", "controller_function", "design_closed_loop",
+    "best_width", "closed_loop", "compile_function", "controller_function", "design_closed_loop",
     "default_bounds", "design_gains", "design_metrics", "design_simulator", "fault_controller",
     "fault_inputs",
     "fault_loop",
-    "fault_state", "find_compiler", "generate_c", "input_sequence_controller", "monte_carlo",
+    "fault_state", "find_compiler", "generate_c", "input_sequence_controller", "lane_loop",
+    "lane_width", "monte_carlo",
     "native_loop", "output_function", "parquet_available", "parse_spec", "parse_spread",
     "plant_function", "plant_loop", "rk4_flow", "rk4_step", "sampled_controller",
     "simulate_design", "to_casadi",

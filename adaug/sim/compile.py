@@ -156,8 +156,11 @@ def compile_function(f: casadi.Function, *, cache: str | os.PathLike | None = No
 
 def compile_source(name: str, source: str, *, cache: str | os.PathLike | None = None,
                    flags: Sequence[str] = DEFAULT_FLAGS, compiler: str | None = None,
-                   stacklevel: int = 2) -> Path | None:
+                   libraries: Sequence[str] = (), stacklevel: int = 2) -> Path | None:
     """C ``source`` compiled to the shared library ``<cache>/<name>_<hash>.so`` (disk-cached).
+
+    ``libraries`` (``-lmvec``, ...) are linked after the source, before ``-lm``; like the
+    flags they are part of the cache key.
 
     Returns
     -------
@@ -182,7 +185,8 @@ def compile_source(name: str, source: str, *, cache: str | os.PathLike | None = 
         return None
     all_flags = [*flags, *_REQUIRED_FLAGS]
     h = hashlib.sha256()
-    for part in (source, cc, "\0".join(all_flags), casadi.__version__, __version__):
+    for part in (source, cc, "\0".join([*all_flags, *libraries]), casadi.__version__,
+                 __version__):
         h.update(part.encode())
         h.update(b"\0")
     key = h.hexdigest()[:24]
@@ -198,7 +202,7 @@ def compile_source(name: str, source: str, *, cache: str | os.PathLike | None = 
         warnings.warn(f"adaug: the cached library {lib} is not loaded ({why}); rebuilding it",
                       CacheWarning, stacklevel=stacklevel)
     _remove_stale(folder)
-    _build(name, _sealed(source, key), cc, all_flags, folder, stem, key)
+    _build(name, _sealed(source, key), cc, all_flags, list(libraries), folder, stem, key)
     why = rejection(lib, key)
     if why is not None:
         raise CacheError(f"the library just built, {lib}, fails its own check ({why}); "
@@ -214,13 +218,13 @@ def _sealed(source: str, key: str) -> str:
             f"const char adaug_cache_seal_{key}[] = \"{SEAL_PREFIX}{key}\";\n")
 
 
-def _build(name: str, source: str, cc: str, all_flags: list[str], folder: Path,
-           stem: str, key: str) -> None:
+def _build(name: str, source: str, cc: str, all_flags: list[str], libraries: list[str],
+           folder: Path, stem: str, key: str) -> None:
     c_file = folder / f"{stem}.c"
     _atomic_write(c_file, source)
     fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{stem}.", suffix=".so.tmp")
     os.close(fd)
-    cmd = [cc, *all_flags, "-o", tmp, str(c_file), "-lm"]
+    cmd = [cc, *all_flags, "-o", tmp, str(c_file), *libraries, "-lm"]
     t0 = time.perf_counter()
     try:
         proc = _run_compiler(cmd)

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import re
+import threading
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
@@ -29,6 +30,7 @@ from adaug.io import require_memory
 from adaug.modeling.plant import SymbolicPlant
 from adaug.sim.compile import compile_function
 from adaug.sim.integrator import rk4_step
+from adaug.sim.lanes import lane_loop, lane_width
 from adaug.sim.native import native_loop
 from adaug.sim.result import SimResult
 from adaug.sim.sympy_casadi import c_name, output_function, plant_function
@@ -369,6 +371,38 @@ class _Buffers:
             raise RuntimeError(f"evaluating {self.name} failed (return code {self._buf.ret()})")
 
 
+@dataclass(frozen=True)
+class _Run:
+    """The checked inputs of one run of :class:`Simulator`."""
+
+    N: int
+    x: np.ndarray
+    c: np.ndarray
+    YC: np.ndarray
+    D: np.ndarray
+    p: np.ndarray | None
+    t_all: np.ndarray
+    labels: list[str]
+    checks: dict[int, tuple[float, float]]
+    lo: np.ndarray
+    hi: np.ndarray
+    defaulted: bool
+    on_divergence: str
+
+
+_RUN_ARGUMENTS = ("x0", "c0", "n_samples", "t_final", "y_c", "d", "p", "t0", "bounds",
+                  "on_divergence")
+
+
+def _run_arguments(kw: Mapping) -> dict:
+    unknown = sorted(set(kw) - set(_RUN_ARGUMENTS))
+    if unknown or "x0" not in kw:
+        raise DimensionError(f"run_group: each run takes the arguments of Simulator.run "
+                             f"({', '.join(_RUN_ARGUMENTS)}), x0 required; got "
+                             f"{', '.join(map(repr, unknown)) or 'no x0'}")
+    return dict(kw)
+
+
 class Simulator:
     """Runs a :class:`ClosedLoop`: natively compiled, or chunk by chunk in CasADi's VM.
 
@@ -449,6 +483,7 @@ class Simulator:
         self._cache = cache
         self.native = native_loop(loop.step, cache=cache) if compile and native else None
         self._chunk_function = None
+        self._lanes, self._lanes_lock = {}, threading.Lock()
 
     @property
     def chunk_function(self) -> casadi.Function:
@@ -526,6 +561,159 @@ class Simulator:
         DimensionError
             A shape of ``x0``, ``c0``, ``y_c``, ``d`` or ``p`` does not fit the loop.
         """
+        run = self._prepare(x0, c0, n_samples, t_final, y_c, d, p, t0, bounds, on_divergence)
+        if self.native is not None:
+            out = self.native.run(run.x, run.c, run.YC, run.D, run.p, run.lo, run.hi)
+            return self._finish(run, out.records, out.x_final, out.c_final, out.violation)
+        return self._finish(run, *self._run_chunks(run))
+
+    def run_group(self, runs: Sequence[Mapping], *, signals: Sequence[str] | None = None,
+                  records: Sequence[np.ndarray] | None = None,
+                  lanes: int | str | None = None) -> list[SimResult]:
+        """Several runs of the same length, ``width`` at a time in the SIMD lanes.
+
+        Each run is given by the keyword arguments of :meth:`run` (``x0`` and ``n_samples``
+        or ``t_final`` required; every run the same number of samples). With a lane library
+        (:attr:`lanes`) the runs go through it in groups of its width; each run's result is
+        the one :meth:`run` gives, except for last-ulp differences of the vector libm
+        (:mod:`adaug.sim.lanes`). Without one, the runs are :meth:`run` one after the other.
+
+        Parameters
+        ----------
+        runs : sequence of mapping
+            The keyword arguments of :meth:`run` of each run.
+        signals : sequence of str, optional
+            The signals the results keep (names of ``loop.record_layout``; default all).
+            Every record entry is still checked against its bounds; only the kept ones are
+            written, so that the records of a group stay in the cache.
+        records : sequence of numpy.ndarray, optional
+            One C-contiguous float64 array of shape ``(N, n_kept)`` per run (``n_kept``: the
+            record entries of ``signals``, :meth:`record_rows`) for the lanes to write the
+            records into, for a caller that reuses memory from group to group: the results'
+            signals are views of them.
+        lanes : int or str, optional
+            The lane width (:func:`adaug.sim.lanes.lane_width`: default ``$ADAUG_LANES``,
+            else the widest the machine runs; 1 the scalar path).
+
+        Returns
+        -------
+        list of SimResult
+            One per run, in order.
+
+        Raises
+        ------
+        SimulationDiverged
+            A run with ``on_divergence="raise"`` that diverges.
+        DimensionError
+            Runs of different lengths, or a shape that does not fit the loop.
+        """
+        rows, kept = self.record_rows(signals)
+        prepared = [self._prepare(**_run_arguments(kw)) for kw in runs]
+        if len({r.N for r in prepared}) > 1:
+            raise DimensionError("run_group: every run must have the same number of samples, "
+                                 f"got {sorted({r.N for r in prepared})}")
+        lanes = self.lanes_of(lanes)
+        if lanes is None:
+            return [self._finish(r, *self._native_or_chunks(r), kept=kept) for r in prepared]
+        out = []
+        for g0 in range(0, len(prepared), lanes.width):
+            group = prepared[g0:g0 + lanes.width]
+            for r in group[1:]:
+                if not (np.array_equal(r.lo, group[0].lo) and np.array_equal(r.hi, group[0].hi)):
+                    break
+            else:
+                recs = None if records is None else records[g0:g0 + lanes.width]
+                res = lanes.run([r.x for r in group], [r.c for r in group],
+                                [r.YC for r in group], [r.D for r in group],
+                                None if not self.loop.n_p else [r.p for r in group],
+                                group[0].lo, group[0].hi, records=recs, rows=rows)
+                out += [self._finish(r, o.records, o.x_final, o.c_final, o.violation,
+                                     kept=kept, recorded=rows, value=o.violation_value)
+                        for r, o in zip(group, res, strict=True)]
+                continue
+            # runs of one group with different bounds: each alone
+            out += [self._finish(r, *self._native_or_chunks(r), kept=kept) for r in group]
+        return out
+
+    def record_rows(self, signals: Sequence[str] | None = None
+                    ) -> tuple[np.ndarray, dict[str, slice]]:
+        """The record entries of ``signals`` and where each signal sits among them.
+
+        Parameters
+        ----------
+        signals : sequence of str, optional
+            Names of ``loop.record_layout`` (default all).
+
+        Returns
+        -------
+        rows : numpy.ndarray of int64
+            The entries, in record order.
+        kept : dict of str to slice
+            ``{name: slice}`` into a record of only those entries.
+
+        Raises
+        ------
+        ModelError
+            A name that is not a recorded signal.
+        """
+        slices = self.loop.record_slices()
+        names = list(slices) if signals is None else list(signals)
+        unknown = [n for n in names if n not in slices]
+        if unknown:
+            raise ModelError(f"run_group: no recorded signal {', '.join(map(repr, unknown))}; "
+                             f"the loop records {', '.join(slices)}")
+        rows, kept = [], {}
+        for name, sl in slices.items():
+            if name in names:
+                kept[name] = slice(len(rows), len(rows) + sl.stop - sl.start)
+                rows += range(sl.start, sl.stop)
+        return np.array(rows, dtype=np.int64), kept
+
+    @property
+    def lanes(self):
+        """The SIMD lane library of the loop (:class:`adaug.sim.lanes.LaneLoop`), or None.
+
+        :meth:`lanes_of` the default width (``$ADAUG_LANES``, else the widest this machine
+        runs).
+        """
+        return self.lanes_of(None)
+
+    def lanes_of(self, width: int | str | None):
+        """The lane library of ``width`` lanes, or None.
+
+        Parameters
+        ----------
+        width : int or str or None
+            1, 4, 8, ``"auto"`` or None (:func:`adaug.sim.lanes.lane_width`: None reads
+            ``$ADAUG_LANES``).
+
+        Returns
+        -------
+        LaneLoop or None
+            Built (or found in the cache) on first use; None for width 1, without native
+            code, or for a step the lane generator does not translate.
+
+        Raises
+        ------
+        ParameterError
+            A width this machine cannot run.
+        """
+        w = lane_width(width)
+        with self._lanes_lock:
+            if w not in self._lanes:
+                self._lanes[w] = (lane_loop(self.loop.step, w, cache=self._cache)
+                                  if self.native is not None and w > 1 else None)
+            return self._lanes[w]
+
+    def _native_or_chunks(self, run):
+        if self.native is not None:
+            out = self.native.run(run.x, run.c, run.YC, run.D, run.p, run.lo, run.hi)
+            return out.records, out.x_final, out.c_final, out.violation
+        return self._run_chunks(run)
+
+    def _prepare(self, x0, c0=None, n_samples=None, t_final=None, y_c=None, d=None, p=None,
+                 t0=0.0, bounds=None, on_divergence="raise") -> _Run:
+        """The checked inputs of one run (:meth:`run`'s arguments)."""
         loop = self.loop
         if on_divergence not in _ON_DIVERGENCE:
             raise ValueError(f"on_divergence must be one of {_ON_DIVERGENCE}, got "
@@ -533,12 +721,11 @@ class Simulator:
         N = sample_count(n_samples, t_final, t0, loop.T)
         x = _vector(x0, loop.n_x, "x0")
         c = _vector(np.zeros(loop.n_c) if c0 is None else c0, loop.n_c, "c0")
-        extra = []
         if loop.n_p:
             if p is None:
                 raise DimensionError(f"this loop takes the {loop.n_p} plant parameters as "
                                      "input p; pass p=")
-            extra = [_vector(p, loop.n_p, "p")]
+            p = _vector(p, loop.n_p, "p")
         elif p is not None:
             raise DimensionError("p given but the loop has its parameter values substituted; "
                                  "build it with parameters_as_input=True")
@@ -554,29 +741,44 @@ class Simulator:
         if defaulted:
             bounds = default_bounds(loop, x, YC)
         checks = _resolve_bounds(bounds, loop, labels)
-        if self.native is not None:
-            lo, hi = np.full(len(labels), -np.inf), np.full(len(labels), np.inf)
-            for row, (a, b) in checks.items():
-                lo[row], hi[row] = a, b
-            out = self.native.run(x, c, YC, D, extra[0] if extra else None, lo, hi)
-            R, x, c, diverged = out.records, out.x_final, out.c_final, out.violation
-        else:
-            R, x, c, diverged = self._run_chunks(x, c, YC, D, extra, checks)
+        lo, hi = np.full(len(labels), -np.inf), np.full(len(labels), np.inf)
+        for row, (a, b) in checks.items():
+            lo[row], hi[row] = a, b
+        return _Run(N, x, c, YC, D, p, t_all, labels, checks, lo, hi, defaulted,
+                    on_divergence)
+
+    def _finish(self, run: _Run, R: np.ndarray, x: np.ndarray, c: np.ndarray,
+                diverged: tuple[int, int] | None, *, kept: dict[str, slice] | None = None,
+                recorded: np.ndarray | None = None, value: float | None = None
+                ) -> SimResult:
+        """The :class:`SimResult` of a run's records (raises on a divergence if asked).
+
+        ``R`` holds the record entries ``recorded`` (default all); the result keeps the
+        signals ``kept`` (slices into ``R`` when ``recorded`` is given, else into the whole
+        record; default all); ``value``: the violating value when ``R`` lacks it."""
+        loop, t_all, labels, checks = self.loop, run.t_all, run.labels, run.checks
         t = t_all[:R.shape[0]]
         meta = {"loop": loop.name, "T": loop.T, "substeps": loop.substeps,
                 "components": {"x": list(loop.state_names), "y": list(loop.output_names)},
                 "diverged": diverged is not None}
         if diverged is None:
             meta.update(x_final=x.tolist(), c_final=c.tolist())
-        signals = loop.split_records(R)
+        if recorded is None:
+            signals = loop.split_records(R)
+            if kept is not None:
+                signals = {k: v for k, v in signals.items() if k in kept}
+        else:
+            signals = {name: R[:, sl.start] if sl.stop - sl.start == 1 else R[:, sl]
+                       for name, sl in kept.items()}
         if diverged is not None:
             k, row = diverged
             t_div, label = float(t_all[k]), labels[row]
-            value = R[-1, row]
+            if value is None:
+                value = R[-1, row]
             lo, hi = checks.get(row, (-math.inf, math.inf))
             if not np.isfinite(value):
                 why = "is not finite"
-            elif defaulted:
+            elif run.defaulted:
                 why = (f"left the default divergence bounds [{lo:g}, {hi:g}] "
                        f"(DIVERGENCE_FACTOR = {DIVERGENCE_FACTOR:g} times max(1, |x0|, |y_c|); "
                        "pass bounds= to set your own, bounds={} to stop only at non-finite "
@@ -587,17 +789,18 @@ class Simulator:
                    f"{k}); check the gains and initial state, or widen `bounds`; "
                    "on_divergence='record' returns the run up to that sample")
             meta.update(divergence_time=t_div, divergence_signal=label, divergence_message=msg)
-            if on_divergence == "raise":
+            if run.on_divergence == "raise":
                 raise SimulationDiverged(msg, time=t_div, signal=label)
         return SimResult(t, signals, meta)
 
-    def _run_chunks(self, x, c, YC, D, extra, checks):
+    def _run_chunks(self, run: _Run):
         """The run without native code: the chunk function, chunk after chunk."""
+        x, c, YC, D, checks = run.x, run.c, run.YC, run.D, run.checks
         N = YC.shape[0]
         buf = _Buffers(self.chunk_function, self.chunk)
         x_in, c_in, yc_in, d_in = buf.args[:4]
-        if extra:
-            buf.args[4][:] = extra[0]
+        if run.p is not None:
+            buf.args[4][:] = run.p
         X, C, R_out = buf.res
         x_in[:], c_in[:] = x, c
         records, diverged = [], None

@@ -36,6 +36,7 @@ import numpy as np
 
 from adaug.errors import DimensionError, ExportError, ParameterError
 from adaug.io import require_memory, to_jsonable, write_atomic
+from adaug.sim.lanes import lane_width
 from adaug.sim.sensors import (
     design_gains,
     fault_inputs,
@@ -479,30 +480,77 @@ def campaign_row(run: int, names: list[str], factors: np.ndarray, metrics: dict,
     return row
 
 
-def map_runs(one: Callable[[int], dict], n: int, threads: int,
-             on_row: Callable[[dict], None] | None = None) -> list[dict]:
-    """``[one(0), ..., one(n - 1)]`` on ``threads`` threads (the compiled loop runs without
-    the GIL, so the threads run it in parallel); ``on_row(row)`` in the calling thread as
-    each run finishes. On an exception or Ctrl-C the runs not started are cancelled (the
-    ones running finish) before it propagates."""
-    if threads == 1 or n == 1:
-        rows = []
-        for j in range(n):
-            rows.append(one(j))
+def map_runs(fn: Callable[[range, Callable[[dict], None]], None], n: int, threads: int,
+             on_row: Callable[[dict], None] | None = None, group: int = 1) -> list[dict]:
+    """The rows of runs ``0 .. n-1``: ``fn(runs, emit)`` for groups of ``group`` consecutive
+    runs (a group of SIMD lanes, :meth:`adaug.sim.Simulator.run_group`) on ``threads``
+    threads; ``fn`` calls ``emit(row)`` for each run's row as soon as it is made.
+
+    The compiled loops run without the GIL, so the threads run them in parallel; the groups
+    are fixed by the run numbers, so the rows do not depend on ``threads``. ``on_row(row)``
+    is called for each emitted row, one call at a time (under a lock), so that a failure in
+    the middle of a group keeps the rows made before it. On an exception or Ctrl-C the groups
+    not started are cancelled (the ones running finish) before it propagates.
+
+    Returns
+    -------
+    list of dict
+        The rows in run order.
+    """
+    groups = [range(g0, min(g0 + group, n)) for g0 in range(0, n, group)]
+    rows: dict[int, dict] = {}
+    lock = threading.Lock()
+
+    def emit(row: dict) -> None:
+        with lock:
+            rows[row["run"] if "run" in row else len(rows)] = row
             if on_row:
-                on_row(rows[-1])
-        return rows
-    pool = ThreadPoolExecutor(max_workers=min(threads, n))
-    futs = [pool.submit(one, j) for j in range(n)]
-    try:
-        for fut in as_completed(futs):
-            if on_row:
-                on_row(fut.result())
-    except BaseException:
-        pool.shutdown(wait=True, cancel_futures=True)
-        raise
-    pool.shutdown()
-    return [f.result() for f in futs]
+                on_row(row)
+
+    if threads == 1 or len(groups) == 1:
+        for g in groups:
+            fn(g, emit)
+    else:
+        pool = ThreadPoolExecutor(max_workers=min(threads, len(groups)))
+        futs = [pool.submit(fn, g, emit) for g in groups]
+        try:
+            for fut in as_completed(futs):
+                fut.result()
+        except BaseException:
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise
+        pool.shutdown()
+    return [rows[k] for k in sorted(rows)]
+
+
+class RecordPool:
+    """Record arrays reused from group to group, one set per thread.
+
+    A campaign reduces each run to its metrics before the thread simulates the next group,
+    so the records of a group can be written where the previous group's were: a run then
+    writes into memory already mapped instead of a new ``(N, n_r)`` array, whose first touch
+    costs a page fault per 4 KiB.
+    """
+
+    def __init__(self):
+        self._local = threading.local()
+
+    def get(self, count: int, shape: tuple[int, int]) -> list[np.ndarray]:
+        """``count`` float64 arrays of ``shape`` owned by the calling thread (contents
+        undefined); the same memory on the next call with the same shape.
+
+        The arrays are read-only to NumPy (the compiled loop writes them through their
+        address), so that the results built on them share their memory instead of copying
+        it (:class:`adaug.sim.SimResult` copies what can be written): such a result is valid
+        until the thread's next group.
+        """
+        have = getattr(self._local, "arrays", [])
+        if not have or have[0].shape != shape or len(have) < count:
+            have = [np.empty(shape) for _ in range(max(count, len(have)))]
+            for a in have:
+                a.setflags(write=False)
+            self._local.arrays = have
+        return have[:count]
 
 
 class CampaignInterrupted(KeyboardInterrupt):
@@ -571,6 +619,13 @@ class TableCheckpoint:
             raise
 
 
+def lane_count(sim, lanes: int | str | None = None) -> int:
+    """Runs per group of a campaign on ``sim`` with ``lanes`` (:meth:`Simulator.lanes_of`):
+    the lane width, 1 without lanes."""
+    loop = sim.lanes_of(lanes)
+    return 1 if loop is None else loop.width
+
+
 #: samples of the probe run that finds a campaign's columns before its runs
 PROBE_SAMPLES = 10
 
@@ -633,6 +688,9 @@ def _per_output(v, p: int, what: str) -> np.ndarray | None:
     return a
 
 
+#: the signals :func:`design_metrics` reads
+DESIGN_METRIC_SIGNALS = ("y", "y_l", "u", "u_ad")
+
 #: the metric columns every campaign table has (:func:`monte_carlo` over the whole run, the
 #: paper's scenarios over their settled windows, :func:`adaug.paper.run_campaign`)
 METRICS = ("rms_error", "peak_error", "rms_u", "peak_u", "peak_u_ad")
@@ -670,7 +728,9 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
                 mode: str = "adaptive", seed: int = 0, workers: int = 1,
                 metrics: Callable | None = None, name: str | None = None,
                 progress: Callable[[int, int], None] | None = None, spec=(),
-                out: str | Path | None = None, scenario: str = "custom") -> Campaign:
+                out: str | Path | None = None, scenario: str = "custom",
+                signals: Sequence[str] | None = None,
+                lanes: int | str | None = None) -> Campaign:
     """A campaign of a user's design: ``plant`` with spread parameters under ``design``.
 
     Every run simulates ``plant`` with its spread parameters (nominal value times the run's
@@ -714,7 +774,9 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
     workers : int, default 1
         Threads that run the compiled loops in parallel.
     metrics : callable ``SimResult -> dict``, optional
-        Default :func:`design_metrics`; its scalar values become the row's columns.
+        Default :func:`design_metrics`; its scalar values become the row's columns. The
+        result it gets is valid only during the call (its memory is reused by the next
+        runs): keep numbers, not arrays.
     name : str, optional
         Name in the table's metadata (default the plant's).
     progress : callable ``(done, samples) -> None``, optional
@@ -728,6 +790,16 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
         finished runs there.
     scenario : str, default "custom"
         The scenario's name in the table's metadata.
+    signals : sequence of str, optional
+        The recorded signals ``metrics`` reads (names of the loop's ``record_layout``); the
+        runs write only these (:meth:`adaug.sim.Simulator.run_group`). Default: those of
+        :func:`design_metrics` with the default metrics, every signal with your own.
+    lanes : int or str, optional
+        Runs per SIMD group (:func:`adaug.sim.lanes.lane_width`: default ``$ADAUG_LANES``,
+        else the widest this machine runs, 8 with AVX-512; 1: the scalar path, each run
+        exactly as :meth:`adaug.sim.Simulator.run` gives it). A run's row depends on the
+        width only through the last-ulp differences of the vector libm, never on
+        ``workers``.
 
     Returns
     -------
@@ -783,6 +855,7 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
     for nm, v in (("samples", samples), ("workers", workers)):
         if isinstance(v, bool) or not (isinstance(v, int) and v >= 1):
             raise DimensionError(f"{nm} must be a positive integer, got {v!r}")
+    lane_width(lanes)  # a width this machine cannot run: refused before any run
     spreads, factors, run_seeds = draw_factors(plant, spreads, samples, seed)
     sc, sim = fault_loop(design, plant, mode)
     p, T, nd = sc.design.reference.p, sc.T, len(plant.disturbances)
@@ -798,22 +871,33 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
     names = [x.name for x in spreads]
     nominal = np.array([plant.parameters[n].value for n in names])
     metrics = metrics or design_metrics
-    done, lock = [0], threading.Lock()
+    done = [0]
 
-    def one(j: int) -> dict:
+    gains, gate = design_gains(sc), np.ones(N)
+    if signals is None and metrics is design_metrics:
+        signals = DESIGN_METRIC_SIGNALS
+    pool, n_kept = RecordPool(), sim.record_rows(signals)[0].size
+
+    def run_args(j: int) -> dict:
         rng = np.random.default_rng(run_seeds[j])
-        W = fault_inputs(cmd, np.ones(N), p, gains=design_gains(sc), quanta=q,
+        W = fault_inputs(cmd, gate, p, gains=gains, quanta=q,
                          noise=None if noise_std is None
                          else rng.standard_normal((N, p)) * noise_std)
         pv = parameter_vector(plant, dict(zip(names, nominal * factors[j], strict=True)))
-        res = sim.run(x0, c0=c0, n_samples=N, y_c=W, d=D, p=pv if pv.size else None,
-                      bounds=bounds, on_divergence="record")
-        row = campaign_row(j, names, factors[j], metrics(res), res)
-        with lock:
-            done[0] += 1
-            if progress:
-                progress(done[0], samples)
-        return row
+        return dict(x0=x0, c0=c0, n_samples=N, y_c=W, d=D, p=pv if pv.size else None,
+                    bounds=bounds, on_divergence="record")
+
+    def group(js: range, emit: Callable[[dict], None]) -> None:
+        results = sim.run_group([run_args(j) for j in js], signals=signals, lanes=lanes,
+                                records=pool.get(len(js), (N, n_kept)))
+        for j, res in zip(js, results, strict=True):
+            emit(campaign_row(j, names, factors[j], metrics(res), res))
+
+    def on_row(row: dict) -> None:  # one call at a time (map_runs)
+        cp.add(row)
+        done[0] += 1
+        if progress:
+            progress(done[0], samples)
 
     if spec:
         W0 = fault_inputs(cmd, np.ones(N), p, gains=design_gains(sc), quanta=q, noise=None)
@@ -830,6 +914,6 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
 
     cp = TableCheckpoint(out, make)
     with cp.guard(samples):
-        map_runs(one, samples, workers, on_row=cp.add)
+        map_runs(group, samples, workers, on_row=on_row, group=lane_count(sim, lanes))
         cp.save()
     return cp.campaign()

@@ -93,12 +93,16 @@ class NativeRun:
     violation : tuple of (int, int) or None
         ``(sample, record row)`` of the first sample whose record is non-finite or out of
         bounds (then the last recorded one); None when the run went through.
+    violation_value : float or None, default None
+        The value of that record entry (None when the run went through, or when it is
+        ``records[-1, row]``).
     """
 
     records: np.ndarray
     x_final: np.ndarray
     c_final: np.ndarray
     violation: tuple[int, int] | None
+    violation_value: float | None = None
 
 
 class NativeLoop:
