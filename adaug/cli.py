@@ -159,7 +159,8 @@ def _user_campaign(args: argparse.Namespace, setup):
                        spreads=args.param or (), y_c=sc["y_c"], d=sc["d"], x0=sc["x0"],
                        mode=args.mode, seed=args.seed, workers=args.workers, name=setup.name,
                        progress=None if args.json else _progress_bar("runs"),
-                       spec=args.spec or (), out=args.out, scenario=args.scenario)
+                       spec=args.spec or (), out=args.out, scenario=args.scenario,
+                       lanes=args.lanes)
     return camp, "no sensor model"
 
 
@@ -178,13 +179,15 @@ def _montecarlo(args: argparse.Namespace) -> tuple[object, str]:
                             spreads=args.param or (), faults=args.fault or (), mode=args.mode,
                             workers=args.workers, batch=args.batch, t_final=args.t_final,
                             scheduler=args.scheduler, spec=args.spec or (), out=out,
+                            lanes=args.lanes,
                             progress=None if args.json else _progress_bar("runs"))
         sensors = "encoders on"
     path = out
     summ = camp.summary(spec=specs) | {"table": str(path)}
     text = (f"{camp.case} / {camp.scenario} ({camp.mode}): {summ['samples']} runs, seed "
             f"{camp.seed}, spreads {', '.join(summ['spreads']) or 'none'}, faults "
-            f"{', '.join(camp.faults) or 'none'} ({sensors})\n"
+            f"{', '.join(camp.faults) or 'none'} ({sensors}; "
+            f"{'scalar path' if camp.lanes == 1 else f'{camp.lanes} SIMD lanes'})\n"
             f"within bounds: {summ['fraction_within_bounds']:.1%}"
             + (f"; meeting {' and '.join(summ['spec'])}: {summ['fraction_meeting_spec']:.1%}"
                if summ["spec"] else "")
@@ -400,10 +403,15 @@ def build_parser() -> argparse.ArgumentParser:
                    help="a fault of adaug run in every run, e.g. noise=1 (sensor noise of one "
                         "encoder quantum, a new realisation per run); repeatable")
     p.add_argument("--workers", type=_positive_int, default=_cores(),
-                   help="threads (default: the cores this process may use, "
-                        f"{_cores()} here); results do not depend on it")
+                   help="threads (default: every core this process may use); results do "
+                        "not depend on it")
     p.add_argument("--batch", type=_positive_int, default=16,
                    help="runs per Dask task (with --scheduler); results do not depend on it")
+    p.add_argument("--lanes", default=None, choices=("auto", "1", "4", "8"),
+                   help="runs per SIMD group (default $ADAUG_LANES, else auto: 8 with "
+                        "AVX-512, 4 with AVX2); 1: the scalar path, each run exactly as adaug "
+                        "run simulates it; a row differs between widths only by the last-ulp "
+                        "differences of the vector libm")
     p.add_argument("--spec", action="append", metavar="METRIC<=VALUE",
                    help="a condition a run must meet (>=, <, > too), e.g. "
                         "rms_error<=0.005; the summary gives the fraction of runs "

@@ -215,7 +215,7 @@ def lane_run(ctx, seconds: float, repeat: int):
     n = int(round(seconds / T)) + 1
     YC, D = command(np.arange(n) * T), np.zeros((n, 1))
     x0, c0 = np.zeros((W, ctx["plant"].n)), np.tile(ctx["sc"].initial_state(), (W, 1))
-    recs = [np.empty((n, lanes.n_r)) for _ in range(W)]
+    recs = [np.empty((lanes.n_r, n)) for _ in range(W)]
     wall = median_time(lambda: lanes.run(x0, c0, [YC] * W, [D] * W, records=recs), repeat)
     return wall / (W * n), W
 

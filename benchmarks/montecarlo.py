@@ -74,7 +74,7 @@ def lane_loop_alone(repeat: int) -> tuple[float, int]:
     d = np.asarray(scn.disturbance(t), dtype=float)[:, None]
     p = np.tile(parameter_vector(truth), (W, 1))
     rows = sim.record_rows(["y", "y_l", "u", "u_ad", "u_nn", "u_dc"])[0]
-    recs = [np.empty((n, rows.size)) for _ in range(W)]
+    recs = [np.empty((rows.size, n)) for _ in range(W)]
     best = math.inf
     for _ in range(repeat):
         t0 = time.perf_counter()

@@ -188,7 +188,7 @@ def test_command_draws_a_progress_bar_and_writes_parquet(tmp_path, capsys):
                  "2", "--fault", "noise=1", "--t-final", "0.5", "--out", str(out)]) == 0
     cap = capsys.readouterr()
     assert "] 2/3 runs" in cap.err and cap.err.rstrip().endswith("] 3/3 runs")
-    assert "faults quantisation=1, noise=1 (encoders on)" in cap.out and out.exists()
+    assert "faults quantisation=1, noise=1 (encoders on; " in cap.out and out.exists()
     assert main(["montecarlo", "torsional-bottom", "tracking", "--samples", "2", "--t-final",
                  "11", "--spec", "rms_u<=1e9", "--spec", "rms_u<0", "--out",
                  str(tmp_path / "t.csv")]) == 0
@@ -291,3 +291,56 @@ def test_campaign_to_json_and_to_pandas(campaign):
     else:
         df = campaign.to_pandas()
         assert list(df.columns) == campaign.columns and len(df) == len(campaign.rows)
+
+
+def test_lanes_table_does_not_depend_on_threads_or_batches_and_says_its_width():
+    """11 noisy runs: two groups of lanes (one padded); one thread and batch 11, two threads
+    and batch 3 (Dask's batching), the same table bit for bit; the table names the width."""
+    from adaug.sim.lanes import best_width
+
+    kw = dict(samples=11, seed=2, faults=["noise=1"], spreads=["J3=normal(1,0.05)"],
+              t_final=11.0)
+    a = run_campaign("torsional-bottom", "tracking", workers=1, batch=11, **kw)
+    b = run_campaign("torsional-bottom", "tracking", workers=2, batch=3, **kw)
+    assert a.to_csv() == b.to_csv()
+    assert a.lanes == best_width() and a.summary()["lanes"] == a.lanes
+    assert a.to_json()["lanes"] == a.lanes
+    scalar = run_campaign("torsional-bottom", "tracking", workers=2, lanes=1, **kw)
+    assert scalar.lanes == 1
+    # the scalar path and the lanes differ by the vector libm's last-ulp differences, which
+    # this loop does not amplify (measured at most 4e-11 relative, 2026-12-16)
+    for ra, rb in zip(a.rows, scalar.rows, strict=True):
+        for k, v in rb.items():
+            if isinstance(v, float) and np.isfinite(v):
+                assert ra[k] == pytest.approx(v, rel=1e-9, abs=1e-15), k
+            else:
+                assert ra[k] == v or (v != v and ra[k] != ra[k]), k
+
+
+def test_user_campaign_in_lanes_matches_the_scalar_path(two_mass):
+    from adaug.sim import monte_carlo
+
+    design, plant = two_mass
+    kw = dict(samples=9, t_final=3.0, y_c=0.5, spreads=["J_l=uniform(0.5,2)"], seed=4,
+              quanta=2 * np.pi / 4096)
+    lanes = monte_carlo(design, plant, **kw)
+    scalar = monte_carlo(design, plant, lanes=1, **kw)
+    assert scalar.lanes == 1
+    for ra, rb in zip(lanes.rows, scalar.rows, strict=True):
+        assert ra["diverged"] == rb["diverged"]
+        for k in ("rms_error", "peak_error", "rms_u", "peak_u", "peak_u_ad"):
+            assert ra[k] == pytest.approx(rb[k], rel=1e-9, abs=1e-15), k
+
+
+def test_a_bad_lane_width_is_refused_before_any_run(tmp_path, capsys):
+    with pytest.raises(ParameterError, match="lanes = 3"):
+        run_campaign("torsional-bottom", "tracking", samples=2, lanes=3)
+    assert main(["montecarlo", "torsional-bottom", "tracking", "--samples", "2",
+                 "--lanes", "3", "--out", str(tmp_path / "t.csv")]) == 2
+    assert "--lanes" in capsys.readouterr().err
+
+
+def test_command_names_the_lanes(tmp_path, capsys):
+    assert main(["montecarlo", "torsional-bottom", "tracking", "--samples", "2", "--lanes",
+                 "1", "--t-final", "1.0", "--out", str(tmp_path / "t.csv")]) == 0
+    assert "scalar path" in capsys.readouterr().out

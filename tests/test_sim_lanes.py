@@ -194,7 +194,7 @@ def test_lane_loop_checks_its_arguments(ops):
     with pytest.raises(DimensionError, match="rows must be"):
         lanes.run(**ok, rows=[99])
     with pytest.raises(DimensionError, match="records must be"):
-        lanes.run(**ok, records=[np.zeros((n + 1, len(EXACT) + len(LIBM)))])
+        lanes.run(**ok, records=[np.zeros((len(EXACT) + len(LIBM), n + 1))])
 
 
 def test_lane_width_reads_the_setting(monkeypatch):

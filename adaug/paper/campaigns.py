@@ -134,8 +134,11 @@ def run_campaign(case: str, scenario: str, *, samples: int, seed: int = 0,
             "t_final": scn.t0 + PROBE_SAMPLES * T, "threads": 1})
         check_columns(spec, list(probe[0]))
 
+    run = runs[mode]
+    width = lane_count(case_fault_simulator(case, run.variant, run.mode)[1], lanes)
+
     def make(rows: tuple[dict, ...]) -> Campaign:
-        return Campaign(case, scenario, mode, seed, spreads, fault_labels, rows)
+        return Campaign(case, scenario, mode, seed, spreads, fault_labels, rows, width)
 
     cp = TableCheckpoint(out, make)
     with cp.guard(samples):
@@ -213,7 +216,7 @@ def _run_batch(run_ids: list[int], factors: np.ndarray, seeds: list[int], *, cas
             case, scn, faults, [(seeds[j], dict(zip(names, nominal * factors[j], strict=True)))
                                 for j in js],
             t_final=t_final, mode=run.mode, variant=run.variant, signals=signals,
-            lanes=lanes, records=pool.get(len(js), (N, n_kept)))
+            lanes=lanes, records=pool.get(len(js), (n_kept, N)))
         for j, res in zip(js, results, strict=True):
             emit(campaign_row(run_ids[j], names, factors[j], run_metrics(scn, res), res))
 

@@ -423,6 +423,31 @@ def simulate_faults(case: str, scenario, faults: Sequence[Fault | str] = (), *,
                                  lanes=1)[0]
 
 
+def _inputs(sc, truth, case: str, scn, n: int, fs: Sequence[Fault]):
+    """``(t, disturbance, fault-free W, shared)`` of a scenario's runs (read-only); ``shared``
+    = ``(W, c0)`` of every run when no fault of ``fs`` is drawn from the run's seed, else
+    None."""
+    t = scn.t0 + sc.T * np.arange(n)
+    dist = np.asarray(scn.disturbance(t), dtype=float)[:, None]
+    base = fault_inputs(scn.command(t), scn.gate(t), sc.design.reference.p,
+                        gains=design_gains(sc))
+    shared = None
+    if not any(f.name in RANDOM_FAULTS for f in fs):
+        W, c0 = _inject(sc, case, scn, t, fs, 0, base)
+        shared = (W, fault_state(sc, truth, np.asarray(scn.x0, dtype=float), c0))
+    for a in (t, dist, base, *(shared or ())):
+        a.setflags(write=False)
+    return t, dist, base, shared
+
+
+@functools.lru_cache(maxsize=8)
+def _case_inputs(case: str, variant, mode: str, scn, n: int, fs: tuple[Fault, ...]):
+    """:func:`_inputs` of a built-in case's loop (:func:`case_fault_simulator`), computed
+    once for all the groups of a campaign."""
+    sc, _ = case_fault_simulator(case, variant, mode)
+    return _inputs(sc, get_case(case).truth, case, scn, n, fs)
+
+
 def simulate_faults_group(case: str, scenario, faults: Sequence[Fault | str] = (),
                           runs: Sequence[tuple[int | None, Mapping[str, float] | None]] = (),
                           *, t_final: float | None = None, mode: str = "adaptive",
@@ -465,40 +490,36 @@ def simulate_faults_group(case: str, scenario, faults: Sequence[Fault | str] = (
     else:
         sc, sim = fault_loop(design, get_case(case).truth, mode, substeps=case_substeps(case))
     truth = get_case(case).truth
-    t = scn.t0 + sc.T * np.arange(sample_count(None, t_end, scn.t0, sc.T))
+    n = sample_count(None, t_end, scn.t0, sc.T)
     x0 = np.asarray(scn.x0, dtype=float)
-    dist = np.asarray(scn.disturbance(t), dtype=float)[:, None]
-    base = fault_inputs(scn.command(t), scn.gate(t), sc.design.reference.p,
-                        gains=design_gains(sc))
-    shared = None
-    if not any(f.name in RANDOM_FAULTS for f in fs):
-        # the same command input for every run: built once, read-only, shared
-        shared = _inject(sc, case, scn, t, fs, 0, base)
-        shared[0].setflags(write=False)
-    prepared = []
+    if design is None:  # the built-in loop: its inputs are the same from group to group
+        t, dist, base, shared = _case_inputs(case, variant, mode, scn, n, fs)
+    else:
+        t, dist, base, shared = _inputs(sc, truth, case, scn, n, fs)
+    prepared, sl = [], sc.slices()
     for seed, parameters in runs:
         seed = _check_seed(seed)
-        W, c0 = (shared[0], shared[1].copy()) if shared else _inject(sc, case, scn, t, fs,
-                                                                      seed, base)
-        c0 = fault_state(sc, truth, x0, c0)
-        prepared.append((seed, W, c0, _segments(truth, case, scn, t, fs, parameters)))
-    if all(len(segs) == 1 for *_, segs in prepared):
-        results = sim.run_group([dict(x0=x0, c0=c0, t0=float(t[0]), n_samples=len(t), y_c=W,
-                                      d=dist, p=segs[0][2], bounds=dict(scn.bounds),
-                                      on_divergence="record")
-                                 for _, W, c0, segs in prepared], signals=signals,
-                                records=records, lanes=lanes)
-    else:
-        results = [_run_segments(sim, scn, t, W, x0, c0, segs)
-                   for _, W, c0, segs in prepared]
-    sl = sc.slices()
-    out = []
-    for (seed, _, c0, _), res in zip(prepared, results, strict=True):
-        meta = dict(res.metadata, case=case, scenario=scenario, mode=mode, variant=variant,
-                    seed=seed, faults=[f.label for f in fs],
+        if shared:
+            W, c0 = shared
+        else:
+            W, c0 = _inject(sc, case, scn, t, fs, seed, base)
+            c0 = fault_state(sc, truth, x0, c0)
+        meta = dict(case=case, scenario=scenario, mode=mode, variant=variant, seed=seed,
+                    faults=[f.label for f in fs],
                     initial_weight_norm=float(np.linalg.norm(c0[sl["M"]])
                                               + np.linalg.norm(c0[sl["N"]])))
-        out.append(SimResult(res.t, dict(res.signals), meta))
+        prepared.append((W, c0, _segments(truth, case, scn, t, fs, parameters), meta))
+    if all(len(segs) == 1 for _, _, segs, _ in prepared):
+        return sim.run_group([dict(x0=x0, c0=c0, t0=float(t[0]), n_samples=len(t), y_c=W,
+                                   d=dist, p=segs[0][2], bounds=dict(scn.bounds),
+                                   on_divergence="record")
+                              for W, c0, segs, _ in prepared], signals=signals,
+                             records=records, lanes=lanes,
+                             metadata=[meta for *_, meta in prepared])
+    out = []
+    for W, c0, segs, meta in prepared:
+        res = _run_segments(sim, scn, t, W, x0, c0, segs)
+        out.append(SimResult(res.t, dict(res.signals), dict(res.metadata, **meta)))
     return out
 
 

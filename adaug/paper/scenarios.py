@@ -272,9 +272,14 @@ def _scenario_windows(scn: Scenario):
     run of a campaign: computed once; read-only)."""
     t = scn.t0 + _SIM["T"].value * np.arange(int(round((scn.t_final - scn.t0) / _c("T"))) + 1)
     window, ends = _window(scn, t)
-    for m in (window, *ends):
-        m.setflags(write=False)
-    return window, tuple(ends)
+    window.setflags(write=False)
+    # an end window is an interval of samples: its slice selects the same samples, in order
+    slices = []
+    for m in ends:
+        idx = np.flatnonzero(m)
+        interval = idx.size and idx[-1] - idx[0] + 1 == idx.size
+        slices.append(slice(int(idx[0]), int(idx[-1]) + 1) if interval else m)
+    return window, tuple(slices)
 
 
 def run_metrics(scn: Scenario, res: SimResult) -> dict:

@@ -26,6 +26,7 @@ machine, same results, slower) is returned with a warning.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import logging
 import os
@@ -60,6 +61,45 @@ contraction) and no ``-ffast-math`` (reassociation): the compiled function must 
 virtual machine bit for bit (``tests/test_sim_loop.py``)."""
 
 _REQUIRED_FLAGS: tuple[str, ...] = ("-shared", "-fPIC")
+
+#: flags the native loop adds on a CPU with AVX2 (:func:`native_flags`): VEX-encoded scalar
+#: code, no contraction into fused multiply-adds (``-mavx2`` enables none, stated anyway), no
+#: errno and no trapping assumed (neither changes a value): the torsional tracking loop runs
+#: in 629-633 instead of 679-682 ns per sample, with the same bits (2026-12-16)
+AVX2_FLAGS: tuple[str, ...] = ("-mavx2", "-ffp-contract=off", "-fno-math-errno",
+                               "-fno-trapping-math")
+
+
+@functools.cache
+def cpu_flags() -> frozenset[str]:
+    """The instruction-set flags this CPU reports (``/proc/cpuinfo``; empty elsewhere).
+
+    Returns
+    -------
+    frozenset of str
+        E.g. ``{"avx2", "avx512f", "fma", ...}``.
+    """
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("flags"):
+                    return frozenset(line.split(":", 1)[1].split())
+    except OSError:
+        pass
+    return frozenset()
+
+
+def native_flags() -> tuple[str, ...]:
+    """The flags of the native loop on this machine: :data:`DEFAULT_FLAGS`, plus
+    :data:`AVX2_FLAGS` when the CPU has AVX2 (the flags are part of the cache key, so a
+    machine without AVX2 never loads such a library).
+
+    Returns
+    -------
+    tuple of str
+        Compiler flags (``-shared -fPIC`` are added by :func:`compile_source`).
+    """
+    return (*DEFAULT_FLAGS, *AVX2_FLAGS) if "avx2" in cpu_flags() else DEFAULT_FLAGS
 
 
 def cache_dir() -> Path:

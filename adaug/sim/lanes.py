@@ -43,7 +43,7 @@ import casadi
 import numpy as np
 
 from adaug.errors import DimensionError, ParameterError
-from adaug.sim.compile import DEFAULT_FLAGS, compile_source
+from adaug.sim.compile import DEFAULT_FLAGS, compile_source, cpu_flags
 from adaug.sim.native import NativeRun
 
 #: the lane widths a library can be built for, and the compiler flags and libmvec name
@@ -93,17 +93,6 @@ class LanesUnavailable(Exception):
     """Why a step cannot run in lanes (the caller then runs it on the scalar path)."""
 
 
-def _cpu_flags() -> set[str]:
-    try:
-        with open("/proc/cpuinfo") as fh:
-            for line in fh:
-                if line.startswith("flags"):
-                    return set(line.split(":", 1)[1].split())
-    except OSError:
-        pass
-    return set()
-
-
 @functools.cache
 def _libmvec():
     name = ctypes.util.find_library("mvec")
@@ -127,7 +116,7 @@ def best_width() -> int:
         The largest width of :data:`WIDTHS` whose CPU flags (``/proc/cpuinfo``) are present
         and whose libmvec functions (``exp``, ``tanh``) can be loaded; 1 when none.
     """
-    flags = _cpu_flags()
+    flags = cpu_flags()
     for w in sorted(WIDTHS, reverse=True):
         if all(f in flags for f in CPU_FLAGS[w]) and _has_libmvec(w):
             return w
@@ -161,7 +150,7 @@ def lane_width(requested: int | str | None = None) -> int:
         raise ParameterError(f"{source} = {value!r}: give 1 (scalar), 4 (AVX2), 8 (AVX-512) "
                              "or auto")
     w = int(text)
-    if w > 1 and not (all(f in _cpu_flags() for f in CPU_FLAGS[w]) and _has_libmvec(w)):
+    if w > 1 and not (all(f in cpu_flags() for f in CPU_FLAGS[w]) and _has_libmvec(w)):
         raise ParameterError(f"{source} = {w}: this machine cannot run {w} lanes (needs the "
                              f"CPU flags {', '.join(CPU_FLAGS[w])} and glibc's libmvec >= "
                              f"2.35); use auto, or 1 for the scalar path")
@@ -263,8 +252,8 @@ _DRIVER = r"""
 __attribute__((visibility("default"))) long long adaug_lanes_width(void) { return W; }
 
 /* Returns 0, or -1 when memory runs out. Lane l < g is run l: x0 + l*NX, c0 + l*NC, p + l*NP,
-   its command yc[l] (n x NYC), disturbance d[l] (n x ND) and record rec[l] (n x n_rows: the
-   record entries rows[0..n_rows-1] of each sample); lanes g..W-1 repeat run 0 and are not
+   its command yc[l] (n x NYC), disturbance d[l] (n x ND) and record rec[l] (n_rows x n: row i
+   holds the samples of record entry rows[i]); lanes g..W-1 repeat run 0 and are not
    recorded. done[l]: samples recorded (n, or k + 1 at the first sample k whose record is
    non-finite or out of [lo, hi] in any entry, recorded or not: then bad[2l] = k, bad[2l+1] =
    the entry, bad_value[l] its value); x_final, c_final: each run's state after its last
@@ -312,8 +301,8 @@ __attribute__((visibility("default"))) long long adaug_lanes_run(long long n, lo
     for (l = 0; l < g; ++l) {
       double* rk;
       if (!live[l]) continue;
-      rk = rec[l] + k * n_rows;
-      for (i = 0; i < n_rows; ++i) rk[i] = r[rows[i]][l];
+      rk = rec[l] + k;
+      for (i = 0; i < n_rows; ++i) rk[i * n] = r[rows[i]][l];
       if (ok[l]) continue;
       for (i = 0; i < NR; ++i) {
         double v = r[i][l];
@@ -431,11 +420,15 @@ class LaneLoop:
             Each run's plant parameters (required for a loop that takes them).
         lo, hi : array_like, shape (n_r,), optional
             Bounds of each record entry (the same for every run; default unbounded).
-        records : sequence of G arrays, shape (N, n_rows), optional
-            Where to write the records (C-contiguous float64, owning their memory; default
-            new arrays). They are written through their address whatever their ``writeable``
-            flag: a pool of them (:class:`adaug.sim.montecarlo.RecordPool`) keeps them
-            read-only to NumPy so that results can view them without a copy.
+        records : sequence of G arrays, shape (n_rows, N), optional
+            Where to write the records, entry by entry: row ``i`` holds the samples of
+            record entry ``rows[i]``, so that every signal is contiguous in memory (the
+            metrics of a campaign read them faster than columns of a record table;
+            writing them costs the same, measured). C-contiguous float64, owning their
+            memory; default new arrays. They are written through their address whatever
+            their ``writeable`` flag: a pool of them
+            (:class:`adaug.sim.montecarlo.RecordPool`) keeps them read-only to NumPy so that
+            results can view them without a copy.
         rows : sequence of int, optional
             The record entries to write (default all ``n_r``); every entry is checked
             against its bounds all the same. A campaign that reduces a run to a few
@@ -445,8 +438,9 @@ class LaneLoop:
         Returns
         -------
         list of NativeRun
-            One per run, in order: its records (the ``rows``) up to its first violation,
-            final states, and the violating value.
+            One per run, in order: its records up to its first violation (shape
+            ``(n_recorded, n_rows)``: a transposed view of its array of ``records``), final
+            states, and the violating value.
 
         Raises
         ------
@@ -473,7 +467,7 @@ class LaneLoop:
         if rows.ndim != 1 or np.any((rows < 0) | (rows >= self.n_r)):
             raise DimensionError(f"LaneLoop.run: rows must be record entries 0..{self.n_r - 1}")
         rows = np.ascontiguousarray(rows, dtype=np.int64)
-        shape = (N, rows.size)
+        shape = (rows.size, N)
         if records is None:
             records = [np.empty(shape) for _ in range(G)]
             for r in records:
@@ -498,7 +492,7 @@ class LaneLoop:
             raise RuntimeError(f"memory ran out in the lane loop of {self.name}")
         out = []
         for j in range(G):
-            R = records[j][:done[j]]
+            R = records[j][:, :done[j]].T
             violation = (int(bad[2 * j]), int(bad[2 * j + 1])) if bad[2 * j] >= 0 else None
             out.append(NativeRun(R, xf[j], cf[j], violation,
                                  None if violation is None else float(bad_value[j])))

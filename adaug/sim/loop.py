@@ -16,6 +16,7 @@ records after each chunk.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 import threading
@@ -388,6 +389,7 @@ class _Run:
     hi: np.ndarray
     defaulted: bool
     on_divergence: str
+    extra: dict = dataclasses.field(default_factory=dict)
 
 
 _RUN_ARGUMENTS = ("x0", "c0", "n_samples", "t_final", "y_c", "d", "p", "t0", "bounds",
@@ -569,7 +571,8 @@ class Simulator:
 
     def run_group(self, runs: Sequence[Mapping], *, signals: Sequence[str] | None = None,
                   records: Sequence[np.ndarray] | None = None,
-                  lanes: int | str | None = None) -> list[SimResult]:
+                  lanes: int | str | None = None,
+                  metadata: Sequence[Mapping] | None = None) -> list[SimResult]:
         """Several runs of the same length, ``width`` at a time in the SIMD lanes.
 
         Each run is given by the keyword arguments of :meth:`run` (``x0`` and ``n_samples``
@@ -587,13 +590,15 @@ class Simulator:
             Every record entry is still checked against its bounds; only the kept ones are
             written, so that the records of a group stay in the cache.
         records : sequence of numpy.ndarray, optional
-            One C-contiguous float64 array of shape ``(N, n_kept)`` per run (``n_kept``: the
-            record entries of ``signals``, :meth:`record_rows`) for the lanes to write the
-            records into, for a caller that reuses memory from group to group: the results'
-            signals are views of them.
+            One C-contiguous float64 array of shape ``(n_kept, N)`` per run (``n_kept``: the
+            record entries of ``signals``, :meth:`record_rows`; one row per entry) for the
+            lanes to write the records into, for a caller that reuses memory from group to
+            group: the results' signals are views of them.
         lanes : int or str, optional
             The lane width (:func:`adaug.sim.lanes.lane_width`: default ``$ADAUG_LANES``,
             else the widest the machine runs; 1 the scalar path).
+        metadata : sequence of mapping, optional
+            More metadata of each run's result (added to :meth:`run`'s).
 
         Returns
         -------
@@ -608,10 +613,17 @@ class Simulator:
             Runs of different lengths, or a shape that does not fit the loop.
         """
         rows, kept = self.record_rows(signals)
-        prepared = [self._prepare(**_run_arguments(kw)) for kw in runs]
+        times: dict = {}  # the sample times, shared by the runs that start at the same t0
+        prepared = [self._prepare(**_run_arguments(kw), _times=times) for kw in runs]
         if len({r.N for r in prepared}) > 1:
             raise DimensionError("run_group: every run must have the same number of samples, "
                                  f"got {sorted({r.N for r in prepared})}")
+        if metadata is not None:
+            if len(metadata) != len(prepared):
+                raise DimensionError(f"run_group: {len(metadata)} metadata for "
+                                     f"{len(prepared)} runs")
+            prepared = [dataclasses.replace(r, extra=dict(m))
+                        for r, m in zip(prepared, metadata, strict=True)]
         lanes = self.lanes_of(lanes)
         if lanes is None:
             return [self._finish(r, *self._native_or_chunks(r), kept=kept) for r in prepared]
@@ -712,8 +724,9 @@ class Simulator:
         return self._run_chunks(run)
 
     def _prepare(self, x0, c0=None, n_samples=None, t_final=None, y_c=None, d=None, p=None,
-                 t0=0.0, bounds=None, on_divergence="raise") -> _Run:
-        """The checked inputs of one run (:meth:`run`'s arguments)."""
+                 t0=0.0, bounds=None, on_divergence="raise", _times=None) -> _Run:
+        """The checked inputs of one run (:meth:`run`'s arguments); ``_times``: a dict of the
+        sample times already made (and their memory check) by ``(t0, N)``."""
         loop = self.loop
         if on_divergence not in _ON_DIVERGENCE:
             raise ValueError(f"on_divergence must be one of {_ON_DIVERGENCE}, got "
@@ -730,11 +743,16 @@ class Simulator:
             raise DimensionError("p given but the loop has its parameter values substituted; "
                                  "build it with parameters_as_input=True")
         labels = loop.row_labels()
-        # the record, the inputs and the times, in float64, before any of them is allocated
-        require_memory(8.0 * N * (len(labels) + loop.n_yc + loop.n_d + 2),
-                       f"a run of {N} samples ({(N - 1) * loop.T:g} s at T = {loop.T:g} s)",
-                       "use a shorter horizon (t_final, --t-final)")
-        t_all = t0 + loop.T * np.arange(N)
+        t_all = None if _times is None else _times.get((t0, N))
+        if t_all is None:
+            # the record, the inputs and the times, in float64, before any is allocated
+            require_memory(8.0 * N * (len(labels) + loop.n_yc + loop.n_d + 2),
+                           f"a run of {N} samples ({(N - 1) * loop.T:g} s at T = "
+                           f"{loop.T:g} s)", "use a shorter horizon (t_final, --t-final)")
+            t_all = t0 + loop.T * np.arange(N)
+            t_all.setflags(write=False)  # shared by the results (no copy)
+            if _times is not None:
+                _times[(t0, N)] = t_all
         YC = _samples(y_c, t_all, loop.n_yc, "y_c")
         D = _samples(d, t_all, loop.n_d, "d")
         defaulted = bounds is None
@@ -761,6 +779,7 @@ class Simulator:
         meta = {"loop": loop.name, "T": loop.T, "substeps": loop.substeps,
                 "components": {"x": list(loop.state_names), "y": list(loop.output_names)},
                 "diverged": diverged is not None}
+        meta.update(run.extra)
         if diverged is None:
             meta.update(x_final=x.tolist(), c_final=c.tolist())
         if recorded is None:

@@ -31,7 +31,12 @@ def _rms(a: np.ndarray) -> float:
 
 
 def _peak(a: np.ndarray) -> float:
-    return float(np.max(np.abs(a))) if a.size else math.nan
+    if not a.size:
+        return math.nan
+    # max |a| = max(max a, -min a) exactly, without the array of |a|; NaN propagates;
+    # + 0.0 turns the -0.0 of an all-zero signal into |a|'s +0.0
+    hi, lo = a.max(), a.min()
+    return math.nan if np.isnan(hi) else float(max(hi, -lo)) + 0.0
 
 
 def level_windows(t: np.ndarray, t0: float, period: float, settled_fraction: float,
@@ -58,12 +63,18 @@ def level_windows(t: np.ndarray, t0: float, period: float, settled_fraction: flo
     return settled, ends
 
 
-def tracking_metrics(res: SimResult, settled: np.ndarray, ends: list[np.ndarray]) -> dict:
-    """``y - y_l`` after the transient: RMS, peak, steady-state error (worst level end)."""
+def tracking_metrics(res: SimResult, settled: np.ndarray, ends) -> dict:
+    """``y - y_l`` after the transient: RMS, peak, steady-state error (worst level end).
+
+    ``ends``: per level, its end window as a boolean mask over the samples or as a
+    ``slice`` of them (the same numbers; a slice is read without a pass over a mask)."""
     n = len(res)
     e = first_column(res, "y") - first_column(res, "y_l")
     s = settled[:n]
-    level_errors = [float(np.mean(e[m[:n]])) for m in ends if m[:n].sum() == m.sum()]
+    # a level counts when the run covers its whole end window (nothing of it after sample n)
+    level_errors = [float(np.mean(e[m])) if isinstance(m, slice) else float(np.mean(e[m[:n]]))
+                    for m in ends
+                    if (m.stop <= n if isinstance(m, slice) else not m[n:].any())]
     ss = max((abs(v) for v in level_errors), default=math.nan)
     return {"rms_error": _rms(e[s]), "peak_error": _peak(e[s]),
             "steady_state_error": ss, "level_end_errors": level_errors}

@@ -188,6 +188,9 @@ class Campaign:
         Labels of the sensor and actuator faults of every run (e.g. ``"noise_std=0.001"``).
     rows : tuple of dict, default ()
         One row per run.
+    lanes : int, default 1
+        The SIMD lane width the runs went through (:func:`adaug.sim.lanes.lane_width`; 1:
+        the scalar path): a row is reproduced bit for bit by the same seed and width.
 
     Examples
     --------
@@ -217,6 +220,7 @@ class Campaign:
     spreads: tuple[Spread, ...]
     faults: tuple[str, ...] = ()
     rows: tuple[dict, ...] = field(default=())
+    lanes: int = 1
 
     @property
     def columns(self) -> list[str]:
@@ -232,12 +236,13 @@ class Campaign:
         Returns
         -------
         dict
-            ``case``, ``scenario``, ``mode``, ``seed``, ``spreads`` (as text), ``faults`` and
-            ``rows``, JSON-serialisable (:func:`adaug.io.to_jsonable`).
+            ``case``, ``scenario``, ``mode``, ``seed``, ``spreads`` (as text), ``faults``,
+            ``lanes`` and ``rows``, JSON-serialisable (:func:`adaug.io.to_jsonable`).
         """
         return to_jsonable({"case": self.case, "scenario": self.scenario, "mode": self.mode,
                             "seed": self.seed, "spreads": [str(s) for s in self.spreads],
-                            "faults": list(self.faults), "rows": list(self.rows)})
+                            "faults": list(self.faults), "lanes": self.lanes,
+                            "rows": list(self.rows)})
 
     def to_pandas(self):
         """The table as a ``pandas.DataFrame`` (one row per run).
@@ -282,8 +287,8 @@ class Campaign:
         -------
         bytes
             The Parquet file; its schema metadata holds ``adaug.case``, ``adaug.scenario``,
-            ``adaug.mode``, ``adaug.seed``, ``adaug.spreads`` and ``adaug.faults``. A column
-            without any value is written as float64.
+            ``adaug.mode``, ``adaug.seed``, ``adaug.spreads``, ``adaug.faults`` and
+            ``adaug.lanes``. A column without any value is written as float64.
 
         Raises
         ------
@@ -306,7 +311,7 @@ class Campaign:
                 table = table.set_column(i, f.name, table.column(i).cast(pa.float64()))
         meta = {"case": self.case, "scenario": self.scenario, "mode": self.mode,
                 "seed": str(self.seed), "spreads": ";".join(map(str, self.spreads)),
-                "faults": ";".join(self.faults)}
+                "faults": ";".join(self.faults), "lanes": str(self.lanes)}
         table = table.replace_schema_metadata({f"adaug.{k}": v for k, v in meta.items()})
         sink = pa.BufferOutputStream()
         pq.write_table(table, sink)
@@ -356,10 +361,10 @@ class Campaign:
         -------
         dict
             The settings (``case``, ``scenario``, ``mode``, ``samples``, ``seed``,
-            ``spreads``, ``faults``), ``fraction_within_bounds`` (runs that did not diverge),
-            ``spec`` and ``fraction_meeting_spec`` (NaN for an empty table), ``metric`` and
-            ``worst``: the ``worst`` rows, worst first, as ``run``, ``diverged`` and the
-            metric.
+            ``spreads``, ``faults``, ``lanes``), ``fraction_within_bounds`` (runs that did
+            not diverge), ``spec`` and ``fraction_meeting_spec`` (NaN for an empty table),
+            ``metric`` and ``worst``: the ``worst`` rows, worst first, as ``run``,
+            ``diverged`` and the metric.
 
         Raises
         ------
@@ -381,7 +386,7 @@ class Campaign:
         worst_rows = sorted(self.rows, key=key, reverse=True)[:worst] if metric else []
         return {"case": self.case, "scenario": self.scenario, "mode": self.mode,
                 "samples": n, "seed": self.seed, "spreads": [str(s) for s in self.spreads],
-                "faults": list(self.faults),
+                "faults": list(self.faults), "lanes": self.lanes,
                 "fraction_within_bounds": len(ok) / n if n else float("nan"),
                 "spec": [str(x) for x in specs],
                 "fraction_meeting_spec": len(meets) / n if n else float("nan"),
@@ -889,7 +894,7 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
 
     def group(js: range, emit: Callable[[dict], None]) -> None:
         results = sim.run_group([run_args(j) for j in js], signals=signals, lanes=lanes,
-                                records=pool.get(len(js), (N, n_kept)))
+                                records=pool.get(len(js), (n_kept, N)))
         for j, res in zip(js, results, strict=True):
             emit(campaign_row(j, names, factors[j], metrics(res), res))
 
@@ -909,11 +914,14 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
     labels = tuple(f"{what}={','.join(f'{x:g}' for x in v)}"
                    for what, v in (("noise_std", noise_std), ("quanta", q)) if v is not None)
 
+    width = lane_count(sim, lanes)
+
     def make(rows: tuple[dict, ...]) -> Campaign:
-        return Campaign(name or plant.name, scenario, mode, seed, spreads, labels, rows)
+        return Campaign(name or plant.name, scenario, mode, seed, spreads, labels, rows,
+                        width)
 
     cp = TableCheckpoint(out, make)
     with cp.guard(samples):
-        map_runs(group, samples, workers, on_row=on_row, group=lane_count(sim, lanes))
+        map_runs(group, samples, workers, on_row=on_row, group=width)
         cp.save()
     return cp.campaign()

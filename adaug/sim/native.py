@@ -24,7 +24,7 @@ import casadi
 import numpy as np
 
 from adaug.errors import DimensionError
-from adaug.sim.compile import DEFAULT_FLAGS, compile_source, generate_c
+from adaug.sim.compile import compile_source, generate_c, native_flags
 
 _DRIVER = r"""
 /* ---- adaug driver: n samples of @STEP@ with the state fed back ---------------------- */
@@ -208,7 +208,7 @@ def driver_source(step: casadi.Function) -> str:
     return generate_c(step) + driver
 
 
-def native_loop(step: casadi.Function, *, cache=None, flags: Sequence[str] = DEFAULT_FLAGS,
+def native_loop(step: casadi.Function, *, cache=None, flags: Sequence[str] | None = None,
                 compiler: str | None = None) -> NativeLoop | None:
     """:class:`NativeLoop` of ``step``, or None (with a warning) where nothing compiles.
 
@@ -218,8 +218,9 @@ def native_loop(step: casadi.Function, *, cache=None, flags: Sequence[str] = DEF
         ``(x, c, y_c, d[, p]) -> (x_next, c_next, record)`` (a :class:`ClosedLoop` step).
     cache : path, optional
         Cache directory of the library (default :func:`adaug.sim.cache_dir`).
-    flags : sequence of str, default :data:`adaug.sim.compile.DEFAULT_FLAGS`
-        Compiler flags; ``-shared -fPIC`` are added.
+    flags : sequence of str, optional
+        Compiler flags (default :func:`adaug.sim.compile.native_flags`); ``-shared -fPIC``
+        are added.
     compiler : str, optional
         Compiler command (default ``$CC``, then ``gcc``, then ``cc``).
 
@@ -234,6 +235,7 @@ def native_loop(step: casadi.Function, *, cache=None, flags: Sequence[str] = DEF
     CompilationError
         The compiler was found but failed.
     """
-    lib = compile_source(f"{step.name()}_run", driver_source(step), cache=cache, flags=flags,
-                         compiler=compiler, stacklevel=3)
+    lib = compile_source(f"{step.name()}_run", driver_source(step), cache=cache,
+                         flags=native_flags() if flags is None else flags, compiler=compiler,
+                         stacklevel=3)
     return None if lib is None else NativeLoop(step, lib)

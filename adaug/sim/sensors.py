@@ -261,7 +261,7 @@ def parameter_vector(truth, overrides: Mapping[str, float] | None = None) -> np.
         An override names no parameter of the model, or is not a finite number.
     """
     values = truth.parameters.values()
-    names = [str(s) for s in truth.parameters.symbols]
+    names = [s.name for s in truth.parameters.symbols]  # a Symbol's name is its str()
     p0 = np.array([values[s] for s in truth.parameters.symbols], dtype=float)
     for name, v in (overrides or {}).items():
         if name not in names:
