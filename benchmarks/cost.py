@@ -195,12 +195,12 @@ def dask_table(a) -> list[dict]:
 def _print_table(title: str, rows: list[dict], cols: list[tuple[str, str, str]]) -> None:
     print(f"\n{title}")
     heads = [h for h, _, _ in cols]
-    widths = [max(len(h), 10) for h in heads]
+    cells = [[format(r[k], f) if isinstance(r[k], int | float) and not isinstance(r[k], bool)
+              else str(r[k]) for _, k, f in cols] for r in rows]
+    widths = [max(len(h), *(len(c[i]) for c in cells)) for i, h in enumerate(heads)]
     print("  " + "  ".join(h.rjust(w) for h, w in zip(heads, widths, strict=True)))
-    for r in rows:
-        cells = [format(r[k], f) if isinstance(r[k], int | float) and not isinstance(r[k], bool)
-                 else str(r[k]) for _, k, f in cols]
-        print("  " + "  ".join(c.rjust(w) for c, w in zip(cells, widths, strict=True)))
+    for c in cells:
+        print("  " + "  ".join(x.rjust(w) for x, w in zip(c, widths, strict=True)))
 
 
 LOOP_COLS = [("loop", "loop", ""), ("n_x", "n_x", "d"), ("n_c", "n_c", "d"),

@@ -266,11 +266,16 @@ def _window(scn: Scenario, t: np.ndarray):
 METRIC_SIGNALS = ("y", "y_l", "u", "u_ad", "u_nn", "u_dc")
 
 
+def _scenario_windows(scn: Scenario, n: int = 0):
+    """The windows of :func:`run_metrics` over the scenario's full horizon, or over ``n``
+    samples when that is longer (the same for every run of a campaign: computed once;
+    read-only)."""
+    return _windows_of(scn, max(n, int(round((scn.t_final - scn.t0) / _c("T"))) + 1))
+
+
 @functools.lru_cache(maxsize=64)
-def _scenario_windows(scn: Scenario):
-    """The windows of :func:`run_metrics` over the scenario's full horizon (the same for every
-    run of a campaign: computed once; read-only)."""
-    t = scn.t0 + _SIM["T"].value * np.arange(int(round((scn.t_final - scn.t0) / _c("T"))) + 1)
+def _windows_of(scn: Scenario, n: int):
+    t = scn.t0 + _SIM["T"].value * np.arange(n)
     window, ends = _window(scn, t)
     window.setflags(write=False)
     # an end window is an interval of samples: its slice selects the same samples, in order
@@ -286,7 +291,8 @@ def run_metrics(scn: Scenario, res: SimResult) -> dict:
     """The metrics of one run of a scenario, over the windows "after the transient".
 
     The windows are those of the scenario's full horizon (a shorter or divergent run has
-    fewer samples in them): the last half of every level of a square wave
+    fewer samples in them; a run longer than the scenario extends them to its end): the last
+    half of every level of a square wave
     (``CHOICES["simulation"]["level_settled_fraction"]``) from ``scn.settle``, else from
     ``scn.settle`` to the NN's switch-off ``scn.gate_off`` (or to the end).
 
@@ -307,7 +313,7 @@ def run_metrics(scn: Scenario, res: SimResult) -> dict:
         a square wave ``dominant_error_frequency`` (rad/s); ``window_complete`` (the run
         reached the window's end) and ``diverged``.
     """
-    window, ends = _scenario_windows(scn)
+    window, ends = _scenario_windows(scn, len(res))
     m = mt.common_metrics(res, window)
     m.update(mt.tracking_metrics(res, window, ends))  # the schema of every campaign table
     if scn.case == "cart-pendulum":

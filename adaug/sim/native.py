@@ -40,6 +40,7 @@ CASADI_SYMBOL_EXPORT casadi_int adaug_run(casadi_int n, const casadi_real* x0,
      non-finite or out of [lo, hi]: then bad = {k, row}), or -1 when @STEP@ fails or memory
      runs out. x_final, c_final: the state after the last recorded sample. */
   casadi_int sz_arg = 0, sz_res = 0, sz_iw = 0, sz_w = 0, k, i, done = n;
+  int ok;
   const casadi_real** arg;
   casadi_real **res, *w, *xa, *xb, *ca, *cb, *tmp;
   casadi_int* iw;
@@ -62,6 +63,11 @@ CASADI_SYMBOL_EXPORT casadi_int adaug_run(casadi_int n, const casadi_real* x0,
     if (@STEP@(arg, res, iw, w, 0)) { done = -1; break; }
     tmp = xa; xa = xb; xb = tmp;
     tmp = ca; ca = cb; cb = tmp;
+    /* branch-free first (vectorisable): every entry finite (v - v is 0 only then) and
+       within [lo, hi] (NaN fails); the failing entry is looked for only when one fails */
+    ok = 1;
+    for (i = 0; i < @NR@; ++i) ok &= (r[i] - r[i] == 0.0) & (r[i] >= lo[i]) & (r[i] <= hi[i]);
+    if (ok) continue;
     for (i = 0; i < @NR@; ++i) {
       if (!isfinite(r[i]) || r[i] < lo[i] || r[i] > hi[i]) break;
     }
