@@ -344,3 +344,16 @@ def test_command_names_the_lanes(tmp_path, capsys):
     assert main(["montecarlo", "torsional-bottom", "tracking", "--samples", "2", "--lanes",
                  "1", "--t-final", "1.0", "--out", str(tmp_path / "t.csv")]) == 0
     assert "scalar path" in capsys.readouterr().out
+
+
+def test_a_run_longer_than_the_scenario_extends_its_windows():
+    """The tracking scenario ends at 40 s; a 55 s campaign run gets the windows of its own
+    horizon (the square wave's levels up to 55 s), not an index error."""
+    from adaug.paper.scenarios import get_scenario
+
+    scn = get_scenario("torsional-bottom", "tracking")
+    long = run_campaign("torsional-bottom", "tracking", samples=1, t_final=scn.t0 + 55.0)
+    full = run_campaign("torsional-bottom", "tracking", samples=1)
+    assert long.rows[0]["window_complete"] and not long.rows[0]["diverged"]
+    assert np.isfinite(long.rows[0]["rms_error"])
+    assert long.rows[0]["rms_error"] != full.rows[0]["rms_error"]  # more samples in it
