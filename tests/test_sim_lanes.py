@@ -136,10 +136,15 @@ def test_each_lane_stops_at_its_own_divergence_with_its_own_final_state(tmp_path
     for j, run in enumerate(runs):
         ref = scalar.run(x0[j], c0[j], YC[j], D[j], growth[j:j + 1], lo, hi)
         assert run.violation == ref.violation
-        # x[0] and c: exact arithmetic; x[1]: tanh (libmvec) of a contraction, a few ulp
+        # x[0] and c: exact arithmetic. x[1] iterates tanh: the lane and the scalar tanh
+        # differ by at most 4 ulp per call (test above) and |tanh'| <= 1 carries an earlier
+        # difference on at most undiminished, so after k steps they differ by at most the
+        # sum of 4 ulp of the k values so far
         assert np.array_equal(run.records[:, [0, 2]], ref.records[:, [0, 2]])
-        np.testing.assert_allclose(run.records[:, 1], ref.records[:, 1], rtol=1e-15)
-        np.testing.assert_allclose(run.x_final, ref.x_final, rtol=1e-15)
+        x1 = np.append(ref.records[:, 1], ref.x_final[1])
+        bound = np.concatenate([[0.0], np.cumsum(4.0 * np.spacing(np.abs(x1[1:])))])
+        got = np.append(run.records[:, 1], run.x_final[1])
+        assert np.all(np.abs(got - x1) <= bound)
         assert np.array_equal(run.c_final, ref.c_final)
         if ref.violation is not None:
             stopped.add(ref.violation[0])

@@ -63,6 +63,7 @@ _LAZY = {
     "run_metrics": "scenarios", "simulation_report": "scenarios",
     "plot_scenario": "plots", "scenario_figure": "plots",
     "Fault": "faults", "fault_table": "faults", "simulate_faults": "faults",
+    "simulate_faults_group": "faults",
     "encoder_quanta": "faults",
     "run_campaign": "campaigns",
     "AuditClaim": "audit", "paper_check": "audit",
