@@ -343,8 +343,9 @@ def python_control_run(ctx, seconds: float):
 
 
 def fmpy_run(ctx, seconds: float):
-    """The exported closed-loop co-simulation FMU (FMI 2.0) stepped by ``fmpy.simulate_fmu``."""
-    from fmpy import simulate_fmu
+    """The exported closed-loop co-simulation FMU (FMI 2.0) stepped by ``fmpy.simulate_fmu``,
+    its encoder quanta set to 0 (exact outputs, the loop :func:`adaug_run` times)."""
+    from fmpy import read_model_description, simulate_fmu
 
     from adaug.paper.exports import export_case_fmu
 
@@ -355,9 +356,12 @@ def fmpy_run(ctx, seconds: float):
     sig["time"], sig["y_c"] = t, command(t)[:, 0]
     with tempfile.TemporaryDirectory() as tmp:
         path = export_case_fmu(CASE, f"{tmp}/loop.fmu", what="closed-loop", fmi=2).path
+        # the case's FMU reads encoders like adaug run; the loop timed here reads exact outputs
+        exact = {v.name: 0.0 for v in read_model_description(str(path)).modelVariables
+                 if v.name.startswith("quantum")}
         t0 = time.perf_counter()
         res = simulate_fmu(str(path), stop_time=(n - 1) * T, output_interval=T, input=sig,
-                           output=["y"])
+                           output=["y"], start_values=exact)
         wall = time.perf_counter() - t0
     return wall / n, res["y"]
 
