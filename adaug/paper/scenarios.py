@@ -314,12 +314,13 @@ def run_metrics(scn: Scenario, res: SimResult) -> dict:
         reached the window's end) and ``diverged``.
     """
     window, ends = _scenario_windows(scn, len(res))
+    e = mt.tracking_error(res)
     m = mt.common_metrics(res, window)
-    m.update(mt.tracking_metrics(res, window, ends))  # the schema of every campaign table
+    m.update(mt.tracking_metrics(res, window, ends, e))  # the schema of every campaign table
     if scn.case == "cart-pendulum":
         m.update(mt.cart_metrics(res, window))
     if scn.square_period is not None:
-        m["dominant_error_frequency"] = mt.dominant_frequency(res, window)
+        m["dominant_error_frequency"] = mt.dominant_frequency(res, window, e)
     m["window_complete"] = mt.window_complete(res, window)
     m["diverged"] = res.diverged
     return m

@@ -63,20 +63,27 @@ def level_windows(t: np.ndarray, t0: float, period: float, settled_fraction: flo
     return settled, ends
 
 
-def tracking_metrics(res: SimResult, settled: np.ndarray, ends) -> dict:
+def tracking_error(res: SimResult) -> np.ndarray:
+    """``y - y_l`` of the first output, shape (N,), in the output's unit."""
+    return first_column(res, "y") - first_column(res, "y_l")
+
+
+def tracking_metrics(res: SimResult, settled: np.ndarray, ends,
+                     error: np.ndarray | None = None) -> dict:
     """``y - y_l`` after the transient: RMS, peak, steady-state error (worst level end).
 
     ``ends``: per level, its end window as a boolean mask over the samples or as a
-    ``slice`` of them (the same numbers; a slice is read without a pass over a mask)."""
+    ``slice`` of them (the same numbers; a slice is read without a pass over a mask).
+    ``error``: :func:`tracking_error` of ``res`` when the caller has it already."""
     n = len(res)
-    e = first_column(res, "y") - first_column(res, "y_l")
-    s = settled[:n]
+    e = tracking_error(res) if error is None else error
+    settled_e = e[settled[:n]]
     # a level counts when the run covers its whole end window (nothing of it after sample n)
     level_errors = [float(np.mean(e[m])) if isinstance(m, slice) else float(np.mean(e[m[:n]]))
                     for m in ends
                     if (m.stop <= n if isinstance(m, slice) else not m[n:].any())]
     ss = max((abs(v) for v in level_errors), default=math.nan)
-    return {"rms_error": _rms(e[s]), "peak_error": _peak(e[s]),
+    return {"rms_error": _rms(settled_e), "peak_error": _peak(settled_e),
             "steady_state_error": ss, "level_end_errors": level_errors}
 
 
@@ -108,15 +115,16 @@ def cart_metrics(res: SimResult, window: np.ndarray) -> dict:
 
 def window_complete(res: SimResult, window: np.ndarray) -> bool:
     """True when the run reached the end of ``window`` (did not stop inside or before it)."""
-    idx = np.flatnonzero(window)
-    return bool(idx.size) and bool(len(res) > idx[-1])
+    # no sample of the window at or after the run's end; any() stops at the first True
+    return bool(window.any()) and not bool(window[len(res):].any())
 
 
-def dominant_frequency(res: SimResult, window: np.ndarray) -> float:
-    """Frequency (rad/s) of the largest spectral line of ``y - y_l`` over ``window``."""
+def dominant_frequency(res: SimResult, window: np.ndarray,
+                       error: np.ndarray | None = None) -> float:
+    """Frequency (rad/s) of the largest spectral line of ``y - y_l`` over ``window``
+    (``error``: :func:`tracking_error` of ``res`` when the caller has it already)."""
     n = len(res)
-    w = window[:n]
-    e = (first_column(res, "y") - first_column(res, "y_l"))[w]
+    e = (tracking_error(res) if error is None else error)[window[:n]]
     if e.size < 16:
         return math.nan
     T = float(res.metadata.get("T", res.t[1] - res.t[0]))
