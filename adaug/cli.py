@@ -2,7 +2,9 @@
 
 Each verb is a function ``(args) -> (data, text)``: ``--json`` prints ``data`` as one JSON
 object, otherwise ``text`` is printed. Each verb imports what it needs inside its function, so
-that ``adaug --help`` and ``adaug cases`` start without loading CasADi, cvxpy or matplotlib.
+that ``adaug --help`` starts without loading SymPy, CasADi, cvxpy or matplotlib, and
+``adaug cases`` without CasADi or cvxpy (SymPy, which builds the cases, imports matplotlib
+itself for its plotting module).
 Exit status: 0 done; 1 done, but a check, a claim or the design's run failed (``verify``,
 ``run``); 2 bad input or an environment problem (an :class:`AdaugError`, an unwritable path, a
 full disk, memory), as one line on stderr naming it and the fix; 3 an internal error (one line;

@@ -106,3 +106,17 @@ def test_unknown_variant_names_the_known_ones():
     assert res.returncode == 2 and "known: none (only the default design)" in res.stderr
     res = run("design", "cart-pendulum", "--variant", "fast")
     assert "the default (no --variant) and 'high-bandwidth'" in res.stderr
+
+
+@pytest.mark.parametrize("argv, absent", [
+    (["--help"], ("sympy", "casadi", "cvxpy", "matplotlib")),
+    (["cases"], ("casadi", "cvxpy")),
+])
+def test_light_verbs_do_not_load_the_heavy_libraries(argv, absent):
+    """What the module docstring of adaug.cli promises, in a fresh interpreter."""
+    code = (f"import sys\nfrom adaug.cli import main\ntry:\n    main({argv!r})\n"
+            f"except SystemExit:\n    pass\n"
+            f"print(sorted(m for m in {absent!r} if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip().splitlines()[-1] == "[]"
