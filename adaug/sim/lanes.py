@@ -16,8 +16,8 @@ extensions):
   from the scalar libm by a few units in the last place (at most 4 in the tests), the only
   difference between a run in a lane and the same run alone. How far it grows is the
   loop's: at most 1.6e-15 rad in 40 s of the bottom disk's tracking run (measured), but the
-  quantised cart loop amplifies it about a thousandfold every 1.4 s, so that its lane and
-  scalar runs part after about 10 s (``ADAUG_LANES=1`` gives the scalar bits);
+  quantised cart loop amplifies it about a thousandfold every 1.4 s: its lane and scalar
+  runs differ by more than 1e-6 after about 13 s (``ADAUG_LANES=1`` gives the scalar bits);
 - any other operation (``floor``, ``fmin``, ``sqrt``, ``sign``, ...) is the scalar C call of
   CasADi's own code, lane by lane: the same bits.
 
