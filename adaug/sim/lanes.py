@@ -170,6 +170,39 @@ def _literal(v: float, width: int) -> str:
     return "(vd){" + ", ".join([s] * width) + "}"
 
 
+def _statement(step: casadi.Function, k: int, width: int, used: set) -> str:
+    """The C statement of instruction ``k`` of ``step`` over W-lane vectors; adds the libmvec
+    functions it calls to ``used`` as ``(name, number of arguments)``."""
+    op = _NAME.get(step.instruction_id(k), "?")
+    ins, outs = step.instruction_input(k), step.instruction_output(k)
+    if op == "OP_INPUT":
+        return f"w{outs[0]} = in{ins[0]}[{ins[1]}];"
+    if op == "OP_OUTPUT":
+        return f"out{outs[0]}[{outs[1]}] = w{ins[0]};"
+    r = f"w{outs[0]}"
+    a = f"w{ins[0]}" if ins else ""
+    b = f"w{ins[1]}" if len(ins) > 1 else ""
+    if op == "OP_CONST":
+        return f"{r} = {_literal(step.instruction_constant(k), width)};"
+    if op in _VECTOR:
+        return f"{r} = {_VECTOR[op].format(a=a, b=b)};"
+    if op in _MASK:
+        return f"{r} = (vd)((vl)({_MASK[op].format(a=a, b=b)}) & (vl)ONE);"
+    if op == "OP_IF_ELSE_ZERO":
+        return f"{r} = (vd)((vl)({a} != ZERO) & (vl){b});"
+    if op in _LIBMVEC:
+        fn, n = _LIBMVEC[op]
+        used.add((fn, n))
+        args = a if n == 1 else f"{a}, {b}"
+        return f"{r} = {WIDTHS[width][1]}{'v' * n}_{fn}({args});"
+    if op in _LANEWISE:
+        expr = _LANEWISE[op].format(a=f"{a}[l]", b=f"{b}[l]")
+        # a temporary: the result slot may be an operand
+        return f"{{ vd t; for (int l = 0; l < W; ++l) t[l] = {expr}; {r} = t; }}"
+    raise LanesUnavailable(f"{step.name()} uses {op}, which the lane generator does not "
+                           "translate")
+
+
 def step_source(step: casadi.Function, width: int) -> str:
     """C of ``adaug_lane_step``: ``step`` for ``width`` runs at once (vector types).
 
@@ -201,39 +234,8 @@ def step_source(step: casadi.Function, width: int) -> str:
         if not step.sparsity_out(i).is_dense():
             raise LanesUnavailable(f"output {step.name_out(i)} of {step.name()} is sparse")
     prefix = WIDTHS[width][1]
-    body, used = [], set()
-    for k in range(step.n_instructions()):
-        op = _NAME.get(step.instruction_id(k), "?")
-        ins, outs = step.instruction_input(k), step.instruction_output(k)
-        if op == "OP_INPUT":
-            body.append(f"w{outs[0]} = in{ins[0]}[{ins[1]}];")
-            continue
-        if op == "OP_OUTPUT":
-            body.append(f"out{outs[0]}[{outs[1]}] = w{ins[0]};")
-            continue
-        r = f"w{outs[0]}"
-        a = f"w{ins[0]}" if ins else ""
-        b = f"w{ins[1]}" if len(ins) > 1 else ""
-        if op == "OP_CONST":
-            body.append(f"{r} = {_literal(step.instruction_constant(k), width)};")
-        elif op in _VECTOR:
-            body.append(f"{r} = {_VECTOR[op].format(a=a, b=b)};")
-        elif op in _MASK:
-            body.append(f"{r} = (vd)((vl)({_MASK[op].format(a=a, b=b)}) & (vl)ONE);")
-        elif op == "OP_IF_ELSE_ZERO":
-            body.append(f"{r} = (vd)((vl)({a} != ZERO) & (vl){b});")
-        elif op in _LIBMVEC:
-            fn, n = _LIBMVEC[op]
-            used.add((fn, n))
-            args = a if n == 1 else f"{a}, {b}"
-            body.append(f"{r} = {prefix}{'v' * n}_{fn}({args});")
-        elif op in _LANEWISE:
-            expr = _LANEWISE[op].format(a=f"{a}[l]", b=f"{b}[l]")
-            # a temporary: the result slot may be an operand
-            body.append(f"{{ vd t; for (int l = 0; l < W; ++l) t[l] = {expr}; {r} = t; }}")
-        else:
-            raise LanesUnavailable(f"{step.name()} uses {op}, which the lane generator does "
-                                   "not translate")
+    used: set[tuple[str, int]] = set()
+    body = [_statement(step, k, width, used) for k in range(step.n_instructions())]
     decl = [f"extern vd {prefix}{'v' * n}_{fn}({', '.join(['vd'] * n)});"
             for fn, n in sorted(used)]
     n_in, n_out = step.n_in(), step.n_out()
