@@ -220,6 +220,41 @@ def lane_run(ctx, seconds: float, repeat: int):
     return wall / (W * n), W
 
 
+def lane_run_without_calls(ctx, seconds: float, repeat: int) -> float:
+    """Seconds per run and sample of the same lane loop with every libmvec call replaced by
+    ``x / (1 + x x)`` (bounded, so the run stays finite; its values are not the loop's): what
+    the step costs apart from its library calls. With the calls' measured throughput it
+    tells whether the calls cost in place what they cost alone."""
+    import re
+
+    from adaug.sim.compile import DEFAULT_FLAGS, compile_source
+    from adaug.sim.lanes import LANE_FLAGS, WIDTHS, LaneLoop, lane_source
+
+    lanes = ctx["sim"].lanes
+    if lanes is None:
+        return float("nan")
+    W, T, step = lanes.width, ctx["design"].T, ctx["step"]
+    prefix = WIDTHS[W][1]
+    src = re.sub(rf"{prefix}v_\w+\((w\d+)\)", r"(\1 / (ONE + \1 * \1))",
+                 lane_source(step, W))
+    if re.search(rf"= {prefix}v+_", src):
+        return float("nan")  # a call of two arguments: not replaced
+    src = re.sub(rf"extern vd {prefix}v+_\w+\([^)]*\);\n", "", src)
+    n = int(round(seconds / T)) + 1
+    YC, D = command(np.arange(n) * T), np.zeros((n, 1))
+    x0, c0 = np.zeros((W, ctx["plant"].n)), np.tile(ctx["sc"].initial_state(), (W, 1))
+    with tempfile.TemporaryDirectory() as cache:
+        lib = compile_source(f"{step.name()}_nocalls{W}", src, cache=cache,
+                             flags=(*DEFAULT_FLAGS, *LANE_FLAGS, *WIDTHS[W][0]))
+        bare = LaneLoop(step, lib, W)
+        recs = [np.empty((bare.n_r, n)) for _ in range(W)]
+        runs = bare.run(x0, c0, [YC] * W, [D] * W, records=recs)
+        if any(r.violation is not None for r in runs):
+            return float("nan")  # stopped early: the time would not be that of n samples
+        wall = median_time(lambda: bare.run(x0, c0, [YC] * W, [D] * W, records=recs), repeat)
+    return wall / (W * n)
+
+
 def command(t):
     A = np.deg2rad(20.0)
     return np.stack([A * ((np.asarray(t) % 20.0) < 10.0), np.ones_like(np.asarray(t))], axis=1)
@@ -416,7 +451,10 @@ def main(argv=None) -> int:
         lane_basic = t_basic / W
         lane_div = counts.get("OP_DIV", 0) * vec["OP_DIV"] / W
         lane_floor = max(lane_basic, lane_calls, lane_div)
+        bare = lane_run_without_calls(ctx, a.seconds, a.repeat)
         lane = {"lanes": W, "lane_s_per_run_step": lane_s,
+                "lane_s_per_run_step_without_calls": bare,
+                "lane_calls_in_place_s": lane_s - bare,
                 "lane_call_s_measured": vec, "lane_floor_arithmetic_s": lane_basic,
                 "lane_floor_library_calls_s": lane_calls, "lane_floor_divisions_s": lane_div,
                 "lane_floor_s_per_run_step": lane_floor, "lane_floor_ratio": lane_s / lane_floor,
@@ -468,6 +506,10 @@ def main(argv=None) -> int:
                   f"({vec['OP_DIV'] * 1e9:.2f} ns each)) = "
                   f"{lane['lane_floor_s_per_run_step'] * 1e9:.0f} ns; "
                   f"{lane['lane_floor_ratio']:.2f}x the floor")
+            print(f"  the same lanes with each libmvec call replaced by x/(1+x^2): "
+                  f"{bare * 1e9:.0f} ns per run and step, so the calls cost "
+                  f"{(lane_s - bare) * 1e9:.0f} ns in place (alone, at their throughput: "
+                  f"{lane['lane_floor_library_calls_s'] * 1e9:.0f} ns)")
     return 0
 
 
