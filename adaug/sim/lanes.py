@@ -47,7 +47,7 @@ import numpy as np
 
 from adaug.errors import DimensionError, ParameterError
 from adaug.sim.compile import DEFAULT_FLAGS, compile_source, cpu_flags
-from adaug.sim.native import NativeRun
+from adaug.sim.native import NativeRun, c_array, record_bounds, step_sizes
 
 #: the lane widths a library can be built for, and the compiler flags and libmvec name
 #: prefix (x86-64 vector ABI: ``d`` AVX2, ``e`` AVX-512) of each
@@ -354,10 +354,8 @@ def lane_source(step: casadi.Function, width: int) -> str:
     """
     if width not in WIDTHS:
         raise ParameterError(f"a lane library has 4 or 8 lanes, not {width}")
-    n_p = step.numel_in(4) if step.n_in() == 5 else 0
-    sizes = {"W": width, "NX": step.numel_in(0), "NC": step.numel_in(1),
-             "NYC": step.numel_in(2), "ND": step.numel_in(3), "NP": n_p,
-             "NR": step.numel_out(2)}
+    n_x, n_c, n_yc, n_d, n_p, n_r = step_sizes(step)
+    sizes = {"W": width, "NX": n_x, "NC": n_c, "NYC": n_yc, "ND": n_d, "NP": n_p, "NR": n_r}
     args = ["xa", "ca", "ycv", "dv", *(["pv"] if n_p else []), "xb", "cb", "r"]
     head = ["#include <math.h>", "#include <stdlib.h>", "#include <stddef.h>",
             *(f"#define {k} {v}" for k, v in sizes.items()),
@@ -392,10 +390,7 @@ class LaneLoop:
     def __init__(self, step: casadi.Function, library: os.PathLike, width: int):
         self.name = step.name()
         self.width = width
-        self.n_x, self.n_c = step.numel_in(0), step.numel_in(1)
-        self.n_yc, self.n_d = step.numel_in(2), step.numel_in(3)
-        self.n_p = step.numel_in(4) if step.n_in() == 5 else 0
-        self.n_r = step.numel_out(2)
+        self.n_x, self.n_c, self.n_yc, self.n_d, self.n_p, self.n_r = step_sizes(step)
         self.library = library
         lib = ctypes.CDLL(str(library))
         if lib.adaug_lanes_width() != width:
@@ -459,15 +454,16 @@ class LaneLoop:
             raise DimensionError(f"LaneLoop.run: 1 to {self.width} runs, each with a command "
                                  f"and a disturbance; got {len(YC)} and {len(D)}")
         N = len(YC[0])
-        x0 = _block(x0, (G, self.n_x), "x0")
-        c0 = _block(c0, (G, self.n_c), "c0")
-        YC = [_block(a, (N, self.n_yc), "YC[i]") for a in YC]
-        D = [_block(a, (N, self.n_d), "D[i]") for a in D]
+        who = "LaneLoop.run"
+        x0 = c_array(x0, (G, self.n_x), "x0", who)
+        c0 = c_array(c0, (G, self.n_c), "c0", who)
+        YC = [c_array(a, (N, self.n_yc), "YC[i]", who) for a in YC]
+        D = [c_array(a, (N, self.n_d), "D[i]", who) for a in D]
         if p is None and self.n_p:
             raise DimensionError(f"LaneLoop.run: this loop takes {self.n_p} plant parameters p")
-        p = np.zeros((G, 1)) if p is None or not self.n_p else _block(p, (G, self.n_p), "p")
-        lo = np.full(self.n_r, -np.inf) if lo is None else _block(lo, (self.n_r,), "lo")
-        hi = np.full(self.n_r, np.inf) if hi is None else _block(hi, (self.n_r,), "hi")
+        p = (np.zeros((G, 1)) if p is None or not self.n_p
+             else c_array(p, (G, self.n_p), "p", who))
+        lo, hi = record_bounds(lo, hi, self.n_r, who)
         rows = np.arange(self.n_r) if rows is None else np.asarray(rows, dtype=np.int64)
         if rows.ndim != 1 or np.any((rows < 0) | (rows >= self.n_r)):
             raise DimensionError(f"LaneLoop.run: rows must be record entries 0..{self.n_r - 1}")
@@ -502,16 +498,6 @@ class LaneLoop:
             out.append(NativeRun(R, xf[j], cf[j], violation,
                                  None if violation is None else float(bad_value[j])))
         return out
-
-
-def _block(a, shape: tuple[int, ...], what: str) -> np.ndarray:
-    out = np.ascontiguousarray(a, dtype=float)
-    if out.shape != shape:
-        if out.size != math.prod(shape):
-            raise DimensionError(f"LaneLoop.run: {what} must have shape {shape}, found "
-                                 f"{out.shape}")
-        out = out.reshape(shape)
-    return out
 
 
 def lane_loop(step: casadi.Function, width: int | None = None, *, cache=None,

@@ -129,10 +129,7 @@ class NativeLoop:
 
     def __init__(self, step: casadi.Function, library: os.PathLike):
         self.name = step.name()
-        self.n_x, self.n_c = step.numel_in(0), step.numel_in(1)
-        self.n_yc, self.n_d = step.numel_in(2), step.numel_in(3)
-        self.n_p = step.numel_in(4) if step.n_in() == 5 else 0
-        self.n_r = step.numel_out(2)
+        self.n_x, self.n_c, self.n_yc, self.n_d, self.n_p, self.n_r = step_sizes(step)
         self.library = library
         self._fn = ctypes.CDLL(str(library)).adaug_run
         self._fn.restype = ctypes.c_longlong
@@ -172,14 +169,14 @@ class NativeLoop:
             The step returned an error or memory ran out.
         """
         N = len(YC)
-        x0, c0 = _c_array(x0, (self.n_x,), "x0"), _c_array(c0, (self.n_c,), "c0")
-        YC, D = _c_array(YC, (N, self.n_yc), "YC"), _c_array(D, (N, self.n_d), "D")
+        who = "NativeLoop.run"
+        x0, c0 = c_array(x0, (self.n_x,), "x0", who), c_array(c0, (self.n_c,), "c0", who)
+        YC, D = c_array(YC, (N, self.n_yc), "YC", who), c_array(D, (N, self.n_d), "D", who)
         if p is None and self.n_p:
             raise DimensionError(f"NativeLoop.run: this loop takes {self.n_p} plant "
                                  "parameters p")
-        p = np.zeros(1) if p is None else _c_array(p, (self.n_p,), "p")
-        lo = np.full(self.n_r, -np.inf) if lo is None else _c_array(lo, (self.n_r,), "lo")
-        hi = np.full(self.n_r, np.inf) if hi is None else _c_array(hi, (self.n_r,), "hi")
+        p = np.zeros(1) if p is None else c_array(p, (self.n_p,), "p", who)
+        lo, hi = record_bounds(lo, hi, self.n_r, who)
         R = np.empty((N, self.n_r))
         xf, cf = np.empty(self.n_x), np.empty(self.n_c)
         bad = (ctypes.c_longlong * 2)()
@@ -194,20 +191,35 @@ class NativeLoop:
         return NativeRun(R[:done], xf, cf, violation)
 
 
-def _c_array(a, shape: tuple[int, ...], what: str) -> np.ndarray:
+def step_sizes(step: casadi.Function) -> tuple[int, int, int, int, int, int]:
+    """``(n_x, n_c, n_yc, n_d, n_p, n_r)`` of a loop step ``(x, c, y_c, d[, p]) -> (x_next,
+    c_next, record)`` (``n_p`` 0 for a step without plant parameters)."""
+    return (step.numel_in(0), step.numel_in(1), step.numel_in(2), step.numel_in(3),
+            step.numel_in(4) if step.n_in() == 5 else 0, step.numel_out(2))
+
+
+def c_array(a, shape: tuple[int, ...], what: str, who: str) -> np.ndarray:
+    """``a`` as a C-contiguous float64 array of ``shape`` (reshaped when only its shape
+    differs); a DimensionError naming ``who`` and ``what`` when its size differs."""
     out = np.ascontiguousarray(a, dtype=float)
     if out.shape != shape:
         if out.size != math.prod(shape):
-            raise DimensionError(f"NativeLoop.run: {what} must have shape {shape}, found "
-                                 f"{out.shape}")
+            raise DimensionError(f"{who}: {what} must have shape {shape}, found {out.shape}")
         out = out.reshape(shape)
     return out
 
 
+def record_bounds(lo, hi, n_r: int, who: str) -> tuple[np.ndarray, np.ndarray]:
+    """The bounds of the ``n_r`` record entries (default unbounded), as C arrays."""
+    lo = np.full(n_r, -np.inf) if lo is None else c_array(lo, (n_r,), "lo", who)
+    hi = np.full(n_r, np.inf) if hi is None else c_array(hi, (n_r,), "hi", who)
+    return lo, hi
+
+
 def driver_source(step: casadi.Function) -> str:
     """The C of ``step`` (CasADi) followed by the driver loop, with its sizes substituted."""
-    sizes = {"STEP": step.name(), "NX": step.numel_in(0), "NC": step.numel_in(1),
-             "NYC": step.numel_in(2), "ND": step.numel_in(3), "NR": step.numel_out(2)}
+    n_x, n_c, n_yc, n_d, _, n_r = step_sizes(step)
+    sizes = {"STEP": step.name(), "NX": n_x, "NC": n_c, "NYC": n_yc, "ND": n_d, "NR": n_r}
     driver = _DRIVER
     for key, value in sizes.items():
         driver = driver.replace(f"@{key}@", str(value))
