@@ -293,3 +293,21 @@ def test_run_group_checks_its_runs(sim):
         sim.run_group([dict(x0=[0, 0], n_samples=3, p=[2.0], speed=1)])
     with pytest.raises(SimulationDiverged):
         sim.run_group([dict(x0=[0.0, 0.0], n_samples=30, y_c=5.0, p=[2.0], bounds={"x": 1.0})])
+
+
+def test_a_group_whose_runs_have_different_bounds_runs_each_alone(sim):
+    runs = _runs(3)
+    runs[1]["bounds"] = {"x": 0.5}  # the lanes share one set of bounds: this group cannot
+    group = sim.run_group(runs, signals=["y"])
+    for kw, res in zip(runs, group, strict=True):
+        ref = sim.run(**kw)
+        assert set(res.signals) == {"y"}
+        assert res.diverged == ref.diverged
+        assert res.metadata.get("divergence_time") == ref.metadata.get("divergence_time")
+        assert np.array_equal(res["y"], ref["y"])
+    assert group[1].metadata["divergence_time"] < group[0].metadata["divergence_time"]
+
+
+def test_run_group_refuses_metadata_of_another_count(sim):
+    with pytest.raises(DimensionError, match="1 metadata for 2 runs"):
+        sim.run_group(_runs(2), metadata=[{"seed": 0}])

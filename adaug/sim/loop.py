@@ -564,10 +564,7 @@ class Simulator:
             A shape of ``x0``, ``c0``, ``y_c``, ``d`` or ``p`` does not fit the loop.
         """
         run = self._prepare(x0, c0, n_samples, t_final, y_c, d, p, t0, bounds, on_divergence)
-        if self.native is not None:
-            out = self.native.run(run.x, run.c, run.YC, run.D, run.p, run.lo, run.hi)
-            return self._finish(run, out.records, out.x_final, out.c_final, out.violation)
-        return self._finish(run, *self._run_chunks(run))
+        return self._finish(run, *self._native_or_chunks(run))
 
     def run_group(self, runs: Sequence[Mapping], *, signals: Sequence[str] | None = None,
                   records: Sequence[np.ndarray] | None = None,
@@ -630,21 +627,19 @@ class Simulator:
         out = []
         for g0 in range(0, len(prepared), lanes.width):
             group = prepared[g0:g0 + lanes.width]
-            for r in group[1:]:
-                if not (np.array_equal(r.lo, group[0].lo) and np.array_equal(r.hi, group[0].hi)):
-                    break
-            else:
-                recs = None if records is None else records[g0:g0 + lanes.width]
-                res = lanes.run([r.x for r in group], [r.c for r in group],
-                                [r.YC for r in group], [r.D for r in group],
-                                None if not self.loop.n_p else [r.p for r in group],
-                                group[0].lo, group[0].hi, records=recs, rows=rows)
-                out += [self._finish(r, o.records, o.x_final, o.c_final, o.violation,
-                                     kept=kept, recorded=rows, value=o.violation_value)
-                        for r, o in zip(group, res, strict=True)]
+            if not all(np.array_equal(r.lo, group[0].lo) and np.array_equal(r.hi, group[0].hi)
+                       for r in group[1:]):
+                # one group's runs with different bounds: each alone
+                out += [self._finish(r, *self._native_or_chunks(r), kept=kept) for r in group]
                 continue
-            # runs of one group with different bounds: each alone
-            out += [self._finish(r, *self._native_or_chunks(r), kept=kept) for r in group]
+            recs = None if records is None else records[g0:g0 + lanes.width]
+            res = lanes.run([r.x for r in group], [r.c for r in group],
+                            [r.YC for r in group], [r.D for r in group],
+                            None if not self.loop.n_p else [r.p for r in group],
+                            group[0].lo, group[0].hi, records=recs, rows=rows)
+            out += [self._finish(r, o.records, o.x_final, o.c_final, o.violation,
+                                 kept=kept, recorded=rows, value=o.violation_value)
+                    for r, o in zip(group, res, strict=True)]
         return out
 
     def record_rows(self, signals: Sequence[str] | None = None
