@@ -668,13 +668,12 @@ def draw_factors(plant, spreads, samples: int, seed: int):
     run_seeds = [int(child.generate_state(1)[0]) for child in children]
     values = np.array([params[x.name].value for x in spreads]) * factors
     for j, x in enumerate(spreads):
-        par = params[x.name]
-        for ok, what in ((not par.positive, "<= 0"), (not par.nonnegative, "< 0")):
-            bad = [] if ok else np.flatnonzero(values[:, j] <= 0 if what == "<= 0"
-                                               else values[:, j] < 0)
-            if len(bad):
-                i = int(bad[0])
-                raise ParameterError(f"run {i} draws {x.name} = {values[i, j]:.4g} {what} "
+        par, v = params[x.name], values[:, j]
+        for applies, bad, what in ((par.positive, v <= 0, "<= 0"),
+                                   (par.nonnegative, v < 0, "< 0")):
+            if applies and bad.any():
+                i = int(np.argmax(bad))
+                raise ParameterError(f"run {i} draws {x.name} = {v[i]:.4g} {what} "
                                      f"(factor {factors[i, j]:.4g}); narrow the spread")
     return spreads, factors, run_seeds
 
@@ -905,11 +904,11 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
             progress(done[0], samples)
 
     if spec:
-        W0 = fault_inputs(cmd, np.ones(N), p, gains=design_gains(sc), quanta=q, noise=None)
+        n0 = min(N, PROBE_SAMPLES)
+        W0 = fault_inputs(cmd[:n0], gate[:n0], p, gains=gains, quanta=q, noise=None)
         pv0 = parameter_vector(plant, dict(zip(names, nominal, strict=True)))
-        probe = sim.run(x0, c0=c0, n_samples=min(N, PROBE_SAMPLES), y_c=W0[:PROBE_SAMPLES],
-                        d=D[:PROBE_SAMPLES], p=pv0 if pv0.size else None, bounds=bounds,
-                        on_divergence="record")
+        probe = sim.run(x0, c0=c0, n_samples=n0, y_c=W0, d=D[:n0],
+                        p=pv0 if pv0.size else None, bounds=bounds, on_divergence="record")
         check_columns(spec, list(campaign_row(0, names, factors[0], metrics(probe), probe)))
     labels = tuple(f"{what}={','.join(f'{x:g}' for x in v)}"
                    for what, v in (("noise_std", noise_std), ("quanta", q)) if v is not None)
