@@ -285,10 +285,6 @@ def _horizon(scn, t_final: float | None) -> float:
     return t_end
 
 
-#: the faults whose data are drawn from the run's seed (the others are the same in every run)
-RANDOM_FAULTS = ("noise", "jitter", "nn-init")
-
-
 def _inject(sc, case: str, scn, t: np.ndarray, fs: Sequence[Fault], seed: int,
             base: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The command input ``W`` (N, 6 + 2 p) of the fault wrapper and the controller's
@@ -432,7 +428,7 @@ def _inputs(sc, truth, case: str, scn, n: int, fs: Sequence[Fault]):
     base = fault_inputs(scn.command(t), scn.gate(t), sc.design.reference.p,
                         gains=design_gains(sc))
     shared = None
-    if not any(f.name in RANDOM_FAULTS for f in fs):
+    if not any(f.name in SEEDED_FAULTS for f in fs):
         W, c0 = _inject(sc, case, scn, t, fs, 0, base)
         shared = (W, fault_state(sc, truth, np.asarray(scn.x0, dtype=float), c0))
     for a in (t, dist, base, *(shared or ())):

@@ -275,7 +275,7 @@ def _scenario_windows(scn: Scenario, n: int = 0):
 
 @functools.lru_cache(maxsize=64)
 def _windows_of(scn: Scenario, n: int):
-    t = scn.t0 + _SIM["T"].value * np.arange(n)
+    t = scn.t0 + _c("T") * np.arange(n)
     window, ends = _window(scn, t)
     window.setflags(write=False)
     # an end window is an interval of samples: its slice selects the same samples, in order
