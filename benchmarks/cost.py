@@ -29,7 +29,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import math
 import os
 import sys
 import tempfile
@@ -47,17 +46,9 @@ from adaug.sim.sensors import (
     fault_state,
     parameter_vector,
 )
+from benchmarks import best_time
 
 EXAMPLE = "examples/two_mass_drive.py:setup"
-
-
-def _best(fn, repeat: int):
-    best, out = math.inf, None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
 
 
 def loop_costs(name: str, design, plant, substeps, *, seconds: float, samples: int,
@@ -103,7 +94,7 @@ def loop_costs(name: str, design, plant, substeps, *, seconds: float, samples: i
                 for r in res:
                     design_metrics(r)
                 return res
-            wall, res = _best(campaign, repeat)
+            wall, res = best_time(campaign, repeat)
             row[f"{key}_samples_per_s"] = sum(len(r) for r in res) / wall
             row[f"{key}_diverged"] = sum(r.diverged for r in res)
     row["lane_speedup"] = row["lanes_samples_per_s"] / row["scalar_samples_per_s"]
@@ -161,7 +152,7 @@ def horizon_table(a) -> list[dict]:
         def campaign(h=h, samples=samples):
             return run_campaign("torsional-bottom", "tracking", samples=samples, workers=2,
                                 t_final=scn.t0 + h, spreads=["J3=normal(1,0.05)"])
-        wall, _ = _best(campaign, a.repeat)
+        wall, _ = best_time(campaign, a.repeat)
         rows.append({"horizon_s": h, "runs": samples, "wall_s": wall,
                      "sixty_second_runs_per_s": samples * h / 60.0 / wall,
                      "ms_per_run": 1e3 * wall / samples})
@@ -174,7 +165,7 @@ def dask_table(a) -> list[dict]:
     from adaug.paper.campaigns import run_campaign
 
     kw = dict(samples=4 * a.samples, spreads=["J3=normal(1,0.05)"])
-    wall_t, camp_t = _best(lambda: run_campaign("torsional-bottom", "tracking", workers=2,
+    wall_t, camp_t = best_time(lambda: run_campaign("torsional-bottom", "tracking", workers=2,
                                                 **kw), a.repeat)
     rows = [{"executor": "2 threads (this process)", "wall_s": wall_t,
              "sixty_second_runs_per_s": kw["samples"] * 40 / 60 / wall_t,

@@ -28,13 +28,13 @@ import argparse
 import json
 import math
 import sys
-import time
 
 import numpy as np
 
 from adaug.paper.campaigns import run_campaign
 from adaug.paper.faults import case_fault_simulator, simulate_faults_group
-from adaug.paper.scenarios import get_scenario
+from adaug.paper.scenarios import METRIC_SIGNALS, get_scenario
+from benchmarks import best_time
 
 CASE, SCENARIO = "torsional-bottom", "tracking"
 SPREADS = ["J3=normal(1,0.05)"]
@@ -42,12 +42,7 @@ SPREADS = ["J3=normal(1,0.05)"]
 
 def best_campaign(repeat: int, **kw) -> tuple[float, object]:
     """The fastest of ``repeat`` campaigns (wall s) and its table."""
-    best, camp = math.inf, None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        camp = run_campaign(CASE, SCENARIO, spreads=SPREADS, **kw)
-        best = min(best, time.perf_counter() - t0)
-    return best, camp
+    return best_time(lambda: run_campaign(CASE, SCENARIO, spreads=SPREADS, **kw), repeat)
 
 
 def lane_loop_alone(repeat: int) -> tuple[float, int]:
@@ -73,14 +68,11 @@ def lane_loop_alone(repeat: int) -> tuple[float, int]:
     c0 = fault_state(sc, truth, x0, sc.initial_state())
     d = np.asarray(scn.disturbance(t), dtype=float)[:, None]
     p = np.tile(parameter_vector(truth), (W, 1))
-    rows = sim.record_rows(["y", "y_l", "u", "u_ad", "u_nn", "u_dc"])[0]
+    # the signals a campaign's runs write (adaug.paper.campaigns)
+    rows = sim.record_rows([k for k in METRIC_SIGNALS if k in sim.loop.record_slices()])[0]
     recs = [np.empty((rows.size, n)) for _ in range(W)]
-    best = math.inf
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        lanes.run(np.tile(x0, (W, 1)), np.tile(c0, (W, 1)), [yc] * W, [d] * W, p,
-                  records=recs, rows=rows)
-        best = min(best, time.perf_counter() - t0)
+    best, _ = best_time(lambda: lanes.run(np.tile(x0, (W, 1)), np.tile(c0, (W, 1)), [yc] * W,
+                                          [d] * W, p, records=recs, rows=rows), repeat)
     return W * n / best, W
 
 
