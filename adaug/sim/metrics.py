@@ -109,8 +109,9 @@ def cart_metrics(res: SimResult, window: np.ndarray) -> dict:
     w = window[:n]
     x, th = column(res, "y", 0), column(res, "y", 1)
     xl = column(res, "y_l", 0)
+    ex = (x - xl)[w]
     return {"peak_x": _peak(x[w]), "peak_theta": _peak(th[w]),
-            "peak_x_error": _peak((x - xl)[w]), "rms_x_error": _rms((x - xl)[w])}
+            "peak_x_error": _peak(ex), "rms_x_error": _rms(ex)}
 
 
 def window_complete(res: SimResult, window: np.ndarray) -> bool:
