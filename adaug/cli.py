@@ -31,7 +31,7 @@ Handler = Callable[[argparse.Namespace], tuple[object, str]]
 
 #: ``adaug.sim.augmented.MODES``, spelled here so that ``--help`` does not import CasADi
 #: (tests/test_cli.py checks that the two agree)
-RUN_MODES = ("adaptive", "nn-frozen", "linear", "open")
+RUN_MODES = ("adaptive", "nn-frozen", "nn-linearised", "linear", "linear-integral", "open")
 
 
 # ----------------------------------------------------------------------------- verbs
@@ -438,7 +438,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "own")
     p.add_argument("--mode", choices=RUN_MODES, default=None,
                    help="run only this controller mode (default: every mode the scenario "
-                        "compares; for a plant file linear, nn-frozen and adaptive)")
+                        "compares; for a plant file linear, linear-integral, nn-frozen, "
+                        "nn-linearised and adaptive)")
     p.add_argument("--t-final", type=_seconds, default=None, dest="t_final",
                    help="horizon of a plant file's scenario (s)")
     p.add_argument("--out", default="results/sim",

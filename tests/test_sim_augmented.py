@@ -135,3 +135,54 @@ def test_adaptive_element_cancels_a_matched_constant_uncertainty(designs):
     # the bias torque 0.003 N m against the lead's DC stiffness gives a large offset linearly
     assert end_l > np.deg2rad(5)
     assert rms_a < rms_l / 10 and end_a < end_l / 10
+
+
+def test_linear_integral_removes_the_offset_of_a_constant_bias(designs):
+    """A constant input bias leaves the lead loop an offset; the same controller with integral
+    action in series (omega_i of integral_baseline) removes it, and its loop on the model is
+    the one integral_baseline reports stable."""
+    from adaug.synthesis import integral_baseline
+
+    d = designs["torsional-bottom"]
+    ib = integral_baseline(d)
+    assert ib.omega_i > 0 and np.all(ib.eigenvalues.real < 0)
+    truth = _rigid_truth(1.0)
+    from adaug.sim import simulate_design
+
+    runs = {m: simulate_design(d, truth, t_final=60.0, y_c=A_SQUARE, mode=m)
+            for m in ("linear", "linear-integral")}
+    assert not any(r.diverged for r in runs.values())
+    end = {m: abs(float(r["y"].reshape(-1)[-1]) - A_SQUARE) for m, r in runs.items()}
+    # the linear offset stays; the integral's decays with the loop's slowest pole (the lead's
+    # zero at -0.1786 1/s leaves the plant pole -0.18 visible to an input bias): by 60 s
+    # exp(-0.18 * 50) ~ 1e-4 of it is left
+    assert end["linear"] > np.deg2rad(5)
+    assert end["linear-integral"] < 1e-2 * end["linear"]
+    assert np.all(runs["linear-integral"]["u_ad"] == 0)  # no adaptive element in this mode
+
+
+A_SQUARE = np.deg2rad(20.0)
+
+
+def test_nn_linearised_mode_is_the_linear_adaptive_loop(designs):
+    """The nn-linearised mode on the plant model equals adaptive_loop_system, the linear loop
+    the edge check analyses, stepped from the same initial plant state (the plant by RK4,
+    the loop by the exact zero-order hold: they agree to the RK4 error)."""
+    import control
+
+    from adaug.sim import simulate_design
+    from adaug.synthesis import adaptive_loop_system
+
+    d = designs["torsional-bottom"]
+    model_plant = get_case("torsional-bottom").model_plant
+    x0 = np.array([0.05, -0.2])  # theta3 (rad), omega3 (rad/s): the model's own coordinates
+    res = simulate_design(d, model_plant, t_final=3.0, x0=x0, mode="nn-linearised")
+    sys = adaptive_loop_system(d)
+    s0 = np.zeros(sys.nstates)
+    s0[:2] = x0  # the model's normal coordinates (theta3, theta3') are the plant's states
+    n = len(res.t)
+    lin = control.forced_response(sys, T=np.arange(n) * d.T, X0=s0)
+    y_lin = np.asarray(lin.outputs)[0]
+    assert not res.diverged
+    assert np.abs(res["u_nn"]).max() > 1e-4  # the integrator did act
+    np.testing.assert_allclose(res["y"].reshape(n), y_lin, atol=1e-8 * np.abs(x0).max())

@@ -79,7 +79,8 @@ def test_scenario_signals():
     assert reg.x0[1] == pytest.approx(math.radians(SIM["cart_theta0"].value))
     assert dict(reg.bounds) == {"x": SIM["track_half_length"].value,
                                 "theta": pytest.approx(math.pi / 2)}
-    assert [r.key for r in reg.runs] == ["linear", "linear-high-bandwidth", "adaptive"]
+    assert [r.key for r in reg.runs] == ["linear", "linear-high-bandwidth", "linear-integral",
+                                        "nn-frozen", "nn-linearised", "adaptive"]
 
 
 def test_level_windows_are_the_last_half_of_each_level():
@@ -313,7 +314,8 @@ def test_run_every_mode_and_claims_json(tmp_path, capsys):
     status = main(["run", "torsional-bottom", "disturbance", "--out", str(tmp_path),
                    "--json"])
     data = json.loads(capsys.readouterr().out)
-    assert set(data["metrics"]) == {"open", "linear", "nn-frozen", "adaptive"}
+    assert set(data["metrics"]) == {"open", "linear", "linear-integral", "nn-frozen",
+                                    "nn-linearised", "adaptive"}
     for c in data["claims"]:
         assert set(c) >= {"claim", "measured", "required", "passed"}
         assert isinstance(c["passed"], bool)

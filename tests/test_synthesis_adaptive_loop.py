@@ -52,7 +52,9 @@ def _with_scale(d, q):
 def test_loop_matrix_equals_the_jacobian_of_the_compiled_controller(name):
     """Eigenvalues of the NumPy loop = those of the CasADi controller's Jacobian closed around
     the sampled model, but for the inner weights N (leak 1 - T Gamma_N k) and the delay
-    buffers (0), which the linearised loop leaves out because they do not feed back."""
+    buffers (0), which the linearised loop leaves out because they do not feed back. The
+    integral state x_i of the linear-integral mode is constant in adaptive mode (eigenvalue
+    1, feeding nothing) and is left out here."""
     d = design_for_case(name)
     A_np = adaptive_loop_matrix(d)
     sc = sampled_controller(d)
@@ -63,6 +65,12 @@ def test_loop_matrix_equals_the_jacobian_of_the_compiled_controller(name):
                                                        casadi.vertcat(c, y))])
     Jn = np.asarray(J(sc.initial_state(), np.zeros(d.reference.p)))
     nc = sc.n_state
+    ix = sc.slices()["x_i"].start
+    col = np.delete(Jn[:, ix], 1 + ix)  # d(u, c_next)/d x_i but for x_i+ itself (= 1)
+    assert Jn[1 + ix, ix] == 1.0 and not np.any(col)
+    keep = np.delete(np.arange(nc), ix)
+    Jn = Jn[np.r_[0, 1 + keep]][:, np.r_[keep, nc + np.arange(d.reference.p)]]
+    nc = keep.size
     Ad, Bd = zoh(d.model.A, d.model.B, d.T)
     du_dc, du_dy = Jn[0, :nc], Jn[0, nc:]
     dc_dc, dc_dy = Jn[1:, :nc], Jn[1:, nc:]

@@ -173,7 +173,7 @@ class Scenario:
         Parameters
         ----------
         mode : str or None
-            A :attr:`Run.mode` (``"adaptive"``, ``"nn-frozen"``, ``"linear"``, ``"open"``);
+            A :attr:`Run.mode` (one of :data:`adaug.sim.MODES`);
             None: every run.
 
         Returns
@@ -212,15 +212,19 @@ def _torsional(case: str, figs: tuple[str, str]) -> dict[str, Scenario]:
                         Run("nn-frozen", "nn-frozen", None, "adaptive element, NN frozen"),
                         Run("linear", "linear", None, "linear controller only"),
                         Run("open", "open", None, "open loop"))
+    nnl, lint = (Run("nn-linearised", "nn-linearised", None,
+                     "adaptive element, NN replaced by its first-order model"),
+                 Run("linear-integral", "linear-integral", None,
+                     "linear controller with integral action"))
     return {
         "tracking": Scenario(
             case, "tracking", figs[0], 0.0, _c("torsional_tracking_horizon"), cmd, _zero,
-            (0.0,) * n, (a, frz, lin), bounds, settle=0.0, square_period=period,
+            (0.0,) * n, (a, frz, nnl, lin, lint), bounds, settle=0.0, square_period=period,
             description=f"square wave {math.degrees(low):g} <-> {math.degrees(amp):g} deg, "
                         f"period {period:g} s, from rest; no disturbance"),
         "disturbance": Scenario(
             case, "disturbance", figs[1], 0.0, _c("torsional_disturbance_horizon"), _zero,
-            disturbance_35, (0.0,) * n, (opn, lin, frz, a), bounds,
+            disturbance_35, (0.0,) * n, (opn, lin, lint, frz, nnl, a), bounds,
             settle=_c("torsional_disturbance_settle"),
             description="y_c = 0, V_d of eq. (35) on the top disk through K_d, from rest"),
     }
@@ -237,6 +241,11 @@ def _cart() -> dict[str, Scenario]:
     high_bw = Run("linear-high-bandwidth", "linear", "high-bandwidth",
                   "high-bandwidth LQG alone")
     aug = Run("adaptive", "adaptive", None, "low-bandwidth LQG + NN")
+    extra = (Run("linear-integral", "linear-integral", None,
+                 "low-bandwidth LQG with integral action"),
+             Run("nn-frozen", "nn-frozen", None, "low-bandwidth LQG + NN frozen"),
+             Run("nn-linearised", "nn-linearised", None,
+                 "low-bandwidth LQG + the NN's first-order model"))
     period = 1.0 / _e("cart_square_frequency")
     cmd = functools.partial(square_wave, t0=t_on, period=period, low=_c("cart_square_low"),
                             high=_e("cart_square_amplitude"))
@@ -244,14 +253,14 @@ def _cart() -> dict[str, Scenario]:
     return {
         "regulation": Scenario(
             "cart-pendulum", "regulation", "Figs. 10-11", t_on, _c("cart_regulation_horizon"),
-            _zero, _zero, tuple(x0), (low_bw, high_bw, aug),
+            _zero, _zero, tuple(x0), (low_bw, high_bw, *extra, aug),
             bounds, settle=settle, gate_off=_e("cart_nn_off"),
             description=f"y_c = 0, controller on at t = {t_on:g} s with theta = "
                         f"{_c('cart_theta0'):g} deg, NN off (g = 0) from t = "
                         f"{_e('cart_nn_off'):g} s"),
         "square-wave": Scenario(
             "cart-pendulum", "square-wave", "Figs. 12-13", t_on, t_on + period, cmd, _zero,
-            tuple(x0), (low_bw, aug), bounds, settle=settle, square_period=period,
+            tuple(x0), (low_bw, *extra, aug), bounds, settle=settle, square_period=period,
             description=f"square wave {_c('cart_square_low'):g} <-> "
                         f"{_e('cart_square_amplitude'):g} m, {_e('cart_square_frequency'):g} "
                         f"Hz, one period from t = {t_on:g} s"),

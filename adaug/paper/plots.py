@@ -15,15 +15,15 @@ from pathlib import Path
 from adaug.sim.metrics import column
 
 _STYLE = {"adaptive": "-", "linear": "-.", "open": ":", "linear-high-bandwidth": "--",
-          "nn-frozen": "--"}
+          "nn-frozen": "--", "nn-linearised": (0, (5, 1, 1, 1)), "linear-integral": (0, (1, 1))}
 _COLOUR = {"adaptive": "C0", "linear": "C1", "open": "C2", "linear-high-bandwidth": "C3",
-           "nn-frozen": "C4"}
+           "nn-frozen": "C4", "nn-linearised": "C5", "linear-integral": "C6"}
 
 
 def _draw(ax, res, key: str, i: int, scale: float, label: str) -> None:
     t = res.t
     y = column(res, "y", i) * scale
-    ax.plot(t, y, _STYLE.get(key, "-"), color=_COLOUR.get(key), lw=1.2,
+    ax.plot(t, y, linestyle=_STYLE.get(key, "-"), color=_COLOUR.get(key), lw=1.2,
             label=label + (" (diverged)" if res.diverged else ""))
     if res.diverged:
         ax.plot(t[-1], y[-1], "x", color=_COLOUR.get(key), ms=8)

@@ -20,6 +20,7 @@ from adaug.paper.derivation import derive, derive_text
 from adaug.paper.parameters import CHOICES, DECISIONS, identify_torsional
 from adaug.paper.scenarios import get_scenario, run_summary_metric, simulation_report
 from adaug.paper.verify import verify_case
+from adaug.sim.ablation import COMPARED_MODES
 
 #: parts of the paper's results this version does not reproduce (empty: all are attempted;
 #: what does not reproduce is reported claim by claim with the reason)
@@ -186,13 +187,14 @@ def _summary(sim: dict, verified: dict) -> list[str]:
         cells = [f"{s['case']} / {s['scenario']}", c["claim"], c["required"], meas,
                  "yes" if c["passed"] else "**no**"]
         md.append("| " + " | ".join(x.replace("|", "\\|") for x in cells) + " |")
-    md += ["", "Linear / NN frozen / adaptive, each run on the truth model with encoders:", "",
-           "| experiment | metric | linear | NN frozen | adaptive |", "|---|---|---|---|---|"]
+    md += ["", "The five modes, each run on the truth model with encoders:", "",
+           "| experiment | metric | linear | linear + integral | NN frozen | NN linearised | "
+           "adaptive |", "|---|---|---|---|---|---|---|"]
     for s in sim["scenarios"]:
         scn = get_scenario(s["case"], s["scenario"])
         name, unit, scale = run_summary_metric(scn)
         cells = []
-        for mode in ("linear", "nn-frozen", "adaptive"):
+        for mode in COMPARED_MODES:
             m = s["metrics"].get(mode)
             if m is None:
                 cells.append("= linear (u_dc = 0, M_0 = 0)" if mode == "nn-frozen" else "-")
@@ -205,7 +207,12 @@ def _summary(sim: dict, verified: dict) -> list[str]:
         md.append(f"| {s['case']} / {s['scenario']} | {name} [{unit}] | " + " | ".join(cells)
                   + " |")
     md += ["", "NN frozen: the adaptive design with its weights held at M_0 = 0, N_0 (u_dc "
-           "kept); without u_dc it is the linear loop itself.", ""]
+           "kept); without u_dc it is the linear loop itself. NN linearised: the network "
+           "replaced by its first-order model about those weights (a leaky integrator of "
+           "E_hat^T P b, what the edge check analyses): where it matches the adaptive run, the "
+           "network's nonlinearity adds nothing. Linear + integral: the linear controller "
+           "with integral action C(s)(s + omega_i)/s in series (adaug.synthesis."
+           "integral_baseline), no adaptation.", ""]
     broken = [(n, c) for n, checks in verified.items() for c, req in checks
               if req and c.status == "violated"]
     if broken:

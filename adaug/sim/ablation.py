@@ -1,5 +1,6 @@
-"""The ablation of a design: the same run with the linear controller alone, the NN frozen, and
-the NN adapting; their metrics side by side (what ``adaug run path/to/plant.py:NAME`` does).
+"""The ablation of a design: the same run with the linear controller alone, with integral
+action added, the NN frozen, the NN replaced by its first-order model, and the NN adapting;
+their metrics side by side (what ``adaug run path/to/plant.py:NAME`` does).
 """
 
 from __future__ import annotations
@@ -18,9 +19,11 @@ from adaug.sim.design_loop import simulate_design
 from adaug.sim.montecarlo import design_metrics
 from adaug.sim.result import SimResult
 
-#: the modes an ablation compares, in order: the linear controller alone, the network frozen
-#: at its initial weights (u_dc still on), the full adaptive design
-COMPARED_MODES = ("linear", "nn-frozen", "adaptive")
+#: the modes an ablation compares, in order: the linear controller alone, the same controller
+#: with integral action in series (:func:`adaug.synthesis.integral_baseline`), the network
+#: frozen at its initial weights (u_dc still on), the network replaced by its first-order model
+#: about them (the leaky integrator the edge check analyses), the full adaptive design
+COMPARED_MODES = ("linear", "linear-integral", "nn-frozen", "nn-linearised", "adaptive")
 
 
 @dataclass(frozen=True)
@@ -92,13 +95,13 @@ class Ablation:
             then the ratios against the adaptive run.
         """
         lines = [f"{self.name}: {len(next(iter(self.runs.values())))} samples per run",
-                 f"  {'mode':10s} {'RMS(y - y_l)':>13s} {'peak':>11s} {'RMS u':>11s}"]
+                 f"  {'mode':15s} {'RMS(y - y_l)':>13s} {'peak':>11s} {'RMS u':>11s}"]
         for m, v in self.metrics.items():
             if v["diverged"]:
-                lines.append(f"  {m:10s} DIVERGED at t = {v['divergence_time']:.6g} s "
+                lines.append(f"  {m:15s} DIVERGED at t = {v['divergence_time']:.6g} s "
                              f"({v['divergence_signal']})")
             else:
-                lines.append(f"  {m:10s} {v['rms_error']:13.4g} {v['peak_error']:11.4g} "
+                lines.append(f"  {m:15s} {v['rms_error']:13.4g} {v['peak_error']:11.4g} "
                              f"{v['rms_u']:11.4g}")
         for k, r in self.to_json()["ratios"].items():
             lines.append(f"  {k}: {r:.4g}")
@@ -154,9 +157,13 @@ def ablation(design, plant, *, t_final: float, y_c=0.0, d=0.0, x0=None,
              modes: Sequence[str] = COMPARED_MODES, name: str | None = None) -> Ablation:
     """Run ``plant`` under ``design`` once per controller mode, with the same inputs.
 
-    The claim that the adaptive element helps rests on this comparison: the same loop with
-    the network frozen at its initial weights (``"nn-frozen"``, ``u_dc`` still on) and with
-    the linear controller alone (``"linear"``) against the full design (``"adaptive"``).
+    The claim that the adaptive element helps rests on this comparison: the full design
+    (``"adaptive"``) against the same loop with the network frozen at its initial weights
+    (``"nn-frozen"``, ``u_dc`` still on: what adaptation adds), with the network replaced by
+    its first-order model (``"nn-linearised"``: what the network's nonlinearity adds), with
+    the linear controller alone (``"linear"``) and with that controller given integral action
+    (``"linear-integral"``: what a linear engineer gets without adaptation). Every mode is
+    measured against the design's reference model ``y_l``.
 
     Parameters
     ----------
@@ -203,7 +210,7 @@ def ablation(design, plant, *, t_final: float, y_c=0.0, d=0.0, x0=None,
     ...                           observer_poles=[-30, -31])
     >>> ab = ablation(design, cart.with_values(m=2.0), t_final=5.0, y_c=0.5)
     >>> list(ab.metrics), ab.diverged
-    (['linear', 'nn-frozen', 'adaptive'], ())
+    (['linear', 'linear-integral', 'nn-frozen', 'nn-linearised', 'adaptive'], ())
 
     Without ``u_dc`` the frozen network adds nothing: its run is the linear one.
 

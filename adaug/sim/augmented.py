@@ -25,8 +25,14 @@ previous sample's input
 
 Modes: ``"adaptive"`` (as above), ``"nn-frozen"`` (the same controller with the weights frozen
 at their initial values: ``u = u_lc - g (u_nn(M_0, N_0) + u_dc)``, the ablation that shows what
-the NN itself adds), ``"linear"`` (``u = u_lc``, weights frozen) and ``"open"`` (``u = 0``); in
-every mode the reference model and the observer run, so ``y_l`` is recorded.
+adaptation adds), ``"nn-linearised"`` (the network replaced by its first-order model about the
+initial weights, :func:`adaug.synthesis.linearised_network`: ``u_nn = sigma_0^T M`` and
+``M+ = M - T g Gamma_M (s_0 w + k M)``, ``N`` frozen; the leaky integrator the edge check
+analyses, the ablation that shows what the network's nonlinearity adds), ``"linear"``
+(``u = u_lc``, weights frozen), ``"linear-integral"`` (the same controller with integral action
+in series, ``u = u_lc + x_i``, ``x_i+ = x_i + T omega_i u_lc``,
+:func:`adaug.synthesis.integral_baseline`: the competent linear baseline) and ``"open"``
+(``u = 0``); in every mode the reference model and the observer run, so ``y_l`` is recorded.
 The command input of the controller is ``w = (y_c, g)``; with ``tunable=True`` it is
 ``w = (y_c, g, Gamma_M, Gamma_N, k)`` so that the adaptation gains and the sigma-modification
 are run-time parameters (FMU parameters ``Gamma_M``, ``Gamma_N``, ``k_sigma``).
@@ -39,12 +45,16 @@ from dataclasses import dataclass
 import casadi
 import numpy as np
 
-from adaug.errors import DimensionError, UnknownNameError
+from adaug.errors import DimensionError, ParameterError, UnknownNameError
 from adaug.synthesis.design import AugmentedDesign
-from adaug.synthesis.nn import nn_output, solve_control, weight_derivatives
+from adaug.synthesis.integral_baseline import integral_baseline
+from adaug.synthesis.nn import linearised_network, nn_output, solve_control, weight_derivatives
 from adaug.synthesis.sampled import sample_compensator
 
-MODES = ("adaptive", "nn-frozen", "linear", "open")
+MODES = ("adaptive", "nn-frozen", "nn-linearised", "linear", "linear-integral", "open")
+
+#: the modes in which the adaptive element (gated by ``g``) acts on ``u``
+_GATED = ("adaptive", "nn-frozen", "nn-linearised")
 
 #: names (and widths, filled in per design) of what the controller records each sample
 RECORD = ("u_lc", "u_ad", "u_nn", "u_dc", "y_l", "norm_M", "norm_N", "w", "fp_step")
@@ -78,8 +88,15 @@ class SampledController:
         The NN delay ``d`` of (19) in samples, ``d / T``.
     layout : tuple of (str, int)
         The controller state ``c`` as (name, width) in order: ``x_l``, ``x_c``, ``obs``,
-        ``x_dc``, ``M``, ``N`` (column-major), ``ubuf`` (past inputs, newest first), ``ybuf``
-        (past outputs of ``eta``, newest first per output).
+        ``x_dc``, ``x_i`` (the integral of the ``"linear-integral"`` mode, 1), ``M``, ``N``
+        (column-major), ``ubuf`` (past inputs, newest first), ``ybuf`` (past outputs of
+        ``eta``, newest first per output).
+    omega_i : float
+        ``omega_i`` of the ``"linear-integral"`` mode (rad/s,
+        :func:`adaug.synthesis.integral_baseline`).
+    sigma_0, s_0 : numpy.ndarray, shape (n_h,)
+        The network's first-order model of the ``"nn-linearised"`` mode
+        (:func:`adaug.synthesis.linearised_network`); NaN when ``M_0 != 0``.
     """
 
     design: AugmentedDesign
@@ -93,6 +110,9 @@ class SampledController:
     Gam_dc: np.ndarray
     D: int
     layout: tuple[tuple[str, int], ...]
+    omega_i: float
+    sigma_0: np.ndarray
+    s_0: np.ndarray
 
     @property
     def T(self) -> float:
@@ -186,10 +206,15 @@ def sampled_controller(design: AugmentedDesign) -> SampledController:
     n_u_buf = max(1, (nn.n_u - 1) * D)
     n_y_buf = max(0, (nn.n_y - 1) * D) * len(nn.outputs)
     layout = (("x_l", ref.n), ("x_c", ctl.n_c), ("obs", obs.n), ("x_dc", Phi_dc.shape[0]),
-              ("M", nn.n_hidden), ("N", nn.n_eta * nn.n_hidden), ("ubuf", n_u_buf),
-              ("ybuf", n_y_buf))
+              ("x_i", 1), ("M", nn.n_hidden), ("N", nn.n_eta * nn.n_hidden),
+              ("ubuf", n_u_buf), ("ybuf", n_y_buf))
+    try:
+        sig0, s0 = linearised_network(nn)
+    except ParameterError:  # M_0 != 0: the nn-linearised mode refuses it (controller_function)
+        sig0 = s0 = np.full(nn.n_hidden, np.nan)
+    omega_i = integral_baseline(design).omega_i if ref.hurwitz else 0.0
     return SampledController(design, Phi_l, Gam_l, Phi_c, Gam_c, Phi_o, Gam_o, Phi_dc, Gam_dc,
-                             D, layout)
+                             D, layout, omega_i, sig0, s0)
 
 
 def check_mode(mode: str) -> None:
@@ -213,9 +238,11 @@ def controller_function(sc: SampledController, mode: str = "adaptive", *,
     ----------
     sc : SampledController
         The discretised design (:func:`sampled_controller`).
-    mode : {"adaptive", "nn-frozen", "linear", "open"}, default "adaptive"
-        ``"adaptive"``: as above; ``"nn-frozen"``: the same ``u`` with the weights kept at
-        their values in ``c``; ``"linear"``: ``u = u_lc`` (weights kept); ``"open"``:
+    mode : str, default "adaptive"
+        One of :data:`MODES`. ``"adaptive"``: as above; ``"nn-frozen"``: the same ``u`` with
+        the weights kept at their values in ``c``; ``"nn-linearised"``: the network's
+        first-order model (module docstring); ``"linear"``: ``u = u_lc`` (weights kept);
+        ``"linear-integral"``: ``u = u_lc + x_i`` with integral action in series; ``"open"``:
         ``u = 0``. The reference model and the observer run in every mode.
     tunable : bool, default False
         False: the command input is ``w = (y_c, g)`` and the gains of (22) are those of
@@ -238,26 +265,40 @@ def controller_function(sc: SampledController, mode: str = "adaptive", *,
         ``mode`` is not one of :data:`MODES`.
     """
     check_mode(mode)
+    if mode == "nn-linearised":
+        _check_linearised(sc)
     SX = casadi.SX
     c, y = SX.sym("c", sc.n_state), SX.sym("y", sc.design.reference.p)
     w = SX.sym("w", 5 if tunable else 2)
     s = _split_state(sc, c)
     lin = _linear_signals(sc, s, y, w[0])
-    g = w[1] if mode in ("adaptive", "nn-frozen") else 0.0 * w[1]
-    learn = 1.0 if mode == "adaptive" else 0.0
-    unn, net, fp_step = _network_output(sc, s, y, lin["ulc"], lin["udc"], g)
+    g = w[1] if mode in _GATED else 0.0 * w[1]
+    learn = 1.0 if mode in ("adaptive", "nn-linearised") else 0.0
+    if mode == "nn-linearised":
+        unn, net, fp_step = casadi.dot(SX(sc.sigma_0), s["M"]), None, SX(0)
+    else:
+        unn, net, fp_step = _network_output(sc, s, y, lin["ulc"], lin["udc"], g)
     uad = g * (unn + lin["udc"])
     ulc = lin["ulc"]
-    u = {"adaptive": ulc - uad, "nn-frozen": ulc - uad, "linear": ulc, "open": SX(0)}[mode]
+    u = {"linear": ulc, "linear-integral": ulc + s["x_i"], "open": SX(0)}.get(mode, ulc - uad)
     nn = sc.design.nn
     gains = (w[2], w[3], w[4]) if tunable else (nn.gamma_M, nn.gamma_N, nn.k)
     M_next, N_next, ws = _weights_next(sc, s, lin, net, g, learn, gains)
-    c_next = casadi.vertcat(*_linear_states_next(sc, s, lin, w[0], g), M_next,
+    x_i_next = s["x_i"] + (sc.T * sc.omega_i * ulc if mode == "linear-integral" else 0)
+    c_next = casadi.vertcat(*_linear_states_next(sc, s, lin, w[0], g), x_i_next, M_next,
                             casadi.reshape(N_next, -1, 1), *_buffers_next(sc, s, y, u))
     rec = casadi.vertcat(ulc, uad, unn, lin["udc"], lin["yl"], casadi.norm_2(M_next),
                          casadi.norm_fro(N_next), ws, fp_step)
     return casadi.Function(f"adaug_ctrl_{mode.replace('-', '_')}", [c, y, w], [u, c_next, rec],
                            ["c", "y", "w"], ["u", "c_next", "record"])
+
+
+def _check_linearised(sc: SampledController) -> None:
+    """Refuse the ``"nn-linearised"`` mode for a design the linearisation does not apply to."""
+    if not np.all(np.isfinite(sc.sigma_0)):
+        raise ParameterError("the nn-linearised mode replaces the network by its first-order "
+                             "model about M_0 = 0; this design starts from M_0 != 0. Give "
+                             "M0=None (zeros) in NNSettings to run it")
 
 
 def _split_state(sc: SampledController, c: casadi.SX) -> dict[str, casadi.SX]:
@@ -339,15 +380,18 @@ def _network_output(sc: SampledController, s: dict, y: casadi.SX, ulc: casadi.SX
 def _weights_next(sc: SampledController, s: dict, lin: dict, net: tuple, g, learn: float,
                   gains: tuple) -> tuple:
     """``(M_next, N_next, w)``: one forward-Euler step of the corrected law (22), driven by
-    ``w = (E_hat, x_dc)^T P b_error``."""
+    ``w = (E_hat, x_dc)^T P b_error``; of its first-order model when ``net`` is None."""
     d = sc.design
-    et, sN, sig = net
     Mv, Nm = s["M"], s["N"]
     SX = casadi.SX
     Pb = SX(d.adaptation_vector) if d.P is not None else SX.zeros(d.n_error, 1)
     ws = casadi.dot(casadi.vertcat(lin["E_hat"], s["x_dc"]), Pb)
-    dsig = d.nn.slope * sig * (1 - sig)
     gM, gN, ks = gains
+    if net is None:  # the network's first-order model (nn-linearised): N stays, M integrates
+        Mdot = -gM * (SX(sc.s_0) * ws + ks * Mv)
+        return Mv + d.T * learn * g * Mdot, Nm, ws
+    et, sN, sig = net
+    dsig = d.nn.slope * sig * (1 - sig)
     Mdot = -gM * ((sig - dsig * sN) * ws + ks * Mv)
     Ndot = -gN * (casadi.mtimes(et, (dsig * Mv).T) * ws + ks * Nm)
     return Mv + d.T * learn * g * Mdot, Nm + d.T * learn * g * Ndot, ws
@@ -402,9 +446,10 @@ def controller_step_numpy(sc: SampledController, c, y, w, mode: str = "adaptive"
     M = c[s["M"]]
     N = c[s["N"]].reshape(nn.n_eta, nn.n_hidden, order="F")
     ubuf, ybuf = c[s["ubuf"]], c[s["ybuf"]]
+    x_i = float(c[s["x_i"]][0])
     yc, gate = float(w[0]), float(w[1])
-    g = gate if mode in ("adaptive", "nn-frozen") else 0.0
-    learn = 1.0 if mode == "adaptive" else 0.0
+    g = gate if mode in _GATED else 0.0
+    learn = 1.0 if mode in ("adaptive", "nn-linearised") else 0.0
     r = np.zeros(p)
     r[0] = yc
     yl = d.C_meas @ xl[:m]
@@ -426,22 +471,29 @@ def controller_step_numpy(sc: SampledController, c, y, w, mode: str = "adaptive"
         for j in range(1, nn.n_y):
             Y[j, i] = ybuf[i * ny_buf + j * D - 1]
     sol = solve_control(ulc, g * udc, M, N, u_past, Y, nn, u_previous=float(ubuf[0]))
-    unn = nn_output(M, N, sol.eta, nn.slope)
-    uad = g * (unn + udc)
-    u = {"adaptive": ulc - uad, "nn-frozen": ulc - uad, "linear": ulc, "open": 0.0}[mode]
     E_a = np.concatenate([E_hat, xdc])
-    if d.P is not None:
-        Md, Nd = weight_derivatives(M, N, sol.eta, E_a, d.P, d.b_error, nn)
-    else:
-        Md, Nd = np.zeros_like(M), np.zeros_like(N)
-    M2, N2 = M + d.T * learn * g * Md, N + d.T * learn * g * Nd
     ws = float(E_a @ d.adaptation_vector) if d.P is not None else 0.0
+    if mode == "nn-linearised":
+        sig0, s0 = linearised_network(nn)
+        unn = float(sig0 @ M)
+        Md, Nd = -nn.gamma_M * (s0 * ws + nn.k * M), np.zeros_like(N)
+    else:
+        unn = nn_output(M, N, sol.eta, nn.slope)
+        if d.P is not None:
+            Md, Nd = weight_derivatives(M, N, sol.eta, E_a, d.P, d.b_error, nn)
+        else:
+            Md, Nd = np.zeros_like(M), np.zeros_like(N)
+    uad = g * (unn + udc)
+    u = {"linear": ulc, "linear-integral": ulc + x_i, "open": 0.0}.get(mode, ulc - uad)
+    M2, N2 = M + d.T * learn * g * Md, N + d.T * learn * g * Nd
+    omega_i = integral_baseline(d).omega_i if mode == "linear-integral" else 0.0
     known = (ulc_l - ulc + g * udc) if obs.kind == "reduced-order" else g * udc
     c2 = np.empty_like(c)
     c2[s["x_l"]] = d.sampled.Abar_d @ xl + d.sampled.bbar_r_d * yc
     c2[s["x_c"]] = d.sampled.Phi_c @ xc + d.sampled.Gam_c @ e
     c2[s["obs"]] = obs.update(o, meas, known)
     c2[s["x_dc"]] = sc.Phi_dc @ xdc + sc.Gam_dc @ z if comp else xdc
+    c2[s["x_i"]] = x_i + d.T * omega_i * ulc
     c2[s["M"]] = M2
     c2[s["N"]] = N2.reshape(-1, order="F")
     c2[s["ubuf"]] = np.concatenate([[u], ubuf[:-1]])

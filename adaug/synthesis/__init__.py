@@ -23,11 +23,13 @@ from adaug.synthesis.compensator import (
 )
 from adaug.synthesis.controller import LinearController
 from adaug.synthesis.design import AugmentedDesign, augmented_design, error_coordinates
+from adaug.synthesis.integral_baseline import IntegralBaseline, integral_baseline
 from adaug.synthesis.lyapunov import LyapunovSolution, lyapunov_residual, solve_lyapunov
 from adaug.synthesis.nn import (
     ControlSolution,
     NNSettings,
     eta,
+    linearised_network,
     nn_output,
     sigmoid,
     sigmoid_derivative,
@@ -47,13 +49,13 @@ from adaug.synthesis.report import design_dict, design_text
 from adaug.synthesis.sampled import SampledReference, sample_compensator, sample_reference, zoh
 
 __all__ = [
-    "AdaptationEdge", "AugmentedDesign", "ControlSolution", "ErrorCompensator",
-    "ErrorObserver", "LQGWeights", "LinearController", "LyapunovSolution", "NNSettings",
+    "AdaptationEdge", "AugmentedDesign", "ControlSolution", "ErrorCompensator", "ErrorObserver",
+    "IntegralBaseline", "LQGWeights", "LinearController", "LyapunovSolution", "NNSettings",
     "PoleRegion", "ReferenceModel", "SampledReference", "UnassignableSpectrumError",
     "adaptation_edge", "adaptive_loop_matrix", "adaptive_loop_system", "augmented_design",
     "design_dict", "design_text", "error_coordinates", "error_dynamics_matrix", "eta",
-    "full_order_observer", "lmi_observer_gain", "lqg_compensator", "lyapunov_residual",
-    "measurement_matrix", "nn_output", "place", "place_observer", "reduced_observer",
-    "sample_compensator", "sample_reference", "sigmoid", "sigmoid_derivative", "solve_control",
-    "solve_lyapunov", "weight_derivatives", "zoh",
+    "full_order_observer", "integral_baseline", "linearised_network", "lmi_observer_gain",
+    "lqg_compensator", "lyapunov_residual", "measurement_matrix", "nn_output", "place",
+    "place_observer", "reduced_observer", "sample_compensator", "sample_reference", "sigmoid",
+    "sigmoid_derivative", "solve_control", "solve_lyapunov", "weight_derivatives", "zoh",
 ]

@@ -32,7 +32,7 @@ import numpy as np
 
 from adaug.errors import DimensionError, ParameterError
 from adaug.modeling.linear import LinearSystem
-from adaug.synthesis.nn import sigmoid
+from adaug.synthesis.nn import linearised_network
 from adaug.synthesis.sampled import sample_compensator, zoh
 
 PARAMETERS = ("q_scale", "gamma_M")
@@ -63,21 +63,6 @@ def linear_plant(plant, p: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
                              f"{C.shape[0]}; give it exactly the design's outputs, regulated "
                              "output first")
     return A, B, C
-
-
-def _nn_linearisation(nn) -> tuple[np.ndarray, np.ndarray]:
-    """``(sigma_0, s_0)`` of the module docstring."""
-    M0, N0 = nn.initial_weights()
-    if np.any(M0 != 0):
-        raise ParameterError("the adaptive loop is linearised about M_0 = 0 (u_nn = 0, the "
-                             "origin an equilibrium); this design starts from M_0 != 0. Use "
-                             "M0=None (zeros) for the check")
-    eta0 = np.zeros(nn.n_eta)
-    if nn.bias:
-        eta0[0] = 1.0
-    s = N0.T @ eta0
-    sig = sigmoid(s, nn.slope)
-    return sig, sig - nn.slope * sig * (1 - sig) * s
 
 
 def adaptive_loop_matrix(design, *, plant=None, q_scale: float | None = None,
@@ -154,7 +139,7 @@ def adaptive_loop_system(design, *, plant=None, q_scale: float | None = None,
     scale = 1.0 if q_scale is None else q_scale / design.q_scale
     v = scale * design.adaptation_vector
     gM = nn.gamma_M if gamma_M is None else gamma_M
-    sig0, s0 = _nn_linearisation(nn)
+    sig0, s0 = linearised_network(nn)
     n_h = nn.n_hidden
     sizes = (n_p, n_c, n, obs.n, n_dc, n_h)
     cuts = np.cumsum((0,) + sizes)

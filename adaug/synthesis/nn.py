@@ -37,7 +37,7 @@ from typing import Literal
 import numpy as np
 
 from adaug.arrays import as_matrix, as_vector
-from adaug.errors import AssumptionViolated, DimensionError, UnknownNameError
+from adaug.errors import AssumptionViolated, DimensionError, ParameterError, UnknownNameError
 
 UInEta = Literal["previous", "fixed-point"]
 _U_IN_ETA = ("previous", "fixed-point")
@@ -275,6 +275,57 @@ def sigmoid_derivative(s, slope: float = 1.0) -> np.ndarray:
     """
     sg = sigmoid(s, slope)
     return slope * sg * (1.0 - sg)
+
+
+def linearised_network(settings: NNSettings) -> tuple[np.ndarray, np.ndarray]:
+    """The network's first-order model about its initial weights at rest: ``(sigma_0, s_0)``.
+
+    About ``M_0 = 0`` and ``N_0``, with ``eta_0`` the input (19) at rest (the bias entry
+    alone), ``u_nn = sigma_0^T dM`` to first order and the law (22) becomes
+    ``dM' = -Gamma_M (s_0 w + k dM)`` (``dN`` enters only at second order since
+    ``M_0 = 0``): a leaky integrator of the adaptation signal ``w`` with gain
+    ``Gamma_M sigma_0^T s_0``. This is the model the adaptive loop's edge
+    (:func:`~adaug.synthesis.adaptation_edge`) analyses and the ``"nn-linearised"``
+    ablation runs.
+
+    Parameters
+    ----------
+    settings : NNSettings
+        The network (its initial weights, slope and bias flag).
+
+    Returns
+    -------
+    sigma_0 : ndarray, shape (n_h,)
+        ``sigma(N_0^T eta_0)``.
+    s_0 : ndarray, shape (n_h,)
+        ``sigma_0 - sigma_0' N_0^T eta_0``, the regressor of the ``M`` law at rest.
+
+    Raises
+    ------
+    ParameterError
+        When the design starts from ``M_0 != 0`` (the origin is then no equilibrium of the
+        network's output).
+
+    Examples
+    --------
+    With ``N_0 = 0`` every neuron sits at ``sigma(0) = 1/2``:
+
+    >>> from adaug.synthesis import NNSettings, linearised_network
+    >>> sig0, s0 = linearised_network(NNSettings(n_hidden=2))
+    >>> sig0.tolist(), s0.tolist()
+    ([0.5, 0.5], [0.5, 0.5])
+    """
+    M0, N0 = settings.initial_weights()
+    if np.any(M0 != 0):
+        raise ParameterError("the network is linearised about M_0 = 0 (u_nn = 0, the origin an "
+                             "equilibrium); this design starts from M_0 != 0. Use M0=None "
+                             "(zeros) for the edge check and the nn-linearised ablation")
+    eta0 = np.zeros(settings.n_eta)
+    if settings.bias:
+        eta0[0] = 1.0
+    s = N0.T @ eta0
+    sig = sigmoid(s, settings.slope)
+    return sig, sig - settings.slope * sig * (1 - sig) * s
 
 
 def eta(u_samples, y_samples, settings: NNSettings) -> np.ndarray:
