@@ -186,3 +186,35 @@ def test_nn_linearised_mode_is_the_linear_adaptive_loop(designs):
     assert not res.diverged
     assert np.abs(res["u_nn"]).max() > 1e-4  # the integrator did act
     np.testing.assert_allclose(res["y"].reshape(n), y_lin, atol=1e-8 * np.abs(x0).max())
+
+
+@pytest.mark.parametrize("mode", ["adaptive", "nn-frozen"])
+def test_scaled_inputs_and_leak_to_initial_weights_equal_numpy_reference(designs, mode):
+    """The network options u_scale, y_scale (eta divided by the operating range) and
+    leak="initial" (sigma-modification towards N_0): CasADi against the NumPy reference."""
+    d = designs["cart-pendulum"]
+    nn = dataclasses.replace(d.nn, u_scale=3.0, y_scale=(0.05, 0.02), leak="initial",
+                             init_scale=0.7, seed=3)
+    sc = sampled_controller(dataclasses.replace(d, nn=nn))
+    f = controller_function(sc, mode)
+    rng = np.random.default_rng(11)
+    c = sc.initial_state() + rng.normal(scale=0.1, size=sc.n_state)
+    y = rng.normal(scale=0.05, size=2)
+    u1, c1, _ = f(c, y, [0.1, 1.0])
+    u2, c2, _ = controller_step_numpy(sc, c, y, [0.1, 1.0], mode)
+    assert float(u1) == pytest.approx(u2, rel=1e-12, abs=1e-12)
+    np.testing.assert_allclose(np.asarray(c1).ravel(), c2, rtol=1e-12, atol=1e-13)
+
+
+def test_leak_to_initial_weights_keeps_them_without_error(designs):
+    """With no error signal (w = 0) the weights stay at N_0 under leak="initial" and decay
+    by exactly (1 - T Gamma_N k) per sample towards 0 under the printed law (22)."""
+    d = designs["torsional-bottom"]
+    for leak in ("initial", "zero"):
+        nn = dataclasses.replace(d.nn, leak=leak, init_scale=0.5)
+        sc = sampled_controller(dataclasses.replace(d, nn=nn))
+        c0 = sc.initial_state()
+        _, c1, _ = controller_step_numpy(sc, c0, [0.0], [0.0, 1.0], "adaptive")
+        N0, N1 = c0[sc.slices()["N"]], c1[sc.slices()["N"]]
+        factor = 1.0 if leak == "initial" else 1 - d.T * nn.gamma_N * nn.k
+        np.testing.assert_allclose(N1, factor * N0, rtol=1e-14)

@@ -155,3 +155,26 @@ def test_settings_validation():
     a, b = settings().initial_weights(), settings().initial_weights()
     assert_allclose(a[1], b[1], atol=0)  # seeded
     assert np.abs(a[1]).max() <= 0.5 and np.all(a[0] == 0)
+
+
+def test_eta_is_divided_by_the_operating_range():
+    from adaug.synthesis import NNSettings, eta
+
+    nn = NNSettings(n_hidden=2, n_u=2, n_y=2, outputs=(0, 1), u_scale=4.0, y_scale=(0.5, 2.0))
+    e = eta([4.0, -8.0], [[0.5, 2.0], [1.0, -4.0]], nn)
+    np.testing.assert_array_equal(e, [1.0, 1.0, -2.0, 1.0, 2.0, 1.0, -2.0])
+    np.testing.assert_array_equal(nn.eta_scale, [1, 4, 4, 0.5, 0.5, 2, 2])
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"y_scale": (1.0, 2.0)}, "one scale per output"),
+    ({"y_scale": (0.0,)}, "finite and > 0"),
+    ({"u_scale": -1.0}, "u_scale must be finite and > 0"),
+    ({"leak": "half"}, "unknown leak 'half'"),
+])
+def test_bad_scales_and_leak_are_refused(kw, match):
+    from adaug.errors import DimensionError, UnknownNameError
+    from adaug.synthesis import NNSettings
+
+    with pytest.raises((DimensionError, UnknownNameError), match=match):
+        NNSettings(n_hidden=2, **kw)

@@ -346,7 +346,8 @@ def _eta(sc: SampledController, s: dict, y: casadi.SX, u_now: casadi.SX) -> casa
     for i, oi in enumerate(nn.outputs):
         if nn.n_y:
             parts += [y[oi]] + [ybuf[i * ny_buf + j * D - 1] for j in range(1, nn.n_y)]
-    return casadi.vertcat(*parts)
+    scale = nn.eta_scale
+    return casadi.vertcat(*(p if v == 1.0 else p / v for p, v in zip(parts, scale, strict=True)))
 
 
 def _network(sc: SampledController, s: dict, y: casadi.SX, u_now: casadi.SX) -> tuple:
@@ -392,8 +393,13 @@ def _weights_next(sc: SampledController, s: dict, lin: dict, net: tuple, g, lear
         return Mv + d.T * learn * g * Mdot, Nm, ws
     et, sN, sig = net
     dsig = d.nn.slope * sig * (1 - sig)
-    Mdot = -gM * ((sig - dsig * sN) * ws + ks * Mv)
-    Ndot = -gN * (casadi.mtimes(et, (dsig * Mv).T) * ws + ks * Nm)
+    if d.nn.leak == "initial":  # sigma-modification towards the initial weights
+        M0, N0 = d.nn.initial_weights()
+        dM, dN = Mv - SX(M0), Nm - SX(N0)
+    else:
+        dM, dN = Mv, Nm
+    Mdot = -gM * ((sig - dsig * sN) * ws + ks * dM)
+    Ndot = -gN * (casadi.mtimes(et, (dsig * Mv).T) * ws + ks * dN)
     return Mv + d.T * learn * g * Mdot, Nm + d.T * learn * g * Ndot, ws
 
 

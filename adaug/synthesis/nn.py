@@ -41,6 +41,7 @@ from adaug.errors import AssumptionViolated, DimensionError, ParameterError, Unk
 
 UInEta = Literal["previous", "fixed-point"]
 _U_IN_ETA = ("previous", "fixed-point")
+_LEAKS = ("zero", "initial")
 
 
 @dataclass(frozen=True)
@@ -90,6 +91,17 @@ class NNSettings:
         units of ``u``).
     fixed_point_maxiter : int, default 50
         Iteration limit of the fixed-point iteration.
+    u_scale : float, default 1.0
+        The samples of ``u`` enter ``eta`` divided by it (units of ``u``), > 0: the size of
+        ``u`` over the operating range, so that ``N^T eta`` spans the sigmoids' curved
+        range there rather than a sliver of it.
+    y_scale : tuple of float, default ()
+        Likewise for each output of ``outputs`` (its unit), > 0; ``()``: all 1.
+    leak : {"zero", "initial"}, default "zero"
+        Where the sigma-modification of (22) pulls the weights: ``k M``, ``k N`` as printed
+        (``"zero"``), or ``k (M - M_0)``, ``k (N - N_0)`` (``"initial"``: the initial input
+        weights, the features the network starts from, are kept rather than decaying to
+        ``N = 0``, where every neuron is the same function).
 
     Raises
     ------
@@ -139,6 +151,9 @@ class NNSettings:
     N0: np.ndarray | None = field(default=None, repr=False)
     fixed_point_tol: float = 1e-10
     fixed_point_maxiter: int = 50
+    u_scale: float = 1.0
+    y_scale: tuple[float, ...] = ()
+    leak: str = "zero"
 
     def __post_init__(self) -> None:
         ints = {"n_hidden": (self.n_hidden, 1), "n_u": (self.n_u, 0), "n_y": (self.n_y, 0),
@@ -147,7 +162,8 @@ class NNSettings:
             if not isinstance(v, int | np.integer) or v < lo:
                 raise DimensionError(f"{name} must be an integer >= {lo}; found {v!r}")
         pos = {"slope": self.slope, "delay": self.delay, "gamma_M": self.gamma_M,
-               "gamma_N": self.gamma_N, "k": self.k, "fixed_point_tol": self.fixed_point_tol}
+               "gamma_N": self.gamma_N, "k": self.k, "fixed_point_tol": self.fixed_point_tol,
+               "u_scale": self.u_scale}
         for name, v in pos.items():
             if not (math.isfinite(float(v)) and float(v) > 0.0):
                 raise DimensionError(f"{name} must be finite and > 0; found {v!r}")
@@ -157,6 +173,15 @@ class NNSettings:
         if any(i < 0 for i in outs) or len(set(outs)) != len(outs):
             raise DimensionError(f"outputs must be distinct indices >= 0; found {self.outputs}")
         object.__setattr__(self, "outputs", outs)
+        ys = tuple(float(v) for v in self.y_scale)
+        if ys and len(ys) != len(outs):
+            raise DimensionError(f"y_scale needs one scale per output in outputs {outs}; found "
+                                 f"{len(ys)}")
+        if not all(math.isfinite(v) and v > 0 for v in ys):
+            raise DimensionError(f"y_scale entries must be finite and > 0; found {self.y_scale}")
+        object.__setattr__(self, "y_scale", ys)
+        if self.leak not in _LEAKS:
+            raise UnknownNameError(f"unknown leak {self.leak!r}; use one of {', '.join(_LEAKS)}")
         if self.u_in_eta not in _U_IN_ETA:
             raise UnknownNameError(f"unknown u_in_eta {self.u_in_eta!r}; use one of "
                                    f"{', '.join(_U_IN_ETA)}")
@@ -171,6 +196,16 @@ class NNSettings:
     def n_eta(self) -> int:
         """Length of ``eta``: ``bias + n_u + n_y * len(outputs)``."""
         return int(self.bias) + self.n_u + self.n_y * len(self.outputs)
+
+    @property
+    def eta_scale(self) -> np.ndarray:
+        """What each entry of ``eta`` is divided by, shape (n_eta,): 1 for the bias, ``u_scale``
+        for the ``u`` samples, ``y_scale`` for each output's samples."""
+        ys = self.y_scale or (1.0,) * len(self.outputs)
+        parts = ([1.0] if self.bias else []) + [self.u_scale] * self.n_u
+        for v in ys:
+            parts += [v] * self.n_y
+        return np.asarray(parts, dtype=float)
 
     def initial_weights(self) -> tuple[np.ndarray, np.ndarray]:
         """``(M0, N0)``: the explicit ones, or ``M = 0`` and seeded uniform ``N``.
@@ -226,7 +261,8 @@ class NNSettings:
                 "n_u": self.n_u, "n_y": self.n_y, "outputs": list(self.outputs),
                 "bias": self.bias, "n_eta": self.n_eta, "gamma_M": self.gamma_M,
                 "gamma_N": self.gamma_N, "k": self.k, "u_in_eta": self.u_in_eta,
-                "init_scale": self.init_scale, "seed": self.seed,
+                "init_scale": self.init_scale, "seed": self.seed, "u_scale": self.u_scale,
+                "y_scale": list(self.y_scale), "leak": self.leak,
                 "explicit_initial_weights": self.M0 is not None or self.N0 is not None}
 
 
@@ -353,7 +389,7 @@ def eta(u_samples, y_samples, settings: NNSettings) -> np.ndarray:
     else:
         Y = np.zeros((0, len(settings.outputs)))
     parts = ([np.ones(1)] if settings.bias else []) + [u, Y.T.reshape(-1)]
-    return np.concatenate(parts)
+    return np.concatenate(parts) / settings.eta_scale
 
 
 def _check_weights(M, N, eta_vec) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -436,8 +472,10 @@ def weight_derivatives(M, N, eta_vec, E_hat, P, bbar, settings: NNSettings
     sig = sigmoid(s, settings.slope)
     dsig = sigmoid_derivative(s, settings.slope)
     w = float(E @ P @ b)
-    Mdot = -settings.gamma_M * ((sig - dsig * s) * w + settings.k * M)
-    Ndot = -settings.gamma_N * (np.outer(e, dsig * M) * w + settings.k * N)
+    M0, N0 = (settings.initial_weights() if settings.leak == "initial"
+              else (np.zeros_like(M), np.zeros_like(N)))
+    Mdot = -settings.gamma_M * ((sig - dsig * s) * w + settings.k * (M - M0))
+    Ndot = -settings.gamma_N * (np.outer(e, dsig * M) * w + settings.k * (N - N0))
     return Mdot, Ndot
 
 
