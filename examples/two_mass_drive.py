@@ -59,7 +59,8 @@ def setup():
     model = LinearNormalForm.from_transfer_function(
         rigid_body_model(linearize(p.with_values(f_c=0.0)).transfer_function()))
     ctl = LinearController.pole_placement(model, model.C, [-3 + 2j, -3 - 2j], [-15, -16])
-    design = augmented_design(model, ctl, observer_poles=[-40 + 40j, -40 - 40j],
+    # plant=p: the default adaptation gain is also stable on the plant's own linearisation
+    design = augmented_design(model, ctl, observer_poles=[-40 + 40j, -40 - 40j], plant=p,
                               nn=NNSettings(n_hidden=5, n_u=2, n_y=3, gamma_M=0.5,
                                             gamma_N=0.5, k=1.0))
     region = {"theta_m": (-1, 1), "theta_l": (-1, 1), "omega_m": (-20, 20),

@@ -209,6 +209,19 @@ class AugmentedDesign:
         return self.reference.hurwitz and self.lyapunov is not None
 
 
+def _plant_linearisation(plant, p: int):
+    """The plant's linearisation at the origin, or None when it has none (no equilibrium
+    there, not differentiable) or measures another number of outputs than the design."""
+    from adaug.errors import AdaugError
+    from adaug.modeling.linear import linearize
+
+    try:
+        lin = linearize(plant)
+    except AdaugError:
+        return None
+    return lin if lin.C.shape[0] == p else None
+
+
 def _pad(v: np.ndarray, n: int) -> np.ndarray:
     return np.concatenate([v, np.zeros(n - v.size)])
 
@@ -311,7 +324,7 @@ def augmented_design(model: LinearNormalForm, controller: LinearController, C_me
                      nn: NNSettings, observer: str = "reduced-order", observer_poles=None,
                      observer_region: PoleRegion | None = None, Q=None,
                      Q_coordinates: str = "own", q_scale: float | None = None,
-                     edge_fraction: float = 0.5, edge_plants=(),
+                     edge_fraction: float = 0.5, edge_plants=(), plant=None,
                      u_dc: LQGWeights | None = None, T: float = 1e-3,
                      allow_unstable: bool = False, name: str = "user design",
                      notes: tuple[str, ...] = ()) -> AugmentedDesign:
@@ -357,6 +370,12 @@ def augmented_design(model: LinearNormalForm, controller: LinearController, C_me
         Linear plants the default ``q_scale`` must also be stable on, e.g. an identified model
         of the real plant (first input ``u``, the design's measured outputs); a mapping names
         them (name -> plant).
+    plant : SymbolicPlant, optional
+        The plant the design is for (its nonlinear equations): its linearisation at the
+        origin joins ``edge_plants``, so that the default ``q_scale`` is stable on the plant's
+        own linear physics too, not only on the model (a reduced model can put the edge many
+        times higher than the plant's flexible modes allow). Ignored when ``q_scale`` is given
+        or the plant has no linearisation at the origin.
     u_dc : LQGWeights, optional
         Design the additional controller (24) as an LQG; None: ``u_dc = 0``.
     T : float, default 1e-3
@@ -450,6 +469,10 @@ def augmented_design(model: LinearNormalForm, controller: LinearController, C_me
     unit = build(1.0, "unit")
     named = (dict(edge_plants) if isinstance(edge_plants, Mapping) else
              {f"edge plant {i + 1}": pl for i, pl in enumerate(edge_plants)})
+    if plant is not None:
+        lin = _plant_linearisation(plant, C.shape[0])
+        if lin is not None:
+            named.setdefault(f"{plant.name} linearised at the origin", lin)
     edges = [adaptation_edge(unit)] + [adaptation_edge(unit, plant=pl, plant_name=nm)
                                        for nm, pl in named.items()]
     bad = [e for e in edges if e.edge <= 0]
