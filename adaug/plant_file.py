@@ -69,11 +69,18 @@ class PlantSetup:
         ``M_bar``, ``eps_star``, ``y_c_max`` of the ultimate bound (``verify_design``).
     name : str, optional
         Label of files, FMUs and C identifiers (default the plant's name).
+    bounds : mapping of str to float or (lo, hi), optional
+        Divergence bounds of the runs (``adaug run``, ``adaug montecarlo``): ``{name: b}``
+        (``|value| <= b``) or ``{name: (lo, hi)}`` by state, output or signal name (``x``,
+        ``y``, ``u``, a controller signal; :func:`adaug.sim.bounds.bound_names`). They
+        replace the defaults of the signals they name (:meth:`run_bounds`).
 
     Raises
     ------
     PlantFileError
-        A field of the wrong type, or a scenario with an unknown key or a bad horizon.
+        A field of the wrong type, a scenario with an unknown key or a bad horizon, or a
+        bound that names no signal of the plant's runs or whose value is not a positive
+        finite number or a finite pair ``lo < hi``.
 
     Examples
     --------
@@ -111,6 +118,7 @@ class PlantSetup:
     tracking: bool = True
     ultimate: Mapping[str, float] | None = None
     name: str | None = None
+    bounds: Mapping[str, float | tuple[float, float]] | None = None
 
     def __post_init__(self) -> None:
         # here, not at the top: the CLI's parser reads is_plant_file without SymPy or CasADi
@@ -139,6 +147,12 @@ class PlantSetup:
             if bad:
                 raise PlantFileError(f"scenario {name!r}: unknown key(s) {bad}; a scenario "
                                      f"gives {', '.join(SCENARIO_KEYS)}")
+        from adaug.sim.bounds import check_bounds  # (the same reason)
+
+        try:
+            check_bounds(self.bounds, self.plant, what="PlantSetup.bounds")
+        except AdaugError as exc:
+            raise PlantFileError(str(exc)) from None
         if self.name is None:
             object.__setattr__(self, "name", self.plant.name)
 
@@ -191,18 +205,65 @@ class PlantSetup:
         kw["t_final"] = float(tf)
         return {"y_c": 0.0, "d": 0.0, "x0": None} | kw
 
-    def verify(self):
-        """:func:`adaug.verify.verify_design` of the design on the plant, over ``region``.
+    def run_bounds(self, x0=None, extra=None):
+        """The bounds a scenario's runs get, on top of the defaults of
+        :func:`adaug.sim.divergence_bounds` (twice the reference model's envelope on ``y``).
+
+        Parameters
+        ----------
+        x0 : array_like, optional
+            The scenario's initial state (a state that starts outside ``region`` gets that
+            distance from its centre).
+        extra : mapping, optional
+            More bounds that win over the setup's (``adaug run --bounds``).
+
+        Returns
+        -------
+        DivergenceBounds
+            Twice ``region`` about its centre (:func:`adaug.sim.region_bounds`), then
+            :attr:`bounds`, then ``extra``, each with where it comes from.
+
+        Raises
+        ------
+        ParameterError
+            A bound of ``extra`` that names no signal of the plant's runs or has a bad value.
+        """
+        from adaug.sim.bounds import DivergenceBounds, check_bounds, merged, region_bounds
+
+        region = region_bounds(self.region or {}, x0, self.plant.states)
+        own = check_bounds(self.bounds, self.plant, what="PlantSetup.bounds")
+        more = check_bounds(extra, self.plant, what="--bounds")
+        return merged(region, DivergenceBounds(own, dict.fromkeys(own, "PlantSetup.bounds")),
+                      DivergenceBounds(more, dict.fromkeys(more, "given with --bounds")))
+
+    def verify(self, *, simulate: bool = True):
+        """:func:`adaug.verify.verify_design` of the design on the plant, over ``region``, and
+        the design's scenarios simulated on the plant at its adaptation gain and above it.
+
+        The last check (:func:`adaug.sim.truth_check.truth_edge_check`, required) runs every
+        scenario of :attr:`scenario_names` in adaptive mode at 1, 1.5 and 2 times the
+        design's gain: a design whose own scenario diverges does not verify.
+
+        Parameters
+        ----------
+        simulate : bool, default True
+            Run the simulated check (False: the checks of :func:`verify_design` only).
 
         Returns
         -------
         Verification
             Every check, each required or informational, with what to try.
         """
-        from adaug.verify import verify_design  # cvxpy only when a setup is verified
+        from adaug.sim.truth_check import truth_edge_check
+        from adaug.verify import Verification, verify_design  # cvxpy only when verified
 
-        return verify_design(self.design, self.plant, region=self.region,
-                             ultimate=self.ultimate, name=self.name, tracking=self.tracking)
+        ver = verify_design(self.design, self.plant, region=self.region,
+                            ultimate=self.ultimate, name=self.name, tracking=self.tracking)
+        if not simulate:
+            return ver
+        runs = {n: self.scenario(n) for n in self.scenario_names}
+        check = truth_edge_check(self.design, self.plant, runs, region=self.region)
+        return Verification(ver.name, ver.checks + (check,), ver.required + (True,))
 
 
 def is_plant_file(text: str) -> bool:

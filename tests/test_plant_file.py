@@ -77,12 +77,16 @@ def test_verify_of_the_example_exits_1_on_the_inconclusive_assumption(capsys):
 @pytest.mark.slow  # three compiled runs
 def test_run_of_the_example_is_an_ablation(capsys, tmp_path):
     d = _json(capsys, ["run", EXAMPLE, "square-wave", "--out", str(tmp_path)])
-    assert d["modes"] == ["linear", "nn-frozen", "adaptive"]
+    assert d["modes"] == ["linear", "linear-integral", "nn-frozen", "nn-linearised", "adaptive"]
     m = d["metrics"]
     assert not any(v["diverged"] for v in m.values())
     # without u_dc and with zero initial weights the frozen network adds nothing
     assert m["nn-frozen"]["rms_error"] == m["linear"]["rms_error"]
     assert m["adaptive"]["rms_error"] < 0.5 * m["linear"]["rms_error"]
+    # what the README says of the ablation: the network is its first-order model here
+    assert m["nn-linearised"]["rms_error"] == pytest.approx(m["adaptive"]["rms_error"],
+                                                            rel=1e-3)
+    assert m["linear-integral"]["rms_error"] > 2 * m["adaptive"]["rms_error"]
     files = {k: Path(v) for k, v in d["files"].items()}
     assert all(p.is_file() for p in files.values())
     with np.load(files["adaptive"]) as z:

@@ -1,0 +1,130 @@
+"""The edge confirmed on the truth: a design's own scenarios simulated on the nonlinear plant at
+its adaptation gain and above it.
+
+The stability edge of :func:`adaug.synthesis.adaptation_edge` is that of the loop with the
+network linearised about its initial weights, on a linear plant. On the nonlinear plant, with
+the network's weights grown away from ``M_0 = 0`` and its hidden layer learning, the loop can
+lose stability at a lower gain, and at a gain that depends on the command's amplitude. This
+check runs the adaptive design on each of the scenarios the user gave, at the design's gain
+and at :data:`GAIN_FACTORS` times it, and reports the smallest factor at which a run diverged
+(by the run's divergence bounds, :func:`adaug.sim.simulate_design`).
+
+Scaling the adaptation signal ``w = E_hat^T P bbar`` of (22) by ``f`` (``q_scale -> f
+q_scale``, since ``P`` is linear in ``Q``) is the same as ``Gamma_M -> f Gamma_M``,
+``Gamma_N -> f Gamma_N``, ``k -> k / f``: both give ``M' = -Gamma_M (f s w + k M)`` and
+``N' = -Gamma_N (f eta w M^T sigma' + k N)``; the check runs the latter (the design's ``P``
+and its observer stay as they are).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+
+import numpy as np
+
+#: the multiples of the design's adaptation gain the scenarios run at (the first, 1, decides
+#: whether the check holds; a divergence at 1.5 leaves it inconclusive: a gain margin below
+#: 1.5 on the truth, against the design's 2 on the linearised loop)
+GAIN_FACTORS = (1.0, 1.5, 2.0)
+
+
+def scaled_gain(design, factor: float):
+    """``design`` with its adaptation signal scaled by ``factor`` (module docstring).
+
+    Parameters
+    ----------
+    design : AugmentedDesign
+    factor : float
+        > 0.
+
+    Returns
+    -------
+    AugmentedDesign
+        The same design with ``Gamma_M``, ``Gamma_N`` times ``factor`` and ``k`` over it.
+    """
+    nn = design.nn
+    return dataclasses.replace(design, nn=dataclasses.replace(
+        nn, gamma_M=nn.gamma_M * factor, gamma_N=nn.gamma_N * factor, k=nn.k / factor))
+
+
+def truth_edge_check(design, plant, scenarios: Mapping[str, Mapping], *,
+                     factors=GAIN_FACTORS, region=None, regulated: str | None = None):
+    """Simulate ``scenarios`` on ``plant`` (adaptive mode) at each gain factor.
+
+    Parameters
+    ----------
+    design : AugmentedDesign
+        The design.
+    plant : SymbolicPlant
+        The plant's nonlinear equations (the truth).
+    scenarios : mapping of str to mapping
+        By name, keyword arguments of :func:`adaug.sim.simulate_design` (``y_c``, ``d``,
+        ``x0``, ``t_final``, ``gate`` and optionally ``bounds``).
+    factors : sequence of float, default :data:`GAIN_FACTORS`
+        Multiples of the design's adaptation gain, increasing, the first 1.
+    region : mapping, optional
+        The region the design was verified on: the check reports the command's largest
+        amplitude against the regulated output's range in it.
+    regulated : str, optional
+        Name of the regulated output's state in ``region`` (default the plant's).
+
+    Returns
+    -------
+    CheckResult
+        Named ``"design's scenarios on the plant (adaptive, gain x1, x1.5, x2)"``:
+        ``violated`` when a scenario diverges at the design's gain, ``inconclusive`` when
+        one diverges at 1.5 times it, ``holds`` otherwise. Margin: the smallest diverging
+        factor minus 1 (the largest factor run minus 1 when none diverged; -1 when a
+        scenario diverges at the design's gain). ``numbers``: by factor
+        and scenario the divergence time (s) or None, the smallest diverging factor, the
+        command's largest amplitude and the regulated output's range in ``region``.
+    """
+    from adaug.sim.design_loop import simulate_design
+    from adaug.verify.result import CheckResult
+
+    runs: dict[str, dict[str, float | None]] = {}
+    first = math.inf
+    amp = 0.0
+    for f in factors:
+        d = scaled_gain(design, f) if f != 1.0 else design
+        row = {}
+        for name, kw in scenarios.items():
+            res = simulate_design(d, plant, **kw)
+            row[name] = (float(res.metadata.get("divergence_time", res.t[-1]))
+                         if res.diverged else None)
+            if f == factors[0]:
+                amp = max(amp, float(np.abs(np.asarray(res["y_c"])[:, 0]).max()))
+        runs[f"x{f:g}"] = row
+        if any(v is not None for v in row.values()):
+            first = f
+            break  # a higher gain tells nothing more
+    label = ", ".join(f"x{f:g}" for f in factors)
+    name = f"design's scenarios on the plant (adaptive, gain {label})"
+    out = {"runs": runs, "smallest_diverging_factor": first, "command_amplitude": amp}
+    reg = regulated or getattr(plant, "regulated", None)
+    covered = ""
+    if region and reg and str(reg) in region:
+        lo, hi = region[str(reg)]
+        out["region_of_regulated"] = (float(lo), float(hi))
+        covered = (f"; the scenarios' command reaches {amp:.4g} of the regulated output's "
+                   f"range ({float(lo):.4g}, {float(hi):.4g}) on Omega")
+    where = "; ".join(f"{k}: " + ", ".join(f"{s} diverged at {t:.4g} s" for s, t in r.items()
+                                           if t is not None)
+                      for k, r in runs.items() if any(t is not None for t in r.values()))
+    if math.isinf(first):
+        status, margin = "holds", factors[-1] - 1.0
+        detail = (f"no scenario ({', '.join(scenarios)}) diverged up to {factors[-1]:g} x the "
+                  f"design's adaptation gain{covered}")
+    elif first == factors[0]:
+        status, margin = "violated", -1.0
+        detail = f"the design's own scenarios diverge at its gain ({where}){covered}"
+    else:
+        status, margin = ("inconclusive" if first <= 1.5 else "holds"), first - 1.0
+        detail = (f"stable at the design's gain, diverges at {first:g} x it ({where}): a gain "
+                  f"margin of less than {first:g} on the plant{covered}")
+    return CheckResult(name=name, status=status, margin=margin, numbers=out,
+                       method="compiled simulation of the nonlinear plant (adaptive mode), "
+                              "divergence by the run's bounds",
+                       detail=detail)

@@ -1,0 +1,85 @@
+"""The edge confirmed on the truth (issue 24, point 1): a design whose linearised checks all
+hold can still diverge on its own scenarios; PlantSetup.verify must then refuse it.
+
+The plant: a 0.5 kg stage on a hardening flexure, ``m x'' + c x' + k1 x + k3 x^3 = k_f u``,
+modelled by its linearisation at rest. At 15 mm of stroke the cubic term makes the flexure
+7.75 times stiffer than at rest (``k1 + 3 k3 x^2 = 3875`` against 500 N/m), which the
+linearisation at the origin, on which the adaptive loop's edge is computed, does not see.
+"""
+
+import dataclasses
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from adaug import (
+    LinearController,
+    LinearNormalForm,
+    NNSettings,
+    Parameter,
+    ParameterSet,
+    PlantSetup,
+    augmented_design,
+    from_mechanical,
+    linearize,
+)
+from adaug.sim.truth_check import scaled_gain, truth_edge_check
+
+
+@pytest.fixture(scope="module")
+def setup():
+    x, v, a, u = sp.symbols("x v a u")
+    m, c, k1, k3, kf = sp.symbols("m c k1 k3 k_f", positive=True)
+    par = ParameterSet.of([Parameter(m, 0.5, "kg", "test"), Parameter(c, 5.0, "N*s/m", "test"),
+                           Parameter(k1, 500.0, "N/m", "test"),
+                           Parameter(k3, 5.0e6, "N/m^3", "test"),
+                           Parameter(kf, 10.0, "N/A", "test")])
+    plant = from_mechanical("duffing", q=(x,), qd=(v,), qdd=(a,), input=u, input_unit="A",
+                            equations=[m * a + c * v + k1 * x + k3 * x ** 3 - kf * u],
+                            q_units=("m",), outputs=[("x", x)], regulated="x", parameters=par)
+    model = LinearNormalForm.from_transfer_function(linearize(plant).transfer_function())
+    ctl = LinearController.pole_placement(model, model.C, [-21 + 21j, -21 - 21j, -30],
+                                          [-100, -110], integral=True)
+    design = augmented_design(model, ctl, nn=NNSettings(n_hidden=8, n_u=2, n_y=3),
+                              observer_poles=[-200 + 200j, -200 - 200j], plant=plant)
+    levels = np.array([0.015, -0.015, 0.0075, -0.0075])
+
+    def stairs(t):
+        return levels[np.clip((np.asarray(t) // 2.0).astype(int), 0, 3)]
+
+    return PlantSetup(plant, design, region={"x": (-0.025, 0.025), "v": (-1, 1), "u": (-5, 5)},
+                      scenarios={"wide": {"y_c": stairs, "t_final": 8.0}}, command=0.015,
+                      t_final=4.0)
+
+
+def test_scaled_gain_is_the_q_scale_of_the_adaptation_signal(setup):
+    d = scaled_gain(setup.design, 2.0)
+    assert d.nn.gamma_M * d.nn.k == pytest.approx(setup.design.nn.gamma_M * setup.design.nn.k)
+    assert d.nn.gamma_M == 2.0 * setup.design.nn.gamma_M
+    assert d.nn.gamma_N == 2.0 * setup.design.nn.gamma_N
+
+
+def test_default_design_holds_and_reports_where_it_diverges(setup):
+    runs = {n: setup.scenario(n) for n in setup.scenario_names}
+    chk = truth_edge_check(setup.design, setup.plant, runs, region=setup.region)
+    assert chk.status in ("holds", "inconclusive")
+    assert chk.numbers["runs"]["x1"] == {n: None for n in runs}
+    assert chk.numbers["command_amplitude"] == pytest.approx(0.015)
+    assert "0.015 of the regulated output's range (-0.025, 0.025)" in chk.detail
+
+
+def test_a_design_whose_scenarios_diverge_does_not_verify(setup):
+    """Gamma_M = Gamma_N = 7: below the linearised loop's Gamma_M edge (8.2) on the model,
+    so every linearised check holds; on the hardening plant the runs diverge within 1 s."""
+    nn = dataclasses.replace(setup.design.nn, gamma_M=7.0, gamma_N=7.0)
+    hot = dataclasses.replace(setup, design=dataclasses.replace(setup.design, nn=nn))
+    linear_only = hot.verify(simulate=False)
+    assert linear_only.all_required_hold
+    ver = hot.verify()
+    assert not ver.all_required_hold
+    chk = ver.checks[-1]
+    assert chk.status == "violated" and ver.required[-1]
+    t = chk.numbers["runs"]["x1"]["wide"]
+    assert t is not None and t < 2.0
+    assert "diverge at its gain" in chk.detail
