@@ -344,7 +344,10 @@ def augmented_design(model: LinearNormalForm, controller: LinearController, C_me
         The reduced-order error observer (33) or the full-order one (21).
     observer_poles : sequence of complex, optional
         ``m`` (reduced) or ``m + n_c`` (full) continuous poles (1/s), placed at
-        ``exp(lambda T)`` by the discrete-time design; or give ``observer_region``.
+        ``exp(lambda T)`` by the discrete-time design; or give ``observer_region``. Default
+        (neither): real poles at 3 times the reference model's fastest pole
+        (:func:`~adaug.synthesis.observer.default_observer_poles`, the rule and its reason;
+        ``design.observer.note`` says which were used).
     observer_region : PoleRegion, optional
         A continuous pole region instead of poles (an LMI in the z-plane).
     Q : array_like, shape (n, n) or (n_a, n_a), optional

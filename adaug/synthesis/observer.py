@@ -62,6 +62,12 @@ KINDS = ("full-order", "reduced-order")
 #: and far from the aliasing limit ``|Im lambda| T = pi``
 T_LAMBDA_MAX = 1.0
 
+#: default observer poles: this many times the reference model's fastest pole (modulus)
+OBSERVER_POLE_FACTOR = 3.0
+#: ... spread as real poles -rho (1, 1 + s, 1 + 2 s, ...) with this step s (distinct poles:
+#: one measured output can place a pole once)
+OBSERVER_POLE_STEP = 0.1
+
 
 @dataclass(frozen=True)
 class PoleRegion:
@@ -248,6 +254,8 @@ class ErrorObserver:
         The requested continuous poles (method ``"poles"``), 1/s; None otherwise.
     region : PoleRegion, optional
         The continuous pole region (method ``"lmi"``); None otherwise.
+    note : str, default ""
+        How the poles were chosen when they were not given (:func:`default_observer_poles`).
 
     Raises
     ------
@@ -268,6 +276,7 @@ class ErrorObserver:
     method: str
     requested: np.ndarray | None = None
     region: PoleRegion | None = None
+    note: str = ""
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -323,10 +332,87 @@ class ErrorObserver:
         return self.Phi @ x + self.Gamma * known_input + self.K @ (zz - self.C_o @ x)
 
 
-def _observer(kind: str, A, C, Phi, Gamma, T: float, *, poles, region) -> ErrorObserver:
-    if (poles is None) == (region is None):
-        raise DimensionError("give exactly one of poles=... (pole placement) or region=... "
-                             "(LMI pole region)")
+def default_observer_poles(reference: ReferenceModel, n: int, T: float
+                           ) -> tuple[np.ndarray, str]:
+    """The observer poles used when none are given: ``OBSERVER_POLE_FACTOR`` times faster.
+
+    ``rho = OBSERVER_POLE_FACTOR * max |eig(Abar)|`` (3 times the reference model's fastest
+    pole), as ``n`` distinct real poles ``-rho (1, 1.1, 1.2, ...)``. The reason: the
+    estimate ``E_hat`` feeds the adaptation law (22), so its error should decay faster than
+    the error dynamics it estimates (the usual rule of 2 to 5 times), but not much faster, or
+    the observer amplifies measurement noise and its gain grows as ``rho^n``; real poles keep
+    the observer error from ringing. When ``T`` does not allow that speed (``T |lambda| <=
+    T_LAMBDA_MAX / 2``), the poles are slowed to that limit, provided they stay faster than
+    the reference model.
+
+    Parameters
+    ----------
+    reference : ReferenceModel
+        The reference model (8).
+    n : int
+        Number of poles (``m`` reduced, ``m + n_c`` full order).
+    T : float
+        Sample time (s).
+
+    Returns
+    -------
+    (ndarray of complex, str)
+        The poles (1/s) and a sentence saying how they were chosen.
+
+    Raises
+    ------
+    ParameterError
+        When ``T`` is too long for observer poles faster than the reference model.
+
+    Examples
+    --------
+    >>> import control
+    >>> from adaug.modeling import LinearNormalForm
+    >>> from adaug.synthesis import LinearController
+    >>> from adaug.synthesis.observer import default_observer_poles
+    >>> from adaug.synthesis.reference_model import ReferenceModel
+    >>> model = LinearNormalForm.from_transfer_function(control.tf([1.0], [1.0, 0.0, 0.0]))
+    >>> ctl = LinearController.pole_placement(model, model.C, [-1, -2], [-5, -6])
+    >>> p, why = default_observer_poles(ReferenceModel(model, ctl, model.C), 2, 1e-3)
+    >>> p.real.round(6).tolist()        # 3 x the fastest reference pole, |-6|
+    [-18.0, -19.8]
+    """
+    w = np.linalg.eigvals(reference.Abar)
+    fastest = float(np.abs(w).max(initial=0.0))
+    if not fastest > 0:
+        raise ParameterError("the reference model has no non-zero pole to scale default "
+                             "observer poles from; give observer_poles=[...]")
+    spread = 1.0 + OBSERVER_POLE_STEP * np.arange(n)
+    rho = OBSERVER_POLE_FACTOR * fastest
+    limit = 0.5 * T_LAMBDA_MAX / (T * spread[-1])
+    why = (f"default: {OBSERVER_POLE_FACTOR:g} x the reference model's fastest pole "
+           f"|{fastest:.4g}| 1/s")
+    if rho > limit:
+        if limit <= fastest:
+            raise ParameterError(
+                f"default observer poles must be faster than the reference model's fastest pole "
+                f"|{fastest:.4g}| 1/s, but T = {T:g} s allows at most {limit:.4g} 1/s (T |lambda| "
+                f"<= {0.5 * T_LAMBDA_MAX:g}); shorten T to at most "
+                f"{0.5 * T_LAMBDA_MAX / (OBSERVER_POLE_FACTOR * fastest * spread[-1]):.3g} s, or "
+                f"give observer_poles=[...] (e.g. {fmt_eigs(-2 * fastest * spread)})")
+        rho = limit
+        why += f", slowed to {rho:.4g} 1/s by the sample time T = {T:g} s"
+    return (-rho * spread).astype(complex), why + (
+        f": {fmt_eigs(-rho * spread)} (an observer faster than the error dynamics it "
+        "estimates; pass observer_poles=[...] to choose)")
+
+
+def _observer(kind: str, A, C, Phi, Gamma, T: float, *, poles, region,
+              reference: ReferenceModel | None = None) -> ErrorObserver:
+    if poles is not None and region is not None:
+        raise DimensionError("give one of poles=... (pole placement) or region=... (LMI pole "
+                             "region), not both")
+    note = ""
+    if poles is None and region is None:
+        if reference is None:
+            raise DimensionError("give poles=... (pole placement) or region=... (LMI pole "
+                                 "region)")
+        poles, note = default_observer_poles(reference, A.shape[0], T)
     name = f"{kind} observer poles"
     if poles is not None:
         p = conjugate_closed(name, poles)
@@ -338,7 +424,7 @@ def _observer(kind: str, A, C, Phi, Gamma, T: float, *, poles, region) -> ErrorO
                 f"{T_LAMBDA_MAX / fast:.3g} s or slower observer poles")
         K = place_observer(Phi, C, np.exp(p * T), name=f"{name} (mapped to exp(lambda T))")
         return ErrorObserver(kind, T, A, C, Phi, Gamma, K, eigenvalues(Phi - K @ C), "poles",
-                             requested=p)
+                             requested=p, note=note)
     K = lmi_observer_gain(Phi, C, region, T)
     return ErrorObserver(kind, T, A, C, Phi, Gamma, K, eigenvalues(Phi - K @ C), "lmi",
                          region=region)
@@ -349,7 +435,7 @@ def full_order_observer(reference: ReferenceModel, *, T: float, poles=None,
                         sampled: SampledReference | None = None) -> ErrorObserver:
     """The full-order error observer (21), sampled at ``T`` (s), for ``(Abar_d, Cbar)``.
 
-    Give exactly one of ``poles`` and ``region``.
+    Give at most one of ``poles`` and ``region``.
 
     Parameters
     ----------
@@ -359,7 +445,8 @@ def full_order_observer(reference: ReferenceModel, *, T: float, poles=None,
         Sample time (s); ``T abs(lambda) <= 1`` for every requested pole.
     poles : sequence of complex, length m + n_c, optional
         Continuous poles (1/s) of the error dynamics, placed at ``exp(lambda T)``; closed
-        under conjugation.
+        under conjugation. Default (neither ``poles`` nor ``region``):
+        :func:`default_observer_poles`.
     region : PoleRegion, optional
         A continuous pole region instead (LMI design, :func:`lmi_observer_gain`).
     sampled : SampledReference, optional
@@ -377,13 +464,13 @@ def full_order_observer(reference: ReferenceModel, *, T: float, poles=None,
     UnassignableSpectrumError
         Wrong number of poles, not conjugate-closed, or an infeasible region.
     ParameterError
-        Poles too fast for ``T``.
+        Poles too fast for ``T``, or ``T`` too long for the default poles.
     DimensionError
-        Both or neither of ``poles`` and ``region`` given.
+        Both ``poles`` and ``region`` given.
     """
     s = sample_reference(reference, T) if sampled is None else sampled
     return _observer("full-order", reference.Abar, reference.Cbar, s.Abar_d, s.bbar_d, T,
-                     poles=poles, region=region)
+                     poles=poles, region=region, reference=reference)
 
 
 def reduced_observer(reference: ReferenceModel, *, T: float, poles=None,
@@ -392,7 +479,7 @@ def reduced_observer(reference: ReferenceModel, *, T: float, poles=None,
     """The reduced-order error observer (33), sampled at ``T`` (s), for ``(Ad, C_meas)``.
 
     It estimates the model part ``e`` of the error; the NN then uses
-    ``E_hat = [e_hat; x_cl - x_c]`` (34). Give exactly one of ``poles`` and ``region``.
+    ``E_hat = [e_hat; x_cl - x_c]`` (34). Give at most one of ``poles`` and ``region``.
 
     Parameters
     ----------
@@ -402,7 +489,8 @@ def reduced_observer(reference: ReferenceModel, *, T: float, poles=None,
         Sample time (s); ``T abs(lambda) <= 1`` for every requested pole.
     poles : sequence of complex, length m, optional
         Continuous poles (1/s) of the error dynamics, placed at ``exp(lambda T)``; closed
-        under conjugation.
+        under conjugation. Default (neither ``poles`` nor ``region``):
+        :func:`default_observer_poles`.
     region : PoleRegion, optional
         A continuous pole region instead (LMI design, :func:`lmi_observer_gain`).
     sampled : SampledReference, optional
@@ -420,13 +508,13 @@ def reduced_observer(reference: ReferenceModel, *, T: float, poles=None,
     UnassignableSpectrumError
         Wrong number of poles, not conjugate-closed, or an infeasible region.
     ParameterError
-        Poles too fast for ``T``.
+        Poles too fast for ``T``, or ``T`` too long for the default poles.
     DimensionError
-        Both or neither of ``poles`` and ``region`` given.
+        Both ``poles`` and ``region`` given.
     """
     s = sample_reference(reference, T) if sampled is None else sampled
     return _observer("reduced-order", reference.model.A, reference.C_meas, s.Ad, s.Bd, T,
-                     poles=poles, region=region)
+                     poles=poles, region=region, reference=reference)
 
 
 def lmi_observer_gain(Phi, C, region: PoleRegion, T: float, *, margin: float = 1e-7,
