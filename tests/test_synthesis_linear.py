@@ -437,8 +437,8 @@ def test_observer_error_paths():
     ref = ReferenceModel(model, lead(), model.C)
     with pytest.raises(UnassignableSpectrumError, match="3 reduced-order observer poles"):
         reduced_observer(ref, T=T_S, poles=[-1.0, -2.0, -3.0])
-    with pytest.raises(DimensionError, match="exactly one of poles"):
-        reduced_observer(ref, T=T_S)
+    with pytest.raises(DimensionError, match="one of poles=.*not both"):
+        reduced_observer(ref, T=T_S, poles=[-10.0, -11.0, -12.0], region=PoleRegion(alpha=1.0))
     with pytest.raises(ParameterError, match=r"too fast for the sample time T = 0.001 s: "
                                              r"T \|lambda\| = 2 > 1"):
         reduced_observer(ref, T=T_S, poles=[-2000.0, -1500.0])
