@@ -96,7 +96,7 @@ class PlantSetup:
     ...                        regulated="x",
     ...                        parameters=ParameterSet.of([Parameter(m, 1.0, "kg", "assumed")]))
     >>> model = LinearNormalForm.from_normal_form(normal_form(cart))
-    >>> ctl = LinearController.pole_placement(model, model.C, [-2 + 1j, -2 - 1j], [-10, -11])
+    >>> ctl = LinearController.pole_placement(model, model.C, [-2 + 1j, -2 - 1j], [-30, -31])
     >>> design = augmented_design(model, ctl, nn=NNSettings(n_hidden=3, n_y=2),
     ...                           observer_poles=[-30, -31])
     >>> setup = PlantSetup(cart, design, region={"x": (-1, 1), "v": (-5, 5), "u": (-10, 10)},
@@ -228,6 +228,7 @@ class PlantSetup:
         ParameterError
             A bound of ``extra`` that names no signal of the plant's runs or has a bad value.
         """
+        # here, not at the top: the CLI's parser reads this module without CasADi
         from adaug.sim.bounds import DivergenceBounds, check_bounds, merged, region_bounds
 
         region = region_bounds(self.region or {}, x0, self.plant.states)

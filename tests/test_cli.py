@@ -73,7 +73,8 @@ def test_reproduce_writes_report(tmp_path, capsys):
     assert at == sorted(at)
     summ = report[at[0]:at[1]]
     assert "| experiment | claim | paper | measured | passed |" in summ
-    assert "| experiment | metric | linear | NN frozen | adaptive |" in summ
+    assert ("| experiment | metric | linear | linear + integral | NN frozen | NN linearised | "
+            "adaptive |") in summ
     assert "condition (17)" in summ  # named beside the experiments that work anyway
     # every figure shows y_l and y_c over the whole horizon; the archives are compressed
     import zipfile

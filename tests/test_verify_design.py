@@ -154,7 +154,9 @@ def _cart_and_design():
         q_units=("m",), outputs=[("x", x)], regulated="x",
         parameters=ParameterSet.of([Parameter(m, 1.0, "kg", "test")]))
     model = LinearNormalForm.from_normal_form(normal_form(cart))
-    ctl = LinearController.pole_placement(model, model.C, [-2 + 1j, -2 - 1j], [-10, -11])
+    # observer poles -30, -31: with -10, -11 the controller's zero makes the reference model
+    # overshoot 27 %, which the reference-model check refuses
+    ctl = LinearController.pole_placement(model, model.C, [-2 + 1j, -2 - 1j], [-30, -31])
     design = augmented_design(model, ctl, observer_poles=[-30 + 30j, -30 - 30j],
                               nn=NNSettings(n_hidden=3, n_u=1, n_y=2))
     return cart, design

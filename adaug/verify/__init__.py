@@ -26,6 +26,7 @@ from adaug.verify.design_checks import (
     Verification,
     design_checks,
     gamma1_tolerance,
+    reference_step,
     relative_degree_on_region,
     sampled_adaptive_loop,
     tracks_command,
@@ -55,6 +56,7 @@ __all__ = [
     "contraction_over_box", "design_checks", "enclose", "enclose_eigenvalues",
     "gamma1_tolerance", "hinf_norm", "hurwitz", "in_original_coordinates", "lyapunov_lmi",
     "max_gamma1_bounded_real", "maximize", "minimize", "minimum_phase", "observable",
-    "reference_state_gain", "relative_degree_on_region", "sampled_adaptive_loop", "schur",
-    "tracks_command", "ultimate_bound", "unmatched_bound", "verify_design",
+    "reference_state_gain", "reference_step", "relative_degree_on_region",
+    "sampled_adaptive_loop", "schur", "tracks_command", "ultimate_bound", "unmatched_bound",
+    "verify_design",
 ]

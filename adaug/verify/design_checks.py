@@ -16,6 +16,7 @@ from adaug.errors import AdaugError, ExportError
 from adaug.modeling import linearize, normal_form
 from adaug.modeling import uncertainties as derive_uncertainties
 from adaug.synthesis.adaptive_loop import adaptation_edge, adaptive_loop_matrix
+from adaug.synthesis.sampled import zoh
 from adaug.verify.assumptions import assumption1, assumption2, assumption3, minimum_phase
 from adaug.verify.interval import maximize, minimize
 from adaug.verify.lyapunov import (
@@ -162,6 +163,10 @@ ADVICE: dict[str, tuple[str, str]] = {
         "the controller's digital implementation at T destabilises the model although Abar "
         "is Hurwitz: shorten T, or design a controller with lower gains (or in discrete "
         "time)", ""),
+    "reference model's step response": (
+        "the reference model rings or starts the wrong way: the controller's zeros do it; "
+        "use real regulator poles, slower observer poles, or a controller that feeds y_c "
+        "forward", ""),
     "reference model tracks": (
         "add integral action (pole_placement/lqg with integral=True, or "
         "controller.with_integrator(k_i)), or pass tracking=False for a regulator", ""),
@@ -200,9 +205,11 @@ ADVICE: dict[str, tuple[str, str]] = {
     "assumptions not checked": ("", "give region={name: (lo, hi), ...}, the box of the "
                                     "plant's states and u the loop operates in"),
     "ultimate bound": (
-        "the Lyapunov estimate gives no finite bound: a larger Q scale margin, a faster "
-        "reference model, or a smaller sigma-modification k", "give ultimate={'M_bar': ..., "
-        "'eps_star': ..., 'y_c_max': ...} to evaluate it"),
+        "no finite bound, whatever ultimate={...} gives (lambda_min(Q) <= 2 ||P B|| gamma_1; "
+        "the scale of Q does not help either, P scales with it): lower gamma_1 (shrink Omega, "
+        "or model the unmatched dynamics Delta_2), make the reference model faster (a larger "
+        "stability margin of Abar lowers ||P B|| against lambda_min(Q)), or reshape Q (Q=); "
+        "without P, make Abar Hurwitz first", ""),
     "minimum phase": (
         "the plant is non-minimum phase: the model must capture its unstable zeros (the paper's "
         "cart pendulum does)", ""),
@@ -274,6 +281,131 @@ def tracks_command(design, *, rtol: float = DC_GAIN_RTOL) -> CheckResult:
                        method="-cbar_y^T Abar^-1 bbar_r of (8)", detail=detail)
 
 
+#: largest accepted overshoot of the reference model's unit step, as a fraction of its final
+#: value: the adaptive element makes the plant follow y_l, overshoot included, so a reference
+#: model that rings is what the loop is asked to do (the paper's designs: 1.5 % bottom disk,
+#: none middle disk and cart; 25 % is a common upper limit of a step specification)
+REFERENCE_OVERSHOOT_MAX = 0.25
+
+#: largest accepted undershoot (initial move against the command), as a fraction of the final
+#: value; a right-half-plane zero of the plant model forces some (the cart: 12 %), one the
+#: controller adds need not
+REFERENCE_UNDERSHOOT_MAX = 0.5
+
+#: name of the check of the reference model's step response
+REFERENCE_STEP = "reference model's step response (overshoot, undershoot)"
+
+
+def _step(A: np.ndarray, b: np.ndarray, c: np.ndarray, t_end: float, n: int = 20001):
+    """``(t, y)`` of the unit step response of ``x' = A x + b``, ``y = c x``, exact on an
+    even grid (zero-order hold of a constant input is exact)."""
+    dt = t_end / (n - 1)
+    Phi, Gam = zoh(A, b.reshape(-1, 1), dt)
+    x = np.zeros(A.shape[0])
+    y = np.empty(n)
+    for i in range(n):
+        y[i] = c @ x
+        x = Phi @ x + Gam[:, 0]
+    return np.linspace(0.0, t_end, n), y
+
+
+def reference_step(design, *, overshoot_max: float = REFERENCE_OVERSHOOT_MAX,
+                   undershoot_max: float = REFERENCE_UNDERSHOOT_MAX) -> CheckResult:
+    """Check that the reference model (8) is worth following: its unit step from ``y_c`` to
+    ``y_l`` neither overshoots nor undershoots by more than the stated fractions.
+
+    A one-degree-of-freedom controller with integral action can put zeros in the reference
+    model that make its step peak at many times the command or start the wrong way; every
+    other check can hold for such a design while the plant, made to follow it, leaves its
+    region. Reports also the right-half-plane zeros of ``y_l / y_c`` (those of the plant
+    model are unavoidable, those the controller adds are not) and the 2 % settling time.
+
+    Parameters
+    ----------
+    design : AugmentedDesign
+        The design; ``Abar`` must be Hurwitz.
+    overshoot_max : float, default :data:`REFERENCE_OVERSHOOT_MAX` (0.25)
+        Largest accepted ``max(y_l) / y_final - 1``.
+    undershoot_max : float, default :data:`REFERENCE_UNDERSHOOT_MAX` (0.5)
+        Largest accepted ``-min(y_l) / y_final``.
+
+    Returns
+    -------
+    CheckResult
+        Named :data:`REFERENCE_STEP`; margin the smaller of ``overshoot_max - overshoot`` and
+        ``undershoot_max - undershoot``; ``numbers``: ``overshoot``, ``undershoot``,
+        ``settling_time`` (s), ``rhp_zeros``, ``rhp_zeros_of_the_model``.
+
+    Examples
+    --------
+    A double integrator under pole placement with real regulator poles -1, -2: the
+    observer-based controller, fed the error ``y_c - y``, adds a zero that makes ``y_l``
+    overshoot, by 16 % with observer poles -20, -25 and by 25 % with -5, -6:
+
+    >>> import control
+    >>> from adaug.modeling import LinearNormalForm
+    >>> from adaug.synthesis import LinearController, NNSettings, augmented_design
+    >>> from adaug.verify import reference_step
+    >>> model = LinearNormalForm.from_transfer_function(control.tf([1.0], [1.0, 0.0, 0.0]))
+    >>> ctl = LinearController.pole_placement(model, model.C, [-1, -2], [-20, -25])
+    >>> d = augmented_design(model, ctl, nn=NNSettings(n_hidden=3), observer_poles=[-40, -45])
+    >>> chk = reference_step(d)
+    >>> chk.status, round(chk.numbers["overshoot"], 2)
+    ('holds', 0.16)
+    """
+    import control
+
+    ref = design.reference
+    A, b, c = ref.Abar, ref.bbar_r, ref.cbar_y
+    lam = np.linalg.eigvals(A)
+    slow = float(np.abs(lam.real).min())
+    t, y = _step(A, b, c, 12.0 / slow)
+    yf = float(ref.dc_gain())
+    if not np.isfinite(yf) or abs(yf) < 1e-12:
+        return CheckResult(name=REFERENCE_STEP, status="inconclusive", margin=float("nan"),
+                           numbers={"dc_gain": yf}, method="exact step response of (8)",
+                           detail=f"the reference model's DC gain is {yf:.3g}: no step to "
+                                  "judge (see the DC-gain check)")
+    yn = y / yf
+    over = max(0.0, float(yn.max()) - 1.0)
+    under = max(0.0, -float(yn.min()))
+    out = np.flatnonzero(np.abs(yn - 1.0) > 0.02)
+    settle = float(t[out[-1] + 1]) if out.size and out[-1] + 1 < t.size else (
+        float("nan") if out.size else 0.0)
+
+    def rhp(sys) -> list[complex]:
+        z = np.asarray(control.zeros(sys) if hasattr(control, "zeros") else sys.zeros())
+        return sorted((complex(v) for v in z if v.real > 1e-9 * max(1.0, abs(v))),
+                      key=lambda v: v.real)
+
+    z_ref = rhp(control.ss(A, b.reshape(-1, 1), c.reshape(1, -1), 0))
+    m = design.model
+    z_model = rhp(control.ss(m.A, m.B[:, :1], design.C_meas[:1], 0))
+    added = [z for z in z_ref if not any(abs(z - w) <= 1e-6 * max(1.0, abs(w))
+                                         for w in z_model)]
+    ok = over <= overshoot_max and under <= undershoot_max
+    parts = [f"unit step of y_l/y_c: overshoot {100 * over:.3g} % (at most "
+             f"{100 * overshoot_max:g} %), undershoot {100 * under:.3g} % (at most "
+             f"{100 * undershoot_max:g} %), 2 % settling {settle:.3g} s"]
+    if z_ref:
+        parts.append("right-half-plane zeros " + ", ".join(f"{z:.4g}" for z in z_ref)
+                     + (f", of which {', '.join(f'{z:.4g}' for z in added)} the controller "
+                        "adds" if added else " (all the plant model's)"))
+    if not ok:
+        parts.append("the plant would be made to follow that: place the controller's zeros "
+                     "away from the right half plane and from the dominant poles (slower "
+                     "observer poles or real regulator poles), or feed y_c forward instead of "
+                     "through the integral of the error")
+    return CheckResult(
+        name=REFERENCE_STEP, status="holds" if ok else "violated",
+        margin=min(overshoot_max - over, undershoot_max - under),
+        numbers={"overshoot": over, "undershoot": under, "settling_time": settle,
+                 "rhp_zeros": [str(z) for z in z_ref], "rhp_zeros_added": [str(z) for z in added],
+                 "rhp_zeros_of_the_model": [str(z) for z in z_model]},
+        method="exact step response of (8) (zero-order hold of the step on a grid of 12 "
+               "slowest time constants); zeros by python-control", detail="; ".join(parts))
+
+
 def _from_plant(design, plant, uncertainties):
     """The uncertainties of ``plant`` against the design's model, and its linearisation."""
     if uncertainties is None:
@@ -316,7 +448,7 @@ def design_checks(design, *, plants=None, tracking: bool = True) -> list[CheckRe
     Examples
     --------
     A cart of 1 kg pushed by a force, with a pole-placement controller (regulator poles
-    ``-2 +- 1j``, observer poles -10 and -11):
+    ``-2 +- 1j``, observer poles -30 and -31):
 
     >>> import sympy as sp
     >>> from adaug.modeling import (LinearNormalForm, Parameter, ParameterSet,
@@ -329,14 +461,15 @@ def design_checks(design, *, plants=None, tracking: bool = True) -> list[CheckRe
     ...     input_unit="N", q_units=("m",), outputs=[("x", x)], regulated="x",
     ...     parameters=ParameterSet.of([Parameter(m, 1.0, "kg", "a 1 kg cart")]))
     >>> model = LinearNormalForm.from_normal_form(normal_form(cart))     # y'' = u / (1 kg)
-    >>> ctl = LinearController.pole_placement(model, model.C, [-2 + 1j, -2 - 1j], [-10, -11])
+    >>> ctl = LinearController.pole_placement(model, model.C, [-2 + 1j, -2 - 1j], [-30, -31])
     >>> design = augmented_design(model, ctl, observer_poles=[-30 + 30j, -30 - 30j],
     ...                           nn=NNSettings(n_hidden=3, n_u=1, n_y=2, gamma_M=0.5,
     ...                                         gamma_N=0.5, k=1.0))
     >>> checks = design_checks(design)
     >>> [c.name for c in checks]
     ['Abar Hurwitz (9)', 'sampled reference model stable (controller at T)',
-     'reference model tracks y_c (DC gain 1)', '(A_m, C_meas) observable',
+     'reference model tracks y_c (DC gain 1)',
+     "reference model's step response (overshoot, undershoot)", '(A_m, C_meas) observable',
      'sampled reduced-order observer error dynamics stable',
      'P of (16): SciPy solution re-checked', 'P of (16): LMI solution re-checked',
      'sampled adaptive loop (NN linearised) on the model']
@@ -351,6 +484,7 @@ def design_checks(design, *, plants=None, tracking: bool = True) -> list[CheckRe
         out.append(_named(schur(design.sampled.Abar_d), SAMPLED_REFERENCE))
     if tracking and ref.hurwitz:
         out.append(tracks_command(design))
+        out.append(reference_step(design))
     names = [f"xi{i + 1}" for i in range(design.model.r)] + [
         f"z{j + 1}" for j in range(design.model.m - design.model.r)]
     out.append(_named(observable(design.model.A, design.C_meas, state_names=names),
@@ -557,10 +691,13 @@ def verify_design(design, plant=None, *, region=None, uncertainties=None, plants
     (the design uses SciPy's ``P``, whose certificate is required), and with ``uncertainties``: the
     relative degree on ``Omega`` (:func:`relative_degree_on_region`), Assumptions 1 and 2
     (condition (17)), the ``gamma_1`` the error dynamics tolerate (:func:`gamma1_tolerance`)
-    and Assumption 3 at 0.9 of it (a finite ``gamma_2`` then bounds the error ultimately).
-    Without ``uncertainties`` the ``gamma_1`` tolerance is still checked. Informational: the
-    SDP cross-check, the ultimate bound and minimum phase (the approach
-    allows non-minimum-phase plants when the model captures the zeros).
+    and Assumption 3 at 0.9 of it (a finite ``gamma_2``). Without ``uncertainties`` the
+    ``gamma_1`` tolerance is still checked. Informational: the SDP cross-check, the ultimate
+    bound and minimum phase (the approach allows non-minimum-phase plants when the model
+    captures the zeros). "All required checks hold" therefore does not say that the error is
+    ultimately bounded: that is the informational ultimate-bound check, which also needs
+    ``lambda_min(Q) > 2 ||P B|| gamma_1`` and depends on constants of Theorem 1 that are not
+    known (``ultimate``).
 
     Parameters
     ----------
@@ -619,7 +756,7 @@ def verify_design(design, plant=None, *, region=None, uncertainties=None, plants
     ...     input_unit="N", q_units=("m",), outputs=[("x", x)], regulated="x",
     ...     parameters=ParameterSet.of([Parameter(m, 1.0, "kg", "a 1 kg cart")]))
     >>> model = LinearNormalForm.from_normal_form(normal_form(cart))     # y'' = u / (1 kg)
-    >>> ctl = LinearController.pole_placement(model, model.C, [-2 + 1j, -2 - 1j], [-10, -11])
+    >>> ctl = LinearController.pole_placement(model, model.C, [-2 + 1j, -2 - 1j], [-30, -31])
     >>> design = augmented_design(model, ctl, observer_poles=[-30 + 30j, -30 - 30j],
     ...                           nn=NNSettings(n_hidden=3, n_u=1, n_y=2, gamma_M=0.5,
     ...                                         gamma_N=0.5, k=1.0))
@@ -631,18 +768,18 @@ def verify_design(design, plant=None, *, region=None, uncertainties=None, plants
     ['P of (16): LMI solution re-checked', 'ultimate bound (Lyapunov, sigma-modification)',
      'minimum phase (zero dynamics)']
 
-    A real cart of 0.4 kg has ``dh/du = 2.5`` per kg where the model has ``b = 1``: condition
-    (17), ``|dh/du| / 2 < |b|``, fails by ``1 - 2.5 / 2``; and the sampled adaptive loop on
+    A real cart of 0.2 kg has ``dh/du = 5`` per kg where the model has ``b = 1``: condition
+    (17), ``|dh/du| / 2 < |b|``, fails by ``1 - 5 / 2``; and the sampled adaptive loop on
     that cart's linearisation is unstable at the design's ``q_scale``. The report says what to
     try for each:
 
-    >>> ver = verify_design(design, cart.with_values(m=0.4), region=omega)
+    >>> ver = verify_design(design, cart.with_values(m=0.2), region=omega)
     >>> ver.failed
     ('sampled adaptive loop (NN linearised) on the cart linearised at the origin',
      'assumption 2 (condition (17))')
     >>> a2 = ver.by_name()["assumption 2 (condition (17))"]
     >>> a2.status, round(a2.margin, 6)
-    ('violated', -0.25)
+    ('violated', -1.5)
     >>> print(ver.text().splitlines()[-1])
       assumption 2 (condition (17)): condition (17) fails: the model's b must exceed ...
     """
