@@ -19,6 +19,9 @@ from adaug.modeling.symbolic import tidy
 MARKOV_NONZERO = 1e-8
 #: ... and below this fraction (times ``r n``) it is rounding: zero
 MARKOV_ZERO = 10 * float(np.finfo(float).eps)
+#: a transfer-function coefficient below this fraction of its rounding scale is rounding: zero
+#: (:meth:`LinearSystem.transfer_function`; about 4500 eps, room for the eigenvalues' condition)
+TF_ROUNDING = 1e-12
 
 
 def balanced(A, B, C) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -64,6 +67,117 @@ def balancing_scale(A) -> np.ndarray:
         return np.ones(A.shape[0])
     _, (scale, _) = sla.matrix_balance(A, permute=False, separate=True)
     return scale
+
+
+_EPS = float(np.finfo(float).eps)
+
+
+def kalman_certifies(A: np.ndarray, B: np.ndarray) -> bool:
+    """Whether ``[B, A B, ..., A^(n-1) B]`` has full rank beyond its rounding (a proof).
+
+    The blocks ``A^k B`` are formed in floating point with an error of at most about
+    ``(k + 1) n eps |A|^k |B|`` (element-wise absolute values); rows and columns are scaled
+    to unit norm (the rank does not change). When the smallest of the ``n`` largest singular
+    values exceeds twice the Frobenius norm of the scaled error bound, the exact matrix has
+    full rank: ``(A, B)`` is controllable. A companion pair ``(A_m^T, c_m)``, whose matrix is
+    the identity, is certified whatever the size of ``A``'s coefficients. Not certified does
+    not mean uncontrollable (the PBH test then decides).
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+    B : array_like, shape (n, k)
+
+    Returns
+    -------
+    bool
+        True when full rank is certified.
+
+    Examples
+    --------
+    The companion form of ``s^4 + 2 s^3 + 7500 s^2 + 1e4 s - 9e-13`` (a rounding-size
+    constant) with ``c = e_1``: its observability matrix is the identity.
+
+    >>> import numpy as np
+    >>> from adaug.modeling.linear import kalman_certifies
+    >>> A = np.eye(4, k=1)
+    >>> A[-1] = [9e-13, -1e4, -7500.0, -2.0]
+    >>> kalman_certifies(A.T, np.eye(4)[:, :1])
+    True
+    >>> kalman_certifies(np.diag([-1.0, -2.0]), np.array([[1.0], [0.0]]))
+    False
+    """
+    A = np.asarray(A, dtype=float)
+    n = A.shape[0]
+    B = np.asarray(B, dtype=float).reshape(n, -1)
+    if n == 0:
+        return True
+    if B.shape[1] == 0:
+        return False
+    with np.errstate(all="ignore"):
+        blocks, bounds = [B], [np.abs(B)]
+        for _ in range(n - 1):
+            blocks.append(A @ blocks[-1])
+            bounds.append(np.abs(A) @ bounds[-1])
+        K = np.hstack(blocks)
+        E = np.hstack([(k + 1) * n * _EPS * b for k, b in enumerate(bounds)])
+        if not (np.all(np.isfinite(K)) and np.all(np.isfinite(E))):
+            return False
+        col = np.linalg.norm(K, axis=0)
+        keep = col > 0
+        if not keep.any():
+            return False
+        K, E = K[:, keep] / col[keep], E[:, keep] / col[keep]
+        row = np.linalg.norm(K, axis=1)
+        if np.any(row == 0):
+            return False
+        K, E = K / row[:, None], E / row[:, None]
+        if K.shape[1] < n:
+            return False
+        s = np.linalg.svd(K, compute_uv=False)
+    return bool(s[n - 1] > 2.0 * np.linalg.norm(E))
+
+
+def eigenvalue_allowance(A, rtol: float) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues of ``A`` and how far entry errors of relative size ``rtol`` can move them.
+
+    To first order an eigenvalue moves by at most ``kappa_i ||dA||_2`` (``kappa_i = 1 / |y_i^H
+    x_i|``, unit left and right eigenvectors); with ``||dA||_2 <= rtol ||A||_2`` the allowance
+    is ``rtol ||A||_2 kappa_i``. A verdict on an eigenvalue closer than that to its bound
+    (Hurwitz near the imaginary axis, a zero near the origin) is decided by rounding, not by
+    the system.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+    rtol : float
+        The relative accuracy of ``A``'s entries (a few ``eps`` for data computed from
+        parameters).
+
+    Returns
+    -------
+    (ndarray of complex, ndarray of float), each shape (n,)
+        The eigenvalues and their allowances (``inf`` for a defective eigenvalue).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from adaug.modeling.linear import eigenvalue_allowance
+    >>> w, d = eigenvalue_allowance(np.diag([-1.0, -1e-17]), 1e-15)
+    >>> bool(abs(w[1].real) < d[1])     # -1e-17 is within the rounding of the data
+    True
+    """
+    A = np.asarray(A, dtype=float)
+    n = A.shape[0]
+    if n == 0:
+        return np.zeros(0, dtype=complex), np.zeros(0)
+    w, vl, vr = sla.eig(A, left=True, right=True)
+    vl = vl / np.linalg.norm(vl, axis=0)
+    vr = vr / np.linalg.norm(vr, axis=0)
+    dots = np.abs(np.sum(np.conj(vl) * vr, axis=0))
+    with np.errstate(divide="ignore"):
+        kappa = np.where(dots > 0, 1.0 / dots, np.inf)
+    return w, float(rtol) * float(np.linalg.norm(A, 2)) * kappa
 
 
 @dataclass(frozen=True)
@@ -381,6 +495,16 @@ class LinearSystem:
         ``G(s) = C A^(r-1) B * prod(s - z_i) / prod(s - p_i)``; this avoids the spurious tiny
         leading numerator coefficients of a direct ``ss2tf``.
 
+        Coefficients that are rounding are set to zero (:func:`strip_rounding`): the
+        eigenvalues carry errors of the order of ``eps ||A||``, so an exact integrator's pole
+        comes out near ``1e-13`` and leaves a constant like ``-9e-13`` in the denominator,
+        which would make the model's companion form look unobservable or an integrator
+        unstable. A coefficient is rounding when it is below ``TF_ROUNDING`` times the size
+        its rounding can reach, ``n rho e_(k-1)(|lambda|)`` (times the leading coefficient),
+        with ``rho`` the size of ``A`` in balanced coordinates and ``e_k`` the elementary
+        symmetric functions of the roots' moduli (how much a coefficient moves when every
+        root moves by ``rho``).
+
         Parameters
         ----------
         input : int or str, default 0
@@ -392,19 +516,93 @@ class LinearSystem:
         -------
         control.TransferFunction
             Continuous time; the denominator is monic with all ``n`` eigenvalues of ``A`` as
-            roots (no pole-zero cancellation is made).
+            roots (no pole-zero cancellation is made), rounding-size coefficients zero.
 
         Raises
         ------
         ModelError, DimensionError
             As :meth:`markov_gain`.
+
+        Examples
+        --------
+        A two-mass drive measured at the load, ``k / (s^2 (s^2 + w^2))`` with ``w^2 = 7500``
+        (no damping): the computed poles at the origin are not exactly zero, the coefficients
+        of ``s^3``, ``s`` and ``1`` are; they come out zero.
+
+        >>> import numpy as np
+        >>> from adaug.modeling import LinearSystem
+        >>> A = np.array([[0, 0, 1, 0], [0, 0, 0, 1], [-2500, 2500, 0, 0], [5000, -5000, 0, 0.]])
+        >>> sys = LinearSystem(A, [[0], [0], [50], [0]], [[0, 1, 0, 0]], [[0]],
+        ...                    ("t_m", "t_l", "w_m", "w_l"), ("u",), ("t_l",))
+        >>> G = sys.transfer_function()
+        >>> G.num[0][0].tolist(), G.den[0][0].tolist()
+        ([250000.0], [1.0, 0.0, 7500.0, 0.0, 0.0])
         """
         r, g = self.markov_gain(input, output)
         z = self.zeros(input, output)
         p = self.poles()
-        num = g * np.real(np.poly(z)) if len(z) else np.array([g])
-        den = np.real(np.poly(p))
+        s = self.siso(input, output)
+        Ab, _, _ = balanced(s.A, s.B, s.C)
+        rho = float(np.linalg.norm(Ab, 2)) if s.n else 0.0
+        num = (strip_rounding(g * np.real(np.poly(z)), z, max(rho, np.abs(z).max()))
+               if len(z) else np.array([g]))
+        den = strip_rounding(np.real(np.poly(p)), p, rho)
         return control.tf(num, den)
+
+
+def strip_rounding(coeffs, roots, rho: float) -> np.ndarray:
+    """Polynomial coefficients with the rounding-size ones set to zero.
+
+    ``coeffs`` (highest power first) are ``lead prod(s - lambda_i)`` formed from computed
+    roots ``lambda_i`` whose errors are at most of the order of ``eps rho``. The coefficient
+    of ``s^(n-k)``, ``lead (-1)^k e_k(lambda)``, then moves by up to ``lead n rho
+    e_(k-1)(|lambda|)`` times that error factor; it is zero when below ``TF_ROUNDING`` times
+    ``lead n rho e_(k-1)(|lambda|)``. The leading coefficient is kept.
+
+    Parameters
+    ----------
+    coeffs : array_like, shape (n + 1,)
+        The coefficients, highest power first (``numpy.poly`` order, times ``lead``).
+    roots : array_like, shape (n,)
+        The roots they were formed from.
+    rho : float
+        The scale of the roots' errors (over ``eps``): the size of the matrix they are the
+        eigenvalues of, in balanced coordinates, and at least the largest root.
+
+    Returns
+    -------
+    ndarray, shape (n + 1,)
+        A copy with the rounding-size coefficients zero.
+
+    Raises
+    ------
+    DimensionError
+        When ``coeffs`` has not ``len(roots) + 1`` entries.
+
+    Examples
+    --------
+    ``s (s + 1)`` formed from the computed roots ``-1`` and ``3e-16``:
+
+    >>> import numpy as np
+    >>> from adaug.modeling.linear import strip_rounding
+    >>> roots = np.array([-1.0, 3e-16])
+    >>> strip_rounding(np.poly(roots), roots, 1.0)
+    array([1., 1., 0.])
+    """
+    c = np.array(coeffs, dtype=float).reshape(-1)
+    w = np.asarray(roots, dtype=complex).reshape(-1)
+    n = w.size
+    if c.size != n + 1:
+        raise DimensionError(f"{c.size} coefficients for {n} roots; expected {n + 1}")
+    if n == 0:
+        return c
+    rho = max(float(rho), float(np.abs(w).max()), np.finfo(float).tiny)
+    e_abs = np.real(np.poly(-np.abs(w)))  # e_k(|lambda|), k = 0..n
+    lead = abs(c[0])
+    for k in range(1, n + 1):
+        if abs(c[k]) <= TF_ROUNDING * lead * n * rho * e_abs[k - 1]:
+            c[k] = 0.0
+    return c
 
 
 def _sorted(w: np.ndarray) -> np.ndarray:

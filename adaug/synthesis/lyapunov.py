@@ -154,7 +154,8 @@ def solve_lyapunov(Abar, Q=None, *, use_cvxpy: bool = True, eps: float = 1e-9,
         Pn = Si.T @ Po @ Si
         return 0.5 * (Pn + Pn.T)
 
-    P = back(sla.solve_continuous_lyapunov(Ao.T, -Qo))
+    Po = sla.solve_continuous_lyapunov(Ao.T, -Qo)
+    P = back(Po)
     wP = np.linalg.eigvalsh(P)
     if wP[0] <= 0.0:
         raise NotHurwitzError(f"P of eq. (16) is not positive definite (eigenvalues {wP}); "
@@ -163,8 +164,15 @@ def solve_lyapunov(Abar, Q=None, *, use_cvxpy: bool = True, eps: float = 1e-9,
     Pc, status, res_c, wPc = None, "not run", float("nan"), None
     diff = ediff = float("nan")
     if use_cvxpy:
-        Pc, status = _cvxpy_lyapunov(Ao, Qo, eps)
-        Pc = None if Pc is None else back(Pc)
+        # solved where SciPy's P has a unit diagonal (D P D, D diagonal, powers of 2): an
+        # interior-point solver cannot resolve a P whose eigenvalues span 1e-5 to 2e7, nor
+        # meet P >= eps I on it, until that scale is taken out
+        diag = np.diag(Po).copy()
+        d = np.where(diag > 0, 2.0 ** np.round(-0.5 * np.log2(np.where(diag > 0, diag, 1.0))),
+                     1.0)
+        Pc, status = _cvxpy_lyapunov((Ao / d[:, None]) * d[None, :],
+                                     d[:, None] * Qo * d[None, :], eps)
+        Pc = None if Pc is None else back(Pc / d[:, None] / d[None, :])
         if Pc is not None:
             res_c = lyapunov_residual(A, Pc, Q)
             wPc = np.linalg.eigvalsh(Pc)

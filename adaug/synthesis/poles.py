@@ -18,6 +18,7 @@ from adaug.errors import (
     UnobservableError,
 )
 from adaug.modeling import balanced
+from adaug.modeling.linear import balancing_scale, eigenvalue_allowance, kalman_certifies
 
 
 def sort_eigenvalues(w) -> np.ndarray:
@@ -77,12 +78,18 @@ def conjugate_closed(name: str, poles) -> np.ndarray:
 def uncontrollable_modes(A: np.ndarray, B: np.ndarray, tol: float = 1e-9) -> np.ndarray:
     """Eigenvalues ``lam`` of ``A`` with ``rank [A - lam I, B] < n`` (PBH test).
 
-    Decided scale-free: ``A`` balanced by a diagonal similarity and ``B`` brought to the size
-    of ``A`` (:func:`adaug.modeling.linear.balanced`; neither changes the rank), then
-    ``sigma_min <= tol sigma_max`` of the PBH matrix.
+    Decided scale-free: first the controllability matrix, which proves full rank when its
+    smallest singular value exceeds its rounding (:func:`kalman_certifies`, in the given and
+    in balanced coordinates; then no mode is returned); otherwise ``A`` balanced by a diagonal
+    similarity and ``B`` brought to the size of ``A`` (:func:`adaug.modeling.linear.balanced`;
+    neither changes the rank), and a mode is returned when ``sigma_min <= tol sigma_max`` of
+    its PBH matrix. A rounding-size coefficient (a ``-9e-13`` where an integrator's ``0``
+    belongs) thus cannot make a companion pair uncontrollable.
     """
     n = A.shape[0]
     Ab, Bb, _ = balanced(A, B, np.zeros((0, n)))
+    if kalman_certifies(A, B) or kalman_certifies(Ab, Bb):
+        return np.zeros(0, dtype=complex)
     nA, nB = float(np.linalg.norm(Ab, 2)), float(np.linalg.norm(Bb, 2))
     if nA > 0 and nB > 0:
         Bb = Bb * (nA / nB)
@@ -96,8 +103,33 @@ def uncontrollable_modes(A: np.ndarray, B: np.ndarray, tol: float = 1e-9) -> np.
 
 
 def unobservable_modes(A: np.ndarray, C: np.ndarray, tol: float = 1e-9) -> np.ndarray:
-    """Eigenvalues ``lam`` of ``A`` with ``rank [A - lam I; C] < n`` (PBH test)."""
+    """Eigenvalues ``lam`` of ``A`` with ``rank [A - lam I; C] < n`` (PBH test).
+
+    The dual of :func:`uncontrollable_modes` (observability matrix certificate first, then
+    PBH in balanced coordinates).
+    """
     return uncontrollable_modes(A.T, C.T, tol)
+
+
+#: a placement is never accepted farther than this (relative) from the requested spectrum
+PLACE_RTOL_MAX = 1e-3
+
+
+def _ackermann(A: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.ndarray | None:
+    """Single-input gain by Ackermann's formula, in balanced coordinates; None if singular."""
+    n = A.shape[0]
+    d = balancing_scale(A)
+    Ab, bb = (A / d[:, None]) * d[None, :], b.reshape(-1) / d
+    ctrb = np.column_stack([np.linalg.matrix_power(Ab, k) @ bb for k in range(n)])
+    try:
+        row = np.linalg.solve(ctrb.T, np.eye(n)[-1])
+    except np.linalg.LinAlgError:
+        return None
+    phi = np.zeros((n, n))
+    for c in np.real(np.poly(p)):  # Horner: phi(A) = A^n + c_1 A^(n-1) + ... + c_n I
+        phi = phi @ Ab + c * np.eye(n)
+    K = (row @ phi) / d
+    return K.reshape(1, n) if np.all(np.isfinite(K)) else None
 
 
 def place(A: np.ndarray, B: np.ndarray, poles, *, name: str = "poles",
@@ -116,7 +148,11 @@ def place(A: np.ndarray, B: np.ndarray, poles, *, name: str = "poles",
         What the poles are, for the error messages.
     rtol : float, default 1e-6
         The achieved spectrum must match the request to this tolerance, relative to
-        ``max(1, max abs(poles))``.
+        ``max(1, max abs(poles))``, or to the accuracy its eigenvalues can be computed with
+        (:func:`~adaug.modeling.linear.eigenvalue_allowance` of the balanced closed loop,
+        entries to ``4 n eps``) when that is larger, but never more than ``PLACE_RTOL_MAX``.
+        With one input the gain is unique: ``scipy.signal.place_poles`` and Ackermann's
+        formula in balanced coordinates are both tried and the more accurate kept.
 
     Returns
     -------
@@ -151,13 +187,33 @@ def place(A: np.ndarray, B: np.ndarray, poles, *, name: str = "poles",
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
         res = scipy.signal.place_poles(A, B, p, method="YT", maxiter=100)
-    K = np.real_if_close(res.gain_matrix)
+    K = np.asarray(np.real_if_close(res.gain_matrix), dtype=float)
     got = eigenvalues(A - B @ K)
     err = _spectrum_distance(got, p)
-    if err > rtol * max(1.0, float(np.abs(p).max())):
+    if B.shape[1] == 1 and err > 0:
+        # one input: the gain is unique, and place_poles loses digits on a companion form
+        # with large coefficients (a relative degree 4 model: -15.9996 for -16); Ackermann's
+        # formula in balanced coordinates is exact there (its controllability matrix is
+        # triangular); the more accurate of the two is kept
+        Ka = _ackermann(A, B, p)
+        if Ka is not None:
+            got_a = eigenvalues(A - B @ Ka)
+            err_a = _spectrum_distance(got_a, p)
+            if err_a < err:
+                K, got, err = Ka, got_a, err_a
+    # the achieved spectrum is known only to the accuracy its eigenvalues can be computed
+    # with (kappa_i n eps ||A - B K||, balanced): a placement within that is not inaccurate
+    Acl, _, _ = balanced(A - B @ K, np.zeros((n, 0)), np.zeros((0, n)))
+    _, allow = eigenvalue_allowance(Acl, 4 * n * float(np.finfo(float).eps))
+    seen = float(np.max(allow, initial=0.0))
+    size = max(1.0, float(np.abs(p).max()))
+    # (never more than PLACE_RTOL_MAX: a spectrum off by more than that is not the one asked)
+    tol = max(rtol * size, min(seen if np.isfinite(seen) else 0.0, PLACE_RTOL_MAX * size))
+    if err > tol:
         raise UnassignableSpectrumError(
             f"pole placement of the {name} is inaccurate: requested {fmt_eigs(p)}, obtained "
-            f"{fmt_eigs(got)} (the pair is nearly uncontrollable); move the poles or rescale")
+            f"{fmt_eigs(got)} (off by {err:.2g}, more than the {tol:.2g} the eigenvalues are "
+            "computed to: the pair is nearly uncontrollable); move the poles or rescale")
     return np.asarray(K, dtype=float)
 
 

@@ -668,7 +668,10 @@ def minimum_phase(nf: NormalForm, *, margin: float = 0.0) -> CheckResult:
 
     Informational: the method does not require minimum phase, only that non-minimum-phase
     zeros are modelled. ``violated`` here means "not minimum phase". Decided by
-    :func:`~adaug.verify.hurwitz` on the Jacobian of the zero dynamics.
+    :func:`~adaug.verify.hurwitz` on the Jacobian of the zero dynamics, whose entries are
+    taken as accurate to ``ZERO_DYNAMICS_RTOL`` (computed from the parameters): a zero within
+    the distance such errors move it of the axis (an integrator in the zero dynamics computed
+    as ``-1e-17``) is inconclusive, not minimum phase.
 
     Parameters
     ----------
@@ -689,12 +692,19 @@ def minimum_phase(nf: NormalForm, *, margin: float = 0.0) -> CheckResult:
         return CheckResult(name="minimum phase (zero dynamics)", status="holds",
                            margin=float("inf"), numbers={"eigenvalues": w},
                            method="structure", detail="no zero dynamics (r = n)")
-    hw = hurwitz(nf.zero_dynamics_jacobian(), margin=margin)
+    J = nf.zero_dynamics_jacobian()
+    hw = hurwitz(J, margin=margin, data_rtol=ZERO_DYNAMICS_RTOL * J.shape[0])
     eig = ", ".join(f"{z:.4g}" for z in w)
+    near = "; a zero lies within rounding of the axis" if (
+        hw.status == "inconclusive" and "rounding" in hw.detail) else ""
     return CheckResult(name="minimum phase (zero dynamics)", status=hw.status,
                        margin=hw.margin, numbers={"eigenvalues": w},
                        method="eigenvalues of the linearised zero dynamics",
-                       detail=f"zero-dynamics eigenvalues {eig}")
+                       detail=f"zero-dynamics eigenvalues {eig}{near}")
+
+
+#: relative accuracy of a zero-dynamics Jacobian computed from the parameters, per state
+ZERO_DYNAMICS_RTOL = 16 * float(np.finfo(float).eps)
 
 
 # cases -----------------------------------------------------------------------------------

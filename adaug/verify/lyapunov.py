@@ -21,6 +21,7 @@ import scipy.optimize as so
 
 from adaug.errors import DimensionError, NotHurwitzError
 from adaug.modeling import balanced
+from adaug.modeling.linear import balancing_scale, eigenvalue_allowance, kalman_certifies
 from adaug.verify.result import CheckResult
 from adaug.verify.spectrum import arb_matrix, enclose_eigenvalues
 
@@ -204,8 +205,53 @@ class LyapunovSolutions:
     relative_difference: float
 
 
+#: the SDP's P agrees with SciPy's when their difference is below this (relative, Frobenius,
+#: in the diagonally scaled coordinates the SDP is solved in)
+LMI_AGREEMENT = 1e-4
+#: interior-point solvers lose their accuracy on a P more ill-conditioned than about this
+SDP_COND_LIMIT = 1e8
+
+
+def jacobi_scaling(P) -> np.ndarray:
+    """Diagonal ``d`` (powers of 2) with ``diag(d) P diag(d)`` of unit diagonal (to a factor 2).
+
+    The congruence by a diagonal that equalises the diagonal of a positive definite ``P`` is
+    within a factor ``n`` of the best diagonal scaling for its condition number (van der
+    Sluis); powers of 2 keep it exact in floating point.
+
+    Parameters
+    ----------
+    P : array_like, shape (n, n)
+        Symmetric, positive diagonal.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        ``d``; ones where the diagonal is not positive.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from adaug.verify.lyapunov import jacobi_scaling
+    >>> jacobi_scaling(np.diag([4.0, 1e-6])).tolist()
+    [0.5, 1024.0]
+    """
+    diag = np.diag(np.asarray(P, dtype=float)).copy()
+    d = np.ones(diag.size)
+    ok = np.isfinite(diag) & (diag > 0)
+    d[ok] = 2.0 ** np.round(-0.5 * np.log2(diag[ok]))
+    return d
+
+
 def lyapunov_lmi(A, Q, *, margin: float | None = None, coordinates=None) -> LyapunovSolutions:
     """Solve (16) ``A^T P + P A + Q = 0`` as an LMI (cvxpy/Clarabel) and with SciPy.
+
+    The SDP is solved in the coordinates ``S D``, ``D`` the diagonal that scales SciPy's
+    ``P`` (in the coordinates ``S``) to a unit diagonal (:func:`jacobi_scaling`): an
+    interior-point solver resolves a ``P`` whose eigenvalues span ``1e-5`` to ``2e7`` only
+    once its scale is taken out. Its answer is then re-checked as a certificate (in ``S D``)
+    and compared with SciPy's: ``check_lmi`` holds only when both pass, to
+    ``LMI_AGREEMENT``.
 
     Parameters
     ----------
@@ -218,13 +264,15 @@ def lyapunov_lmi(A, Q, *, margin: float | None = None, coordinates=None) -> Lyap
     coordinates : array_like, shape (n, n), optional
         ``S`` of ``E = S E_S``: both problems are solved for ``S^-1 A S`` and ``S^T Q S`` (a
         badly scaled normal form becomes well conditioned in a design's physical coordinates),
-        ``P = S^-T P_S S^-1`` is returned, and the certificates are re-checked in ``S``.
+        ``P = S^-T P_S S^-1`` is returned, and SciPy's certificate is re-checked in ``S``.
 
     Returns
     -------
     LyapunovSolutions
         Both solutions (in the original coordinates) and their re-checks; a solver ``P``
-        that fails its re-check makes ``check_lmi`` inconclusive.
+        that fails its re-check, or disagrees with SciPy's, makes ``check_lmi``
+        inconclusive, with advice that fits the case (the conditioning of ``P`` after the
+        diagonal scaling; whether ``Q`` was given in coordinates of its own).
 
     Raises
     ------
@@ -235,48 +283,113 @@ def lyapunov_lmi(A, Q, *, margin: float | None = None, coordinates=None) -> Lyap
     n = A.shape[0]
     Q = _square("Q", Q, n)
     S = np.eye(n) if coordinates is None else _square("coordinates", coordinates, n)
+    own = not np.array_equal(S, np.eye(n))
     Si = np.linalg.inv(S)
     Qs = 0.5 * (Q + Q.T)
     Ao, Qo = Si @ A @ S, S.T @ Qs @ S
     Qo = 0.5 * (Qo + Qo.T)
 
-    def back(Po):
-        Pn = Si.T @ Po @ Si
+    def back(Po, T=S):
+        Ti = np.linalg.inv(T)
+        Pn = Ti.T @ Po @ Ti
         return 0.5 * (Pn + Pn.T)
 
-    P_sp = back(sla.solve_continuous_lyapunov(Ao.T, -Qo))
+    Po_sp = _lyapunov_balanced(Ao, Qo)
+    P_sp = back(Po_sp)
+    chk_sp = check_lyapunov_certificate(A, P_sp, Qs, margin=margin, coordinates=S)
+    # the SDP in the coordinates S D where SciPy's P has a unit diagonal
+    d = jacobi_scaling(Po_sp)
+    SD = S * d[None, :]
+    Ad = (Ao / d[:, None]) * d[None, :]
+    Qd = d[:, None] * Qo * d[None, :]
+    Pd_sp = d[:, None] * Po_sp * d[None, :]
+    cond_raw, cond_d = _cond_spd(Po_sp), _cond_spd(Pd_sp)
+    # and in a time unit where ||A|| = 1 (A/t, P t): entries of order one for the solver
+    t_unit = max(float(np.linalg.norm(Ad, 2)), np.finfo(float).tiny)
     Pv = cp.Variable((n, n), symmetric=True)
-    scale = max(float(np.linalg.norm(Qo, 2)), np.finfo(float).tiny)
-    Lyap = Ao.T @ Pv + Pv @ Ao + Qo / scale
+    scale = max(float(np.linalg.norm(Qd, 2)), np.finfo(float).tiny) / t_unit
+    Lyap = (Ad / t_unit).T @ Pv + Pv @ (Ad / t_unit) + Qd / (scale * t_unit)
     prob = cp.Problem(cp.Minimize(cp.trace(Pv)), [0.5 * (Lyap + Lyap.T) << 0, Pv >> 0])
     status = solve_sdp(prob)
-    P_lmi = None if Pv.value is None else back(scale * np.asarray(Pv.value))
-    chk_sp = check_lyapunov_certificate(A, P_sp, Qs, margin=margin, coordinates=S)
-    if P_lmi is None:
-        w = np.linalg.eigvalsh(S.T @ P_sp @ S)
-        cond = float(w[-1] / w[0]) if w[0] > 0 else float("inf")
+    numbers: dict[str, Any] = {"sdp_status": status, "cond_P": cond_raw,
+                               "cond_P_scaled": cond_d, "jacobi_scaling": d}
+    where = ("the coordinates of Q" if own else "these coordinates")
+    if cond_d > SDP_COND_LIMIT:
+        why = (f"P is ill-conditioned in every diagonal scaling: condition number {cond_raw:.1e} "
+               f"in {where}, still {cond_d:.1e} once scaled to a unit diagonal (no diagonal "
+               f"scaling does better than {cond_d / n:.1e}), beyond what an interior-point "
+               f"solver resolves (about {SDP_COND_LIMIT:.0e}). Q weighs some error directions "
+               "(the slow or lightly damped modes of A_bar) that much less than others; ")
+        fix = ("shape Q to the error's expected sizes (Q = diag(1 / e_max^2)) to condition P"
+               if own else
+               "give Q in coordinates of its own (a model with physical coordinates: "
+               "LinearNormalForm.from_normal_form), or shape Q to the error's expected sizes")
+        fix += ("; SciPy's certificate holds and decides" if chk_sp.status == "holds" else
+                f"; SciPy's certificate is {chk_sp.status} too: at this conditioning P cannot "
+                "be certified in float64")
+    else:
+        why, fix = "", ""
+    # what to try, for a report's advice column (the detail says why)
+    numbers["advice"] = (fix[0].upper() + fix[1:] if fix else
+                         "the solver failed on a well-conditioned P: SciPy's certificate "
+                         "decides; report the case")
+    if Pv.value is None:
         chk_lmi = CheckResult(
             name="Lyapunov certificate (16), LMI", status="inconclusive",
-            margin=float("nan"), numbers={"sdp_status": status, "cond_P": cond},
-            method="cvxpy/Clarabel SDP",
-            detail=f"the SDP returned no P (status {status}); the SciPy solution has "
-                   f"condition number {cond:.1e} in these coordinates, where interior-point "
-                   "solvers lose their accuracy (above about 1e8). This cross-check does not "
-                   "affect the SciPy certificate; a weight Q in coordinates with physical "
-                   "units (a model with coordinates of its own) conditions P better")
-        rel = float("nan")
+            margin=float("nan"), numbers=numbers, method="cvxpy/Clarabel SDP, Jacobi-scaled",
+            detail=f"the SDP returned no P (status {status}), solved where SciPy's P has a unit "
+                   f"diagonal (condition {cond_d:.1e} there, {cond_raw:.1e} in {where}). "
+                   + (why + fix if why else
+                      "P is well conditioned there, so the solver failure is not the scaling; "
+                      "SciPy's certificate decides") + ". This cross-check does not affect the "
+                   "SciPy certificate")
+        P_lmi, rel = None, float("nan")
     else:
+        Pd = scale * 0.5 * (np.asarray(Pv.value) + np.asarray(Pv.value).T)
+        P_lmi = back(Pd, SD)
+        rel = float(np.linalg.norm(Pd - Pd_sp) / max(np.linalg.norm(Pd_sp), np.finfo(float).tiny))
         c = check_lyapunov_certificate(A, P_lmi, Qs, margin=margin, coordinates=S)
+        agree = rel <= LMI_AGREEMENT
         # a solver answer that fails its re-check says nothing about A: inconclusive
-        st = "inconclusive" if c.status == "violated" else c.status
-        pre = "the SDP's P fails the re-check: " if c.status == "violated" else ""
-        chk_lmi = CheckResult(name="Lyapunov certificate (16), LMI", status=st,
-                              margin=c.margin, numbers=c.numbers | {"sdp_status": status},
-                              method="cvxpy/Clarabel SDP, re-checked: " + c.method,
-                              detail=pre + c.detail + f" (SDP status {status}, not trusted)")
+        st = c.status if (c.status == "holds" and agree) else "inconclusive"
+        if c.status == "violated":
+            pre = "the SDP's P fails the re-check: "
+        elif not agree:
+            pre = (f"the SDP's P differs from SciPy's (solve_continuous_lyapunov) by {rel:.1e} "
+                   f"relative (> {LMI_AGREEMENT:g}) in the scaled coordinates"
+                   + (f": {why}{fix}" if why else "") + "; ")
+        else:
+            pre = ""
+        chk_lmi = CheckResult(
+            name="Lyapunov certificate (16), LMI", status=st, margin=c.margin,
+            numbers=c.numbers | numbers | {"relative_difference_scaled": rel} | (
+                {"advice": ""} if st == "holds" else {}),
+            method="cvxpy/Clarabel SDP where SciPy's P has a unit diagonal, re-checked: "
+                   + c.method,
+            detail=pre + c.detail + f" (SDP status {status}, not trusted; agrees with SciPy's P "
+                                    f"to {rel:.1e})")
         rel = float(np.linalg.norm(P_lmi - P_sp) / np.linalg.norm(P_sp))
     return LyapunovSolutions(P_lmi=P_lmi, P_scipy=P_sp, sdp_status=status, check_lmi=chk_lmi,
                              check_scipy=chk_sp, relative_difference=rel)
+
+
+def _lyapunov_balanced(A: np.ndarray, Q: np.ndarray) -> np.ndarray:
+    """SciPy's solution of ``A^T P + P A + Q = 0``, computed in balanced coordinates.
+
+    ``A_b = D^-1 A D`` (``D`` diagonal, powers of 2: exact) has row and column norms of one
+    size, so Bartels-Stewart's Schur form loses fewer digits; ``P = D^-1 P_b D^-1`` solves
+    the original equation exactly as ``P_b`` solves ``A_b^T P_b + P_b A_b + D Q D = 0``.
+    """
+    d = balancing_scale(A)
+    Ab = (A / d[:, None]) * d[None, :]
+    Pb = sla.solve_continuous_lyapunov(Ab.T, -(d[:, None] * Q * d[None, :]))
+    P = Pb / d[:, None] / d[None, :]
+    return 0.5 * (P + P.T)
+
+
+def _cond_spd(P: np.ndarray) -> float:
+    w = np.linalg.eigvalsh(0.5 * (P + P.T))
+    return float(w[-1] / w[0]) if w[0] > 0 else float("inf")
 
 
 def _spectrum_check(name: str, A, what: str, value, bound: float, margin_of, describe
@@ -304,14 +417,18 @@ def _spectrum_check(name: str, A, what: str, value, bound: float, margin_of, des
 _SPECTRUM_METHOD = "rigorous eigenvalue enclosures (python-flint acb_mat.eig, ball arithmetic)"
 
 
-def hurwitz(A, *, margin: float = 0.0) -> CheckResult:
+def hurwitz(A, *, margin: float = 0.0, data_rtol: float = 0.0) -> CheckResult:
     """Test whether every eigenvalue of ``A`` lies left of ``-margin``.
 
     ``A_bar`` of eq. (9) is Hurwitz by design; this re-checks it. Decided on rigorous
     enclosures of the eigenvalues of the float64 matrix
     (:func:`~adaug.verify.enclose_eigenvalues`): ``holds`` when every real part is
     provably below ``-margin``, ``violated`` when one is provably above, ``inconclusive``
-    otherwise (or when the eigenvalues cannot be isolated).
+    otherwise (or when the eigenvalues cannot be isolated). With ``data_rtol`` the entries of
+    ``A`` are taken as accurate to that relative size only (computed data): a verdict on an
+    eigenvalue whose real part is within the distance such errors can move it
+    (:func:`~adaug.modeling.linear.eigenvalue_allowance`) of ``-margin`` is inconclusive (an
+    integrator computed as ``-1e-17`` is not a stable pole).
 
     Parameters
     ----------
@@ -319,6 +436,8 @@ def hurwitz(A, *, margin: float = 0.0) -> CheckResult:
         A continuous-time matrix (1/s).
     margin : float
         Required decay rate (1/s): the real parts must be below ``-margin``. Default 0.
+    data_rtol : float
+        Relative accuracy of ``A``'s entries; default 0 (``A`` is exact data).
 
     Returns
     -------
@@ -353,6 +472,19 @@ def hurwitz(A, *, margin: float = 0.0) -> CheckResult:
         "Hurwitz", A, "real_part", real, -margin, lambda top: -top - margin,
         lambda lo, hi: f"max Re(lambda) in [{lo:.6g}, {hi:.6g}] vs -{margin:g}")
     out.numbers["max_real_part"] = out.numbers.get("max_real_part_upper", float("nan"))
+    if data_rtol > 0 and out.status != "inconclusive":
+        w, allow = eigenvalue_allowance(_square("A", A), data_rtol)
+        near = np.abs(w.real + margin) <= allow
+        out.numbers["data_rtol"] = float(data_rtol)
+        if near.any():
+            z = ", ".join(f"{v:.3g} (+- {a:.1e})" for v, a in zip(w[near], allow[near],
+                                                                   strict=True))
+            return CheckResult(
+                name=out.name, status="inconclusive", margin=out.margin, numbers=out.numbers,
+                method=out.method + f"; entries accurate to {data_rtol:.1e} relative",
+                detail=out.detail + f"; but the eigenvalue(s) {z} lie within the distance "
+                f"errors of {data_rtol:.1e} in A's entries can move them of -{margin:g}: "
+                "decided by rounding, not by the system")
     return out
 
 
@@ -408,6 +540,13 @@ def schur(A, *, margin: float = 0.0) -> CheckResult:
 
 def observable(A, C, *, state_names=None, rtol: float = 1e-9) -> CheckResult:
     """Test the observability of ``(A, C)``: rank of the observability matrix and the PBH test.
+
+    First the observability matrix is tested against its own rounding
+    (:func:`adaug.modeling.linear.kalman_certifies`, in the given and in balanced
+    coordinates): when its smallest singular value exceeds the bound on its rounding, the pair
+    is observable, proved, whatever the PBH test says (a companion pair with ``C = e_1``, whose
+    observability matrix is the identity, holds even with coefficients from ``1e-13`` to
+    ``1e4``). Otherwise both tests below decide.
 
     Both tests run in balanced coordinates with ``C`` scaled to the size of ``A``
     (:func:`adaug.modeling.linear.balanced`; neither changes a rank). PBH: mode ``lambda`` is
@@ -471,7 +610,14 @@ def observable(A, C, *, state_names=None, rtol: float = 1e-9) -> CheckResult:
             what = f"lambda = {lam:.4g} (mostly {names[int(np.argmax(v))]}, sigma {smin:.1e})"
             (bad if smin <= PBH_ZERO * n else weak).append(what)
     m = (min(pbh) if pbh else np.inf) - rtol
-    if not bad and not weak and rank == n:
+    certified = kalman_certifies(A.T, C.T) or kalman_certifies(Ab.T, Cb.T)
+    if certified and (bad or weak or rank < n):
+        status = "holds"
+        detail = (f"the observability matrix has full rank beyond its rounding (certified), "
+                  f"although the PBH test in balanced coordinates reads smallest sigma_min "
+                  f"{min(pbh) if pbh else np.inf:.3e} (rounding of a badly scaled A)")
+        bad = []
+    elif not bad and not weak and rank == n:
         status = "holds"
         detail = f"rank O = {n}; smallest PBH sigma_min {min(pbh) if pbh else np.inf:.3e}"
     elif bad:
@@ -487,7 +633,8 @@ def observable(A, C, *, state_names=None, rtol: float = 1e-9) -> CheckResult:
             "coordinates)")
     return CheckResult(name="observability", status=status, margin=m,
                        numbers={"rank": rank, "n": n, "pbh_sigma_min": pbh,
-                                "unobservable_modes": bad, "singular_values_O": sv},
+                                "unobservable_modes": bad, "singular_values_O": sv,
+                                "certified": certified},
                        method="observability-matrix rank and PBH test", detail=detail)
 
 
