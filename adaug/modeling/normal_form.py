@@ -15,13 +15,14 @@ verified: ``z'`` must not depend on ``u`` and the Jacobian of ``(xi, z)`` must b
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 import sympy as sp
 
 from adaug.errors import DimensionError, NormalFormError
+from adaug.modeling.linear import eigenvalue_allowance
 from adaug.modeling.plant import SymbolicPlant
 from adaug.modeling.relative_degree import RelativeDegree, relative_degree, time_derivative
 from adaug.modeling.symbolic import MAX_OPS, is_identically_zero, tidy
@@ -33,14 +34,60 @@ def _numeric_jacobian(plant: SymbolicPlant, maps: Sequence[sp.Expr]):
     return sp.lambdify(list(plant.states), J, modules="numpy")
 
 
-def _probe_points(plant: SymbolicPlant, x0: np.ndarray, count: int = 3, seed: int = 1):
+def _probe_points(plant: SymbolicPlant, x0: np.ndarray, count: int = 3, seed: int = 1,
+                  region: Mapping[str, tuple[float, float]] | None = None):
+    """``x0`` and ``count`` random points near it; with ``region``, points of the region.
+
+    Near ``x0``: ``x0 + U(-0.5, 0.5)`` in every state. With ``region`` (by state name), a
+    state it names is drawn uniformly from its interval (and ``x0`` is kept only if it lies
+    inside), so that maps valid on the region only (one branch of an inverse) are judged
+    where they are meant to hold; a state it does not name is drawn near ``x0`` as before.
+    """
     rng = np.random.default_rng(seed)
-    return [x0] + [x0 + rng.uniform(-0.5, 0.5, plant.n) for _ in range(count)]
+    if not region:
+        return [x0] + [x0 + rng.uniform(-0.5, 0.5, plant.n) for _ in range(count)]
+    names = [str(s) for s in plant.states]
+    box = [tuple(float(v) for v in region[nm]) if nm in region else None for nm in names]
+    inside = all(b is None or b[0] <= x <= b[1] for b, x in zip(box, x0, strict=True))
+    pts = [x0] if inside else []
+    while len(pts) < count + 1:
+        pts.append(np.array([rng.uniform(*b) if b is not None else x + rng.uniform(-0.5, 0.5)
+                             for b, x in zip(box, x0, strict=True)]))
+    return pts
+
+
+def _region_of(plant: SymbolicPlant, region) -> dict[str, tuple[float, float]] | None:
+    """``region`` restricted to the plant's states (``u`` and others dropped), checked."""
+    if region is None:
+        return None
+    names = {str(s) for s in plant.states}
+    out = {}
+    for k, v in dict(region).items():
+        if k not in names:
+            continue
+        lo, hi = (float(t) for t in v)
+        if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi):
+            raise NormalFormError(f"region[{k!r}] = {v!r} is not an interval (lo, hi) of finite "
+                                  "numbers with lo <= hi")
+        out[k] = (lo, hi)
+    return out or None
 
 
 def _rank(mat: np.ndarray) -> int:
     s = np.linalg.svd(np.asarray(mat, dtype=float), compute_uv=False)
     return int(np.sum(s > 1e-9 * max(1.0, s[0])))
+
+
+EPS = float(np.finfo(float).eps)
+
+
+def _sym_number(v: float) -> sp.Expr:
+    """A float as SymPy sees it best: an exact integer when it is one, else a Float."""
+    return sp.Integer(int(v)) if float(v).is_integer() else sp.Float(v)
+
+
+def _sym_matrix(M: np.ndarray) -> sp.Matrix:
+    return sp.Matrix([[_sym_number(v) for v in row] for row in np.asarray(M, dtype=float)])
 
 
 def _lg_free(plant: SymbolicPlant, phi: sp.Expr) -> bool:
@@ -112,9 +159,14 @@ def construct_internal_coordinates(plant: SymbolicPlant, rd: RelativeDegree | No
 
 
 def _solve_inverse(plant: SymbolicPlant, new_syms: Sequence[sp.Symbol],
-                   maps: Sequence[sp.Expr]) -> tuple[sp.Expr, ...] | None:
+                   maps: Sequence[sp.Expr]) -> list[tuple[sp.Expr, ...]]:
     """Solve ``new = maps(x)`` for ``x``: first by a triangular sweep of equations linear in
-    one remaining unknown, then by ``sympy.solve`` on whatever is left."""
+    one remaining unknown, then by ``sympy.solve`` on whatever is left.
+
+    Returns every branch SymPy finds (a list of ``x(xi, z)``, one tuple per branch), an empty
+    list when it finds none; :func:`normal_form` keeps the branch that inverts the map on the
+    points it probes.
+    """
     eqs = [sp.sympify(m) - s for m, s in zip(maps, new_syms, strict=True)]
     known: dict[sp.Symbol, sp.Expr] = {}
     unknown = set(plant.states)
@@ -138,18 +190,16 @@ def _solve_inverse(plant: SymbolicPlant, new_syms: Sequence[sp.Symbol],
             unknown.discard(v)
             eqs[i] = None
             progress = True
+    branches = [known]
     if unknown:
         rest = [e.xreplace(known) for e in eqs if e is not None]
         try:
             sols = sp.solve(rest, sorted(unknown, key=str), dict=True)
         except (NotImplementedError, ValueError):
-            return None
-        if len(sols) != 1:
-            return None
-        known = {k: v.xreplace(sols[0]) for k, v in known.items()} | sols[0]
-    if set(known) != set(plant.states):
-        return None
-    return tuple(tidy(known[s]) for s in plant.states)
+            return []
+        branches = [{k: v.xreplace(sol) for k, v in known.items()} | sol for sol in sols]
+    return [tuple(tidy(b[s]) for s in plant.states) for b in branches
+            if set(b) == set(plant.states)]
 
 
 @dataclass(frozen=True)
@@ -265,11 +315,16 @@ class NormalForm:
         Returns
         -------
         bool
-            True when every zero-dynamics eigenvalue has real part < ``-margin`` (also when
-            there are no zero dynamics).
+            True when every zero-dynamics eigenvalue has real part < ``-margin`` by more than
+            rounding can move it (entries accurate to ``16 eps`` per state,
+            :func:`~adaug.modeling.linear.eigenvalue_allowance`: an integrator computed as
+            ``-1e-17`` is not minimum phase); also True when there are no zero dynamics.
         """
-        w = self.zero_dynamics_eigenvalues(z0)
-        return bool(np.all(w.real < -margin))
+        J = self.zero_dynamics_jacobian(z0)
+        if J.size == 0:
+            return True
+        w, allow = eigenvalue_allowance(J, 16 * EPS * J.shape[0])
+        return bool(np.all(w.real < -margin - allow))
 
     def check_region(self, bounds: dict[str, tuple[float, float]], *, samples: int = 2000,
                      seed: int = 0) -> tuple[float, float]:
@@ -317,6 +372,79 @@ class NormalForm:
             )
         return lo, hi
 
+    def with_internal_coordinates(self, W, V, z_names: Sequence[str] | None = None
+                                  ) -> NormalForm:
+        """The same normal form in the internal coordinates ``z~ = W xi + V z``.
+
+        A linear change of the internal coordinates (``xi`` are the output's derivatives and
+        stay): the form of the plant in which its internal coordinates are those of a linear
+        model (:func:`~adaug.modeling.uncertainties` pairs them so). ``z~'`` stays free of
+        ``u`` because ``W`` has no ``xi_r`` column: ``z~' = W_(:, :r-1) (xi_2, ..., xi_r) +
+        V f_o``.
+
+        Parameters
+        ----------
+        W : array_like, shape (n - r, r)
+            Weights of ``xi``; its last column (``xi_r``, whose derivative involves ``u``) must
+            be zero.
+        V : array_like, shape (n - r, n - r)
+            Weights of ``z``; invertible.
+        z_names : sequence of str, length n - r, optional
+            Names of the new coordinates; default those of ``z``.
+
+        Returns
+        -------
+        NormalForm
+            ``z_map``, ``inverse``, ``internal``, ``h`` and ``jacobian_det`` (times
+            ``det V``) in the new coordinates; ``self`` when there are no internal coordinates.
+
+        Raises
+        ------
+        NormalFormError
+            When ``V`` is singular (to working precision) or ``W`` has a non-zero last column.
+        DimensionError
+            When the shapes or the number of names disagree, or a name is one of ``xi``.
+        """
+        r, q = self.r, len(self.z_symbols)
+        if q == 0:
+            return self
+        W = np.asarray(W, dtype=float)
+        V = np.asarray(V, dtype=float)
+        if W.shape != (q, r) or V.shape != (q, q):
+            raise DimensionError(f"W must have shape ({q}, {r}) and V ({q}, {q}); found "
+                                 f"{W.shape} and {V.shape}")
+        if np.any(W[:, r - 1] != 0):
+            raise NormalFormError(
+                f"W has a non-zero xi_{r} column {W[:, r - 1]}: the new coordinates' "
+                f"derivative would involve the input through xi_{r}' = h_o; set it to zero")
+        sv = np.linalg.svd(V, compute_uv=False)
+        if not sv[-1] > 1e3 * q * EPS * sv[0]:
+            raise NormalFormError(f"V is singular (singular values {sv}): z~ = W xi + V z is "
+                                  "not a change of the internal coordinates")
+        names = [str(s) for s in self.z_symbols] if z_names is None else list(z_names)
+        if len(names) != q or set(names) & {str(s) for s in self.xi_symbols}:
+            raise DimensionError(f"z_names must be {q} names other than the xi's; found "
+                                 f"{names}")
+        new = sp.Matrix([sp.Symbol(nm, real=True) for nm in names])
+        xi = sp.Matrix(self.xi_symbols)
+        Ws, Vs, Vis = (_sym_matrix(M) for M in (W, V, np.linalg.inv(V)))
+        old = Vis * (new - Ws * xi)
+        sub = dict(zip(self.z_symbols, old, strict=True))
+
+        def post(e):
+            return tidy(sp.expand(e), max_ops=MAX_OPS)
+
+        xi_rates = sp.Matrix(list(self.xi_symbols[1:]) + [0])  # xi_j' = xi_(j+1); W[:, -1] = 0
+        internal = Ws * xi_rates + Vs * self.internal.xreplace(sub)
+        z_map = Ws * sp.Matrix(self.xi_map) + Vs * sp.Matrix(self.z_map)
+        return NormalForm(
+            plant=self.plant, rd=self.rd, xi_symbols=self.xi_symbols,
+            z_symbols=tuple(new), xi_map=self.xi_map, z_map=tuple(post(e) for e in z_map),
+            inverse=tuple(post(e.xreplace(sub)) for e in self.inverse),
+            internal=sp.ImmutableMatrix([post(e) for e in internal]),
+            h=post(self.h.xreplace(sub)),
+            jacobian_det=self.jacobian_det * _sym_number(float(np.linalg.det(V))))
+
     # numeric maps -------------------------------------------------------------------------
     def to_normal(self, x) -> np.ndarray:
         """Map a state to the normal coordinates, ``x -> (xi, z)``.
@@ -355,14 +483,20 @@ class NormalForm:
 
 def normal_form(plant: SymbolicPlant, z: Sequence[sp.Expr] | None = None, *,
                 z_names: Sequence[str] | None = None, inverse: Sequence[sp.Expr] | None = None,
+                branch: int | None = None, region: Mapping[str, tuple[float, float]] | None = None,
                 output: str | None = None, x0=None, simplify: bool = True) -> NormalForm:
     """Transform a plant to the normal form (1).
 
     ``xi`` are the output and its derivatives up to ``y^(r-1)``; the internal coordinates
     ``z`` are given or constructed (:func:`construct_internal_coordinates`). The map
-    ``x -> (xi, z)`` is checked to be a change of coordinates near ``x0`` (full-rank Jacobian
-    at ``x0`` and three nearby points) with ``z'`` free of ``u``, inverted, and the inverse
-    verified by composition at sample points.
+    ``x -> (xi, z)`` is checked to be a change of coordinates (full-rank Jacobian at ``x0``
+    and three nearby points, or at points of ``region`` when given) with ``z'`` free of
+    ``u``, inverted, and the inverse verified by composition at sample points (of
+    ``region`` when given). When SymPy finds several inverses (branches, e.g. ``asin`` and
+    ``pi - asin``), the one that inverts the map at those points is kept; ``branch`` chooses
+    one instead. Arguments not given are taken from the plant's
+    :attr:`~SymbolicPlant.coordinate_hints` (:meth:`SymbolicPlant.with_normal_form`) when
+    ``output`` is the regulated one.
 
     Parameters
     ----------
@@ -374,7 +508,15 @@ def normal_form(plant: SymbolicPlant, z: Sequence[sp.Expr] | None = None, *,
         Names of the internal coordinate symbols; default ``z1, z2, ...``.
     inverse : sequence of sympy.Expr, length n, optional
         ``x(xi, z)`` when SymPy cannot invert the map, in the symbols ``xi1, ...`` and
-        ``z_names``; it is verified by composition.
+        ``z_names``; it is verified by composition (on ``region`` when given), so it needs to
+        hold there only (one branch, no ``Abs``).
+    branch : int, optional
+        Index (0-based) of the inverse to use when SymPy finds several; default the one that
+        inverts the map at the probe points.
+    region : mapping of str to (lo, hi), optional
+        Where the map is meant to be a change of coordinates, by state name (other keys, such
+        as ``u``, are ignored): the rank and the inverse are checked at ``x0`` (when inside)
+        and random points of it instead of near ``x0``.
     output : str, optional
         The output; default (None) the regulated one.
     x0 : array_like, shape (n,), optional
@@ -395,8 +537,9 @@ def normal_form(plant: SymbolicPlant, z: Sequence[sp.Expr] | None = None, *,
         When the relative degree of the output is not defined at ``x0``.
     NormalFormError
         When ``z`` has the wrong length, ``z'`` depends on ``u``, the Jacobian is singular, the
-        internal coordinates cannot be constructed, or the inverse cannot be found or does
-        not invert the map.
+        internal coordinates cannot be constructed, the inverse cannot be found, does not
+        invert the map, or ``branch`` is out of range or inverts it nowhere on the probe
+        points; when ``region`` is not a set of intervals.
     DimensionError
         When ``z_names`` has the wrong length.
 
@@ -429,9 +572,48 @@ def normal_form(plant: SymbolicPlant, z: Sequence[sp.Expr] | None = None, *,
     array([-1.-2.j, -1.+2.j])
     >>> nf.is_minimum_phase()
     True
+
+    A pendulum whose bob is measured horizontally, ``y = L sin(theta)``: SymPy finds two
+    inverses, ``theta = asin(y / L)`` and ``pi - asin(y / L)``; the first is the one that
+    inverts the map about ``theta = 0``:
+
+    >>> th, om, al, tau = sp.symbols("theta omega alpha tau")
+    >>> L, g = sp.symbols("L g", positive=True)
+    >>> bob = from_mechanical(
+    ...     "bob", q=(th,), qd=(om,), qdd=(al,), input=tau, input_unit="N*m",
+    ...     equations=[L**2 * al + g * L * sp.sin(th) - tau], q_units=("rad",),
+    ...     outputs=[("x", L * sp.sin(th))], regulated="x",
+    ...     parameters=ParameterSet.of([Parameter(L, 0.5, "m", "assumed"),
+    ...                                 Parameter(g, 9.81, "m/s^2", "assumed")]))
+    >>> normal_form(bob).inverse[0]
+    asin(xi1/L)
+
+    A hand-written inverse needs to hold only where the plant operates: this one (``cos``
+    written as a square root, so ``|theta| < pi/2``) is refused about ``theta = 1.3`` with
+    the default probes (up to 0.5 rad away), and accepted on the region it is meant for.
+
+    >>> hand = [sp.asin(sp.Symbol("xi1", real=True) / L),
+    ...         sp.Symbol("xi2", real=True) / sp.sqrt(L**2 - sp.Symbol("xi1", real=True)**2)]
+    >>> normal_form(bob, inverse=hand, x0=[1.3, 0.0])
+    Traceback (most recent call last):
+    ...
+    adaug.errors.NormalFormError: plant 'bob': the inverse map does not invert x -> (xi, z) ...
+    >>> nf = normal_form(bob, inverse=hand, x0=[1.3, 0.0],
+    ...                  region={"theta": (1.0, 1.5), "omega": (-2, 2), "tau": (-5, 5)})
+    >>> nf.r, len(nf.z_symbols)
+    (2, 0)
     """
     x0 = np.zeros(plant.n) if x0 is None else np.asarray(x0, dtype=float)
     rd = relative_degree(plant, output, x0=x0)
+    hints = plant.coordinate_hints
+    if hints is not None and (output is None or output == plant.regulated):
+        given = hints.as_kwargs()
+        z = given.get("z") if z is None else z
+        z_names = given.get("z_names") if z_names is None else z_names
+        if inverse is None and branch is None:
+            inverse, branch = given.get("inverse"), given.get("branch")
+        region = given.get("region") if region is None else region
+    region = _region_of(plant, region)
     need = plant.n - rd.r
     if z is None:
         z = construct_internal_coordinates(plant, rd, x0)
@@ -456,26 +638,24 @@ def normal_form(plant: SymbolicPlant, z: Sequence[sp.Expr] | None = None, *,
     maps = list(rd.derivatives) + list(z)
     Jsym = sp.Matrix(maps).jacobian(sp.Matrix(plant.states))
     jac = _numeric_jacobian(plant, maps)
-    for p in _probe_points(plant, x0):
+    where = f"on the region {region}" if region else f"near x0 = {x0.tolist()}"
+    for p in _probe_points(plant, x0, region=region):
         if _rank(jac(*p)) < plant.n:
             raise NormalFormError(
                 f"plant {plant.name!r}: the map x -> (xi, z) with z = {list(z)} has a singular "
                 f"Jacobian at x = {np.round(p, 4).tolist()}; it is not a change of coordinates "
                 "there. Choose internal coordinates independent of y, y', ..., y^(r-1)"
+                + (", or a region where the map is one" if region else "")
             )
     new = xi_syms + z_syms
-    if inverse is None:
-        inv = _solve_inverse(plant, new, maps)
-        if inv is None:
-            raise NormalFormError(
-                f"plant {plant.name!r}: SymPy could not invert the coordinate map; pass "
-                "inverse=[x_1(xi, z), ..., x_n(xi, z)]"
-            )
-    else:
+    if inverse is not None:
         inv = tuple(sp.sympify(e) for e in inverse)
         if len(inv) != plant.n:
             raise NormalFormError(f"inverse must have {plant.n} entries, got {len(inv)}")
-    _check_inverse(plant, maps, new, inv, x0)
+    else:
+        inv = _pick_branch(plant, maps, new, _solve_inverse(plant, new, maps), branch, x0,
+                           region, where)
+    _check_inverse(plant, maps, new, inv, x0, region)
     sub = dict(zip(plant.states, inv, strict=True))
     post = (lambda e: tidy(e, max_ops=MAX_OPS)) if simplify else (lambda e: e)
     internal = sp.ImmutableMatrix([post(time_derivative(plant, zj).xreplace(sub)) for zj in z])
@@ -485,13 +665,52 @@ def normal_form(plant: SymbolicPlant, z: Sequence[sp.Expr] | None = None, *,
                       h=h, jacobian_det=post(Jsym.det()))
 
 
-def _check_inverse(plant, maps, new, inv, x0) -> None:
+def _pick_branch(plant, maps, new, branches, branch, x0, region, where):
+    """The inverse among SymPy's ``branches``: ``branch`` if given, else the one that inverts
+    the map at every probe point (the first when several agree there)."""
+    syms = ", ".join(f"{s}(xi, z)" for s in plant.states)
+    if not branches:
+        raise NormalFormError(
+            f"plant {plant.name!r}: SymPy could not invert the coordinate map; pass "
+            f"inverse=[{syms}] (to normal_form, SymbolicPlant.with_normal_form or "
+            "PlantSetup(inverse=...)); it is checked on region= when one is given, so it needs "
+            "to hold there only")
+    if branch is not None:
+        if not 0 <= branch < len(branches):
+            raise NormalFormError(
+                f"plant {plant.name!r}: branch = {branch} but SymPy finds {len(branches)} "
+                f"inverse(s): {[list(b) for b in branches]}; choose an index below "
+                f"{len(branches)}")
+        return branches[branch]
+    good = []
+    for b in branches:
+        try:
+            _check_inverse(plant, maps, new, b, x0, region)
+        except NormalFormError:
+            continue
+        good.append(b)
+    if not good:
+        raise NormalFormError(
+            f"plant {plant.name!r}: SymPy finds {len(branches)} inverse(s) of the coordinate "
+            f"map, {[list(b) for b in branches]}, and none inverts it at every point {where}; "
+            f"pass inverse=[{syms}] valid there, or a region= where one branch holds")
+    return good[0]
+
+
+def _check_inverse(plant, maps, new, inv, x0, region=None) -> None:
     fwd = sp.lambdify(list(plant.states), [plant.subs_values(m) for m in maps], "numpy")
     bwd = sp.lambdify(list(new), [plant.subs_values(e) for e in inv], "numpy")
-    for p in _probe_points(plant, x0, seed=7):
-        back = np.array(bwd(*np.array(fwd(*p), dtype=float)), dtype=float)
-        if not np.allclose(back, p, rtol=1e-9, atol=1e-9):
+    for p in _probe_points(plant, x0, count=6 if region else 3, seed=7, region=region):
+        with np.errstate(all="ignore"):
+            try:
+                back = np.array(bwd(*np.array(fwd(*p), dtype=float)), dtype=complex)
+            except (ValueError, ZeroDivisionError, OverflowError):  # outside the branch
+                back = np.full(plant.n, np.nan, dtype=complex)
+        if not (np.all(np.isfinite(back)) and np.allclose(back, p, rtol=1e-9, atol=1e-9)):
+            where = f"on the region {region}" if region else "near the operating point"
             raise NormalFormError(
                 f"plant {plant.name!r}: the inverse map does not invert x -> (xi, z) at "
-                f"x = {np.round(p, 4).tolist()} (got {np.round(back, 4).tolist()})"
-            )
+                f"x = {np.round(p, 4).tolist()} (got {np.round(back.real, 4).tolist()}), "
+                f"a point {where}; give an inverse valid there"
+                + ("" if region else ", or region= where it holds (then it is checked there "
+                   "only)"))

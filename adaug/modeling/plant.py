@@ -8,7 +8,7 @@ from it. The theory of the paper is single-input (``u`` in eq. (1) is scalar); d
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -43,6 +43,50 @@ class MechanicalStructure:
     qd: tuple[sp.Symbol, ...]
     mass_matrix: sp.ImmutableMatrix
     input_vector: sp.ImmutableMatrix
+
+
+@dataclass(frozen=True)
+class CoordinateHints:
+    """How :func:`~adaug.modeling.normal_form` builds this plant's normal form by default.
+
+    What a plant that SymPy cannot put in normal form unaided carries with it, so that every
+    ``normal_form(plant)`` (the ``adaug`` verbs, :func:`~adaug.verify.verify_design`) uses
+    it. Attached by :meth:`SymbolicPlant.with_normal_form`; each field is the keyword of
+    :func:`~adaug.modeling.normal_form` of that name (None: not given).
+
+    Parameters
+    ----------
+    z : tuple of sympy.Expr, optional
+        Internal coordinates, functions of the states.
+    z_names : tuple of str, optional
+        Their names.
+    inverse : tuple of sympy.Expr, optional
+        ``x(xi, z)``, in the symbols ``xi1, ...`` and the ``z`` names.
+    branch : int, optional
+        Which of the inverses SymPy finds to use (0-based), when it finds several.
+    region : tuple of (str, (float, float)), optional
+        The region (by state name) on which the inverse and the rank of the map are checked.
+    """
+
+    z: tuple[sp.Expr, ...] | None = None
+    z_names: tuple[str, ...] | None = None
+    inverse: tuple[sp.Expr, ...] | None = None
+    branch: int | None = None
+    region: tuple[tuple[str, tuple[float, float]], ...] | None = None
+
+    def as_kwargs(self) -> dict:
+        """The hints as keyword arguments of :func:`~adaug.modeling.normal_form`.
+
+        Returns
+        -------
+        dict
+            The fields that are given (``region`` as a dict).
+        """
+        out = {k: getattr(self, k) for k in ("z", "z_names", "inverse", "branch")
+               if getattr(self, k) is not None}
+        if self.region is not None:
+            out["region"] = dict(self.region)
+        return out
 
 
 @dataclass(frozen=True)
@@ -85,6 +129,9 @@ class SymbolicPlant:
         Present when the plant came from second-order mechanical equations.
     description : str, default ""
         Free text (where the equations come from).
+    coordinate_hints : CoordinateHints, optional
+        How :func:`~adaug.modeling.normal_form` transforms the plant when called without
+        coordinates (set by :meth:`with_normal_form`); None: it constructs everything.
     _cache : dict, optional
         Internal memo of the compiled numeric functions; leave it to its default (copies made
         by :meth:`with_values` and :meth:`with_outputs` start with an empty one).
@@ -134,6 +181,7 @@ class SymbolicPlant:
     disturbance_units: tuple[str, ...] = ()
     mechanical: MechanicalStructure | None = None
     description: str = ""
+    coordinate_hints: CoordinateHints | None = None
     _cache: dict = field(default_factory=dict, compare=False, repr=False, hash=False)
 
     def __post_init__(self) -> None:
@@ -290,7 +338,8 @@ class SymbolicPlant:
         Returns
         -------
         SymbolicPlant
-            The plant with these outputs (and an empty numeric cache).
+            The plant with these outputs (and an empty numeric cache); its
+            :attr:`coordinate_hints` are kept only when the regulated output is unchanged.
 
         Raises
         ------
@@ -298,7 +347,62 @@ class SymbolicPlant:
             As the constructor: ``regulated`` not among ``outputs``, an output with
             undeclared symbols or depending on ``u``.
         """
-        return replace(self, outputs=tuple(outputs), regulated=regulated, _cache={})
+        # the coordinate hints belong to the regulated output's normal form: kept only when
+        # that output stays the same expression
+        same = any(k == regulated and sp.sympify(e) == self.y for k, e in outputs)
+        return replace(self, outputs=tuple(outputs), regulated=regulated,
+                       coordinate_hints=self.coordinate_hints if same else None, _cache={})
+
+    def with_normal_form(self, *, z: Sequence[sp.Expr] | None = None,
+                         z_names: Sequence[str] | None = None,
+                         inverse: Sequence[sp.Expr] | None = None, branch: int | None = None,
+                         region: Mapping[str, tuple[float, float]] | None = None
+                         ) -> SymbolicPlant:
+        """A copy that :func:`~adaug.modeling.normal_form` transforms with these coordinates.
+
+        For a plant whose coordinate map SymPy cannot invert uniquely (several branches, as
+        ``theta = asin(y / L)`` and ``pi - asin(y / L)`` for a measured ``y = L sin(theta)``):
+        give the inverse, or the branch, once; every later ``normal_form(plant)``, and so the
+        ``adaug`` verbs and :func:`~adaug.verify.verify_design`, uses it. The hints are
+        checked when the normal form is built, on the points of ``region`` when given.
+
+        Parameters
+        ----------
+        z : sequence of sympy.Expr, optional
+            Internal coordinates (``normal_form(z=...)``).
+        z_names : sequence of str, optional
+            Their names.
+        inverse : sequence of sympy.Expr, length n, optional
+            ``x(xi, z)`` in the symbols ``xi1, ...`` and the internal coordinates' names.
+        branch : int, optional
+            Index of the inverse to use among those SymPy finds.
+        region : mapping of str to (lo, hi), optional
+            Where the map must be a change of coordinates and the inverse must invert it, by
+            state name (other keys, such as ``u``, are ignored); default near the operating
+            point.
+
+        Returns
+        -------
+        SymbolicPlant
+            The same plant with :attr:`coordinate_hints` set (the previous hints replaced).
+
+        Raises
+        ------
+        ModelError
+            When ``branch`` is not a non-negative integer.
+        """
+        if branch is not None and (isinstance(branch, bool) or not isinstance(branch, int)
+                                   or branch < 0):
+            raise ModelError(f"branch must be a non-negative integer (the index of an inverse "
+                             f"SymPy finds); found {branch!r}")
+        reg = None if region is None else tuple(
+            (str(k), (float(v[0]), float(v[1]))) for k, v in dict(region).items())
+        hints = CoordinateHints(
+            z=None if z is None else tuple(sp.sympify(e) for e in z),
+            z_names=None if z_names is None else tuple(str(n) for n in z_names),
+            inverse=None if inverse is None else tuple(sp.sympify(e) for e in inverse),
+            branch=branch, region=reg)
+        return replace(self, coordinate_hints=hints, _cache={})
 
     # ------------------------------------------------------------------ numerics
     def numeric_dynamics(self) -> Callable[[np.ndarray, float, np.ndarray | None], np.ndarray]:
