@@ -74,6 +74,11 @@ class PlantSetup:
         (``|value| <= b``) or ``{name: (lo, hi)}`` by state, output or signal name (``x``,
         ``y``, ``u``, a controller signal; :func:`adaug.sim.bounds.bound_names`). They
         replace the defaults of the signals they name (:meth:`run_bounds`).
+    inverse : sequence of sympy.Expr, or int, optional
+        For a plant whose normal-form coordinate map SymPy cannot invert uniquely: ``x(xi,
+        z)`` (symbols ``xi1, ...`` and ``z1, ...``), or the index of the branch to use among
+        those SymPy finds; checked on ``region`` only. Applied to ``plant``
+        (:meth:`~adaug.modeling.SymbolicPlant.with_normal_form`), so every verb uses it.
 
     Raises
     ------
@@ -119,6 +124,7 @@ class PlantSetup:
     ultimate: Mapping[str, float] | None = None
     name: str | None = None
     bounds: Mapping[str, float | tuple[float, float]] | None = None
+    inverse: object = None
 
     def __post_init__(self) -> None:
         # here, not at the top: the CLI's parser reads is_plant_file without SymPy or CasADi
@@ -155,6 +161,19 @@ class PlantSetup:
             raise PlantFileError(str(exc)) from None
         if self.name is None:
             object.__setattr__(self, "name", self.plant.name)
+        if self.inverse is not None:
+            branch = isinstance(self.inverse, int) and not isinstance(self.inverse, bool)
+            from adaug.modeling import normal_form  # (the same reason)
+
+            try:
+                plant = self.plant.with_normal_form(
+                    region=self.region, **({"branch": self.inverse} if branch else
+                                           {"inverse": list(self.inverse)}))
+                normal_form(plant)  # checked here: one line naming the setup, not in a verb
+            except (AdaugError, TypeError) as exc:
+                raise PlantFileError(f"PlantSetup.inverse: {exc}; give x(xi, z) as a list of "
+                                     "expressions or a branch index") from None
+            object.__setattr__(self, "plant", plant)
 
     @property
     def scenario_names(self) -> tuple[str, ...]:
