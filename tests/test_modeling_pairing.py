@@ -174,3 +174,16 @@ def test_a_reduced_model_with_internal_states_is_refused_unless_the_map_is_given
     with pytest.raises(NormalFormError, match="see the input"):
         uncertainties(nf, model, internal_map=[sp.Symbol("omega_m")])
     assert uncertainties(nf, model, modelled=[0]).z1 == (nf.z_symbols[0],)
+
+
+def test_the_derivation_report_says_why_the_uncertainties_are_not_derived(tf_model):
+    """``adaug derive`` of a setup whose model cannot be paired: the rest of the derivation,
+    and the reason with the constructor to use, instead of an error or wrong Delta's."""
+    from adaug.modeling import derivation_dict, derivation_text
+
+    d = derivation_dict(drive(f_m=0.0), tf_model)
+    assert d["uncertainties"] is None
+    assert "from_normal_form(normal_form(symbolic_linearization" in d["uncertainties_note"]
+    assert "uncertainties (eqs. (5), (6)): not derived" in derivation_text(d)
+    ok = derivation_dict(FRICTIONLESS, tf_model)["uncertainties"]
+    assert ok["pairing"].startswith("derived") and ok["modelled_internal"] == ["zl1", "zl2"]

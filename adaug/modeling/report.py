@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from adaug.errors import AdaugError
+from adaug.errors import AdaugError, ModelError
 from adaug.modeling.linear import linearize
 from adaug.modeling.normal_form import normal_form
 from adaug.modeling.transfer import factor
@@ -93,7 +93,7 @@ def uncertainties_summary(U) -> dict:
     """``b``, ``dh/du``, ``Delta_1``, ``Delta_2`` and the unmodelled internal states."""
     return {"b": str(U.b), "delta1": str(U.delta1), "delta2": [str(e) for e in U.delta2],
             "dh_du": str(U.dh_du), "modelled_internal": [str(s) for s in U.z1],
-            "unmodelled_internal": [str(s) for s in U.z2]}
+            "unmodelled_internal": [str(s) for s in U.z2], "pairing": U.pairing}
 
 
 def derivation_dict(plant, model=None) -> dict:
@@ -113,7 +113,10 @@ def derivation_dict(plant, model=None) -> dict:
         ``"zero_dynamics"`` (eigenvalues as ``[re, im]`` at the origin, ``None`` where the
         zero dynamics cannot be linearised there), ``"transfer_function"`` (of the
         linearisation at the origin, factored; ``None`` without an equilibrium there); with
-        ``model`` also ``"model"`` and ``"uncertainties"``. Expressions are strings.
+        ``model`` also ``"model"`` and ``"uncertainties"`` (None, with
+        ``"uncertainties_note"`` saying why and what to do, when the model's internal states
+        cannot be paired with the plant's: :func:`~adaug.modeling.uncertainties`).
+        Expressions are strings.
         :func:`derivation_text` renders it.
 
     Raises
@@ -148,7 +151,11 @@ def derivation_dict(plant, model=None) -> dict:
         out["transfer_function_note"] = str(exc)
     if model is not None:
         out["model"] = model_summary(model)
-        out["uncertainties"] = uncertainties_summary(uncertainties(nf, model))
+        try:
+            out["uncertainties"] = uncertainties_summary(uncertainties(nf, model))
+        except ModelError as exc:  # the model's internal states cannot be paired: say why
+            out["uncertainties"] = None
+            out["uncertainties_note"] = str(exc)
     return out
 
 
@@ -221,6 +228,10 @@ def sections_text(d: dict, zero_dynamics_lines: list[str] | None = None) -> list
             L += ["  Delta2 = (empty: the model has no internal dynamics)"]
         L += ["  unmodelled internal states z2: "
               + (", ".join(u["unmodelled_internal"]) or "(none)")]
+        if u.get("pairing"):
+            L += [f"  pairing of the model's internal states: {u['pairing']}"]
+    elif d.get("uncertainties_note"):
+        L += ["", "uncertainties (eqs. (5), (6)): not derived", f"  ({d['uncertainties_note']})"]
     return L
 
 
