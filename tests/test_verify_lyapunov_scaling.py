@@ -73,3 +73,25 @@ def test_a_p_no_diagonal_scaling_conditions_gets_advice_that_fits():
     assert own.status == "inconclusive"
     assert own.numbers["advice"].startswith("Shape Q to the error's expected sizes")
     assert "physical coordinates" not in own.numbers["advice"]
+
+
+def test_the_relative_degree_4_design_gets_a_cvxpy_cross_check():
+    """``1.43e4 / ((s^2 + 3.88 s + 1296.2) (s^2 + 0.3 s))`` from its transfer function: P's
+    eigenvalues span 1.5e-10 to 11; the design's cvxpy cross-check was "infeasible" (printed
+    as "cvxpy nan"), now it returns a P within 1e-3 of SciPy's."""
+    import control
+
+    from adaug.modeling import LinearNormalForm
+    from adaug.synthesis import LinearController, NNSettings, augmented_design
+
+    G = control.tf([1.43e4], np.polymul([1, 3.88, 1296.2], [1, 0.3, 0]))
+    model = LinearNormalForm.from_transfer_function(G)
+    ctl = LinearController.pole_placement(model, model.C, [-3 + 2j, -3 - 2j, -6, -7],
+                                          [-20, -21, -22, -23])
+    d = augmented_design(model, ctl, nn=NNSettings(n_hidden=3),
+                         observer_poles=[-40, -41, -42, -43])
+    ly = d.lyapunov
+    w = np.linalg.eigvalsh(ly.P)
+    assert w[-1] / w[0] > 1e10
+    assert ly.P_cvxpy is not None
+    assert np.linalg.norm(ly.P_cvxpy - ly.P) <= 1e-3 * np.linalg.norm(ly.P)

@@ -59,7 +59,8 @@ class LyapunovSolution:
     P : ndarray, shape (n, n)
         SciPy solution, symmetrised; the one the design uses.
     P_cvxpy : ndarray, shape (n, n) or None
-        cvxpy/Clarabel solution; None when the solver did not report success.
+        cvxpy/Clarabel solution (also when "optimal_inaccurate": its difference from SciPy's
+        is reported); None when the solver did not report success.
     cvxpy_status : str
         Solver status as reported (``"optimal"`` on success, else the failure or exception).
     residual : float
@@ -210,7 +211,7 @@ def _cvxpy_lyapunov(A: np.ndarray, Q: np.ndarray, eps: float) -> tuple[np.ndarra
     except cp.error.SolverError as exc:  # reported, not raised: scipy's P stands
         return None, f"solver error: {exc}"
     status = str(prob.status)
-    if status != cp.OPTIMAL or Ps.value is None:
+    if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or Ps.value is None:  # compared below
         return None, status
     P = (q / s) * np.asarray(Ps.value)
     return 0.5 * (P + P.T), status
