@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from adaug.errors import UnknownNameError
-from adaug.paper.cases import get_case
+from adaug.paper.cases import case_substeps, get_case
 from adaug.paper.parameters import CHOICES, STATED
 
 SCENARIO_NAMES = ("tracking", "disturbance", "regulation", "square-wave")
@@ -109,8 +109,9 @@ class Scenario:
     runs : tuple of Run
         The closed loops compared.
     bounds : tuple of (str, float)
-        Divergence bounds per signal (see :meth:`adaug.sim.Simulator.run`); non-finite values
-        always are divergent.
+        Divergence bounds per signal (see :meth:`adaug.sim.Simulator.run`) of every run;
+        non-finite values always are divergent. A closed-loop run also gets the envelope rule
+        (:func:`scenario_bounds`).
     settle : float
         Time from which "after the transient" windows start, s.
     gate_off : float or None, default None
@@ -194,6 +195,82 @@ class Scenario:
                 f"scenario {self.case}/{self.name} compares the modes "
                 f"{', '.join(sorted({r.mode for r in self.runs}))}, not {mode!r}")
         return sel
+
+
+#: the cases whose closed-loop runs get the envelope rule on top of their own bounds: the disks
+#: (one revolution alone misses 40-280 deg oscillations of a loop past its edge); the cart's
+#: own bounds are its track and the fall of the pendulum, physical limits within reach of its
+#: commands already
+ENVELOPE_CASES = ("torsional-bottom", "torsional-middle")
+
+_ENVELOPES: dict = {}
+
+
+def scenario_bounds(scn: Scenario, mode: str, variant: str | None = None, design=None, *,
+                    t_final: float | None = None) -> dict[str, float | tuple[float, float]]:
+    """The divergence bounds of one run of a scenario.
+
+    The scenario's own (:attr:`Scenario.bounds`: a disk past one revolution, the cart past a
+    track end or the pendulum past pi/2) and, for a closed-loop run of a disk, the envelope
+    rule of :mod:`adaug.sim.bounds`: the regulated output within
+    :data:`~adaug.sim.bounds.DIVERGENCE_BOUND_FACTOR` (2) times the larger of the reference
+    model's peak on the scenario's command (20.3 deg for the bottom disk's 20 deg square wave,
+    20.0 deg for the middle disk's) and, under the disturbance of (35) (``y_c = 0``, so
+    ``y_l = 0``), the peak of the linear controller alone on the truth model under the same
+    disturbance (39.8 deg bottom, 87.3 deg middle: the response the augmentation improves on).
+
+    Parameters
+    ----------
+    scn : Scenario
+        The scenario.
+    mode : str
+        The run's controller mode; an ``"open"`` loop gets the scenario's bounds only.
+    variant : str, optional
+        The run's design variant (:func:`adaug.paper.design_for_case`).
+    design : AugmentedDesign, optional
+        Another design of the case (default ``design_for_case(case, variant)``).
+    t_final : float, optional
+        The run's last sample time, s (default the scenario's).
+
+    Returns
+    -------
+    dict
+        ``{signal: b}`` or ``{signal: (lo, hi)}`` for :meth:`adaug.sim.Simulator.run`.
+
+    Examples
+    --------
+    >>> import math
+    >>> from adaug.paper import get_scenario
+    >>> from adaug.paper.experiments import scenario_bounds
+    >>> b = scenario_bounds(get_scenario("torsional-middle", "tracking"), "adaptive")
+    >>> round(math.degrees(b["y[theta2]"][1]), 1)   # twice the reference model's 20.0 deg
+    40.0
+    """
+    base = dict(scn.bounds)
+    if mode == "open" or scn.case not in ENVELOPE_CASES:
+        return base
+    t_end = scn.t_final if t_final is None else float(t_final)
+    key = (scn.case, scn.name, scn.t0, t_end, variant, id(design))
+    if key not in _ENVELOPES:
+        _ENVELOPES[key] = (_envelope_bounds(scn, variant, design, t_end), design)
+    return base | _ENVELOPES[key][0]
+
+
+def _envelope_bounds(scn: Scenario, variant, design, t_end: float) -> dict:
+    # here, not at the top: scenarios are defined without the designs and CasADi
+    from adaug.paper.designs import design_for_case  # (the same reason)
+    from adaug.sim.bounds import envelope_bounds  # (the same reason)
+    from adaug.sim.design_loop import linear_response_peak  # (the same reason)
+    from adaug.sim.loop import sample_count  # (the same reason)
+
+    d = design_for_case(scn.case, variant) if design is None else design
+    truth = get_case(scn.case).truth
+    t = scn.t0 + d.T * np.arange(sample_count(None, t_end, scn.t0, d.T))
+    D, x0 = np.asarray(scn.disturbance(t), dtype=float)[:, None], np.asarray(scn.x0)
+    floor = (linear_response_peak(d, truth, t, D, x0, substeps=case_substeps(scn.case))
+             if np.any(D) or np.any(x0) else 0.0)
+    return dict(envelope_bounds(d, truth, np.asarray(scn.command(t), dtype=float), x0=x0,
+                                floor=floor))
 
 
 def _torsional_bounds(case: str) -> tuple[tuple[str, float], ...]:

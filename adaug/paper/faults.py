@@ -53,7 +53,7 @@ from adaug.errors import ParameterError, UnknownNameError
 from adaug.io import to_jsonable
 from adaug.paper.cases import case_substeps, get_case
 from adaug.paper.designs import design_for_case
-from adaug.paper.experiments import get_scenario
+from adaug.paper.experiments import get_scenario, scenario_bounds
 from adaug.paper.parameters import CHOICES
 from adaug.sim import metrics as mt
 from adaug.sim.augmented import check_mode
@@ -340,11 +340,11 @@ def _segments(truth, case: str, scn, t: np.ndarray, fs: Sequence[Fault],
 
 
 def _run_segments(sim, scn, t: np.ndarray, W: np.ndarray, x0: np.ndarray, c0: np.ndarray,
-                  segments: Sequence[tuple[int, int, np.ndarray]]) -> SimResult:
+                  segments: Sequence[tuple[int, int, np.ndarray]], bounds: dict) -> SimResult:
     """Simulate the segments one after the other, each from the final plant and controller
     state of the one before (stopping at a divergence), as one run."""
     dist = np.asarray(scn.disturbance(t), dtype=float)[:, None]
-    run = functools.partial(sim.run, bounds=dict(scn.bounds), on_divergence="record")
+    run = functools.partial(sim.run, bounds=bounds, on_divergence="record")
     parts, x, c = [], x0, c0
     for k0, k1, pk in segments:
         r = run(x, c0=c, t0=float(t[k0]), n_samples=k1 - k0, y_c=W[k0:k1], d=dist[k0:k1], p=pk)
@@ -481,6 +481,7 @@ def simulate_faults_group(case: str, scenario, faults: Sequence[Fault | str] = (
     check_mode(mode)
     fs = _faults(faults, case)
     t_end = _horizon(scn, t_final)
+    bounds = scenario_bounds(scn, mode, variant, design, t_final=t_end)
     if design is None:
         sc, sim = case_fault_simulator(case, variant, mode)
     else:
@@ -507,14 +508,14 @@ def simulate_faults_group(case: str, scenario, faults: Sequence[Fault | str] = (
         prepared.append((W, c0, _segments(truth, case, scn, t, fs, parameters), meta))
     if all(len(segs) == 1 for _, _, segs, _ in prepared):
         return sim.run_group([dict(x0=x0, c0=c0, t0=float(t[0]), n_samples=len(t), y_c=W,
-                                   d=dist, p=segs[0][2], bounds=dict(scn.bounds),
+                                   d=dist, p=segs[0][2], bounds=bounds,
                                    on_divergence="record")
                               for W, c0, segs, _ in prepared], signals=signals,
                              records=records, lanes=lanes,
                              metadata=[meta for *_, meta in prepared])
     out = []
     for W, c0, segs, meta in prepared:
-        res = _run_segments(sim, scn, t, W, x0, c0, segs)
+        res = _run_segments(sim, scn, t, W, x0, c0, segs, bounds)
         out.append(SimResult(res.t, dict(res.signals), dict(res.metadata, **meta)))
     return out
 

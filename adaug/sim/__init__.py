@@ -22,6 +22,12 @@ from adaug.sim.augmented import (
     controller_function,
     sampled_controller,
 )
+from adaug.sim.bounds import (
+    DIVERGENCE_BOUND_FACTOR,
+    DivergenceBounds,
+    check_bounds,
+    region_bounds,
+)
 from adaug.sim.compile import (
     CompilationError,
     cache_dir,
@@ -33,6 +39,8 @@ from adaug.sim.design_loop import (
     DEFAULT_SUBSTEPS,
     design_closed_loop,
     design_simulator,
+    divergence_bounds,
+    linear_response_peak,
     simulate_design,
 )
 from adaug.sim.integrator import rk4_flow, rk4_step
@@ -68,10 +76,10 @@ from adaug.sim.sympy_casadi import output_function, plant_function, to_casadi
 
 __all__ = [
     "Ablation", "COMPARED_MODES", "Campaign", "ClosedLoop", "CompilationError",
-    "DEFAULT_SUBSTEPS", "DIVERGENCE_FACTOR",
+    "DEFAULT_SUBSTEPS", "DIVERGENCE_BOUND_FACTOR", "DIVERGENCE_FACTOR", "DivergenceBounds",
     "LaneLoop", "MODES", "NativeLoop",
     "NativeRun", "SampledController", "SimResult", "Simulator", "Spread", "ablation",
-    "cache_dir",
+    "cache_dir", "check_bounds", "divergence_bounds", "linear_response_peak", "region_bounds",
     "best_width", "closed_loop", "compile_function", "controller_function", "design_closed_loop",
     "default_bounds", "design_gains", "design_metrics", "design_simulator", "fault_controller",
     "fault_inputs",

@@ -154,7 +154,8 @@ def _metrics(res: SimResult) -> dict:
 
 
 def ablation(design, plant, *, t_final: float, y_c=0.0, d=0.0, x0=None,
-             modes: Sequence[str] = COMPARED_MODES, name: str | None = None) -> Ablation:
+             modes: Sequence[str] = COMPARED_MODES, name: str | None = None,
+             bounds=None) -> Ablation:
     """Run ``plant`` under ``design`` once per controller mode, with the same inputs.
 
     The claim that the adaptive element helps rests on this comparison: the full design
@@ -179,6 +180,10 @@ def ablation(design, plant, *, t_final: float, y_c=0.0, d=0.0, x0=None,
         The modes to run (:data:`adaug.sim.MODES`).
     name : str, optional
         Label (default the plant's name).
+    bounds : mapping, optional
+        Divergence bounds of every run, as in :func:`adaug.sim.simulate_design` (default:
+        twice the reference model's envelope on ``y``; :func:`adaug.sim.region_bounds` adds
+        twice the verified region).
 
     Returns
     -------
@@ -189,6 +194,9 @@ def ablation(design, plant, *, t_final: float, y_c=0.0, d=0.0, x0=None,
     ------
     UnknownNameError
         A mode that is not one of :data:`adaug.sim.MODES`.
+    ParameterError
+        A bound that names no signal of the run, or whose value is not a positive finite
+        number or a finite pair ``lo < hi``.
 
     Examples
     --------
@@ -220,6 +228,7 @@ def ablation(design, plant, *, t_final: float, y_c=0.0, d=0.0, x0=None,
     bad = [m for m in modes if m not in MODES]
     if bad or not modes:
         raise UnknownNameError(f"unknown mode(s) {bad or modes!r}; choose from {MODES}")
-    runs = {m: simulate_design(design, plant, t_final=t_final, y_c=y_c, d=d, x0=x0, mode=m)
+    runs = {m: simulate_design(design, plant, t_final=t_final, y_c=y_c, d=d, x0=x0, mode=m,
+                                 bounds=bounds)
             for m in modes}
     return Ablation(name or plant.name, runs, {m: _metrics(r) for m, r in runs.items()})

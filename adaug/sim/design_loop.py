@@ -11,11 +11,14 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from adaug.errors import AssumptionViolated, DimensionError
+from adaug.errors import AdaugError, AssumptionViolated, DimensionError, SimulationDiverged
+from adaug.modeling.linear import linearize
 from adaug.modeling.plant import SymbolicPlant
 from adaug.sim.augmented import SampledController, controller_function, sampled_controller
-from adaug.sim.loop import ClosedLoop, Simulator, plant_loop
+from adaug.sim.bounds import DivergenceBounds, check_bounds, envelope_bounds, merged
+from adaug.sim.loop import DIVERGENCE_FACTOR, ClosedLoop, Simulator, plant_loop, sample_count
 from adaug.sim.result import SimResult
+from adaug.synthesis.sampled import zoh
 
 Signal = float | np.ndarray | Callable[[np.ndarray], np.ndarray]
 
@@ -164,13 +167,21 @@ def simulate_design(design, plant: SymbolicPlant, *, t_final: float, y_c: Signal
     t0 : float, default 0
         Time of the first sample, s.
     bounds : mapping, optional
-        Divergence bounds by signal or state name (see :meth:`adaug.sim.Simulator.run`).
-        Default: :func:`adaug.sim.default_bounds`, the plant's states, outputs and ``u``
-        within ``DIVERGENCE_FACTOR * max(1, |x0|, |y_c|)``; ``{}``: only non-finite values
-        count as divergence.
+        Divergence bounds ``{name: b}`` (``|value| <= b``) or ``{name: (lo, hi)}`` by signal
+        (``x``, ``y``, ``u``, a controller signal), state or output name
+        (:func:`adaug.sim.bounds.bound_names`; :func:`adaug.sim.bounds.region_bounds` makes
+        them from the region the design was verified on). They replace the defaults of the
+        signals they name; the others keep theirs. The defaults
+        (:func:`divergence_bounds`): the regulated output within
+        :data:`~adaug.sim.bounds.DIVERGENCE_BOUND_FACTOR` (2) times the reference model's
+        envelope on the command (with the linear controller's own response to ``d`` and
+        ``x0`` as its floor), every state, output and ``u`` within
+        ``DIVERGENCE_FACTOR * max(1, |x0|, |y_c|)`` (:func:`adaug.sim.default_bounds`).
     on_divergence : {"record", "raise"}, default "record"
         At the first non-finite or out-of-bounds sample: return the run up to it
-        (``result.diverged`` is True), or raise :class:`~adaug.errors.SimulationDiverged`.
+        (``result.diverged`` is True; ``metadata["divergence_message"]`` says which bound it
+        left and where that bound comes from), or raise
+        :class:`~adaug.errors.SimulationDiverged`.
     compile : bool, default True
         Compile the loop to native code (disk-cached, :func:`adaug.sim.cache_dir`); False,
         or no C compiler, runs it in CasADi's virtual machine (same results, slower).
@@ -190,6 +201,9 @@ def simulate_design(design, plant: SymbolicPlant, *, t_final: float, y_c: Signal
         another number of entries than the plant has states.
     UnknownNameError
         ``mode`` is not one of :data:`adaug.sim.MODES`.
+    ParameterError
+        A bound that names no signal of the run (the message lists those that exist), or
+        whose value is not a positive finite number or a finite pair ``lo < hi``.
     SimulationDiverged
         With ``on_divergence="raise"``, at the first non-finite or out-of-bounds sample.
     AssumptionViolated
@@ -231,22 +245,230 @@ def simulate_design(design, plant: SymbolicPlant, *, t_final: float, y_c: Signal
     True
     >>> bool(abs(res["y"][-1] - 0.5) < 1e-6)
     True
+
+    Its bound on ``y`` is twice the reference model's envelope: ``y_l`` overshoots the
+    0.5 m command to 0.636 m, so a run is flagged once ``|y|`` passes 1.272 m.
+
+    >>> round(float(np.abs(res["y_l"]).max()), 3), np.round(res.metadata["bounds"]["y[x]"], 3)
+    (0.636, array([-1.272,  1.272]))
     """
     sc, sim = design_simulator(design, plant, mode, compile=compile)
-    nd = len(plant.disturbances)
-
-    ycf, gf, df = _signal("y_c", y_c, None), _signal("gate", gate, None), _signal("d", d, nd)
+    ycf, gf, dist = _run_signals(plant, y_c, gate, d)
 
     def w(t):
         return np.stack([ycf(t), gf(t)], axis=1)
 
+    x0 = _initial_state(plant, x0)
+    limits = divergence_bounds(design, plant, t_final=t_final, y_c=ycf, d=dist, x0=x0, t0=t0,
+                               mode=mode, bounds=bounds, compile=compile)
+    res = sim.run(x0, c0=sc.initial_state(), t0=t0, t_final=t_final, y_c=w, d=dist,
+                  bounds=limits, on_divergence="record")
+    res = _explained(res, limits)
+    res.metadata["bounds"] = dict(limits)
+    if res.diverged and on_divergence == "raise":
+        raise SimulationDiverged(res.metadata["divergence_message"],
+                                 time=res.metadata["divergence_time"],
+                                 signal=res.metadata["divergence_signal"])
+    check_fixed_point(design, res)
+    return res
+
+
+def _run_signals(plant: SymbolicPlant, y_c: Signal, gate: Signal, d: Signal):
+    """The command, gate and disturbance of a run as functions of the sample times."""
+    nd = len(plant.disturbances)
+    ycf, gf, df = _signal("y_c", y_c, None), _signal("gate", gate, None), _signal("d", d, nd)
+
     def dist(t):
         return df(t) if nd else np.zeros((len(t), 0))
 
-    x0 = np.zeros(plant.n) if x0 is None else np.asarray(x0, dtype=float)
-    res = sim.run(x0, c0=sc.initial_state(), t0=t0, t_final=t_final, y_c=w, d=dist,
-                  bounds=bounds, on_divergence=on_divergence)
-    check_fixed_point(design, res)
+    return ycf, gf, dist
+
+
+def _initial_state(plant: SymbolicPlant, x0) -> np.ndarray:
+    x = np.zeros(plant.n) if x0 is None else np.asarray(x0, dtype=float).ravel()
+    if x.shape != (plant.n,):
+        raise DimensionError(f"x0 must have {plant.n} entries (the states of {plant.name}: "
+                             f"{', '.join(map(str, plant.states))}), found {x.size}")
+    return x
+
+
+def divergence_bounds(design, plant: SymbolicPlant, *, t_final: float, y_c: Signal = 0.0,
+                      d: Signal = 0.0, x0=None, t0: float = 0.0, mode: str = "adaptive",
+                      bounds: Mapping | None = None, compile: bool = True
+                      ) -> DivergenceBounds:
+    """The divergence bounds of a run of ``design`` on ``plant`` (:mod:`adaug.sim.bounds`).
+
+    What :func:`simulate_design` (and :func:`adaug.sim.ablation`,
+    :func:`adaug.sim.monte_carlo`) run with, in the order applied: every state, output and
+    ``u`` within ``DIVERGENCE_FACTOR * max(1, |x0|, |y_c|)`` (only an overflow stops there);
+    the regulated output within :data:`~adaug.sim.bounds.DIVERGENCE_BOUND_FACTOR` times the
+    envelope ``E`` of :func:`adaug.sim.bounds.envelope_bounds` (the reference model on the
+    command; with a disturbance or an initial state, at least the linear controller's own
+    response to them, :func:`linear_response_peak`); then ``bounds``, which replace those of
+    the signals they name.
+
+    Parameters
+    ----------
+    design : AugmentedDesign
+        The design.
+    plant : SymbolicPlant
+        The plant of the run.
+    t_final : float
+        Last sample time, s.
+    y_c, d, x0, t0
+        Command, disturbance, initial state and first sample time, as in
+        :func:`simulate_design`.
+    mode : str, default "adaptive"
+        The run's controller mode; ``"open"`` gets no envelope bound.
+    bounds : mapping, optional
+        The caller's bounds (``{name: b}`` or ``{name: (lo, hi)}``,
+        :func:`adaug.sim.bounds.check_bounds`); those of a
+        :class:`~adaug.sim.bounds.DivergenceBounds` (:func:`adaug.sim.bounds.region_bounds`)
+        keep their reasons. Giving the regulated output's (``y`` or ``y[<name>]``) skips the
+        envelope rule.
+    compile : bool, default True
+        Compile the linear controller's run of the floor (see :func:`simulate_design`).
+
+    Returns
+    -------
+    DivergenceBounds
+        ``{label: (lo, hi)}`` for :meth:`adaug.sim.Simulator.run`, with the reason of each.
+
+    Raises
+    ------
+    ParameterError
+        A bound of ``bounds`` that names no signal of the run or has a bad value.
+    DimensionError
+        ``x0``, ``y_c`` or ``d`` of the wrong shape.
+
+    Examples
+    --------
+    The two-mass drive of ``examples/two_mass_drive.py`` (its design's reference model
+    overshoots a 0.5 rad step to 0.563 rad within 5 s), with a bound of your own on ``u``:
+
+    >>> from adaug.plant_file import load_setup
+    >>> from adaug.sim import divergence_bounds
+    >>> s = load_setup("examples/two_mass_drive.py:setup")
+    >>> b = divergence_bounds(s.design, s.plant, t_final=5.0, y_c=0.5, bounds={"u": 20})
+    >>> [round(v, 3) for v in b["y[theta_m]"]], b["u"]
+    ([-1.126, 1.126], (-20.0, 20.0))
+    >>> b.reasons["y[theta_m]"]
+    '2 times the reference envelope 0.563 (max |y_l|, the reference model on the command)'
+    """
+    user = check_bounds(bounds, plant)  # bad names and values fail before any run
+    x0 = _initial_state(plant, x0)
+    ycf, _, dist = _run_signals(plant, y_c, 1.0, d)
+    t = t0 + design.T * np.arange(sample_count(None, t_final, t0, design.T))
+    yc, D = ycf(t), dist(t)
+    scale = max(1.0, float(np.max(np.abs(x0), initial=0.0)),
+                float(np.max(np.abs(yc), initial=0.0)))
+    generic = DivergenceBounds(dict.fromkeys(("x", "y", "u"), DIVERGENCE_FACTOR * scale),
+                               dict.fromkeys(("x", "y", "u"), "the generic bound "
+                                             "DIVERGENCE_FACTOR * max(1, |x0|, |y_c|)"))
+    env = DivergenceBounds()
+    if mode != "open" and not ({"y", f"y[{plant.output_names[0]}]"} & set(user)):
+        floor = 0.0
+        if np.any(D) or np.any(x0):
+            floor = linear_response_peak(design, plant, t, D, x0, compile=compile)
+        env = envelope_bounds(design, plant, yc, x0=x0, floor=floor)
+    reasons = getattr(bounds, "reasons", {})
+    mine = DivergenceBounds(user, {k: reasons.get(k, "given as bounds=") for k in user})
+    return merged(generic, env, mine)
+
+
+def linear_response_peak(design, plant: SymbolicPlant, t: np.ndarray, D: np.ndarray, x0,
+                         *, substeps: int | None = None, compile: bool = True) -> float:
+    """Peak ``|y|`` of the linear controller alone on ``plant`` under a disturbance and an
+    initial state, without a command: the floor of the envelope rule
+    (:mod:`adaug.sim.bounds`).
+
+    Parameters
+    ----------
+    design : AugmentedDesign
+        The design (its linear controller runs, mode ``"linear"``).
+    plant : SymbolicPlant
+        The plant.
+    t : numpy.ndarray, shape (N,)
+        The sample times, s.
+    D : numpy.ndarray, shape (N, n_d)
+        The disturbance at those times.
+    x0 : array_like, shape (n,)
+        Initial plant state.
+    substeps : int, optional
+        RK4 steps per sample (default :data:`DEFAULT_SUBSTEPS`).
+    compile : bool, default True
+        Compile the loop (see :func:`simulate_design`).
+
+    Returns
+    -------
+    float
+        ``max |y|`` of the regulated output over the run; 0 when the linear controller alone
+        does not hold the plant, so that its response sets no scale: the sampled loop of the
+        controller and the plant's linearisation at the origin is unstable, or the run
+        leaves its (generic) bounds.
+    """
+    if not linear_loop_stable(design, plant):
+        return 0.0
+    sc, sim = design_simulator(design, plant, "linear", substeps=substeps, compile=compile)
+    W = np.zeros((len(t), 2))
+    W[:, 1] = 1.0
+    res = sim.run(np.asarray(x0, dtype=float), c0=sc.initial_state(), t0=float(t[0]),
+                  n_samples=len(t), y_c=W, d=np.asarray(D).reshape(len(t), -1),
+                  on_divergence="record")
+    if res.diverged:
+        return 0.0
+    y = np.asarray(res["y"]).reshape(len(res.t), -1)[:, 0]
+    return float(np.max(np.abs(y)))
+
+
+def linear_loop_stable(design, plant: SymbolicPlant) -> bool:
+    """Whether the design's linear controller, sampled at ``T``, stabilises the plant's
+    linearisation at the origin (zero-order hold; spectral radius below 1).
+
+    Parameters
+    ----------
+    design : AugmentedDesign
+        The design (its controller as the loop runs it, ``design.sampled``).
+    plant : SymbolicPlant
+        The plant.
+
+    Returns
+    -------
+    bool
+        True also when the plant has no linearisation at the origin (not an equilibrium):
+        then nothing is known against it.
+    """
+    try:
+        lin = linearize(plant)
+    except AdaugError:
+        return True
+    ctl, smp = design.controller, design.sampled
+    Ad, Bd = zoh(lin.A, lin.B[:, :1], design.T)
+    C = lin.C
+    A = np.block([[Ad - Bd @ ctl.d_c.reshape(1, -1) @ C, Bd @ ctl.c_c.reshape(1, -1)],
+                  [-smp.Gam_c @ C, smp.Phi_c]])
+    return bool(np.abs(np.linalg.eigvals(A)).max(initial=0.0) < 1.0)
+
+
+def _explained(res: SimResult, limits: DivergenceBounds) -> SimResult:
+    """``res`` with its divergence message saying where the bound it left comes from."""
+    meta = res.metadata
+    label = meta.get("divergence_signal")
+    if not res.diverged or label is None or "divergence_message" not in meta:
+        return res
+    keys = [label]
+    if label.endswith("]"):
+        signal, inner = label[:-1].split("[", 1)
+        keys += [inner, signal] if signal == "x" else [signal]
+    order = list(limits)
+    applied = [k for k in keys if k in limits]
+    if not applied:
+        return res
+    key = max(applied, key=order.index)  # the bound of that row: the last one given
+    why = limits.reasons.get(key, "")
+    head, sep, tail = meta["divergence_message"].partition(" at t = ")
+    meta["divergence_message"] = (head + (f" ({why})" if why else "") + sep + tail.replace(
+        "widen `bounds`", "widen it (bounds=, PlantSetup(bounds=...) or --bounds)"))
     return res
 
 

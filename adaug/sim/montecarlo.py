@@ -36,6 +36,7 @@ import numpy as np
 
 from adaug.errors import DimensionError, ExportError, ParameterError
 from adaug.io import require_memory, to_jsonable, write_atomic
+from adaug.sim.design_loop import divergence_bounds
 from adaug.sim.lanes import lane_width
 from adaug.sim.sensors import (
     design_gains,
@@ -762,9 +763,12 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
     x0 : array_like, shape (n,), optional
         Initial plant state of every run (default the origin).
     bounds : mapping, optional
-        Divergence bounds (see :meth:`adaug.sim.Simulator.run`; default
-        :func:`adaug.sim.default_bounds`); a run that leaves them or becomes non-finite stops
-        there and is marked ``diverged``.
+        Divergence bounds ``{name: b}`` or ``{name: (lo, hi)}`` by signal, state or output
+        name, replacing the defaults of the signals they name (:func:`adaug.sim.simulate_design`;
+        the defaults, :func:`adaug.sim.divergence_bounds` of the nominal plant: the regulated
+        output within twice the reference model's envelope on the command). A run that leaves
+        them or becomes non-finite stops there and is marked ``diverged``; a diverged run
+        meets no specification (:meth:`Campaign.summary`).
     noise_std : float or array_like (p,), optional
         Standard deviation of white sensor noise on each measured output, in the output's
         unit (the paper's campaigns give noise in encoder quanta, ``faults=["noise=1"]``); a
@@ -813,7 +817,9 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
     Raises
     ------
     ParameterError
-        Unknown parameter names, a negative draw, a wrong number of noise or quanta values.
+        Unknown parameter names, a negative draw, a wrong number of noise or quanta values,
+        or a bound that names no signal of the run or whose value is not a positive finite
+        number or a finite pair ``lo < hi``.
     DimensionError
         ``samples`` or ``workers`` not a positive integer, or the plant measures another
         number of outputs than the design reads.
@@ -871,6 +877,8 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
     D = (np.reshape(d(t) if callable(d) else np.broadcast_to(np.asarray(d, float), (N, nd)),
                     (N, nd)) if nd else np.zeros((N, 0)))
     x0 = np.zeros(plant.n) if x0 is None else np.asarray(x0, dtype=float)
+    bounds = divergence_bounds(design, plant, t_final=(N - 1) * T, y_c=cmd, d=D, x0=x0,
+                               mode=mode, bounds=bounds)
     c0 = fault_state(sc, plant, x0)
     names = [x.name for x in spreads]
     nominal = np.array([plant.parameters[n].value for n in names])
