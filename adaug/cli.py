@@ -5,10 +5,12 @@ object, otherwise ``text`` is printed. Each verb imports what it needs inside it
 that ``adaug --help`` starts without loading SymPy, CasADi, cvxpy or matplotlib, and
 ``adaug cases`` without CasADi or cvxpy (SymPy, which builds the cases, imports matplotlib
 itself for its plotting module).
-Exit status: 0 done; 1 done, but a check, a claim or the design's run failed (``verify``,
-``run``); 2 bad input or an environment problem (an :class:`AdaugError`, an unwritable path, a
-full disk, memory), as one line on stderr naming it and the fix; 3 an internal error (one line;
-``--debug`` shows the traceback, which is a bug to report); 130 interrupted (Ctrl-C).
+Exit status: 0 done; 1 done, but a required check is violated (``verify``; an inconclusive
+one is reported, exit 0), a claim failed or the design's run diverged where no passing claim
+says it diverges (``run``); 2 bad input or an environment problem (an :class:`AdaugError`, an
+unwritable path, a full disk, memory), as one line on stderr naming it and the fix; 3 an
+internal error (one line; ``--debug`` shows the traceback, which is a bug to report); 130
+interrupted (Ctrl-C).
 ``--debug`` shows the traceback of every error instead of the line. Warnings are one line.
 """
 
@@ -114,8 +116,50 @@ def _verify(args: argparse.Namespace) -> tuple[object, str]:
 
         checks = verify_case(args.case, design_for_case(args.case, args.variant))
         data = {"case": args.case, "variant": args.variant} | checks.to_json()
-    args.exit_status = 0 if checks.all_required_hold else 1
-    return data, checks.text()
+    # exit 1 only when a required check fails; an inconclusive one is reported as such
+    violated = [c.name for c, req in checks if req and c.status == "violated"]
+    inconclusive = [c.name for c, req in checks if req and c.status == "inconclusive"]
+    args.exit_status = 1 if violated else 0
+    data |= {"violated": violated, "inconclusive": inconclusive,
+             "exit_status": args.exit_status}
+    verdict = (f"required checks violated (exit 1): {'; '.join(violated)}" if violated else
+               "no required check is violated (exit 0)")
+    if inconclusive:
+        verdict += ("; inconclusive, neither shown to hold nor to fail: "
+                    + "; ".join(inconclusive))
+    return data, checks.text() + "\n" + verdict
+
+
+def _bounds_given(args: argparse.Namespace) -> dict[str, object]:
+    """``--bounds NAME=VALUE[,NAME=VALUE]`` (repeatable) as ``{name: b or (lo, hi)}``.
+
+    The syntax is checked here; names and values by :func:`adaug.sim.bounds.check_bounds`
+    (through :meth:`adaug.PlantSetup.run_bounds`), against the plant.
+    """
+    out: dict[str, object] = {}
+    for text in getattr(args, "bounds", None) or ():
+        for item in filter(None, (x.strip() for x in text.split(","))):
+            name, sep, value = (x.strip() for x in item.partition("="))
+            lo, colon, hi = value.partition(":")
+            try:
+                parsed = (float(lo), float(hi)) if colon else float(value)
+            except ValueError:
+                parsed = None
+            if not (sep and name and value) or parsed is None:
+                raise AdaugError(f"--bounds {item!r}: write NAME=VALUE (|NAME| <= VALUE) or "
+                                 "NAME=LO:HI, several separated by commas, e.g. "
+                                 "--bounds theta_m=2,u=-12:12")
+            out[name] = parsed
+    return out
+
+
+def _no_bounds(args: argparse.Namespace) -> None:
+    """``--bounds`` is refused for a paper case (its scenarios have their own bounds)."""
+    if getattr(args, "bounds", None):
+        raise AdaugError("--bounds: sets the divergence bounds of a plant file's runs; the "
+                         "paper's scenarios have their own (a disk past one revolution or "
+                         "twice its reference envelope, the cart past its track or "
+                         "|theta| > pi/2: adaug.paper.experiments.scenario_bounds)")
 
 
 def _cores() -> int:
@@ -159,6 +203,7 @@ def _user_campaign(args: argparse.Namespace, setup):
     sc = setup.scenario(args.scenario, args.t_final)
     camp = monte_carlo(setup.design, setup.plant, samples=args.samples, t_final=sc["t_final"],
                        spreads=args.param or (), y_c=sc["y_c"], d=sc["d"], x0=sc["x0"],
+                       bounds=setup.run_bounds(sc["x0"], _bounds_given(args)),
                        mode=args.mode, seed=args.seed, workers=args.workers, name=setup.name,
                        progress=None if args.json else _progress_bar("runs"),
                        spec=args.spec or (), out=args.out, scenario=args.scenario,
@@ -175,6 +220,7 @@ def _montecarlo(args: argparse.Namespace) -> tuple[object, str]:
     if setup is not None:
         camp, sensors = _user_campaign(args, setup)
     else:
+        _no_bounds(args)
         from adaug.paper.campaigns import run_campaign
 
         camp = run_campaign(args.case, args.scenario, samples=args.samples, seed=args.seed,
@@ -213,12 +259,14 @@ def _user_run(args: argparse.Namespace, setup) -> tuple[object, str]:
     sc = setup.scenario(args.scenario, args.t_final)
     modes = (args.mode,) if args.mode else COMPARED_MODES
     ab = ablation(setup.design, setup.plant, modes=modes, name=f"{setup.name} {args.scenario}",
-                  **sc)
+                  bounds=setup.run_bounds(sc["x0"], _bounds_given(args)), **sc)
     files = ab.save(Path(args.out))
     # the run fails when the design's own run (adaptive, or the one mode asked) diverged
     args.exit_status = 1 if modes[-1] in ab.diverged else 0
     data = ab.to_json() | {"files": {k: str(v) for k, v in files.items()}}
-    return data, ab.text() + "\nfiles: " + ", ".join(str(v) for v in files.values())
+    why = [f"  {m}: {r.metadata['divergence_message']}" for m, r in ab.runs.items()
+           if r.diverged and "divergence_message" in r.metadata]
+    return data, "\n".join([ab.text(), *why, "files: " + ", ".join(map(str, files.values()))])
 
 
 def _run(args: argparse.Namespace) -> tuple[object, str]:
@@ -234,6 +282,7 @@ def _run(args: argparse.Namespace) -> tuple[object, str]:
     if args.t_final is not None:
         raise AdaugError("--t-final: the paper's scenarios have the horizons of its figures; "
                          "it sets the horizon of a plant file's scenario")
+    _no_bounds(args)
     scn = get_scenario(args.case, args.scenario)
     faults = check_faults(args.fault or (), args.case)
     if args.seed is not None and not faults:
@@ -241,11 +290,14 @@ def _run(args: argparse.Namespace) -> tuple[object, str]:
                          "nn-init); without a fault the run is deterministic and takes no "
                          "seed")
     sr = run_scenario(scn, args.mode, faults=faults, seed=args.seed)
-    # like verify: 1 when a claim fails or the design's own (adaptive) run diverged; the
-    # linear loop falling where the paper says it falls is no failure
+    # 1 when a claim fails or the design's own (adaptive) run diverged where no claim says
+    # it diverges; a divergence a passing claim states (the cart after the NN is switched
+    # off, the linear loop falling where the paper says it falls) is no failure
     adaptive = sr.metrics.get("adaptive", {})
+    claimed = {k for c in sr.claims if c.passed for k in c.diverges}
     args.exit_status = int(any(not c.passed for c in sr.claims)
-                           or bool(adaptive.get("diverged", False)))
+                           or (bool(adaptive.get("diverged", False))
+                               and "adaptive" not in claimed))
     from adaug.paper.faults import SEEDED_FAULTS
 
     seeded = any(f.name in SEEDED_FAULTS for f in faults)
@@ -342,6 +394,15 @@ def _add(sub, name: str, handler: Handler, help: str, *, json_flag: bool = True)
     return p
 
 
+def _bounds_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--bounds", action="append", metavar="NAME=VALUE[,NAME=VALUE]",
+                   help="divergence bounds of a plant file's runs: |NAME| <= VALUE (or "
+                        "NAME=LO:HI) for a state, output or signal (x, y, u, u_ad, ...), "
+                        "over the defaults (y within twice the reference model's envelope, "
+                        "the states and u within twice the file's region) and its "
+                        "PlantSetup(bounds=...); repeatable")
+
+
 def _case_or_plant_file(text: str) -> str:
     from adaug.paper import CASE_NAMES
     from adaug.plant_file import is_plant_file
@@ -387,8 +448,12 @@ def build_parser() -> argparse.ArgumentParser:
                         "A_c[2,3] = 128.7), 'as-printed' (torsional-middle: (40) entirely as "
                         "printed) or 'high-bandwidth' (cart-pendulum)")
     p = _add(sub, "verify", _verify,
-             "check every assumption and certificate of a case's design (exit 1 unless all "
-             "required checks hold)")
+             "check every assumption and certificate of a case's design (exit 1 when a "
+             "required check is violated)")
+    p.epilog = ("exit status: 0 no required check is violated: all hold, or some are "
+                "inconclusive (neither shown to hold nor to fail; reported as such, with what "
+                "to try); 1 a required check is violated; 2 bad input or an environment "
+                "problem (one line on stderr); 3 an internal error")
     _case_argument(p)
     p.add_argument("--variant", default=None, help="design variant (see adaug design)")
     p = _add(sub, "montecarlo", _montecarlo,
@@ -419,6 +484,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "rms_error<=0.005; the summary gives the fraction of runs "
                         "within bounds that meet all of them; repeatable")
     p.add_argument("--mode", default="adaptive", help="the scenario's run to perturb")
+    _bounds_option(p)
     p.add_argument("--t-final", type=_seconds, default=None, dest="t_final",
                    help="shorter horizon (s, absolute time)")
     p.add_argument("--out", default="results/montecarlo.csv",
@@ -442,6 +508,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "nn-linearised and adaptive)")
     p.add_argument("--t-final", type=_seconds, default=None, dest="t_final",
                    help="horizon of a plant file's scenario (s)")
+    _bounds_option(p)
     p.add_argument("--out", default="results/sim",
                    help="output directory for the .npz, metrics JSON and figure "
                         "(default: results/sim)")

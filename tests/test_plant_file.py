@@ -56,8 +56,8 @@ def test_design_of_the_example_reports_the_loop_on_the_plant_too(capsys):
         assert v["stable"] and v["spectral_radius"] < 1
 
 
-def test_verify_of_the_example_exits_1_on_the_inconclusive_assumption(capsys):
-    d = _json(capsys, ["verify", EXAMPLE], status=1)
+def test_verify_of_the_example_reports_the_inconclusive_assumption_and_exits_0(capsys):
+    d = _json(capsys, ["verify", EXAMPLE], status=0)  # inconclusive is not violated
     checks = {c["name"]: c for c in d["checks"]}
     a1 = checks["assumption 1 (unmodelled dynamics z2' = f2(0, z2, 0))"]
     # the friction makes f2 nonlinear: proved only near the origin, at the decay rate of

@@ -175,7 +175,8 @@ def test_every_claim_is_a_number_with_a_reason_when_it_fails(results):
     for sr in results.values():
         for c in sr.claims:
             d = c.to_json()
-            assert set(d) == {"claim", "measured", "required", "passed", "reason", "kind"}
+            assert set(d) == {"claim", "measured", "required", "passed", "reason", "kind",
+                              "diverges"}
             assert d["kind"] in ("paper", "ablation")
             assert isinstance(d["passed"], bool)
             assert c.passed == (c.reason == "")

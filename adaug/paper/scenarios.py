@@ -35,6 +35,7 @@ from adaug.paper.experiments import (
     all_scenarios,
     disturbance_35,
     get_scenario,
+    scenario_bounds,
     scenario_names,
     square_wave,
 )
@@ -87,6 +88,10 @@ class ExperimentClaim:
     kind : {"paper", "ablation"}, default "paper"
         A claim the paper makes, or the ablation that shows what the NN itself adds (the same
         run with the NN frozen at its initial weights).
+    diverges : tuple of str, default ()
+        The runs whose divergence the claim states (the cart's loop after the NN is switched
+        off): when it passes, their divergence is a result, not a failure (``adaug run``
+        exits 0).
     """
 
     claim: str
@@ -95,6 +100,7 @@ class ExperimentClaim:
     passed: bool
     reason: str = ""
     kind: str = "paper"
+    diverges: tuple[str, ...] = ()
 
     def to_json(self) -> dict:
         """The claim as a JSON-serialisable dict (``adaug run --json``).
@@ -102,11 +108,11 @@ class ExperimentClaim:
         Returns
         -------
         dict
-            The six fields by name; a non-finite ``measured`` becomes None.
+            The seven fields by name; a non-finite ``measured`` becomes None.
         """
         return {"claim": self.claim, "measured": to_jsonable(self.measured),
                 "required": self.required, "passed": bool(self.passed), "reason": self.reason,
-                "kind": self.kind}
+                "kind": self.kind, "diverges": list(self.diverges)}
 
 
 def linear_truth_abscissa(case: str, design) -> float:
@@ -157,7 +163,8 @@ def simulate_run(scn: Scenario, run: Run, *, t_final: float | None = None,
     sc, sim = _simulator(scn.case, run.variant, run.mode)
     res = sim.run(np.asarray(scn.x0), c0=sc.initial_state(), t0=scn.t0, t_final=t_end,
                   y_c=scn.controller_input, d=lambda t: scn.disturbance(t)[:, None],
-                  bounds=dict(scn.bounds), on_divergence="record")
+                  bounds=scenario_bounds(scn, run.mode, run.variant, t_final=t_end),
+                  on_divergence="record")
     return SimResult(res.t, dict(res.signals), dict(res.metadata, **meta_run))
 
 
@@ -472,6 +479,8 @@ class ClaimSpec:
         order, the first non-empty one is the reason; evaluated only when it fails.
     kind : {"paper", "ablation"}, default "paper"
         As :attr:`ExperimentClaim.kind`.
+    diverges : tuple of str, default ()
+        As :attr:`ExperimentClaim.diverges`: the runs whose divergence the claim states.
     """
 
     figure: str | None
@@ -487,6 +496,7 @@ class ClaimSpec:
     note: str = ""
     why: tuple[Callable[[Measured], str], ...] = ()
     kind: str = "paper"
+    diverges: tuple[str, ...] = ()
 
     def applies(self, scn: Scenario, mets: Mapping[str, dict]) -> bool:
         """Whether the claim is checked on ``scn`` with the runs of ``mets``.
@@ -567,7 +577,7 @@ class ClaimSpec:
         prefix = self.figure if self.figure is not None else f"{self.kind} ({scn.figure})"
         text = self.text if isinstance(self.text, str) else self.text(c)
         return ExperimentClaim(f"{prefix}: {text}", c.value, self.required(scn), passed,
-                               reason, self.kind)
+                               reason, self.kind, self.diverges)
 
     def _shown(self, x: float) -> float:
         return x if self.unit is None else self.unit(x)
@@ -742,13 +752,14 @@ CLAIMS: tuple[ClaimSpec, ...] = (
         requires=lambda m: m["adaptive"]["diverged"], note=" (diverges after NN off)",
         why=(lambda c: "the loop diverged before the NN was switched off"
              if c.m["adaptive"]["diverged"]
-             else "the loop stays within its bounds after the NN is off",)),
+             else "the loop stays within its bounds after the NN is off",),
+        diverges=("adaptive",)),
     ClaimSpec(
         "text before eq. (47)", _CART, "regulation", ("linear",),
         "the low-bandwidth LQG alone does not stabilise the truth model: divergence time [s]",
         _metric("linear", "divergence_time"), None,
         requires=lambda m: m["linear"]["diverged"], note="diverges within the horizon",
-        why=(lambda c: "the low-bandwidth loop stays within its bounds",)),
+        why=(lambda c: "the low-bandwidth loop stays within its bounds",), diverges=("linear",)),
     ClaimSpec(
         "text before eq. (47)", _CART, "regulation", (_HB,),
         "the high-bandwidth LQG alone stabilises the truth model: peak |theta| [deg] after "
