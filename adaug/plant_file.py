@@ -274,14 +274,17 @@ class PlantSetup:
         Verification
             Every check, each required or informational, with what to try.
         """
-        from adaug.sim.truth_check import truth_edge_check
-        from adaug.verify import Verification, verify_design  # cvxpy only when verified
+        from adaug.sim.truth_check import truth_edge_check  # CasADi only when verified
+        from adaug.verify import Verification, verify_design  # (cvxpy: the same reason)
 
         ver = verify_design(self.design, self.plant, region=self.region,
                             ultimate=self.ultimate, name=self.name, tracking=self.tracking)
         if not simulate:
             return ver
-        runs = {n: self.scenario(n) for n in self.scenario_names}
+        runs = {}
+        for n in self.scenario_names:
+            sc = self.scenario(n)
+            runs[n] = sc | {"bounds": self.run_bounds(sc["x0"])}  # what adaug run flags
         check = truth_edge_check(self.design, self.plant, runs, region=self.region)
         return Verification(ver.name, ver.checks + (check,), ver.required + (True,))
 

@@ -136,8 +136,12 @@ def test_balanced_keeps_the_transfer_function_and_shrinks_a_companion_form():
 
 def test_the_relative_degree_4_plant_of_the_issue_designs_and_verifies():
     """``1.43e4 / ((s^2 + 3.88 s + 1296.2) (s^2 + 0.3 s))``: relative degree 4, b = 1.43e4,
-    a companion ``||A||`` of 1.4e3 (1.4e6 for the error dynamics). Every design check holds;
-    the SDP cross-check may fail on P's conditioning and says so, without a false verdict."""
+    a companion ``||A||`` of 1.4e3 (1.4e6 for the error dynamics). Every design check but one
+    holds; the SDP cross-check may fail on P's conditioning and says so, without a false
+    verdict. The one that fails is the reference model's step (issue 24, point 4): the
+    one-degree-of-freedom observer-based controller, fed y_c - y, puts zeros near the plant's
+    lightly damped pair at 36 rad/s, and y_l's unit step peaks at about 73 times the command
+    (python-control's step response, below, agrees)."""
     from adaug.synthesis import LinearController, NNSettings, augmented_design
     from adaug.verify import verify_design
 
@@ -149,8 +153,15 @@ def test_the_relative_degree_4_plant_of_the_issue_designs_and_verifies():
     design = augmented_design(model, ctl, nn=NNSettings(n_hidden=3),
                               observer_poles=[-40, -41, -42, -43])
     ver = verify_design(design)
-    assert ver.all_required_hold, ver.text()
-    assert not [c.name for c in ver.checks if c.status == "violated"]
+    assert ver.failed == ("reference model's step response (overshoot, undershoot)",), \
+        ver.text()
+    ref = design.reference
+    sys_l = control.ss(ref.Abar, ref.bbar_r.reshape(-1, 1), ref.cbar_y.reshape(1, -1), 0)
+    t = np.linspace(0, 4.0, 40001)
+    y = np.asarray(control.step_response(sys_l, T=t).outputs).ravel()
+    step = ver.by_name()["reference model's step response (overshoot, undershoot)"]
+    assert step.numbers["overshoot"] == pytest.approx(y.max() - 1.0, rel=1e-3)
+    assert y.max() > 20  # the issue's "peaks at 20.8" on its own plant; here 73
     lmi = next(c for c in ver.checks if c.name.endswith("LMI solution re-checked"))
     assert lmi.status == "holds" or "condition number" in lmi.detail
 

@@ -50,6 +50,12 @@ KEY_OUTPUTS: dict[str, list[tuple]] = {
          r"(?m)^\s*1\.50\s+[\d.]+\s+\|[^|\n]*\|\s+([\d.]+)", "0.17"),
         ("the tracking ratio collapses to 1.8", r"(?m)^\s*1\.50\s+[\d.]+\s+\|\s+([\d.]+)", "1.8"),
         ("= 20.2 > b = 13.5", r"\|dh/du\|/2 = ([\d.]+) > b", "20.2"),
+        ("0.0219 deg against the adaptive run's 0.0184 deg",
+         r"nn-linearised\s+\|\s+([\d.]+) deg", "0.0219"),
+        ("0.0219 deg against the adaptive run's 0.0184 deg",
+         r"adaptive\s+\|\s+([\d.]+) deg", "0.0184"),
+        ("9.12 deg against 8.98 deg", r"nn-linearised\s+\|[^|\n]*\|\s+([\d.]+) deg", "9.12"),
+        ("does not help at 1.12 deg", r"linear-integral\s+\|\s+([\d.]+) deg", "1.12"),
     ],
     "02_torsional_middle": [
         ("is 127.5 (the entry of $A_m$ (39) it repeats)", r"A_c\[1, 2\] = ([\d.]+)", "127.5"),

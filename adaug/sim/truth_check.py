@@ -24,6 +24,8 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from adaug.sim.design_loop import simulate_design
+
 #: the multiples of the design's adaptation gain the scenarios run at (the first, 1, decides
 #: whether the check holds; a divergence at 1.5 leaves it inconclusive: a gain margin below
 #: 1.5 on the truth, against the design's 2 on the linearised loop)
@@ -81,8 +83,7 @@ def truth_edge_check(design, plant, scenarios: Mapping[str, Mapping], *,
         and scenario the divergence time (s) or None, the smallest diverging factor, the
         command's largest amplitude and the regulated output's range in ``region``.
     """
-    from adaug.sim.design_loop import simulate_design
-    from adaug.verify.result import CheckResult
+    from adaug.verify.result import CheckResult  # adaug.verify loads cvxpy: only when run
 
     runs: dict[str, dict[str, float | None]] = {}
     first = math.inf

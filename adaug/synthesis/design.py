@@ -13,7 +13,14 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg as sla
 
-from adaug.errors import DesignInfeasible, DimensionError, ParameterError, UnknownNameError
+from adaug.errors import (
+    AdaugError,
+    DesignInfeasible,
+    DimensionError,
+    ParameterError,
+    UnknownNameError,
+)
+from adaug.modeling.linear import linearize
 from adaug.modeling.linear_normal_form import LinearNormalForm
 from adaug.synthesis.adaptive_loop import adaptation_edge
 from adaug.synthesis.compensator import ErrorCompensator, LQGWeights, lqg_compensator
@@ -212,9 +219,6 @@ class AugmentedDesign:
 def _plant_linearisation(plant, p: int):
     """The plant's linearisation at the origin, or None when it has none (no equilibrium
     there, not differentiable) or measures another number of outputs than the design."""
-    from adaug.errors import AdaugError
-    from adaug.modeling.linear import linearize
-
     try:
         lin = linearize(plant)
     except AdaugError:

@@ -10,6 +10,7 @@ import html
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 
+import control
 import numpy as np
 
 from adaug.errors import AdaugError, ExportError
@@ -353,8 +354,6 @@ def reference_step(design, *, overshoot_max: float = REFERENCE_OVERSHOOT_MAX,
     >>> chk.status, round(chk.numbers["overshoot"], 2)
     ('holds', 0.16)
     """
-    import control
-
     ref = design.reference
     A, b, c = ref.Abar, ref.bbar_r, ref.cbar_y
     lam = np.linalg.eigvals(A)
