@@ -320,9 +320,10 @@ def _linear_signals(sc: SampledController, s: dict, y: casadi.SX, yc: casadi.SX
     cc, dc = SX(ctl.c_c.reshape(1, -1)), SX(ctl.d_c.reshape(1, -1))
     yl = casadi.mtimes(SX(d.C_meas), s["x_l"][:m])
     xcl = s["x_l"][m:]
-    ulc_l = casadi.mtimes(cc, xcl) + casadi.mtimes(dc, r - yl)
+    ff = ctl.d_r * yc if ctl.d_r else 0.0  # the command feed-forward (two degrees of freedom)
+    ulc_l = casadi.mtimes(cc, xcl) + casadi.mtimes(dc, r - yl) + ff
     e = r - y
-    ulc = casadi.mtimes(cc, s["x_c"]) + casadi.mtimes(dc, e)
+    ulc = casadi.mtimes(cc, s["x_c"]) + casadi.mtimes(dc, e) + ff
     z = casadi.vertcat(yl - y, xcl - s["x_c"])
     if d.observer.kind == "reduced-order":
         E_hat, meas = casadi.vertcat(s["obs"], xcl - s["x_c"]), yl - y
@@ -410,6 +411,8 @@ def _linear_states_next(sc: SampledController, s: dict, lin: dict, yc: casadi.SX
     known = (lin["ulc_l"] - lin["ulc"] + g * lin["udc"]) if reduced else g * lin["udc"]
     xl_next = mt(SX(sc.Phi_l), s["x_l"]) + SX(sc.Gam_l) * yc
     xc_next = mt(SX(sc.Phi_c), s["x_c"]) + mt(SX(sc.Gam_c), lin["e"])
+    if sc.design.controller.two_dof:  # the command's own input (two degrees of freedom)
+        xc_next = xc_next + SX(sc.design.sampled.Gam_r) * yc
     o_next = mt(SX(sc.Phi_o), s["obs"]) + mt(SX(sc.Gam_o), casadi.vertcat(known, lin["meas"]))
     xdc_next = (mt(SX(sc.Phi_dc), s["x_dc"]) + mt(SX(sc.Gam_dc), lin["z"])
                 if sc.design.compensator else s["x_dc"])
@@ -460,9 +463,9 @@ def controller_step_numpy(sc: SampledController, c, y, w, mode: str = "adaptive"
     r[0] = yc
     yl = d.C_meas @ xl[:m]
     xcl = xl[m:]
-    ulc_l = float(ctl.c_c @ xcl + ctl.d_c @ (r - yl))
+    ulc_l = float(ctl.c_c @ xcl + ctl.d_c @ (r - yl) + ctl.d_r * yc)
     e = r - y
-    ulc = float(ctl.c_c @ xc + ctl.d_c @ e)
+    ulc = float(ctl.c_c @ xc + ctl.d_c @ e + ctl.d_r * yc)
     z = np.concatenate([yl - y, xcl - xc])
     E_hat = np.concatenate([o, xcl - xc]) if obs.kind == "reduced-order" else o
     meas = yl - y if obs.kind == "reduced-order" else z
@@ -496,7 +499,7 @@ def controller_step_numpy(sc: SampledController, c, y, w, mode: str = "adaptive"
     known = (ulc_l - ulc + g * udc) if obs.kind == "reduced-order" else g * udc
     c2 = np.empty_like(c)
     c2[s["x_l"]] = d.sampled.Abar_d @ xl + d.sampled.bbar_r_d * yc
-    c2[s["x_c"]] = d.sampled.Phi_c @ xc + d.sampled.Gam_c @ e
+    c2[s["x_c"]] = d.sampled.Phi_c @ xc + d.sampled.Gam_c @ e + d.sampled.Gam_r * yc
     c2[s["obs"]] = obs.update(o, meas, known)
     c2[s["x_dc"]] = sc.Phi_dc @ xdc + sc.Gam_dc @ z if comp else xdc
     c2[s["x_i"]] = x_i + d.T * omega_i * ulc

@@ -30,8 +30,11 @@ _SIGNS = ("negative-error", "positive-feedback")
 class LinearController:
     """A linear output-feedback controller in the form (7).
 
-    ``x_c' = A_c x_c + b_c (r - y_meas)``, ``u_lc = c_c^T x_c + d_c (r - y_meas)`` with
-    ``r = [y_c, 0, ..., 0]`` (module docstring): the controller the adaptive element augments.
+    ``x_c' = A_c x_c + b_c (r - y_meas) + b_r y_c``, ``u_lc = c_c^T x_c + d_c (r - y_meas) +
+    d_r y_c`` with ``r = [y_c, 0, ..., 0]`` (module docstring): the controller the adaptive
+    element augments. ``b_r = 0``, ``d_r = 0`` (the default) is the one-degree-of-freedom form
+    (7) of the paper; a command input of its own (two degrees of freedom) lets the command
+    enter without the zeros the error feedback puts into the reference model.
     Build it from its matrices, from python-control (:meth:`from_control`) or with the
     constructors :meth:`lead` (eq. (32)), :meth:`pole_placement`, :meth:`lqg` and
     :meth:`observer_based`. The arrays are stored as read-only float copies.
@@ -55,6 +58,11 @@ class LinearController:
         states; for an observer-based controller, estimates of the model's coordinates ``x``)
         to those it is stored in; None: the same. The weight ``Q`` of (16) is chosen in the
         controller's own coordinates.
+    b_r : array_like, shape (n_c,), optional
+        Command input of the state, beside the error's (units of ``x_c'`` per unit of
+        ``y_c``); default zeros.
+    d_r : float, default 0.0
+        Command feedthrough (units of ``u`` per unit of ``y_c``).
 
     Raises
     ------
@@ -90,6 +98,8 @@ class LinearController:
     d_c: np.ndarray
     description: str = ""
     T: np.ndarray | None = None
+    b_r: np.ndarray | None = None
+    d_r: float = 0.0
 
     def __post_init__(self) -> None:
         A_c = np.asarray(self.A_c, dtype=float)
@@ -102,6 +112,13 @@ class LinearController:
             b_raw = b_raw.reshape(-1, 1)
         b_c = as_matrix("b_c", b_raw, (n_c, p))
         c_c = as_vector("c_c", self.c_c, n_c)
+        b_r = np.zeros(n_c) if self.b_r is None else as_vector("b_r", self.b_r, n_c)
+        d_r = float(self.d_r)
+        if not np.isfinite(d_r):
+            raise DimensionError(f"d_r must be a finite number; found {self.d_r!r}")
+        b_r.setflags(write=False)
+        object.__setattr__(self, "b_r", b_r)
+        object.__setattr__(self, "d_r", d_r)
         object.__setattr__(self, "A_c", A_c)
         object.__setattr__(self, "b_c", b_c)
         object.__setattr__(self, "c_c", c_c)
@@ -117,6 +134,16 @@ class LinearController:
     def coordinates(self) -> np.ndarray:
         """``T`` of ``x_c = T x_c,own`` (the identity when None)."""
         return np.eye(self.n_c) if self.T is None else self.T
+
+    @property
+    def command_input(self) -> tuple[np.ndarray, float]:
+        """``(b_c[:, 0] + b_r, d_c[0] + d_r)``: how ``y_c`` enters the state and ``u_lc``."""
+        return self.b_c[:, 0] + self.b_r, float(self.d_c[0] + self.d_r)
+
+    @property
+    def two_dof(self) -> bool:
+        """Whether the command has an input of its own (``b_r`` or ``d_r`` nonzero)."""
+        return bool(np.any(self.b_r != 0) or self.d_r != 0)
 
     @property
     def n_c(self) -> int:
@@ -163,7 +190,7 @@ class LinearController:
         Ti = np.linalg.inv(T)
         return LinearController(T @ self.A_c @ Ti, T @ self.b_c, Ti.T @ self.c_c, self.d_c,
                                 self.description + " (state coordinates transformed)",
-                                T @ self.coordinates)
+                                T @ self.coordinates, T @ self.b_r, self.d_r)
 
     def with_description(self, description: str) -> LinearController:
         """The same controller with another description.
@@ -178,7 +205,8 @@ class LinearController:
         LinearController
             Same matrices and coordinates.
         """
-        return LinearController(self.A_c, self.b_c, self.c_c, self.d_c, description, self.T)
+        return LinearController(self.A_c, self.b_c, self.c_c, self.d_c, description, self.T,
+                                self.b_r, self.d_r)
 
     # python-control -----------------------------------------------------------------------
     def to_control(self, sign: Sign = "negative-error") -> control.StateSpace:
@@ -315,8 +343,8 @@ class LinearController:
 
     @classmethod
     def observer_based(cls, model: LinearNormalForm, K, L, C_meas, *,
-                       description: str = "observer-based", k_i: float | None = None
-                       ) -> LinearController:
+                       description: str = "observer-based", k_i: float | None = None,
+                       two_dof: bool = False) -> LinearController:
         """State feedback ``u = -K x_hat`` on a full-order observer of the model.
 
         ``x_hat' = A x_hat + B u + L (y_meas - C_meas x_hat)``; with ``e = r - y_meas`` and
@@ -346,6 +374,13 @@ class LinearController:
             ``x_i' = 0`` forces ``y = y_c``); ``K`` and ``k_i`` come from the augmented plant
             ``[[A, 0], [-c_m^T, 0]]``, ``[B; 0]`` (:meth:`pole_placement`, :meth:`lqg` with
             ``integral=True``).
+        two_dof : bool, default False
+            The observer reads the measured outputs, not the error, so the command enters the
+            loop only where it should: through the integral of the error (with ``k_i``) or a
+            feed-forward ``u = -K (x_hat - N_x y_c) + N_u y_c`` to the equilibrium ``(N_x,
+            N_u)`` of ``y = y_c`` (without). The reference model's zeros are then the plant
+            model's alone: no zero of the observer-controller overshoots its step. (With
+            ``False``, the one-degree-of-freedom form (7): ``x_hat`` is fed ``e = r - y``.)
 
         Returns
         -------
@@ -365,9 +400,17 @@ class LinearController:
         L = np.asarray(L, dtype=float)
         L = as_matrix("L", L.reshape(m, p) if (L.ndim == 1 and L.size == m * p) else L, (m, p))
         A_c = model.A - model.B @ K.reshape(1, -1) - L @ C
+        # with two_dof the observer term L (y - C x_hat) = L (r - C x_hat) - L e sees y_c
+        # through L r: b_r cancels the -L e part of y_c (and adds B d_r for a feed-forward)
+        d_r = 0.0
+        if two_dof and k_i is None:
+            d_r = float(_feedforward(model, K))
+        b_r = (L[:, 0] + model.B[:, 0] * d_r) if two_dof else np.zeros(m)
+        if two_dof:
+            description += ", two degrees of freedom"
         # x_c estimates the model's normal coordinates; its own coordinates are the model's x
         if k_i is None:
-            return cls(A_c, -L, -K, np.zeros(p), description, model.T)
+            return cls(A_c, -L, -K, np.zeros(p), description, model.T, b_r, d_r)
         k_i = float(k_i)
         if not np.isfinite(k_i):
             raise DimensionError(f"k_i must be a finite number; found {k_i}")
@@ -377,11 +420,12 @@ class LinearController:
         T = None if model.T is None else np.block([[model.T, np.zeros((m, 1))],
                                                    [np.zeros((1, m)), np.ones((1, 1))]])
         return cls(A_c, np.vstack([-L, e1]), np.concatenate([-K, [-k_i]]), np.zeros(p),
-                   description + ", with integral action", T)
+                   description + ", with integral action", T, np.concatenate([b_r, [0.0]]),
+                   0.0)
 
     @classmethod
-    def lqg(cls, model: LinearNormalForm, C_meas, Q, R, W, V, *, integral: bool = False
-            ) -> LinearController:
+    def lqg(cls, model: LinearNormalForm, C_meas, Q, R, W, V, *, integral: bool = False,
+            two_dof: bool = False) -> LinearController:
         """LQG controller (``control.lqr`` + ``control.lqe``) of the model, as (7).
 
         The design is in the model's normal coordinates; the result is
@@ -405,6 +449,8 @@ class LinearController:
         integral : bool, default False
             Add integral action on the tracking error (:meth:`observer_based` ``k_i``), so
             that the reference model has DC gain 1 for a plant model without an integrator.
+        two_dof : bool, default False
+            The command enters as a second degree of freedom (:meth:`observer_based`).
 
         Returns
         -------
@@ -431,11 +477,12 @@ class LinearController:
         L, _, _ = control.lqe(model.A, np.eye(m), C, W, V)
         return cls.observer_based(model, K[:m], np.asarray(L), C,
                                   description="LQG (control.lqr + control.lqe)",
-                                  k_i=float(K[m]) if integral else None)
+                                  k_i=float(K[m]) if integral else None, two_dof=two_dof)
 
     @classmethod
     def pole_placement(cls, model: LinearNormalForm, C_meas, regulator_poles,
-                       observer_poles, *, integral: bool = False) -> LinearController:
+                       observer_poles, *, integral: bool = False, two_dof: bool = False
+                       ) -> LinearController:
         """Observer-based controller with ``eig(A - B K)`` and ``eig(A - L C_meas)`` assigned.
 
         By the separation principle the reference-model matrix (9) then has exactly the union
@@ -455,6 +502,9 @@ class LinearController:
         integral : bool, default False
             Add integral action on the tracking error (:meth:`observer_based` ``k_i``): the
             reference model then has DC gain 1 for a plant model without an integrator.
+        two_dof : bool, default False
+            The command enters as a second degree of freedom (:meth:`observer_based`): the
+            reference model's zeros are then the plant model's alone.
 
         Returns
         -------
@@ -475,7 +525,7 @@ class LinearController:
         L = place_observer(model.A, C, observer_poles, name="controller observer poles")
         return cls.observer_based(model, K[:m], L, C,
                                   description="observer-based pole placement",
-                                  k_i=float(K[m]) if integral else None)
+                                  k_i=float(K[m]) if integral else None, two_dof=two_dof)
 
     def with_integrator(self, k_i: float) -> LinearController:
         """This controller with integral action on the tracking error added.
@@ -526,7 +576,23 @@ class LinearController:
                                                   [np.zeros((1, n)), np.ones((1, 1))]])
         return LinearController(A, np.vstack([self.b_c, e1]), np.concatenate([self.c_c, [k_i]]),
                                 self.d_c, self.description + f", with integrator k_i = {k_i:g}",
-                                T)
+                                T, np.concatenate([self.b_r, [0.0]]), self.d_r)
+
+
+def _feedforward(model: LinearNormalForm, K: np.ndarray) -> float:
+    """``K N_x + N_u``: the command feed-forward of ``u = -K (x - N_x y_c) + N_u y_c``, with
+    ``(N_x, N_u)`` the model's equilibrium at ``y = y_c = 1`` (``A N_x + B N_u = 0``,
+    ``c_m^T N_x = 1``)."""
+    m = model.m
+    M = np.block([[model.A, model.B[:, :1]], [model.C[:1], np.zeros((1, 1))]])
+    rhs = np.zeros(m + 1)
+    rhs[-1] = 1.0
+    try:
+        sol = np.linalg.solve(M, rhs)
+    except np.linalg.LinAlgError:
+        raise DimensionError("two_dof without integral action needs an equilibrium y = y_c of "
+                             "the model (a zero at s = 0 blocks it); use integral=True") from None
+    return float(K @ sol[:m] + sol[m])
 
 
 def _with_integrator(model: LinearNormalForm) -> tuple[np.ndarray, np.ndarray]:

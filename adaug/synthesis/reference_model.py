@@ -123,7 +123,8 @@ class ReferenceModel:
         A, B = mdl.A, mdl.B
         Abar = np.block([[A - B @ ctl.d_c.reshape(1, -1) @ C, B @ ctl.c_c.reshape(1, -1)],
                          [-ctl.b_c @ C, ctl.A_c]])
-        bbar_r = np.concatenate([B[:, 0] * ctl.d_c[0], ctl.b_c[:, 0]])
+        b_cmd, d_cmd = ctl.command_input
+        bbar_r = np.concatenate([B[:, 0] * d_cmd, b_cmd])
         cbar_y = np.concatenate([mdl.C[0], np.zeros(n_c)])
         bbar = np.concatenate([B[:, 0], np.zeros(n_c)])
         Bu = np.zeros((m + n_c, m - r))

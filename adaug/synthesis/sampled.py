@@ -8,13 +8,15 @@ instants the plant model (3) is exactly::
 The linear controller (7) runs as the zero-order-hold discretisation of its own equations (its
 input ``e = r - y`` held over the sample, as a digital controller holds it)::
 
-    x_c,(k+1) = Phi_c x_c,k + Gam_c e_k,        u_lc,k = c_c^T x_c,k + d_c e_k.
+    x_c,(k+1) = Phi_c x_c,k + Gam_c e_k + Gam_r y_c,k,   u_lc,k = c_c^T x_c,k + d_c e_k + d_r y_c,k
 
-The reference model (8) is the sampled loop of the two, ``x_l,(k+1) = Abar_d x_l,k +
+(``Gam_r``, ``d_r``: the command's own input of a two-degree-of-freedom controller, zero for
+(7)). The reference model (8) is the sampled loop of the two, ``x_l,(k+1) = Abar_d x_l,k +
 bbar_r,d y_c,k`` with::
 
-    Abar_d = [[Ad - Bd d_c^T C_meas,  Bd c_c^T],        bbar_r,d = [Bd d_c1; Gam_c[:, 0]],
+    Abar_d = [[Ad - Bd d_c^T C_meas,  Bd c_c^T],
               [-Gam_c C_meas,          Phi_c   ]],
+    bbar_r,d = [Bd (d_c1 + d_r); Gam_c[:, 0] + Gam_r],
 
 so that a plant equal to its model, with the adaptive element off, gives ``y = y_l`` at every
 sample exactly (``E = 0``): the error (13) is then caused only by what the model does not
@@ -91,6 +93,9 @@ class SampledReference:
         Its command input.
     bbar_d : ndarray, shape (m + n_c,)
         ``[Bd; 0]``: where ``u_ad`` (held over the sample) enters the sampled error dynamics.
+    Gam_r : ndarray, shape (n_c,), optional
+        The controller's sampled command input ``b_r`` (two degrees of freedom); zeros by
+        default.
     """
 
     T: float
@@ -101,6 +106,7 @@ class SampledReference:
     Abar_d: np.ndarray
     bbar_r_d: np.ndarray
     bbar_d: np.ndarray
+    Gam_r: np.ndarray | None = None
 
     @property
     def spectral_radius(self) -> float:
@@ -134,11 +140,12 @@ def sample_reference(reference: ReferenceModel, T: float) -> SampledReference:
     Bd = Bd[:, 0]
     Abar_d = np.block([[Ad - np.outer(Bd, ctl.d_c) @ C, np.outer(Bd, ctl.c_c)],
                        [-Gam_c @ C, Phi_c]])
-    bbar_r_d = np.concatenate([Bd * ctl.d_c[0], Gam_c[:, 0]])
+    Gam_r = zoh(ctl.A_c, ctl.b_r.reshape(-1, 1), T)[1][:, 0]
+    bbar_r_d = np.concatenate([Bd * (ctl.d_c[0] + ctl.d_r), Gam_c[:, 0] + Gam_r])
     bbar_d = np.concatenate([Bd, np.zeros(ctl.n_c)])
-    for a in (Ad, Bd, Phi_c, Gam_c, Abar_d, bbar_r_d, bbar_d):
+    for a in (Ad, Bd, Phi_c, Gam_c, Abar_d, bbar_r_d, bbar_d, Gam_r):
         a.setflags(write=False)
-    return SampledReference(float(T), Ad, Bd, Phi_c, Gam_c, Abar_d, bbar_r_d, bbar_d)
+    return SampledReference(float(T), Ad, Bd, Phi_c, Gam_c, Abar_d, bbar_r_d, bbar_d, Gam_r)
 
 
 def sample_compensator(compensator, T: float) -> tuple[np.ndarray, np.ndarray]:
