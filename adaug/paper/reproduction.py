@@ -180,7 +180,8 @@ def _summary(sim: dict, verified: dict) -> list[str]:
           "reproduce on the truth models; in "
           f"{sum(c['passed'] for c in abl)} of {len(abl)} torsional experiments the adaptive "
           "run beats the same design with the NN frozen at its initial weights by the required "
-          "margin (the ablation: what the NN itself adds).", "",
+          "margin (the ablation: what adaptation adds; the NN-linearised column of the table "
+          "below shows how much of that is the network's nonlinearity).", "",
           "| experiment | claim | paper | measured | passed |", "|---|---|---|---|---|"]
     for s, c in claims:
         meas = "n/a" if c["measured"] is None else f"{c['measured']:.4g}"
