@@ -164,6 +164,8 @@ KEY_OUTPUTS: dict[str, list[tuple]] = {
          r"sampled adaptive loop \(NN linearised\) on the two-mass line\S*\s+(\w+)", "holds"),
         ("from 0.0799 rad", r"linear\s+RMS\(y - y_l\) = ([\d.]+) rad", "0.0799"),
         ("to 0.0216 rad", r"adaptive RMS\(y - y_l\) = ([\d.]+) rad", "0.0216"),
+        ("gives the same 0.0216 rad", r"nn-linearised RMS\(y - y_l\) = ([\d.]+) rad", "0.0216"),
+        ("gives 0.0864 rad", r"linear-integral RMS\(y - y_l\) = ([\d.]+) rad", "0.0864"),
         ("the largest difference in $y$ is 0.0", r"max \|y_fmu - y_native\| = (\S+)", "0.0"),
     ],
     "05_fmu_cosimulation": [
