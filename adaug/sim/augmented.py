@@ -49,6 +49,7 @@ from adaug.errors import DimensionError, ParameterError, UnknownNameError
 from adaug.synthesis.design import AugmentedDesign
 from adaug.synthesis.integral_baseline import integral_baseline
 from adaug.synthesis.nn import linearised_network, nn_output, solve_control, weight_derivatives
+from adaug.synthesis.regression import DisturbanceObserver, disturbance_observer
 from adaug.synthesis.sampled import sample_compensator
 
 MODES = ("adaptive", "nn-frozen", "nn-linearised", "linear", "linear-integral", "open")
@@ -97,6 +98,12 @@ class SampledController:
     sigma_0, s_0 : numpy.ndarray, shape (n_h,)
         The network's first-order model of the ``"nn-linearised"`` mode
         (:func:`adaug.synthesis.linearised_network`); NaN when ``M_0 != 0``.
+    dob : DisturbanceObserver, optional
+        The disturbance observer of ``law="regression"``
+        (:func:`adaug.synthesis.disturbance_observer`); its state ``dob``, the previous
+        features ``phi_prev``, the regressor filter ``Xf`` ((m + 1) x n_h, column-major) and the
+        least-squares covariance ``Pr`` (n_h x n_h) are the last four parts of ``layout``
+        (width 0 with the gradient law).
     """
 
     design: AugmentedDesign
@@ -113,6 +120,7 @@ class SampledController:
     omega_i: float
     sigma_0: np.ndarray
     s_0: np.ndarray
+    dob: DisturbanceObserver | None = None
 
     @property
     def T(self) -> float:
@@ -170,6 +178,10 @@ class SampledController:
         M0, N0 = self.design.nn.initial_weights()
         c[s["M"]] = M0
         c[s["N"]] = N0.reshape(-1, order="F")
+        if self.dob is not None:  # the least squares start from P_0 = rls_p0 I
+            nn = self.design.nn
+            c[s["Pr"]] = (nn.rls_p0 * np.eye(nn.n_hidden)).reshape(-1)
+            c[s["phi_prev"]] = self.sigma_0
         if x_l0 is not None:
             c[s["x_l"]] = np.asarray(x_l0, dtype=float)
         return c
@@ -205,16 +217,19 @@ def sampled_controller(design: AugmentedDesign) -> SampledController:
     D = nn.delay_steps(T)
     n_u_buf = max(1, (nn.n_u - 1) * D)
     n_y_buf = max(0, (nn.n_y - 1) * D) * len(nn.outputs)
+    dob = disturbance_observer(design) if nn.law == "regression" else None
+    n_a, n_h = (dob.n, nn.n_hidden) if dob else (0, 0)
     layout = (("x_l", ref.n), ("x_c", ctl.n_c), ("obs", obs.n), ("x_dc", Phi_dc.shape[0]),
               ("x_i", 1), ("M", nn.n_hidden), ("N", nn.n_eta * nn.n_hidden),
-              ("ubuf", n_u_buf), ("ybuf", n_y_buf))
+              ("ubuf", n_u_buf), ("ybuf", n_y_buf), ("dob", n_a), ("phi_prev", n_h),
+              ("Xf", n_a * n_h), ("Pr", n_h * n_h))
     try:
         sig0, s0 = linearised_network(nn)
     except ParameterError:  # M_0 != 0: the nn-linearised mode refuses it (controller_function)
         sig0 = s0 = np.full(nn.n_hidden, np.nan)
     omega_i = integral_baseline(design).omega_i if ref.hurwitz else 0.0
     return SampledController(design, Phi_l, Gam_l, Phi_c, Gam_c, Phi_o, Gam_o, Phi_dc, Gam_dc,
-                             D, layout, omega_i, sig0, s0)
+                             D, layout, omega_i, sig0, s0, dob)
 
 
 def check_mode(mode: str) -> None:
@@ -274,23 +289,73 @@ def controller_function(sc: SampledController, mode: str = "adaptive", *,
     lin = _linear_signals(sc, s, y, w[0])
     g = w[1] if mode in _GATED else 0.0 * w[1]
     learn = 1.0 if mode in ("adaptive", "nn-linearised") else 0.0
-    if mode == "nn-linearised":
-        unn, net, fp_step = casadi.dot(SX(sc.sigma_0), s["M"]), None, SX(0)
-    else:
-        unn, net, fp_step = _network_output(sc, s, y, lin["ulc"], lin["udc"], g)
-    uad = g * (unn + lin["udc"])
     ulc = lin["ulc"]
+    if sc.dob is not None:  # law="regression" (adaug.synthesis.regression)
+        unn, uad, M_next, reg_next = _regression(sc, s, y, lin, g, learn, mode)
+        N_next, ws, fp_step = s["N"], _adaptation_signal(sc, s, lin), SX(0)
+    else:
+        if mode == "nn-linearised":
+            unn, net, fp_step = casadi.dot(SX(sc.sigma_0), s["M"]), None, SX(0)
+        else:
+            unn, net, fp_step = _network_output(sc, s, y, ulc, lin["udc"], g)
+        uad = g * (unn + lin["udc"])
+        nn = sc.design.nn
+        gains = (w[2], w[3], w[4]) if tunable else (nn.gamma_M, nn.gamma_N, nn.k)
+        M_next, N_next, ws = _weights_next(sc, s, lin, net, g, learn, gains)
+        reg_next = (s["dob"], s["phi_prev"], s["Xf"], s["Pr"])  # empty with this law
     u = {"linear": ulc, "linear-integral": ulc + s["x_i"], "open": SX(0)}.get(mode, ulc - uad)
-    nn = sc.design.nn
-    gains = (w[2], w[3], w[4]) if tunable else (nn.gamma_M, nn.gamma_N, nn.k)
-    M_next, N_next, ws = _weights_next(sc, s, lin, net, g, learn, gains)
     x_i_next = s["x_i"] + (sc.T * sc.omega_i * ulc if mode == "linear-integral" else 0)
     c_next = casadi.vertcat(*_linear_states_next(sc, s, lin, w[0], g), x_i_next, M_next,
-                            casadi.reshape(N_next, -1, 1), *_buffers_next(sc, s, y, u))
+                            casadi.reshape(N_next, -1, 1), *_buffers_next(sc, s, y, u),
+                            *reg_next)
     rec = casadi.vertcat(ulc, uad, unn, lin["udc"], lin["yl"], casadi.norm_2(M_next),
                          casadi.norm_fro(N_next), ws, fp_step)
     return casadi.Function(f"adaug_ctrl_{mode.replace('-', '_')}", [c, y, w], [u, c_next, rec],
                            ["c", "y", "w"], ["u", "c_next", "record"])
+
+
+def _adaptation_signal(sc: SampledController, s: dict, lin: dict) -> casadi.SX:
+    """``w = (E_hat, x_dc)^T P b_error``, the adaptation signal of (22) (0 without ``P``)."""
+    d = sc.design
+    Pb = casadi.SX(d.adaptation_vector) if d.P is not None else casadi.SX.zeros(d.n_error, 1)
+    return casadi.dot(casadi.vertcat(lin["E_hat"], s["x_dc"]), Pb)
+
+
+def _regression(sc: SampledController, s: dict, y: casadi.SX, lin: dict, g, learn: float,
+                mode: str) -> tuple:
+    """One sample of ``law="regression"`` (:mod:`adaug.synthesis.regression`):
+    ``(u_nn, u_ad, M_next, (dob, phi_prev, Xf, Pr) next)``."""
+    SX, mt = casadi.SX, casadi.mtimes
+    d, dob = sc.design, sc.dob
+    nn, m1 = d.nn, dob.n
+    n_h = nn.n_hidden
+    if mode == "nn-linearised":  # the features at rest: u_nn and M^T phi_f coincide
+        phi = SX(sc.sigma_0)
+    else:
+        et = _eta(sc, s, y, s["ubuf"][0])
+        phi = 1.0 / (1.0 + casadi.exp(-nn.slope * mt(s["N"].T, et)))
+    M, phi_prev = s["M"], s["phi_prev"]
+    Xf = casadi.reshape(s["Xf"], m1, n_h)
+    Pr = casadi.reshape(s["Pr"], n_h, n_h)
+    phif_prev = phi_prev - Xf[m1 - 1, :].T
+    Xf_next = mt(SX(dob.error_matrix), Xf)
+    Xf_next[m1 - 1, :] = Xf_next[m1 - 1, :] + (phi - phi_prev).T
+    phif = phi - Xf_next[m1 - 1, :].T
+    delta_hat = -s["dob"][m1 - 1]
+    unn = casadi.dot(M, phi)
+    uad = g * (unn + delta_hat - casadi.dot(M, phif_prev))
+    lam = 1.0 - d.T / nn.rls_time
+    Pphi = mt(Pr, phif)
+    gain = Pphi / (lam + casadi.dot(phif, Pphi))
+    lg = learn * g  # learn only in the learning modes and while the element is on
+    M_next = M - lg * gain * (casadi.dot(M, phif) - delta_hat)
+    Pr_next = Pr + lg * ((Pr - mt(gain, mt(phif.T, Pr))) / lam - Pr)
+    e1 = lin["yl"][0] - y[0]
+    known = lin["ulc_l"] - lin["ulc"] + uad
+    dob_next = (mt(SX(dob.Pa), s["dob"]) + SX(dob.Ba) * known
+                + SX(dob.K) * (e1 - casadi.dot(SX(dob.Ca), s["dob"])))
+    return unn, uad, M_next, (dob_next, phi, casadi.reshape(Xf_next, -1, 1),
+                              casadi.reshape(Pr_next, -1, 1))
 
 
 def _check_linearised(sc: SampledController) -> None:
@@ -386,8 +451,7 @@ def _weights_next(sc: SampledController, s: dict, lin: dict, net: tuple, g, lear
     d = sc.design
     Mv, Nm = s["M"], s["N"]
     SX = casadi.SX
-    Pb = SX(d.adaptation_vector) if d.P is not None else SX.zeros(d.n_error, 1)
-    ws = casadi.dot(casadi.vertcat(lin["E_hat"], s["x_dc"]), Pb)
+    ws = _adaptation_signal(sc, s, lin)
     gM, gN, ks = gains
     if net is None:  # the network's first-order model (nn-linearised): N stays, M integrates
         Mdot = -gM * (SX(sc.s_0) * ws + ks * Mv)
@@ -493,8 +557,12 @@ def controller_step_numpy(sc: SampledController, c, y, w, mode: str = "adaptive"
         else:
             Md, Nd = np.zeros_like(M), np.zeros_like(N)
     uad = g * (unn + udc)
-    u = {"linear": ulc, "linear-integral": ulc + x_i, "open": 0.0}.get(mode, ulc - uad)
     M2, N2 = M + d.T * learn * g * Md, N + d.T * learn * g * Nd
+    if sc.dob is not None:  # law="regression", written out from the module's equations
+        unn, uad, M2, reg = _regression_numpy(sc, c, s, sol.eta, N, M, yl, y, ulc_l, ulc, g,
+                                              learn, mode)
+        N2 = N
+    u = {"linear": ulc, "linear-integral": ulc + x_i, "open": 0.0}.get(mode, ulc - uad)
     omega_i = integral_baseline(d).omega_i if mode == "linear-integral" else 0.0
     known = (ulc_l - ulc + g * udc) if obs.kind == "reduced-order" else g * udc
     c2 = np.empty_like(c)
@@ -509,6 +577,36 @@ def controller_step_numpy(sc: SampledController, c, y, w, mode: str = "adaptive"
     yb = [np.concatenate([[y[oi]], ybuf[i * ny_buf:(i + 1) * ny_buf][:-1]])
           for i, oi in enumerate(nn.outputs) if ny_buf]
     c2[s["ybuf"]] = np.concatenate(yb) if yb else ybuf
+    if sc.dob is not None:
+        for k, v in zip(("dob", "phi_prev", "Xf", "Pr"), reg, strict=True):
+            c2[s[k]] = v
     rec = np.concatenate([[ulc, uad, unn, udc], yl, [np.linalg.norm(M2), np.linalg.norm(N2),
                                                      ws, 0.0]])
     return u, c2, rec
+
+
+def _regression_numpy(sc, c, s, eta_vec, N, M, yl, y, ulc_l, ulc, g, learn, mode):
+    """The regression law's sample in NumPy (:mod:`adaug.synthesis.regression`), for the
+    tests: the features, the filtered regressor, the least squares and the observer."""
+    d, dob = sc.design, sc.dob
+    nn, m1 = d.nn, dob.n
+    n_h = nn.n_hidden
+    phi = (linearised_network(nn)[0] if mode == "nn-linearised"
+           else 1.0 / (1.0 + np.exp(-nn.slope * (N.T @ eta_vec))))
+    o, phi_prev = c[s["dob"]], c[s["phi_prev"]]
+    Xf = c[s["Xf"]].reshape(m1, n_h, order="F")
+    Pr = c[s["Pr"]].reshape(n_h, n_h, order="F")
+    phif_prev = phi_prev - Xf[-1]
+    Xf2 = dob.error_matrix @ Xf
+    Xf2[-1] += phi - phi_prev
+    phif = phi - Xf2[-1]
+    delta_hat = -o[-1]
+    unn = float(M @ phi)
+    uad = g * (unn + delta_hat - float(M @ phif_prev))
+    lam = 1.0 - d.T / nn.rls_time
+    if learn * g:
+        k = Pr @ phif / (lam + phif @ Pr @ phif)
+        M = M - k * (M @ phif - delta_hat)
+        Pr = (Pr - np.outer(k, phif @ Pr)) / lam
+    o2 = dob.update(o, float(yl[0] - y[0]), ulc_l - ulc + uad)
+    return unn, uad, M, (o2, phi, Xf2.reshape(-1, order="F"), Pr.reshape(-1, order="F"))

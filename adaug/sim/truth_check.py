@@ -65,7 +65,8 @@ def truth_edge_check(design, plant, scenarios: Mapping[str, Mapping], *,
         By name, keyword arguments of :func:`adaug.sim.simulate_design` (``y_c``, ``d``,
         ``x0``, ``t_final``, ``gate`` and optionally ``bounds``).
     factors : sequence of float, default :data:`GAIN_FACTORS`
-        Multiples of the design's adaptation gain, increasing, the first 1.
+        Multiples of the design's adaptation gain, increasing, the first 1 (only 1 for
+        ``law="regression"``, which has no adaptation gain).
     region : mapping, optional
         The region the design was verified on: the check reports the command's largest
         amplitude against the regulated output's range in it.
@@ -85,6 +86,8 @@ def truth_edge_check(design, plant, scenarios: Mapping[str, Mapping], *,
     """
     from adaug.verify.result import CheckResult  # adaug.verify loads cvxpy: only when run
 
+    if design.nn.law == "regression":  # no adaptation gain to scale: the design's runs only
+        factors = (1.0,)
     runs: dict[str, dict[str, float | None]] = {}
     first = math.inf
     amp = 0.0

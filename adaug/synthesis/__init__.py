@@ -45,15 +45,21 @@ from adaug.synthesis.observer import (
 )
 from adaug.synthesis.poles import UnassignableSpectrumError, place, place_observer
 from adaug.synthesis.reference_model import ReferenceModel, measurement_matrix
+from adaug.synthesis.regression import (
+    DisturbanceObserver,
+    disturbance_observer,
+    disturbance_observer_loop,
+)
 from adaug.synthesis.report import design_dict, design_text
 from adaug.synthesis.sampled import SampledReference, sample_compensator, sample_reference, zoh
 
 __all__ = [
-    "AdaptationEdge", "AugmentedDesign", "ControlSolution", "ErrorCompensator", "ErrorObserver",
-    "IntegralBaseline", "LQGWeights", "LinearController", "LyapunovSolution", "NNSettings",
-    "PoleRegion", "ReferenceModel", "SampledReference", "UnassignableSpectrumError",
-    "adaptation_edge", "adaptive_loop_matrix", "adaptive_loop_system", "augmented_design",
-    "design_dict", "design_text", "error_coordinates", "error_dynamics_matrix", "eta",
+    "AdaptationEdge", "AugmentedDesign", "ControlSolution", "DisturbanceObserver",
+    "ErrorCompensator", "ErrorObserver", "IntegralBaseline", "LQGWeights", "LinearController",
+    "LyapunovSolution", "NNSettings", "PoleRegion", "ReferenceModel", "SampledReference",
+    "UnassignableSpectrumError", "adaptation_edge", "adaptive_loop_matrix", "adaptive_loop_system",
+    "augmented_design", "design_dict", "design_text", "disturbance_observer",
+    "disturbance_observer_loop", "error_coordinates", "error_dynamics_matrix", "eta",
     "full_order_observer", "integral_baseline", "linearised_network", "lmi_observer_gain",
     "lqg_compensator", "lyapunov_residual", "measurement_matrix", "nn_output", "place",
     "place_observer", "reduced_observer", "sample_compensator", "sample_reference", "sigmoid",

@@ -42,6 +42,8 @@ from adaug.errors import AssumptionViolated, DimensionError, ParameterError, Unk
 UInEta = Literal["previous", "fixed-point"]
 _U_IN_ETA = ("previous", "fixed-point")
 _LEAKS = ("zero", "initial")
+#: the learning laws of the output weights (:class:`NNSettings` ``law``)
+LAWS = ("gradient", "regression")
 
 
 @dataclass(frozen=True)
@@ -97,6 +99,22 @@ class NNSettings:
         range there rather than a sliver of it.
     y_scale : tuple of float, default ()
         Likewise for each output of ``outputs`` (its unit), > 0; ``()``: all 1.
+    law : {"gradient", "regression"}, default "gradient"
+        How the output weights learn. ``"gradient"``: the law (22) of the paper, driven by
+        ``E_hat^T P bbar``. ``"regression"``: ``M`` fitted by recursive least squares over
+        fixed random features ``sigma(N_0^T eta)`` (``N`` does not adapt) to an estimate of
+        ``Delta_1`` from a disturbance observer on the error dynamics, the regressor filtered
+        like the estimate; ``u_ad = u_nn + (Delta_1 estimate - the network's filtered
+        prediction)`` (:mod:`adaug.synthesis.regression`). ``Gamma_M``, ``Gamma_N`` and
+        ``k`` are not used then.
+    dob_bandwidth : float, optional
+        The disturbance observer's extra pole ``-dob_bandwidth`` (1/s) of ``law =
+        "regression"``; default half the slowest error-observer pole.
+    rls_time : float, default 100.0
+        Forgetting time of the least squares (s): data older than this weigh ``1/e``.
+    rls_p0 : float, default 100.0
+        Initial covariance ``P_0 = rls_p0 I`` of the least squares (per unit of feature
+        squared; large: the first data decide).
     leak : {"zero", "initial"}, default "zero"
         Where the sigma-modification of (22) pulls the weights: ``k M``, ``k N`` as printed
         (``"zero"``), or ``k (M - M_0)``, ``k (N - N_0)`` (``"initial"``: the initial input
@@ -154,6 +172,10 @@ class NNSettings:
     u_scale: float = 1.0
     y_scale: tuple[float, ...] = ()
     leak: str = "zero"
+    law: str = "gradient"
+    dob_bandwidth: float | None = None
+    rls_time: float = 100.0
+    rls_p0: float = 100.0
 
     def __post_init__(self) -> None:
         ints = {"n_hidden": (self.n_hidden, 1), "n_u": (self.n_u, 0), "n_y": (self.n_y, 0),
@@ -163,7 +185,7 @@ class NNSettings:
                 raise DimensionError(f"{name} must be an integer >= {lo}; found {v!r}")
         pos = {"slope": self.slope, "delay": self.delay, "gamma_M": self.gamma_M,
                "gamma_N": self.gamma_N, "k": self.k, "fixed_point_tol": self.fixed_point_tol,
-               "u_scale": self.u_scale}
+               "u_scale": self.u_scale, "rls_time": self.rls_time, "rls_p0": self.rls_p0}
         for name, v in pos.items():
             if not (math.isfinite(float(v)) and float(v) > 0.0):
                 raise DimensionError(f"{name} must be finite and > 0; found {v!r}")
@@ -182,6 +204,20 @@ class NNSettings:
         object.__setattr__(self, "y_scale", ys)
         if self.leak not in _LEAKS:
             raise UnknownNameError(f"unknown leak {self.leak!r}; use one of {', '.join(_LEAKS)}")
+        if self.law not in LAWS:
+            raise UnknownNameError(f"unknown law {self.law!r}; use one of {', '.join(LAWS)}")
+        if self.dob_bandwidth is not None and not (
+                math.isfinite(float(self.dob_bandwidth)) and float(self.dob_bandwidth) > 0):
+            raise DimensionError(f"dob_bandwidth must be finite and > 0 (1/s); found "
+                                 f"{self.dob_bandwidth!r}")
+        if self.law == "regression" and self.u_in_eta != "previous":
+            raise DimensionError("law='regression' reads u(t) in eta as the previous sample's "
+                                 "input; use u_in_eta='previous'")
+        if self.law == "regression" and self.init_scale == 0.0 and self.N0 is None:
+            raise DimensionError("law='regression' fits M over fixed random features "
+                                 "sigma(N_0^T eta); with N_0 = 0 every feature is the same "
+                                 "constant: give init_scale > 0 (e.g. 4, with eta scaled to "
+                                 "its operating range by u_scale / y_scale) or N0")
         if self.u_in_eta not in _U_IN_ETA:
             raise UnknownNameError(f"unknown u_in_eta {self.u_in_eta!r}; use one of "
                                    f"{', '.join(_U_IN_ETA)}")
@@ -262,7 +298,9 @@ class NNSettings:
                 "bias": self.bias, "n_eta": self.n_eta, "gamma_M": self.gamma_M,
                 "gamma_N": self.gamma_N, "k": self.k, "u_in_eta": self.u_in_eta,
                 "init_scale": self.init_scale, "seed": self.seed, "u_scale": self.u_scale,
-                "y_scale": list(self.y_scale), "leak": self.leak,
+                "y_scale": list(self.y_scale), "leak": self.leak, "law": self.law,
+                "dob_bandwidth": self.dob_bandwidth, "rls_time": self.rls_time,
+                "rls_p0": self.rls_p0,
                 "explicit_initial_weights": self.M0 is not None or self.N0 is not None}
 
 

@@ -17,6 +17,7 @@ from adaug.errors import AdaugError, ExportError
 from adaug.modeling import linearize, normal_form
 from adaug.modeling import uncertainties as derive_uncertainties
 from adaug.synthesis.adaptive_loop import adaptation_edge, adaptive_loop_matrix
+from adaug.synthesis.regression import disturbance_observer_loop
 from adaug.synthesis.sampled import zoh
 from adaug.verify.assumptions import assumption1, assumption2, assumption3, minimum_phase
 from adaug.verify.interval import maximize, minimize
@@ -126,6 +127,14 @@ def sampled_adaptive_loop(design, *, plant=None, plant_name: str | None = None
     """
     where = plant_name or ("model" if plant is None else "given plant")
     name = f"{ADAPTIVE_LOOP} on the {where}"
+    if design.nn.law == "regression":
+        # the regression law's linear part: the disturbance observer closing the loop
+        sch = schur(disturbance_observer_loop(design, plant=plant))
+        return CheckResult(
+            name=name, status=sch.status, margin=sch.margin, numbers={"schur": sch.numbers},
+            method="Schur test of the one-sample matrix of the loop with the disturbance "
+                   "observer of law='regression' (its first-order model: u_ad = Delta_hat)",
+            detail=sch.detail)
     if design.P is None:
         return CheckResult(name=name, status="inconclusive", margin=float("nan"),
                            method="spectral radius of the linearised sampled loop",
