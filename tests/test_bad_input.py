@@ -58,7 +58,8 @@ CLI_CASES = [
      r"^adaug run: error: unknown scenario 'nope' for torsional-bottom; use one of tracking, "
      r"disturbance$"),
     ("mode not compared", ["run", "cart-pendulum", "square-wave", "--mode", "open"],
-     r"compares the modes adaptive, linear, not 'open'$"),
+     r"compares the modes adaptive, linear, linear-integral, nn-frozen, nn-linearised, not "
+     r"'open'$"),
     ("unknown fault", ["run", CASE, "tracking", "--fault", "wind"],
      r"^adaug run: error: unknown fault 'wind'; use one of noise, quantisation, saturation"),
     ("malformed fault value", ["run", CASE, "tracking", "--fault", "noise=lots"],
@@ -226,7 +227,7 @@ ENTRY_CASES = [
     ("plant outputs do not match the design", _outputs_mismatch, DimensionError,
      r"reads 1 measured output\(s\) but plant .* has 2"),
     ("initial state of the wrong size", _x0_mismatch, DimensionError,
-     r"x0 must have 6 entries, found 1"),
+     r"x0 must have 6 entries \(the states of torsional-bottom: theta1, .*\), found 1"),
     ("unknown case", _unknown_scenario_case, UnknownNameError,
      r"unknown case 'crane'; scenarios exist for"),
     ("unknown mode", _unknown_mode, UnknownNameError, r"unknown mode 'fast'; use one of"),

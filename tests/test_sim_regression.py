@@ -2,7 +2,7 @@
 disturbance-observer estimate of Delta_1 (adaug.synthesis.regression), compiled.
 
 Checked against the NumPy reference step, against the independent NumPy loop of
-examples/bench/regression_prototype.py, for its ablation identities (NN frozen = NN linearised
+examples/learning/regression_prototype.py, for its ablation identities (NN frozen = NN linearised
 = the disturbance observer alone), and for learning that pays on the hardening spring, whose
 Delta_1 = -k3 x^3 / k_f is a function of the measured position.
 """
@@ -52,9 +52,10 @@ def test_compiled_step_equals_numpy_reference(hardening, mode):
 
 
 def test_compiled_loop_equals_the_independent_numpy_prototype(hardening):
-    """The same law written out in examples/bench/regression_prototype.py (plain NumPy, its
+    """The same law written out in examples/learning/regression_prototype.py (plain NumPy, its
     own RK4): the RMS of y - y_l over the "wide" staircase agree to 1e-6."""
-    spec = importlib.util.spec_from_file_location("proto", BENCH / "regression_prototype.py")
+    spec = importlib.util.spec_from_file_location(
+        "proto", BENCH.parent / "learning" / "regression_prototype.py")
     proto = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(proto)
     d = _regression(hardening, dob_bandwidth=proto.DOB_BANDWIDTH, rls_time=proto.TAU,

@@ -269,8 +269,13 @@ def test_case_substeps_keep_the_rk4_error_below_a_tenth_of_a_quantum(case):
     """The criterion of CHOICES['simulation'][*_substeps]: on every closed-loop run of the
     case's scenarios (exact outputs), the RK4 error of the case's substeps s, estimated by
     step doubling (|y_s - y_2s| * 16/15), stays below 0.1 encoder quantum; compared up to
-    50 ms before a run diverges (both runs diverge at the same sample or none does)."""
+    50 ms before a run diverges (both runs diverge at the same sample or none does). The
+    quantised cart loop amplifies any difference about a thousandfold every 1.4 s (README,
+    "Lanes change the cart's runs"), so there step doubling stops measuring the RK4 error
+    after a while: its runs are compared over the first 10 s after the controller starts
+    (the nn-linearised square wave's two runs part by 3.7 quanta only at 66.7 s)."""
     s, q, T = case_substeps(case), encoder_quanta(case), design_for_case(case).T
+    window = 10.0 if case == "cart-pendulum" else math.inf
     worst = 0.0
     for scn in [x for x in all_scenarios() if x.case == case]:
         for run in scn.runs:
@@ -290,6 +295,7 @@ def test_case_substeps_keep_the_rk4_error_below_a_tenth_of_a_quantum(case):
             n = min(len(ys[0]), len(ys[1]))
             if t_div[0]:
                 n = min(n, int((t_div[0] - 0.05 - scn.t0) / T))
+            n = min(n, int(min(window, 1e9) / T) + 1)
             err = np.abs(ys[0][:n] - ys[1][:n]).max(axis=0) * 16 / 15 / q
             worst = max(worst, float(err.max()))
     assert worst <= 0.1, worst

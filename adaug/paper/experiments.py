@@ -413,8 +413,9 @@ def get_scenario(case: str, name: str) -> Scenario:
     >>> reg = get_scenario("cart-pendulum", "regulation")
     >>> reg.figure, reg.t0, reg.gate_off  # controller on at 7.8 s, NN off at 44.6 s
     ('Figs. 10-11', 7.8, 44.6)
-    >>> [r.key for r in reg.runs]  # low- and high-bandwidth LQG alone, low-bandwidth + NN
-    ['linear', 'linear-high-bandwidth', 'adaptive']
+    >>> [r.key for r in reg.runs]  # LQG alone (low, high bandwidth), the ablations, + NN
+    ['linear', 'linear-high-bandwidth', 'linear-integral', 'nn-frozen', 'nn-linearised',
+     'adaptive']
     >>> sq = get_scenario("cart-pendulum", "square-wave")
     >>> round(sq.t_final - sq.t0, 6)  # one period of the 0.01 Hz square wave, s
     100.0

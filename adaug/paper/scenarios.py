@@ -381,7 +381,7 @@ def run_scenario(scn: Scenario, mode: str | None = None, *, faults: Sequence[Fau
     >>> from adaug.paper import get_scenario, run_scenario
     >>> sr = run_scenario(get_scenario("torsional-bottom", "tracking"), t_final=10.0)
     >>> list(sr.results)  # the runs compared
-    ['adaptive', 'nn-frozen', 'linear']
+    ['adaptive', 'nn-frozen', 'nn-linearised', 'linear', 'linear-integral']
     >>> len(sr.results["linear"].t)  # 10 s at T = 1 ms, both ends included
     10001
     >>> for c in sr.claims:  # what the paper says of Fig. 4, and the NN ablation
@@ -853,7 +853,9 @@ def simulation_report(out: str | Path, *, progress: bool = True) -> tuple[list[s
           f"as a sampled-data loop (controller at T = {_c('T') * 1e3:g} ms, RK4 with "
           f"{case_substeps('torsional-bottom')} (torsional) or {case_substeps('cart-pendulum')} "
           "(cart) sub-steps under zero-order hold). A run that leaves its "
-          "bounds (cart past the track ends, |theta| > pi/2, a disk beyond one revolution, a "
+          "bounds (cart past the track ends, |theta| > pi/2, a disk beyond one revolution or, "
+          "in closed loop, past twice its reference envelope: twice the reference model's peak "
+          "on the command, or under the disturbance twice the linear controller's own peak; a "
           "non-finite value) is recorded as divergent at that time; the truth models are never "
           "changed per scenario. The controller reads the outputs through encoders quantised at "
           "the resolutions of CHOICES['simulation'] (cart 0.05 mm, pendulum 0.09 deg, disks "

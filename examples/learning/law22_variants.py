@@ -2,7 +2,7 @@
 
 Each variant is the bench file's design with ``NNSettings`` fields replaced
 (``dataclasses.replace``; ``P`` and the observer unchanged), run in the modes nn-linearised
-and adaptive. Run ``python examples/bench/law22_variants.py`` (hardening spring, "wide"), or
+and adaptive. Run ``python examples/learning/law22_variants.py`` (hardening spring, "wide"), or
 give a bench stem and a scenario.
 """
 
@@ -15,7 +15,7 @@ from pathlib import Path
 from adaug.plant_file import load_setup
 from adaug.sim import ablation
 
-HERE = Path(__file__).resolve().parent
+HERE = Path(__file__).resolve().parents[1] / "bench"
 
 #: name -> NNSettings fields replaced (the hardening spring's operating range: 15 mm, 2.5 A)
 VARIANTS = {

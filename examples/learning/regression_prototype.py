@@ -23,7 +23,7 @@ sample time) and replaces the adaptive element:
    explain; ``"dob"``: ``u_ad = -d_hat`` (a linear disturbance observer, no network);
    ``"linear"``: ``u_ad = 0`` (the same numbers as adaug's linear run: a check of this file).
 
-Run ``python examples/bench/regression_prototype.py`` for the table of ``docs/learning.md``
+Run ``python examples/learning/regression_prototype.py`` for the table of ``docs/learning.md``
 (about 2 minutes: the loop is Python), or ``... hardening_spring wide nn+dob`` for one run.
 """
 
@@ -39,7 +39,7 @@ from adaug.plant_file import load_setup
 from adaug.synthesis.poles import place_observer
 from adaug.synthesis.sampled import zoh
 
-HERE = Path(__file__).resolve().parent
+HERE = Path(__file__).resolve().parents[1] / "bench"
 PLANTS = ("hardening_spring", "stribeck", "saturating_actuator", "arm_rd3", "zero_dynamics")
 MODES = ("linear", "dob", "nn", "nn+dob")
 #: the observer's extra pole for d, rad/s
