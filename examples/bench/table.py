@@ -17,6 +17,11 @@ and ``DIVERGED`` (with the time) for a run that diverged. Run::
     python examples/bench/table.py            # the table
     python examples/bench/table.py --json     # the same numbers as JSON
     python examples/bench/table.py --plant stribeck --scenario wide
+    python examples/bench/table.py --law regression   # the regression law instead of (22)
+
+``--law regression`` replaces every plant's network by the same
+:data:`REGRESSION_NETWORK` (``law="regression"``, the outputs scaled by the half-width of the
+regulated output's range in the setup's region; nothing else per plant).
 
 It exits 1 when any run diverged.
 """
@@ -37,6 +42,21 @@ PLANTS = ("hardening_spring", "stribeck", "saturating_actuator", "arm_rd3", "zer
 #: the scenarios every bench file defines
 SCENARIOS = ("wide", "load")
 HERE = Path(__file__).resolve().parent
+
+#: the network of ``--law regression``, the same for every plant (``y_scale`` from its region)
+REGRESSION_NETWORK = {"law": "regression", "n_hidden": 16, "n_u": 0, "n_y": 3,
+                      "init_scale": 4.0}
+
+
+def with_law(setup, law: str):
+    """``setup`` with the law of its network replaced (``"gradient"``: as designed)."""
+    import dataclasses
+
+    if law == "gradient":
+        return setup
+    lo, hi = setup.region[str(setup.plant.regulated)]
+    nn = dataclasses.replace(setup.design.nn, **REGRESSION_NETWORK, y_scale=((hi - lo) / 2,))
+    return dataclasses.replace(setup, design=dataclasses.replace(setup.design, nn=nn))
 
 
 def load(name: str):
@@ -66,7 +86,7 @@ def settled_error(res, metrics: dict) -> tuple[str, float]:
     return "rms_error_second_half", float(np.sqrt(np.mean(e[late] ** 2)))
 
 
-def run_plant(name: str, scenarios=SCENARIOS, modes=None) -> list[dict]:
+def run_plant(name: str, scenarios=SCENARIOS, modes=None, law: str = "gradient") -> list[dict]:
     """The ablation rows of one bench plant: one dict per scenario.
 
     Parameters
@@ -77,6 +97,8 @@ def run_plant(name: str, scenarios=SCENARIOS, modes=None) -> list[dict]:
         The plant's scenarios to run.
     modes : sequence of str, optional
         Default :data:`adaug.sim.COMPARED_MODES` (read when called, not hard-coded here).
+    law : {"gradient", "regression"}, default "gradient"
+        The network's law (:func:`with_law`).
 
     Returns
     -------
@@ -89,7 +111,7 @@ def run_plant(name: str, scenarios=SCENARIOS, modes=None) -> list[dict]:
     from adaug.sim import COMPARED_MODES, ablation
 
     modes = tuple(COMPARED_MODES if modes is None else modes)
-    setup = load(name)
+    setup = with_law(load(name), law)
     plant = setup.plant
     unit = dict(zip((str(s) for s in plant.states), plant.state_units, strict=True)).get(
         plant.regulated, "")
@@ -157,10 +179,12 @@ def main(argv=None) -> int:
                         help="only this plant (repeatable; default all)")
     parser.add_argument("--scenario", action="append", choices=SCENARIOS,
                         help="only this scenario (repeatable; default both)")
+    parser.add_argument("--law", choices=("gradient", "regression"), default="gradient",
+                        help="the network's law: as designed (22), or REGRESSION_NETWORK")
     args = parser.parse_args(argv)
     rows = []
     for name in args.plant or PLANTS:
-        rows += run_plant(name, scenarios=tuple(args.scenario or SCENARIOS))
+        rows += run_plant(name, scenarios=tuple(args.scenario or SCENARIOS), law=args.law)
         if not args.json:
             print(f"  ran {name} ({sum(r['seconds'] for r in rows if r['plant'] == name):.1f} s)",
                   file=sys.stderr)
