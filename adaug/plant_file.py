@@ -260,9 +260,11 @@ class PlantSetup:
         """:func:`adaug.verify.verify_design` of the design on the plant, over ``region``, and
         the design's scenarios simulated on the plant at its adaptation gain and above it.
 
-        The last check (:func:`adaug.sim.truth_check.truth_edge_check`, required) runs every
+        The check :func:`adaug.sim.truth_check.truth_edge_check` (required) runs every
         scenario of :attr:`scenario_names` in adaptive mode at 1, 1.5 and 2 times the
-        design's gain: a design whose own scenario diverges does not verify.
+        design's gain: a design whose own scenario diverges does not verify. With a range of
+        the regulated output in ``region``, :func:`adaug.sim.truth_check.amplitude_check`
+        (informational) runs them again with the command scaled to its edge.
 
         Parameters
         ----------
@@ -274,7 +276,10 @@ class PlantSetup:
         Verification
             Every check, each required or informational, with what to try.
         """
-        from adaug.sim.truth_check import truth_edge_check  # CasADi only when verified
+        from adaug.sim.truth_check import (  # CasADi only when verified
+            amplitude_check,
+            truth_edge_check,
+        )
         from adaug.verify import Verification, verify_design  # (cvxpy: the same reason)
 
         ver = verify_design(self.design, self.plant, region=self.region,
@@ -286,7 +291,10 @@ class PlantSetup:
             sc = self.scenario(n)
             runs[n] = sc | {"bounds": self.run_bounds(sc["x0"])}  # what adaug run flags
         check = truth_edge_check(self.design, self.plant, runs, region=self.region)
-        return Verification(ver.name, ver.checks + (check,), ver.required + (True,))
+        amp = amplitude_check(self.design, self.plant, runs, self.region)
+        extra = (check,) + ((amp,) if amp is not None else ())
+        return Verification(ver.name, ver.checks + extra,
+                            ver.required + (True,) + ((False,) if amp is not None else ()))
 
 
 def is_plant_file(text: str) -> bool:

@@ -78,8 +78,39 @@ def test_a_design_whose_scenarios_diverge_does_not_verify(setup):
     assert linear_only.all_required_hold
     ver = hot.verify()
     assert not ver.all_required_hold
-    chk = ver.checks[-1]
-    assert chk.status == "violated" and ver.required[-1]
+    i = next(k for k, c in enumerate(ver.checks)
+             if c.name.startswith("design's scenarios on the plant"))
+    chk = ver.checks[i]
+    assert chk.status == "violated" and ver.required[i]
     t = chk.numbers["runs"]["x1"]["wide"]
     assert t is not None and t < 2.0
     assert "diverge at its gain" in chk.detail
+
+
+def test_amplitude_check_scales_the_command_to_the_region_edge(setup):
+    """The stairs reach 15 mm; the region's edge is 25 mm, where the flexure's tangent
+    stiffness k1 + 3 k3 x^2 is 19.75 times its value at rest: the design loses the loop there
+    (measured), which the informational check reports with the scale 25/15."""
+    from adaug.sim.truth_check import amplitude_check
+
+    runs = {n: setup.scenario(n) for n in setup.scenario_names}
+    chk = amplitude_check(setup.design, setup.plant, runs, setup.region)
+    assert chk.numbers["amplitude"] == pytest.approx(0.025)
+    assert chk.numbers["runs"]["wide"]["scale"] == pytest.approx(0.025 / 0.015)
+    assert chk.status == "violated" and "leave their bounds" in chk.detail
+    ver = setup.verify()
+    i = [c.name for c in ver.checks].index(chk.name)
+    assert not ver.required[i]  # informational: the linear controller's own kick can leave
+
+
+def test_amplitude_check_holds_for_the_two_mass_example():
+    from pathlib import Path
+
+    from adaug.plant_file import load_setup
+    from adaug.sim.truth_check import amplitude_check
+
+    ex = Path(__file__).resolve().parents[1] / "examples" / "two_mass_drive.py"
+    st = load_setup(f"{ex}:setup")
+    chk = amplitude_check(st.design, st.plant, {"step": st.scenario("step")}, st.region)
+    assert chk.status == "holds" and chk.numbers["runs"]["step"]["scale"] == pytest.approx(2.0)
+    assert chk.numbers["runs"]["step"]["diverged_at"] is None

@@ -132,3 +132,70 @@ def truth_edge_check(design, plant, scenarios: Mapping[str, Mapping], *,
                        method="compiled simulation of the nonlinear plant (adaptive mode), "
                               "divergence by the run's bounds",
                        detail=detail)
+
+
+def amplitude_check(design, plant, scenarios: Mapping[str, Mapping], region, *,
+                    regulated: str | None = None):
+    """The design's scenarios with the command scaled to the edge of the region (adaptive).
+
+    Each scenario whose command is not zero runs with ``y_c`` multiplied by ``min(hi, -lo) /
+    max |y_c|`` (``(lo, hi)`` the regulated output's range in ``region``): whether the
+    adaptive element keeps working when the command's amplitude grows to what the design was
+    verified for. Informational in :meth:`adaug.PlantSetup.verify`: a run can leave its bounds
+    there because the linear controller's own command response does (a step's kick in ``u``),
+    which the detail names.
+
+    Parameters
+    ----------
+    design : AugmentedDesign
+    plant : SymbolicPlant
+    scenarios : mapping of str to mapping
+        As :func:`truth_edge_check`.
+    region : mapping
+        The region; its range of the regulated output sets the amplitude.
+    regulated : str, optional
+        Default the plant's regulated output.
+
+    Returns
+    -------
+    CheckResult or None
+        Named ``"design's scenarios at the region's amplitude (adaptive)"``: ``holds`` when
+        no run diverged, ``violated`` otherwise (with the scale and the divergence time and
+        signal of each); None without a range of the regulated output in ``region``.
+    """
+    from adaug.verify.result import CheckResult  # adaug.verify loads cvxpy: only when run
+
+    reg = str(regulated or plant.regulated)
+    if not region or reg not in region:
+        return None
+    lo, hi = (float(v) for v in region[reg])
+    edge = min(hi, -lo) if lo < 0 < hi else max(abs(lo), abs(hi))
+    rows, bad = {}, []
+    for name, kw in scenarios.items():
+        t = design.T * np.arange(int(round(kw["t_final"] / design.T)) + 1)
+        y_c = kw.get("y_c", 0.0)
+        amp = float(np.max(np.abs(y_c(t) if callable(y_c) else np.broadcast_to(y_c, t.shape))))
+        if amp == 0.0:
+            continue
+        scale = edge / amp
+
+        def scaled(tt, f=y_c, a=scale):
+            return a * (np.asarray(f(tt)) if callable(f) else np.full(np.shape(tt), float(f)))
+
+        res = simulate_design(design, plant, **(dict(kw) | {"y_c": scaled}))
+        rows[name] = {"scale": scale, "diverged_at": (float(res.metadata.get(
+            "divergence_time", res.t[-1])) if res.diverged else None),
+            "signal": res.metadata.get("divergence_signal") if res.diverged else None}
+        if res.diverged:
+            bad.append(f"{name} (x{scale:.3g}) at {rows[name]['diverged_at']:.4g} s "
+                       f"({rows[name]['signal']})")
+    name = "design's scenarios at the region's amplitude (adaptive)"
+    detail = (f"every scenario with its command scaled to {edge:.4g}, the edge of the "
+              f"regulated output's range on Omega, stays within its bounds" if not bad else
+              f"with the command scaled to {edge:.4g} (the edge of the regulated output's "
+              f"range on Omega) the runs leave their bounds: {'; '.join(bad)}: the design is "
+              "verified only for smaller commands; shrink the region or lower the gain")
+    return CheckResult(name=name, status="violated" if bad else "holds",
+                       margin=-1.0 if bad else 0.0, numbers={"amplitude": edge, "runs": rows},
+                       method="compiled simulation of the nonlinear plant, command scaled",
+                       detail=detail)

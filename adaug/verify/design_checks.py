@@ -173,6 +173,14 @@ ADVICE: dict[str, tuple[str, str]] = {
         "the controller's digital implementation at T destabilises the model although Abar "
         "is Hurwitz: shorten T, or design a controller with lower gains (or in discrete "
         "time)", ""),
+    "design's scenarios at the region's amplitude": (
+        "with the command grown to the edge of the region the runs leave their bounds: state "
+        "the region the design keeps (shrink it), or lower the adaptation gain; a step whose "
+        "kick in u leaves twice the region's u range is the linear controller's own", ""),
+    "design's scenarios on the plant": (
+        "the design's own scenarios diverge on the plant: lower the adaptation gain (q_scale "
+        "or Gamma), or pass plant= to augmented_design so the default is set on the plant's "
+        "linearisation too", "the margin on the plant is below 1.5: lower the gain"),
     "reference model's step response": (
         "the reference model rings or starts the wrong way: the controller's zeros do it; "
         "use real regulator poles, slower observer poles, or a controller that feeds y_c "
