@@ -75,3 +75,30 @@ def test_simulation_crosses_the_edge_where_the_plant_linearisation_says(flexible
         e = np.abs(np.asarray(res["y"]).reshape(-1)
                    - np.asarray(res["y_l"]).reshape(len(t), -1)[:, 0])
         assert e[(t > 30)].max() < 0.5 * e[(t > 10) & (t < 20)].max()
+
+
+def test_gamma_and_q_scale_edges_agree_at_the_design_leak(flexible):
+    """Issue 24, point 1: to first order the loop gain is Gamma_M q_scale and the leak
+    Gamma_M k. Scaling Gamma_M and Gamma_N by f with k / f (the leak kept) crosses the edge
+    at the same f as q_scale does: the reported Gamma_M edge at the design's leak is that
+    point, while with k fixed the leak grows and Gamma_M's own edge lies far above."""
+    import dataclasses
+
+    from adaug.synthesis import adaptive_loop_matrix
+    from adaug.verify import sampled_adaptive_loop
+
+    plant, model, ctl, kw = flexible
+    d = augmented_design(model, ctl, plant=plant, **kw)
+    chk = sampled_adaptive_loop(d)
+    g_edge = chk.numbers["gamma_M_edge_at_the_design_leak"]
+    f = g_edge / d.nn.gamma_M
+    assert f == pytest.approx(chk.numbers["q_scale_edge"] / d.q_scale, rel=1e-12)
+
+    def rho(factor):
+        nn = dataclasses.replace(d.nn, gamma_M=d.nn.gamma_M * factor,
+                                 gamma_N=d.nn.gamma_N * factor, k=d.nn.k / factor)
+        A = adaptive_loop_matrix(dataclasses.replace(d, nn=nn))
+        return np.abs(np.linalg.eigvals(A)).max()
+
+    assert rho(0.99 * f) < 1.0 < rho(1.01 * f)
+    assert chk.numbers["gamma_M_edge"] > 2 * g_edge

@@ -148,13 +148,20 @@ def sampled_adaptive_loop(design, *, plant=None, plant_name: str | None = None
                "schur": sch.numbers}
     margin = eq.margin - 1.0 if sch.status != "violated" else -1.0 + (
         eq.edge / design.q_scale if eq.edge > 0 else 0.0)
+    # to first order the loop gain is Gamma_M q_scale and the leak Gamma_M k: at the design's
+    # leak, Gamma_M and q_scale have one edge; with k fixed, Gamma_M also raises the leak
+    g_same = design.nn.gamma_M * eq.edge / design.q_scale
+    numbers["gamma_M_edge_at_the_design_leak"] = g_same
     gam = ("beyond the searched range" if np.isinf(eg.edge) else f"{eg.edge:.4g}")
     return CheckResult(
         name=name, status=sch.status, margin=margin, numbers=numbers,
         method="Schur test of the one-sample matrix of the sampled loop with the NN linearised "
                "about M_0 = 0; edges by bisection of the spectral radius",
-        detail=f"{eq.detail}; largest stable Gamma_M {gam} (design {design.nn.gamma_M:g}); "
-               + sch.detail)
+        detail=f"{eq.detail}; the same edge in Gamma_M at the design's leak Gamma_M k: "
+               f"{g_same:.4g} (design {design.nn.gamma_M:g}); with k fixed, Gamma_M is stable "
+               f"up to {gam}, the leak growing with it; this loop is linearised about the "
+               "initial weights and, on a nonlinear plant, about the origin: the simulated "
+               "check of the scenarios confirms it on the plant; " + sch.detail)
 
 
 #: the name ending of the SDP cross-check of P (informational in :func:`verify_design`)
