@@ -276,7 +276,7 @@ def test_region_must_cover_the_states_used(cart):
 def test_verification_serialises_to_json(bottom):
     from adaug.paper import verify_case
 
-    v = verify_case("torsional-bottom")
+    v = verify_case("torsional-bottom", simulate=False)
     names = " ".join(c.name for c in v.checks)
     for part in ("assumption 1", "assumption 2", "assumption 3", "minimum phase"):
         assert part in names

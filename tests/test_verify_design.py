@@ -58,8 +58,13 @@ def test_gamma1_tolerance_against_a_frequency_sweep():
 
 
 def test_cart_design_passes_every_required_check():
+    """Every required check, the cart's own experiments on its truth model at 1, 1.5 and 2
+    times the adaptation gain among them (up to the NN's switch-off in regulation)."""
     checks = verify_case("cart-pendulum")
     assert checks.all_required_hold
+    sim = checks.by_name()["design's scenarios on the plant (adaptive, gain x1, x1.5, x2)"]
+    assert sim.status == "holds" and set(sim.numbers["runs"]["x1"]) == {"regulation",
+                                                                      "square-wave"}
     info = {c.name.split(" (")[0]: c for c, req in checks if not req}
     assert info["minimum phase"].status == "violated"  # non-minimum phase, as the paper says
     # the Lyapunov estimate needs lambda_min(Q) > 2 ||P B|| gamma_1; with this design's P and
@@ -90,7 +95,7 @@ def test_sampled_adaptive_loop_check_holds_with_the_edge_it_reports(case):
     from adaug.synthesis import adaptation_edge, adaptive_loop_matrix
 
     d = design_for_case(case)
-    checks = _by_name(c for c, _ in verify_case(case, d))
+    checks = _by_name(c for c, _ in verify_case(case, d, simulate=False))
     model = checks["sampled adaptive loop (NN linearised) on the model"]
     truth = checks[f"sampled adaptive loop (NN linearised) on the {LINEAR_PHYSICS}"]
     for c, plant in ((model, None), (truth, get_case(case).physics_linear)):

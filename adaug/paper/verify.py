@@ -7,11 +7,39 @@ import numpy as np
 
 from adaug.paper.cases import get_case
 from adaug.paper.designs import LINEAR_PHYSICS, design_for_case
+from adaug.paper.experiments import scenario_names
 from adaug.paper.parameters import CHOICES, STATED
+from adaug.paper.scenarios import get_scenario
+from adaug.sim.truth_check import truth_edge_check
 from adaug.verify.design_checks import Verification, verify_design
 
 
-def verify_case(name: str, design=None) -> Verification:
+def scenario_runs(name: str) -> dict[str, dict]:
+    """The case's experiments as keyword arguments of :func:`adaug.sim.simulate_design` on its
+    truth model (outputs exact, no encoders): command, disturbance, initial state, start
+    time, the scenario's bounds, and a horizon that ends where the adaptive element is
+    switched off (the cart's regulation: the claim there is that it then falls).
+
+    Parameters
+    ----------
+    name : str
+        The built-in case.
+
+    Returns
+    -------
+    dict of str to dict
+        By scenario name.
+    """
+    runs = {}
+    for s in scenario_names(name):
+        scn = get_scenario(name, s)
+        end = scn.t_final if scn.gate_off is None else scn.gate_off - 1e-9
+        runs[s] = {"y_c": scn.command, "d": scn.disturbance, "x0": np.asarray(scn.x0),
+                   "t0": scn.t0, "t_final": end, "bounds": dict(scn.bounds)}
+    return runs
+
+
+def verify_case(name: str, design=None, *, simulate: bool = True) -> Verification:
     """Every check of a built-in case's design: ``adaug verify CASE``.
 
     :func:`~adaug.verify.verify_design` of the case's design with its uncertainties (5), (6)
@@ -27,6 +55,10 @@ def verify_case(name: str, design=None) -> Verification:
     design : AugmentedDesign, optional
         Another design for that plant (a variant, a redesign); default
         :func:`~adaug.paper.design_for_case` of ``name``.
+    simulate : bool, default True
+        Also run the case's experiments (:func:`scenario_runs`) on the truth model at 1, 1.5
+        and 2 times the design's adaptation gain (:func:`adaug.sim.truth_check.
+        truth_edge_check`, required): a design whose own experiment diverges does not verify.
 
     Returns
     -------
@@ -60,8 +92,12 @@ def verify_case(name: str, design=None) -> Verification:
     ver, exp = CHOICES["verification"], STATED["experiments"]
     y_c_max = (exp["cart_square_amplitude"].value if name == "cart-pendulum"
                else np.deg2rad(exp["torsional_square_amplitude"].value))
-    return verify_design(design, uncertainties=case.uncertainties, region=case.region,
-                         plants={LINEAR_PHYSICS: case.physics_linear},
-                         ultimate={"M_bar": ver["M_bar"].value, "eps_star": ver["eps_star"].value,
-                                   "y_c_max": float(y_c_max)},
-                         name=design.name)
+    res = verify_design(design, uncertainties=case.uncertainties, region=case.region,
+                        plants={LINEAR_PHYSICS: case.physics_linear},
+                        ultimate={"M_bar": ver["M_bar"].value, "eps_star": ver["eps_star"].value,
+                                  "y_c_max": float(y_c_max)},
+                        name=design.name)
+    if not simulate:
+        return res
+    check = truth_edge_check(design, case.truth, scenario_runs(name))
+    return Verification(res.name, res.checks + (check,), res.required + (True,))
