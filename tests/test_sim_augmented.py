@@ -218,3 +218,25 @@ def test_leak_to_initial_weights_keeps_them_without_error(designs):
         N0, N1 = c0[sc.slices()["N"]], c1[sc.slices()["N"]]
         factor = 1.0 if leak == "initial" else 1 - d.T * nn.gamma_N * nn.k
         np.testing.assert_allclose(N1, factor * N0, rtol=1e-14)
+
+
+def test_linear_integral_is_refused_when_no_integral_action_keeps_the_loop_stable():
+    """G = 1/(s + 1) under C = -5/(s + 10) (a Hurwitz loop, s^2 + 11 s + 5, but L(0) = -0.5):
+    with C (s + w)/s the loop's polynomial is s^3 + 11 s^2 + 5 s - 5 w, unstable for every
+    w > 0. Only that mode is refused; the others still build."""
+    import control
+
+    from adaug.errors import DesignInfeasible
+    from adaug.modeling import LinearNormalForm
+    from adaug.synthesis import LinearController, NNSettings, augmented_design, integral_baseline
+
+    model = LinearNormalForm.from_transfer_function(control.tf([1.0], [1.0, 1.0]))
+    ctl = LinearController([[-10.0]], [[1.0]], [-5.0], [0.0])
+    d = augmented_design(model, ctl, nn=NNSettings(n_hidden=2), observer_poles=[-20.0],
+                         q_scale=1.0)
+    with pytest.raises(DesignInfeasible, match="keeps the model's loop Hurwitz"):
+        integral_baseline(d)
+    sc = sampled_controller(d)
+    controller_function(sc, "adaptive")
+    with pytest.raises(DesignInfeasible, match="no omega_i > 0 keeps its loop"):
+        controller_function(sc, "linear-integral")

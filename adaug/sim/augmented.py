@@ -40,12 +40,13 @@ are run-time parameters (FMU parameters ``Gamma_M``, ``Gamma_N``, ``k_sigma``).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import casadi
 import numpy as np
 
-from adaug.errors import DimensionError, ParameterError, UnknownNameError
+from adaug.errors import DesignInfeasible, DimensionError, ParameterError, UnknownNameError
 from adaug.synthesis.design import AugmentedDesign
 from adaug.synthesis.integral_baseline import integral_baseline
 from adaug.synthesis.nn import linearised_network, nn_output, solve_control, weight_derivatives
@@ -227,7 +228,10 @@ def sampled_controller(design: AugmentedDesign) -> SampledController:
         sig0, s0 = linearised_network(nn)
     except ParameterError:  # M_0 != 0: the nn-linearised mode refuses it (controller_function)
         sig0 = s0 = np.full(nn.n_hidden, np.nan)
-    omega_i = integral_baseline(design).omega_i if ref.hurwitz else 0.0
+    try:
+        omega_i = integral_baseline(design).omega_i if ref.hurwitz else 0.0
+    except DesignInfeasible:  # only the linear-integral mode needs it: refused there
+        omega_i = math.nan
     return SampledController(design, Phi_l, Gam_l, Phi_c, Gam_c, Phi_o, Gam_o, Phi_dc, Gam_dc,
                              D, layout, omega_i, sig0, s0, dob)
 
@@ -282,6 +286,11 @@ def controller_function(sc: SampledController, mode: str = "adaptive", *,
     check_mode(mode)
     if mode == "nn-linearised":
         _check_linearised(sc)
+    if mode == "linear-integral" and not math.isfinite(sc.omega_i):
+        raise DesignInfeasible("the linear-integral mode adds integral action C(s) (s + "
+                               "omega_i)/s to the design's controller, and no omega_i > 0 keeps "
+                               "its loop with the model Hurwitz (integral_baseline); compare "
+                               "with the other modes only")
     SX = casadi.SX
     c, y = SX.sym("c", sc.n_state), SX.sym("y", sc.design.reference.p)
     w = SX.sym("w", 5 if tunable else 2)
