@@ -40,7 +40,6 @@ are run-time parameters (FMU parameters ``Gamma_M``, ``Gamma_N``, ``k_sigma``).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import casadi
@@ -93,9 +92,6 @@ class SampledController:
         ``x_dc``, ``x_i`` (the integral of the ``"linear-integral"`` mode, 1), ``M``, ``N``
         (column-major), ``ubuf`` (past inputs, newest first), ``ybuf`` (past outputs of
         ``eta``, newest first per output).
-    omega_i : float
-        ``omega_i`` of the ``"linear-integral"`` mode (rad/s,
-        :func:`adaug.synthesis.integral_baseline`).
     sigma_0, s_0 : numpy.ndarray, shape (n_h,)
         The network's first-order model of the ``"nn-linearised"`` mode
         (:func:`adaug.synthesis.linearised_network`); NaN when ``M_0 != 0``.
@@ -118,7 +114,6 @@ class SampledController:
     Gam_dc: np.ndarray
     D: int
     layout: tuple[tuple[str, int], ...]
-    omega_i: float
     sigma_0: np.ndarray
     s_0: np.ndarray
     dob: DisturbanceObserver | None = None
@@ -228,12 +223,8 @@ def sampled_controller(design: AugmentedDesign) -> SampledController:
         sig0, s0 = linearised_network(nn)
     except ParameterError:  # M_0 != 0: the nn-linearised mode refuses it (controller_function)
         sig0 = s0 = np.full(nn.n_hidden, np.nan)
-    try:
-        omega_i = integral_baseline(design).omega_i if ref.hurwitz else 0.0
-    except DesignInfeasible:  # only the linear-integral mode needs it: refused there
-        omega_i = math.nan
     return SampledController(design, Phi_l, Gam_l, Phi_c, Gam_c, Phi_o, Gam_o, Phi_dc, Gam_dc,
-                             D, layout, omega_i, sig0, s0, dob)
+                             D, layout, sig0, s0, dob)
 
 
 def check_mode(mode: str) -> None:
@@ -286,11 +277,8 @@ def controller_function(sc: SampledController, mode: str = "adaptive", *,
     check_mode(mode)
     if mode == "nn-linearised":
         _check_linearised(sc)
-    if mode == "linear-integral" and not math.isfinite(sc.omega_i):
-        raise DesignInfeasible("the linear-integral mode adds integral action C(s) (s + "
-                               "omega_i)/s to the design's controller, and no omega_i > 0 keeps "
-                               "its loop with the model Hurwitz (integral_baseline); compare "
-                               "with the other modes only")
+    # the frequency sweep of integral_baseline (about 0.1 s) only for the mode that uses it
+    omega_i = _omega_i(sc.design) if mode == "linear-integral" else 0.0
     SX = casadi.SX
     c, y = SX.sym("c", sc.n_state), SX.sym("y", sc.design.reference.p)
     w = SX.sym("w", 5 if tunable else 2)
@@ -313,7 +301,7 @@ def controller_function(sc: SampledController, mode: str = "adaptive", *,
         M_next, N_next, ws = _weights_next(sc, s, lin, net, g, learn, gains)
         reg_next = (s["dob"], s["phi_prev"], s["Xf"], s["Pr"])  # empty with this law
     u = {"linear": ulc, "linear-integral": ulc + s["x_i"], "open": SX(0)}.get(mode, ulc - uad)
-    x_i_next = s["x_i"] + (sc.T * sc.omega_i * ulc if mode == "linear-integral" else 0)
+    x_i_next = s["x_i"] + (sc.T * omega_i * ulc if mode == "linear-integral" else 0)
     c_next = casadi.vertcat(*_linear_states_next(sc, s, lin, w[0], g), x_i_next, M_next,
                             casadi.reshape(N_next, -1, 1), *_buffers_next(sc, s, y, u),
                             *reg_next)
@@ -365,6 +353,20 @@ def _regression(sc: SampledController, s: dict, y: casadi.SX, lin: dict, g, lear
                 + SX(dob.K) * (e1 - casadi.dot(SX(dob.Ca), s["dob"])))
     return unn, uad, M_next, (dob_next, phi, casadi.reshape(Xf_next, -1, 1),
                               casadi.reshape(Pr_next, -1, 1))
+
+
+def _omega_i(design) -> float:
+    """``omega_i`` of the ``"linear-integral"`` mode (:func:`adaug.synthesis.integral_baseline`;
+    0 without a Hurwitz ``Abar``), or :class:`DesignInfeasible` naming the mode."""
+    if not design.reference.hurwitz:
+        return 0.0
+    try:
+        return integral_baseline(design).omega_i
+    except DesignInfeasible:
+        raise DesignInfeasible("the linear-integral mode adds integral action C(s) (s + "
+                               "omega_i)/s to the design's controller, and no omega_i > 0 keeps "
+                               "its loop with the model Hurwitz (integral_baseline); compare "
+                               "with the other modes only") from None
 
 
 def _check_linearised(sc: SampledController) -> None:
@@ -572,7 +574,7 @@ def controller_step_numpy(sc: SampledController, c, y, w, mode: str = "adaptive"
                                               learn, mode)
         N2 = N
     u = {"linear": ulc, "linear-integral": ulc + x_i, "open": 0.0}.get(mode, ulc - uad)
-    omega_i = integral_baseline(d).omega_i if mode == "linear-integral" else 0.0
+    omega_i = integral_baseline(d).omega_i if mode == "linear-integral" and ref.hurwitz else 0.0
     known = (ulc_l - ulc + g * udc) if obs.kind == "reduced-order" else g * udc
     c2 = np.empty_like(c)
     c2[s["x_l"]] = d.sampled.Abar_d @ xl + d.sampled.bbar_r_d * yc
