@@ -240,3 +240,16 @@ def test_linear_integral_is_refused_when_no_integral_action_keeps_the_loop_stabl
     controller_function(sc, "adaptive")
     with pytest.raises(DesignInfeasible, match="no omega_i > 0 keeps its loop"):
         controller_function(sc, "linear-integral")
+
+
+@pytest.mark.parametrize("make, args, match", [
+    ("staircase", ([], 1.0), "at least one level"),
+    ("staircase", ([1.0], 0.0), "dwell must be"),
+    ("pulse", (2.0, 1.0, 1.0), "must come after t_on"),
+])
+def test_bad_signal_profiles_are_refused(make, args, match):
+    import adaug.sim
+    from adaug.errors import ParameterError
+
+    with pytest.raises(ParameterError, match=match):
+        getattr(adaug.sim, make)(*args)

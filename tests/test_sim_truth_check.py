@@ -9,7 +9,6 @@ linearisation at the origin, on which the adaptive loop's edge is computed, does
 
 import dataclasses
 
-import numpy as np
 import pytest
 import sympy as sp
 
@@ -24,6 +23,7 @@ from adaug import (
     from_mechanical,
     linearize,
 )
+from adaug.sim import staircase
 from adaug.sim.truth_check import scaled_gain, truth_edge_check
 
 
@@ -43,11 +43,7 @@ def setup():
                                           [-100, -110], integral=True)
     design = augmented_design(model, ctl, nn=NNSettings(n_hidden=8, n_u=2, n_y=3),
                               observer_poles=[-200 + 200j, -200 - 200j], plant=plant)
-    levels = np.array([0.015, -0.015, 0.0075, -0.0075])
-
-    def stairs(t):
-        return levels[np.clip((np.asarray(t) // 2.0).astype(int), 0, 3)]
-
+    stairs = staircase([0.015, -0.015, 0.0075, -0.0075], 2.0)
     return PlantSetup(plant, design, region={"x": (-0.025, 0.025), "v": (-1, 1), "u": (-5, 5)},
                       scenarios={"wide": {"y_c": stairs, "t_final": 8.0}}, command=0.015,
                       t_final=4.0)

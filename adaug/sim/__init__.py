@@ -72,21 +72,19 @@ from adaug.sim.sensors import (
     fault_loop,
     fault_state,
 )
+from adaug.sim.signals import pulse, staircase
 from adaug.sim.sympy_casadi import output_function, plant_function, to_casadi
 
 __all__ = [
-    "Ablation", "COMPARED_MODES", "Campaign", "ClosedLoop", "CompilationError",
-    "DEFAULT_SUBSTEPS", "DIVERGENCE_BOUND_FACTOR", "DIVERGENCE_FACTOR", "DivergenceBounds",
-    "LaneLoop", "MODES", "NativeLoop",
-    "NativeRun", "SampledController", "SimResult", "Simulator", "Spread", "ablation",
-    "cache_dir", "check_bounds", "divergence_bounds", "linear_response_peak", "region_bounds",
-    "best_width", "closed_loop", "compile_function", "controller_function", "design_closed_loop",
-    "default_bounds", "design_gains", "design_metrics", "design_simulator", "fault_controller",
-    "fault_inputs",
-    "fault_loop",
-    "fault_state", "find_compiler", "generate_c", "input_sequence_controller", "lane_loop",
-    "lane_width", "monte_carlo",
-    "native_loop", "output_function", "parquet_available", "parse_spec", "parse_spread",
-    "plant_function", "plant_loop", "rk4_flow", "rk4_step", "sampled_controller",
-    "simulate_design", "to_casadi",
+    "Ablation", "COMPARED_MODES", "Campaign", "ClosedLoop", "CompilationError", "DEFAULT_SUBSTEPS",
+    "DIVERGENCE_BOUND_FACTOR", "DIVERGENCE_FACTOR", "DivergenceBounds", "LaneLoop", "MODES",
+    "NativeLoop", "NativeRun", "SampledController", "SimResult", "Simulator", "Spread", "ablation",
+    "best_width", "cache_dir", "check_bounds", "closed_loop", "compile_function",
+    "controller_function", "default_bounds", "design_closed_loop", "design_gains",
+    "design_metrics", "design_simulator", "divergence_bounds", "fault_controller", "fault_inputs",
+    "fault_loop", "fault_state", "find_compiler", "generate_c", "input_sequence_controller",
+    "lane_loop", "lane_width", "linear_response_peak", "monte_carlo", "native_loop",
+    "output_function", "parquet_available", "parse_spec", "parse_spread", "plant_function",
+    "plant_loop", "pulse", "region_bounds", "rk4_flow", "rk4_step", "sampled_controller",
+    "simulate_design", "staircase", "to_casadi",
 ]

@@ -24,7 +24,6 @@ kind for a clamped-clamped leaf spring). Try::
     adaug run examples/bench/hardening_spring.py:setup wide --out /tmp/bench_hardening
 """
 
-import numpy as np
 import sympy as sp
 
 from adaug import (
@@ -39,6 +38,7 @@ from adaug import (
     linearize,
 )
 from adaug.modeling import symbolic_linearization
+from adaug.sim import pulse, staircase
 
 #: amplitude of the "wide" staircase, m (the stroke the hardening term is exercised over)
 WIDE = 0.015
@@ -70,22 +70,6 @@ def linear_plant():
     return symbolic_linearization(plant())
 
 
-def staircase(levels, dwell):
-    """A command that holds each of ``levels`` for ``dwell`` seconds (callable of t)."""
-    levels = np.asarray(levels, dtype=float)
-
-    def y_c(t):
-        k = np.clip((np.asarray(t) // dwell).astype(int), 0, len(levels) - 1)
-        return levels[k]
-
-    return y_c
-
-
-def load_step(t_on, value):
-    """A disturbance that steps from 0 to ``value`` at ``t_on`` seconds (callable of t)."""
-    return lambda t: value * (np.asarray(t) >= t_on)
-
-
 def setup():
     """The plant, its augmented design (model: the linearisation at rest), region, scenarios."""
     p = plant()
@@ -107,7 +91,7 @@ def setup():
         "wide": {"y_c": staircase([WIDE, -WIDE, WIDE / 2, -WIDE / 2, WIDE, 0.0, -WIDE, 0.0],
                                   4.0), "t_final": 32.0},
         # 5 mm step, then a 4 N push on the carriage at 5 s
-        "load": {"y_c": LOAD_COMMAND, "d": load_step(5.0, LOAD_FORCE), "t_final": 12.0},
+        "load": {"y_c": LOAD_COMMAND, "d": pulse(5.0, LOAD_FORCE), "t_final": 12.0},
     }
     return PlantSetup(p, design, region=region, scenarios=scenarios, command=WIDE,
                       t_final=16.0, name="hardening_spring")

@@ -44,6 +44,7 @@ from adaug import (
     rigid_body_model,
 )
 from adaug.modeling import stribeck, symbolic_linearization
+from adaug.sim import pulse
 
 #: amplitude of the "wide" sweep, rad
 WIDE = 0.5
@@ -92,11 +93,6 @@ def sweep(amplitude, f0, f1, horizon):
     return y_c
 
 
-def load_pulse(t_on, t_off, value):
-    """A disturbance of ``value`` from ``t_on`` to ``t_off`` seconds, else 0 (callable of t)."""
-    return lambda t: value * ((np.asarray(t) >= t_on) & (np.asarray(t) < t_off))
-
-
 def setup():
     """The plant, its augmented design (model: rigid body without friction), region, scenarios."""
     p = plant()
@@ -116,7 +112,7 @@ def setup():
         # reversal and sweeps 0.16 -> 1.6 rad/s at the crossings
         "wide": {"y_c": sweep(WIDE, SWEEP_F0, SWEEP_F1, WIDE_T), "t_final": WIDE_T},
         # 0.3 rad step, 0.5 N*m of load torque from 3 s to 7 s
-        "load": {"y_c": LOAD_COMMAND, "d": load_pulse(3.0, 7.0, LOAD_TORQUE), "t_final": 10.0},
+        "load": {"y_c": LOAD_COMMAND, "d": pulse(3.0, LOAD_TORQUE, t_off=7.0), "t_final": 10.0},
     }
     return PlantSetup(p, design, region=region, scenarios=scenarios, command=WIDE,
                       t_final=10.0, name="stribeck")

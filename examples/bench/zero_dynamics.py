@@ -32,7 +32,6 @@ of mass at 0.2 m. Try::
     adaug run examples/bench/zero_dynamics.py:setup wide --out /tmp/bench_zero_dynamics
 """
 
-import numpy as np
 import sympy as sp
 
 from adaug import (
@@ -47,6 +46,7 @@ from adaug import (
     normal_form,
 )
 from adaug.modeling import symbolic_linearization
+from adaug.sim import pulse, staircase
 
 #: amplitude of the "wide" staircase (motor angle), rad
 WIDE = 1.5
@@ -87,22 +87,6 @@ def linear_plant():
     return symbolic_linearization(plant())
 
 
-def staircase(levels, dwell):
-    """A command that holds each of ``levels`` for ``dwell`` seconds (callable of t)."""
-    levels = np.asarray(levels, dtype=float)
-
-    def y_c(t):
-        k = np.clip((np.asarray(t) // dwell).astype(int), 0, len(levels) - 1)
-        return levels[k]
-
-    return y_c
-
-
-def load_pulse(t_on, t_off, value):
-    """A disturbance of ``value`` from ``t_on`` to ``t_off`` seconds, else 0 (callable of t)."""
-    return lambda t: value * ((np.asarray(t) >= t_on) & (np.asarray(t) < t_off))
-
-
 def setup():
     """The plant, its augmented design (model: the linearisation at rest), region, scenarios."""
     p = plant()
@@ -125,7 +109,7 @@ def setup():
         "wide": {"y_c": staircase([WIDE, -WIDE, WIDE / 2, -WIDE / 2, WIDE, 0.0, -WIDE, 0.0],
                                   4.0), "t_final": 32.0},
         # 0.4 rad step, 0.3 N*m on the arm from 3 s to 7 s
-        "load": {"y_c": LOAD_COMMAND, "d": load_pulse(3.0, 7.0, LOAD_TORQUE), "t_final": 10.0},
+        "load": {"y_c": LOAD_COMMAND, "d": pulse(3.0, LOAD_TORQUE, t_off=7.0), "t_final": 10.0},
     }
     return PlantSetup(p, design, region=region, scenarios=scenarios, command=WIDE,
                       t_final=10.0, name="zero_dynamics")
