@@ -90,3 +90,15 @@ def test_a_plant_equal_to_its_model_follows_the_two_dof_reference_model():
     assert np.abs(e).max() < 1e-9
     assert float(np.asarray(res["y"]).reshape(-1)[-1]) == pytest.approx(0.5, abs=1e-4)
     assert reference_step(d).numbers["overshoot"] < 0.25  # 1-DOF: 27 % (design_checks doc)
+
+
+def test_two_dof_without_an_equilibrium_or_with_a_bad_feedthrough_is_refused():
+    """G = s / (s^2 + 2 s + 1) has a zero at s = 0: no input holds y = y_c = 1, so there is
+    no feed-forward; a non-finite d_r is refused where it is given."""
+    from adaug.errors import DimensionError
+
+    model = LinearNormalForm.from_transfer_function(control.tf([1.0, 0.0], [1.0, 2.0, 1.0]))
+    with pytest.raises(DimensionError, match="needs an equilibrium y = y_c"):
+        LinearController.pole_placement(model, model.C, [-2, -3], [-10, -11], two_dof=True)
+    with pytest.raises(DimensionError, match="d_r must be a finite number"):
+        LinearController([[-1.0]], [[1.0]], [1.0], [0.0], d_r=float("nan"))
