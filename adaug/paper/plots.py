@@ -19,8 +19,8 @@ What the figures show and why:
   divergence time.
 * **Styles** are one (colour, dash, width) per mode. Modes whose curves coincide (the NN frozen
   at its initial weights and the linear controller alone; the NN and its first-order model)
-  are drawn as a wide pale band or a solid line with the other mode's thin dashes on top, so
-  both stay visible.
+  are drawn as a wide pale band or a solid line with the other mode's thin dashes (and, on a
+  solid line, hollow markers) on top, so both stay visible.
 * **The command** is drawn as the zero-order hold the controller applies: ``y_c[k]`` over
   ``[t_k, t_k+1)``. The horizons end on a level switch (40 s = two periods of the disks'
   square wave, 7.8 + 100 s for the cart), so the last sample's ``y_c`` already is the next
@@ -56,6 +56,11 @@ _STYLE = {
     "nn-linearised": ("C5", (0, (6, 2, 1.5, 2)), 1.2, 5),
     "adaptive-no-u_dc": ("C9", (0, (2, 1, 2, 1, 6, 1)), 1.2, 5),
 }
+#: markers of the modes whose curve may lie on another's solid line (the NN's first-order model
+#: on the adaptive run): hollow, spaced along the line (fraction of the axes' diagonal), so
+#: the mode shows where its dashes alone would merge into the line under them
+_MARKER = {"nn-linearised": dict(marker="^", ms=4.5, mfc="white", mew=1.0,
+                                 markevery=(0.02, 0.06))}
 #: the reference-model output and the command
 _REF = ("k", (0, (3, 2)), 0.9, 6)
 _CMD = ("0.45", "-", 0.9, 1)
@@ -246,7 +251,7 @@ def _draw_panel(ax, p: dict, runs: dict, ref, y_c, styles: dict, roles: dict,
         after = kind != "overview" and res.diverged  # diverges after the claims window
         cut = int(np.searchsorted(res.t, w_end, side="right")) if after else len(res)
         (line,) = ax.plot(res.t[:cut], y[:cut], color=colour, linestyle=dash, lw=lw, zorder=z,
-                          alpha=alpha, label=_run_label(key, res))
+                          alpha=alpha, label=_run_label(key, res), **_MARKER.get(key, {}))
         handles.setdefault(line.get_label(), line)
         if cut < len(res):
             # its divergence, clipped at this scale (the full-scale panel shows it): faint, so
