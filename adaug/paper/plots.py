@@ -57,10 +57,11 @@ _STYLE = {
     "adaptive-no-u_dc": ("C9", (0, (2, 1, 2, 1, 6, 1)), 1.2, 5),
 }
 #: markers of the modes whose curve may lie on another's solid line (the NN's first-order model
-#: on the adaptive run): hollow, spaced along the line (fraction of the axes' diagonal), so
-#: the mode shows where its dashes alone would merge into the line under them
-_MARKER = {"nn-linearised": dict(marker="^", ms=4.5, mfc="white", mew=1.0,
-                                 markevery=(0.02, 0.06))}
+#: on the adaptive run): hollow, about 40 per run evenly in time (not along the path, which
+#: crowds them on a fast oscillation), so the mode shows where its dashes alone would merge
+#: into the line under them
+_MARKER = {"nn-linearised": dict(marker="^", ms=4.5, mfc="white", mew=1.0)}
+_MARKS_PER_RUN = 40
 #: the reference-model output and the command
 _REF = ("k", (0, (3, 2)), 0.9, 6)
 _CMD = ("0.45", "-", 0.9, 1)
@@ -228,6 +229,14 @@ def _axes(fig, panels: list[dict]) -> list:
     return axes
 
 
+def _markers(key: str, n: int) -> dict:
+    """The marker keywords of a run's line (:data:`_MARKER`), spaced over its ``n`` samples."""
+    if key not in _MARKER:
+        return {}
+    step = max(1, n // _MARKS_PER_RUN)
+    return dict(_MARKER[key], markevery=(step // 2, step))
+
+
 def _run_label(key: str, res) -> str:
     label = res.metadata.get("label") or key
     return label + (f" (diverged at {_divergence_time(res):.1f} s)" if res.diverged else "")
@@ -251,7 +260,7 @@ def _draw_panel(ax, p: dict, runs: dict, ref, y_c, styles: dict, roles: dict,
         after = kind != "overview" and res.diverged  # diverges after the claims window
         cut = int(np.searchsorted(res.t, w_end, side="right")) if after else len(res)
         (line,) = ax.plot(res.t[:cut], y[:cut], color=colour, linestyle=dash, lw=lw, zorder=z,
-                          alpha=alpha, label=_run_label(key, res), **_MARKER.get(key, {}))
+                          alpha=alpha, label=_run_label(key, res), **_markers(key, len(res)))
         handles.setdefault(line.get_label(), line)
         if cut < len(res):
             # its divergence, clipped at this scale (the full-scale panel shows it): faint, so
