@@ -1,6 +1,7 @@
 """The paper's experiments on the truth models: scenarios, metrics, claims, CLI, an independent
 check of the sampled-data loop against scipy's solve_ivp."""
 
+import dataclasses
 import json
 import math
 
@@ -15,6 +16,7 @@ from adaug.paper import CHOICES, STATED, case_substeps, design_for_case, get_cas
 from adaug.paper.faults import encoder_quanta
 from adaug.paper.scenarios import (
     SCENARIO_NAMES,
+    _disturbance_mechanism,
     all_scenarios,
     disturbance_35,
     get_scenario,
@@ -103,11 +105,12 @@ def test_bottom_tracking(results):
     assert math.degrees(a["steady_state_error"]) < 0.05
     rms = _find(sr, "RMS(y - y_l) after the transient")
     assert rms.passed and rms.measured >= 5
-    # u_dc = 0 and M_0 = 0: with the NN frozen the design is the linear loop, sample by sample
-    np.testing.assert_array_equal(sr.results["nn-frozen"]["u"], sr.results["linear"]["u"])
+    # M_0 = 0: with the NN frozen the network outputs nothing and u_dc alone acts
+    assert frz["peak_u_nn"] == 0 and frz["peak_u_dc"] > 0
+    np.testing.assert_array_equal(np.asarray(sr.results["nn-frozen"]["u_nn"]), 0.0)
     abl = _find(sr, "ablation")
     assert abl.kind == "ablation" and abl.passed and abl.measured <= 0.67
-    assert a["peak_u_dc"] == 0 and a["peak_u_nn"] > 0  # the NN does the work
+    assert a["peak_u_dc"] > 0 and a["peak_u_nn"] > 0
 
 
 def test_bottom_disturbance(results):
@@ -116,12 +119,14 @@ def test_bottom_disturbance(results):
     assert m["adaptive"]["rms_y"] < m["linear"]["rms_y"] < m["open"]["rms_y"]
     lin_open = _find(sr, "linear-only / open loop")
     assert lin_open.passed and lin_open.measured < 0.1
-    # not reproduced: about 0.5x, not 0.25x; the reason is the linearised loop's prediction
+    # reproduced with the paper's u_dc (its Kalman filter's disturbance along bbar)
     ada = _find(sr, "adaptive / linear-only")
-    assert 0.25 < ada.measured < 0.75 and not ada.passed
-    assert "reduces it to" in ada.reason and "predicts" in ada.reason
-    pred = float(ada.reason.split("predicts ")[1].split("x")[0])
-    assert pred == pytest.approx(ada.measured, rel=0.15)  # first order explains the run
+    assert ada.passed and 0.05 < ada.measured <= 0.25
+    # the first-order loop (NN linearised, on the linear physics, against the linear
+    # controller alone) explains the run: the mechanism the report gives when it fails
+    why = _disturbance_mechanism("torsional-bottom", ada.measured, 0.25)
+    pred = float(why.split("predicts ")[1].split("x")[0])
+    assert pred == pytest.approx(ada.measured, rel=0.15)
     assert _find(sr, "ablation").passed
 
 
@@ -322,13 +327,28 @@ def test_run_every_mode_and_claims_json(tmp_path, capsys):
                    "--json"])
     data = json.loads(capsys.readouterr().out)
     assert set(data["metrics"]) == {"open", "linear", "linear-integral", "nn-frozen",
-                                    "nn-linearised", "adaptive"}
+                                    "nn-linearised", "adaptive", "adaptive-no-u_dc"}
     for c in data["claims"]:
         assert set(c) >= {"claim", "measured", "required", "passed"}
         assert isinstance(c["passed"], bool)
-    # like verify, the run exits 1 when a claim fails: Fig. 5's ratio (0.53 against <= 0.25)
+    # every claim of Fig. 5 reproduces (the paper's u_dc), so the run exits 0
+    assert all(c["passed"] for c in data["claims"]) and status == 0
+    # the variant without u_dc runs beside it and attenuates about half as much
+    m = data["metrics"]
+    assert 0.25 < m["adaptive-no-u_dc"]["rms_y"] / m["linear"]["rms_y"] < 0.75
+
+
+def test_run_exits_1_on_a_failed_claim(tmp_path, capsys, monkeypatch):
+    # like verify, a failed claim exits 1: Fig. 5's claim held to a bound it cannot meet
+    import adaug.paper.scenarios as scenarios
+
+    tight = tuple(dataclasses.replace(c, bound=1e-3) if c.figure == "Fig. 5" and c.op == "<="
+                  else c for c in scenarios.CLAIMS)
+    monkeypatch.setattr(scenarios, "CLAIMS", tight)
+    status = main(["run", "torsional-bottom", "disturbance", "--out", str(tmp_path), "--json"])
+    data = json.loads(capsys.readouterr().out)
     failed = [c["claim"] for c in data["claims"] if not c["passed"]]
-    assert failed and status == 1
+    assert status == 1 and failed == ["Fig. 5: RMS(y) under V_d of (35), adaptive / linear-only"]
 
 
 def test_run_bad_scenario_is_one_line(capsys):

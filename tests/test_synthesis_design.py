@@ -187,3 +187,33 @@ def test_default_q_scale_is_half_the_edge_and_says_so():
                              observer_poles=[-30.0, -31.0], q_scale=0.1)
     assert given.q_scale == 0.1 and given.q_scale_source == "given"
     np.testing.assert_allclose(given.P, d.P * 0.1 / d.q_scale, rtol=1e-10)  # P is linear in Q
+
+
+def test_bottom_disk_u_dc_rule():
+    """The bottom disk's u_dc (design table): the middle disk's LQG weights with the Kalman
+    filter's disturbance along bbar at w_b = 100, the smallest decade at which the loop with the
+    NN frozen is as damped on the identified plant (28) as on the model; variant 'no-u_dc'."""
+    import dataclasses
+
+    from adaug.paper import get_case
+    from adaug.synthesis import adaptive_loop_matrix
+
+    d = design_for_case("torsional-bottom")
+    assert d.compensator is not None
+    assert design_for_case("torsional-bottom", "no-u_dc").compensator is None
+    w = DESIGN_NUMBERS["torsional-bottom"]["u_dc"].value
+    middle = DESIGN_NUMBERS["torsional-middle"]["u_dc"].value
+    assert dataclasses.replace(w, w_b=middle.w_b) == middle and w.w_b == 100.0
+    phys = get_case("torsional-bottom").physics_linear
+
+    def slowest(weights, plant):  # the loop with the NN's gain at zero: NN frozen, u_dc on
+        dd = augmented_design(d.model, d.controller, nn=d.nn, observer="reduced-order",
+                              observer_poles=PAPER_OBSERVER["torsional-bottom"], q_scale=1.0,
+                              Q_coordinates="own", u_dc=weights, T=d.T)
+        rho = np.abs(np.linalg.eigvals(adaptive_loop_matrix(dd, plant=plant, q_scale=1e-9)))
+        return np.log(rho.max()) / d.T
+
+    on_model = slowest(w, None)
+    assert slowest(w, phys) == pytest.approx(on_model, rel=1e-3)  # w_b = 100: as damped
+    assert slowest(dataclasses.replace(w, w_b=10.0), phys) > 0.5 * on_model  # far less
+    assert slowest(dataclasses.replace(w, w_b=1.0), phys) > 0  # the flexible mode grows

@@ -115,14 +115,17 @@ _U_DC_TORSIONAL = ("chosen: the paper says only 'an LQG controller'; tracking-er
                    "on the identified plant (36): largest stable Q scale 0.0695 with it "
                    "against 0.0077 without (adaptation_edge on the linear physics, "
                    "2026-12-16)")
-_U_DC_BOTTOM = ("chosen: u_dc = 0 (the paper uses one, 'designed as an LQG'; its weights are "
-                "not given). With the middle disk's weights (q_y = 0.1) the loop with the NN "
-                "frozen is unstable on the identified plant (28): the 16.9 rad/s flexible mode "
-                "grows at 0.064 1/s, and the adaptive loop is unstable at every Q scale. Lower "
-                "weights keep it stable but narrow the adaptive loop's stable range (largest Q "
-                "scale 0.038 at q_y = 0.03, 0.073 at 0.01, against 0.097 without u_dc; "
-                "adaptation_edge on the linear physics, 2026-12-16): on this plant u_dc only "
-                "costs adaptation margin")
+_U_DC_BOTTOM = ("chosen: the paper designs u_dc 'as a linear quadratic Gaussian (LQG) "
+                "controller so as to attenuate the disturbance, NN reconstruction error "
+                "u_nn - Delta_1 in (14)' (text before eq. (35)) and gives no weights. The "
+                "middle disk's weights (q_y = 0.1, q_E = 1e-3, r = 1, w_E = 1e-3, v = 1e-2) "
+                "with the Kalman filter's process noise along bbar, where u_nn - Delta_1 "
+                "enters, at w_b = 100: the smallest decade of w_b at which the loop with the "
+                "NN frozen is as damped on the identified plant (28) as on the model "
+                "(slowest mode -0.178 1/s on both; w_b = 1: +0.064 1/s, the 16.9 rad/s "
+                "flexible mode grows; w_b = 10: -0.0025 1/s). Largest stable Q scale on the "
+                "linear physics 0.67 (2.47 on the model), against 0.097 without u_dc "
+                "(adaptation_edge, 2026-12-22). Variant 'no-u_dc' keeps the design without it")
 _SPLIT = ("chosen: split of the Abar eigenvalues of the text before eq. (47): both real poles "
           "and the slowest pair to the regulator, the two faster pairs to the observer (module "
           "docstring)")
@@ -169,7 +172,8 @@ DESIGN_NUMBERS: dict[str, dict[str, DesignNumber]] = {
                               "4 d = 40 ms window is 1/10 of the first flexible mode's period"),
         "slope": DesignNumber(1.0, "1", _SLOPE),
         "init_scale": DesignNumber(0.1, "1", _INIT),
-        "u_dc": DesignNumber(None, "-", _U_DC_BOTTOM),
+        "u_dc": DesignNumber(LQGWeights(q_y=0.1, q_E=1e-3, r=1.0, w_b=100.0, w_E=1e-3, v=1e-2),
+                             "-", _U_DC_BOTTOM),
         "T": _T,
     },
     "torsional-middle": {
@@ -251,7 +255,7 @@ DESIGN_NUMBERS: dict[str, dict[str, DesignNumber]] = {
 }
 
 VARIANTS: dict[str, tuple[str | None, ...]] = {
-    "torsional-bottom": (None,),
+    "torsional-bottom": (None, "no-u_dc"),
     "torsional-middle": (None, "printed-A_c", "as-printed"),
     "cart-pendulum": (None, "high-bandwidth"),
 }
@@ -360,7 +364,7 @@ def design_for_case(name: str, variant: str | None = None) -> AugmentedDesign:
     The linear controller (7) of the paper (the lead (32), the LQG (40) sign-corrected, or
     the observer-based controller with the ``Abar`` spectrum of the text before eq. (47)),
     the reference model (8)-(10), the reduced-order error observer (33) with the paper's
-    poles, the NN (19)-(22) and, for the middle disk, ``u_dc`` (23)-(26), sampled at
+    poles, the NN (19)-(22) and, for the two disks, ``u_dc`` (23)-(26), sampled at
     ``T``. The scale of ``Q`` (16) is half the stability edge of the sampled adaptive loop
     (see ``DESIGN_NUMBERS[case]["q_scale"].source``). Built once per process and
     argument (cached).
@@ -372,8 +376,9 @@ def design_for_case(name: str, variant: str | None = None) -> AugmentedDesign:
     variant : str or None, default None
         None: the default design. ``"printed-A_c"`` (middle disk: controller (40) with
         ``A_c`` as printed), ``"as-printed"`` (middle disk: (40) entirely as printed, whose
-        unstable ``Abar`` is reported, not refused) or ``"high-bandwidth"`` (pendulum: the
-        high-bandwidth LQG of the text before eq. (47)).
+        unstable ``Abar`` is reported, not refused), ``"high-bandwidth"`` (pendulum: the
+        high-bandwidth LQG of the text before eq. (47)) or ``"no-u_dc"`` (bottom disk: the
+        design without ``u_dc``, the default before 2026-12-22).
 
     Returns
     -------
@@ -419,7 +424,8 @@ def design_for_case(name: str, variant: str | None = None) -> AugmentedDesign:
         model, ctl, C, nn=nn_settings(name), observer="reduced-order",
         observer_poles=t["observer_poles"].value, Q=t["Q_shape"].value,
         Q_coordinates=t["Q_coordinates"].value, q_scale=t["q_scale"].value,
-        edge_plants={LINEAR_PHYSICS: get_case(name).physics_linear}, u_dc=t["u_dc"].value,
+        edge_plants={LINEAR_PHYSICS: get_case(name).physics_linear},
+        u_dc=None if variant == "no-u_dc" else t["u_dc"].value,
         T=t["T"].value,
         allow_unstable=(variant == "as-printed"), name=full, notes=notes)
 

@@ -293,15 +293,20 @@ def _torsional(case: str, figs: tuple[str, str]) -> dict[str, Scenario]:
                      "adaptive element, NN replaced by its first-order model"),
                  Run("linear-integral", "linear-integral", None,
                      "linear controller with integral action"))
+    # the bottom disk's design without u_dc (variant "no-u_dc"), beside the paper's, shows
+    # what u_dc adds
+    no_udc = ((Run("adaptive-no-u_dc", "adaptive", "no-u_dc", "adaptive element, no u_dc"),)
+              if case == "torsional-bottom" else ())
     return {
         "tracking": Scenario(
             case, "tracking", figs[0], 0.0, _c("torsional_tracking_horizon"), cmd, _zero,
-            (0.0,) * n, (a, frz, nnl, lin, lint), bounds, settle=0.0, square_period=period,
+            (0.0,) * n, (a, frz, nnl, lin, lint, *no_udc), bounds, settle=0.0,
+            square_period=period,
             description=f"square wave {math.degrees(low):g} <-> {math.degrees(amp):g} deg, "
                         f"period {period:g} s, from rest; no disturbance"),
         "disturbance": Scenario(
             case, "disturbance", figs[1], 0.0, _c("torsional_disturbance_horizon"), _zero,
-            disturbance_35, (0.0,) * n, (opn, lin, lint, frz, nnl, a), bounds,
+            disturbance_35, (0.0,) * n, (opn, lin, lint, frz, nnl, a, *no_udc), bounds,
             settle=_c("torsional_disturbance_settle"),
             description="y_c = 0, V_d of eq. (35) on the top disk through K_d, from rest"),
     }

@@ -27,7 +27,7 @@ import numpy as np
 from adaug.errors import AdaugError, ParameterError
 from adaug.io import to_jsonable, write_atomic
 from adaug.paper.cases import case_substeps, get_case
-from adaug.paper.designs import LINEAR_PHYSICS, design_for_case
+from adaug.paper.designs import LINEAR_PHYSICS, VARIANTS, design_for_case
 from adaug.paper.experiments import (
     SCENARIO_NAMES,
     Run,
@@ -635,13 +635,16 @@ def _disturbance_mechanism(case: str, measured: float, target: float) -> str:
     amp = np.array([s[f"a{i}"].value for i in range(1, 6)])
     w = np.array([s[f"w{i}"].value for i in range(1, 6)])
 
-    def rms(q: float) -> float:
-        sysd = adaptive_loop_system(d, plant=plant, q_scale=q)
+    def rms(q: float, design=d) -> float:
+        sysd = adaptive_loop_system(design, plant=plant, q_scale=q)
         g = np.array([abs(complex(sysd(np.exp(1j * wi * d.T))[0, 0])) for wi in w])
         return float(np.sqrt(np.sum((amp * g) ** 2) / 2))
 
     edge = adaptation_edge(d, plant=plant, plant_name=LINEAR_PHYSICS).edge
-    base = rms(1e-9 * d.q_scale)
+    # the claim compares with the linear controller alone: with u_dc the NN-off loop is not
+    # that one, so the base is the design without u_dc with the NN's gain at zero
+    lin = _design(case, "no-u_dc") if "no-u_dc" in VARIANTS[case] else d
+    base = rms(1e-9 * lin.q_scale, lin)
     pred = rms(d.q_scale) / base
     ratios = {f: rms(f * edge) / base for f in np.linspace(0.05, 0.999, 60)}
     need = next((f for f, r in ratios.items() if r <= target), None)
