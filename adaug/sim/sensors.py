@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from dataclasses import dataclass
 
 import casadi
 import numpy as np
@@ -25,8 +26,127 @@ NO_LIMIT = 1e12
 
 
 def n_fault_inputs(p: int) -> int:
-    """Width of the command input ``w`` of :func:`fault_controller` for ``p`` outputs."""
-    return 6 + 2 * p
+    """Width of the command input ``w`` of :func:`fault_controller` for ``p`` outputs, without
+    the three gains (:attr:`FaultInputLayout.width` counts them)."""
+    return FaultInputLayout(p).gains.start
+
+
+@dataclass(frozen=True)
+class FaultInputLayout:
+    """The columns of the fault wrapper's command input ``w_f`` for ``p`` measured outputs.
+
+    ``w_f = (y_c, g, noise[p], quantum[p], drop, a, u_max, rate, gains[3])``: the one place
+    this order is written. :func:`fault_controller` reads its input with :meth:`split`,
+    :func:`fault_inputs` fills the numeric rows by the slices, and a closed-loop FMU builds
+    its symbolic input with :meth:`pack`.
+
+    Parameters
+    ----------
+    p : int
+        Number of measured outputs (>= 1).
+
+    Examples
+    --------
+    >>> lay = FaultInputLayout(2)
+    >>> lay.width, lay.noise, lay.quantum, lay.u_max, lay.gains
+    (13, slice(2, 4, None), slice(4, 6, None), 8, slice(10, 13, None))
+    """
+
+    p: int
+
+    #: the fields in the order of ``w_f``, each a column or a slice of ``p`` or 3 columns
+    FIELDS = ("y_c", "g", "noise", "quantum", "drop", "a", "u_max", "rate", "gains")
+    #: the command and the adaptive switch (1: the element on), the first two columns
+    y_c = 0
+    g = 1
+
+    def __post_init__(self) -> None:
+        if isinstance(self.p, bool) or not isinstance(self.p, int | np.integer) or self.p < 1:
+            raise ParameterError(f"the number of measured outputs p must be an integer >= 1, "
+                                 f"found {self.p!r}")
+
+    @property
+    def noise(self) -> slice:
+        """Sensor noise added to each measurement, ``p`` columns."""
+        return slice(2, 2 + self.p)
+
+    @property
+    def quantum(self) -> slice:
+        """Encoder quantum of each output (0: exact), ``p`` columns."""
+        return slice(2 + self.p, 2 + 2 * self.p)
+
+    @property
+    def drop(self) -> int:
+        """1: the measurement is dropped (the last one held)."""
+        return 2 + 2 * self.p
+
+    @property
+    def a(self) -> int:
+        """Delay fraction of the input update in [0, 1]."""
+        return 3 + 2 * self.p
+
+    @property
+    def u_max(self) -> int:
+        """Limit of ``|u|`` (:data:`NO_LIMIT` for none)."""
+        return 4 + 2 * self.p
+
+    @property
+    def rate(self) -> int:
+        """Limit of ``|du/dt|`` (:data:`NO_LIMIT` for none)."""
+        return 5 + 2 * self.p
+
+    @property
+    def gains(self) -> slice:
+        """``(Gamma_M, Gamma_N, k)`` of (22), 3 columns."""
+        return slice(6 + 2 * self.p, 9 + 2 * self.p)
+
+    @property
+    def width(self) -> int:
+        """Number of columns of ``w_f``: ``9 + 2 p``."""
+        return 9 + 2 * self.p
+
+    def split(self, w) -> dict:
+        """The fields of one input vector ``w`` (CasADi or NumPy, length :attr:`width`).
+
+        Parameters
+        ----------
+        w : casadi.SX or numpy.ndarray
+            The input vector.
+
+        Returns
+        -------
+        dict
+            Field name (:attr:`FIELDS`) -> its entry or entries of ``w``.
+        """
+        return {name: w[getattr(self, name)] for name in self.FIELDS}
+
+    def pack(self, *, y_c, g, gains, noise=0.0, quantum=0.0, drop=0.0, a=0.0,
+             u_max=NO_LIMIT, rate=NO_LIMIT) -> casadi.SX:
+        """The symbolic input vector ``w_f`` from its fields (defaults: no fault).
+
+        Parameters
+        ----------
+        y_c, g : casadi.SX or float
+            Command and adaptive switch.
+        gains : casadi.SX, shape (3,)
+            ``(Gamma_M, Gamma_N, k)`` of (22).
+        noise, quantum : casadi.SX of shape (p,) or float, default 0
+            Sensor noise and encoder quanta (a number: the same for every output).
+        drop, a : casadi.SX or float, default 0
+            Dropout flag and delay fraction.
+        u_max, rate : casadi.SX or float, default :data:`NO_LIMIT`
+            Input limits.
+
+        Returns
+        -------
+        casadi.SX, shape (width,)
+            The fields in the order of :attr:`FIELDS`.
+        """
+        def wide(v):  # a number is the same for every output
+            if isinstance(v, casadi.SX):
+                return v
+            return casadi.SX(np.broadcast_to(np.asarray(v, dtype=float), (self.p,)).copy())
+        return casadi.vertcat(y_c, g, wide(noise), wide(quantum), drop, a, u_max, rate, gains)
 
 
 def fault_controller(sc, mode: str = "adaptive") -> casadi.Function:
@@ -71,15 +191,16 @@ def fault_controller(sc, mode: str = "adaptive") -> casadi.Function:
     base = controller_function(sc, mode, tunable=True)
     p, nc, T = sc.design.reference.p, sc.n_state, sc.T
     SX = casadi.SX
-    nw = n_fault_inputs(p)
-    cf, y, w = SX.sym("c", nc + p + 1), SX.sym("y", p), SX.sym("w", nw + 3)
+    lay = FaultInputLayout(p)
+    cf, y, w = SX.sym("c", nc + p + 1), SX.sym("y", p), SX.sym("w", lay.width)
     c, y_held, u_last = cf[:nc], cf[nc:nc + p], cf[nc + p]
-    noise, q = w[2:2 + p], w[2 + p:2 + 2 * p]
-    drop, a, u_max, rate = w[2 + 2 * p], w[3 + 2 * p], w[4 + 2 * p], w[5 + 2 * p]
+    f = lay.split(w)
+    noise, q, drop, a, u_max, rate = (f[k] for k in ("noise", "quantum", "drop", "a", "u_max",
+                                                     "rate"))
     yq = casadi.vertcat(*[casadi.if_else(q[i] > 0, q[i] * casadi.floor(y[i] / q[i] + 0.5), y[i])
                           for i in range(p)])
     y_meas = drop * y_held + (1 - drop) * (yq + noise)
-    u_cmd, c_next, rec = base(c, y_meas, casadi.vertcat(w[0:2], w[nw:]))
+    u_cmd, c_next, rec = base(c, y_meas, casadi.vertcat(f["y_c"], f["g"], f["gains"]))
     u_sat = casadi.fmin(casadi.fmax(u_cmd, -u_max), u_max)
     # within the rate limit u_rl is u_sat itself, not u_last + (u_sat - u_last): without
     # faults the wrapped loop is the plain one bit for bit (an FMU of it equals simulate_design)
@@ -197,15 +318,15 @@ def fault_inputs(command: np.ndarray, gate: np.ndarray, p: int, *, gains,
         ``(y_c, g, noise[p], quantum[p], drop = 0, a = 0, u_max, rate, gains[3])`` per
         sample, the limits at :data:`NO_LIMIT`.
     """
-    N = len(command)
-    W = np.zeros((N, n_fault_inputs(p) + 3))
-    W[:, n_fault_inputs(p):] = np.asarray(gains, dtype=float).reshape(3)
-    W[:, 0], W[:, 1] = command, gate
+    lay = FaultInputLayout(p)
+    W = np.zeros((len(command), lay.width))
+    W[:, lay.gains] = np.asarray(gains, dtype=float).reshape(3)
+    W[:, lay.y_c], W[:, lay.g] = command, gate
     if noise is not None:
-        W[:, 2:2 + p] = noise
+        W[:, lay.noise] = noise
     if quanta is not None:
-        W[:, 2 + p:2 + 2 * p] = quanta
-    W[:, 4 + 2 * p] = W[:, 5 + 2 * p] = NO_LIMIT
+        W[:, lay.quantum] = quanta
+    W[:, lay.u_max] = W[:, lay.rate] = NO_LIMIT
     return W
 
 
