@@ -63,16 +63,36 @@ def test_run_modes_are_the_simulators():
 
 @pytest.mark.slow  # the whole adaug reproduce
 def test_reproduce_writes_report(tmp_path, capsys):
-    assert main(["reproduce", "--out", str(tmp_path / "r"), "--json"]) == 0
+    status = main(["reproduce", "--out", str(tmp_path / "r"), "--json"])
     summary = json.loads(capsys.readouterr().out)
+    # exit 1 exactly when a claim fails at the design (docs/public_api.md)
+    assert status == int(bool(summary["failed_claims"]))
     report = (tmp_path / "r" / "report.md").read_text()
-    # the summary opens the report, before the parameter tables
-    sections = ("## Summary", "## Parameter decisions", "## Assumption checks (adaug verify)",
-                "## Paper audit (adaug paper-check)", "## Simulation of the experiments")
+    # the summary opens the report, then what does not reproduce, before the parameter tables
+    sections = ("## Summary", "## Not reproduced", "## Parameter decisions",
+                "## Assumption checks (adaug verify)", "## Paper audit (adaug paper-check)",
+                "## Simulation of the experiments")
     at = [report.index(s) for s in sections]
     assert at == sorted(at)
     summ = report[at[0]:at[1]]
-    assert "| experiment | claim | paper | measured | passed |" in summ
+    assert "| experiment | claim | paper | at the design | range | verdict |" in summ
+    # every claim has its range over the design neighbourhood and a verdict on its worst end
+    claims = summary["claims"]
+    assert claims and all(c["range"]["verdict"] in ("holds", "fragile", "fails")
+                          and c["range"]["points"] == 11 for c in claims)
+    for c in claims:
+        r = c["range"]
+        assert r["low"] <= c["measured"] <= r["high"]
+        assert (r["verdict"] == "fails") == (not c["passed"])
+    not_rep = report[at[1]:at[2]]
+    for c in claims:
+        if c["range"]["verdict"] != "holds":
+            assert c["claim"] in not_rep
+    # one count everywhere: the summary's line is the claims table's
+    n_pass = sum(c["passed"] for c in claims)
+    assert f"{n_pass} of {len(claims)} claims (the paper's and the NN ablations)" in report
+    # Markdown for a reader outside Sphinx: no roles, no reST literals
+    assert ":func:" not in report and "``" not in report
     assert ("| experiment | metric | linear | linear + integral | NN frozen | NN linearised | "
             "adaptive |") in summ
     assert "condition (17)" in summ  # named beside the experiments that work anyway
@@ -85,8 +105,10 @@ def test_reproduce_writes_report(tmp_path, capsys):
     assert "cart-typos" in report
     assert set(json.loads((tmp_path / "r" / "derivations.json").read_text())) == set(CASE_NAMES)
     sim = json.loads((tmp_path / "r" / "simulation.json").read_text())
-    assert summary["simulation"] == {k: v for k, v in sim.items() if k != "scenarios"}
-    assert summary["simulation"]["paper_total"] == 13  # the claims of Figs. 4-13
+    assert summary["simulation"] == {k: v for k, v in sim.items()
+                                     if k not in ("scenarios", "claims")}
+    # the claims of Figs. 4-13 and the ordering of Figs. 5 and 8
+    assert summary["simulation"]["paper_total"] == 14
     assert summary["simulation"]["ablation_total"] == 4  # one per torsional experiment
     assert summary["paper_check"]["total"] == 22
     assert summary["not_yet_reproduced"] == []

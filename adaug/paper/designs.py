@@ -42,13 +42,14 @@ it has the smallest gains (``|K| ~ 44`` against ~78 and ~94), as a low-bandwidth
 from __future__ import annotations
 
 import functools
+import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import sympy as sp
 
-from adaug.errors import ModelError, UnknownNameError
+from adaug.errors import ModelError, ParameterError, UnknownNameError
 from adaug.io import to_jsonable
 from adaug.paper.cases import get_case
 from adaug.paper.parameters import CHOICES, STATED, STATED_MATRICES, STATED_SPECTRA
@@ -358,7 +359,8 @@ LINEAR_PHYSICS = "linear physics (the truth without friction: eq. (28)/(36) iden
 
 
 @functools.cache
-def design_for_case(name: str, variant: str | None = None) -> AugmentedDesign:
+def design_for_case(name: str, variant: str | None = None, *,
+                    observer_scale: float = 1.0) -> AugmentedDesign:
     """The paper's augmented design for a built-in case (numbers from :data:`DESIGN_NUMBERS`).
 
     The linear controller (7) of the paper (the lead (32), the LQG (40) sign-corrected, or
@@ -379,6 +381,10 @@ def design_for_case(name: str, variant: str | None = None) -> AugmentedDesign:
         unstable ``Abar`` is reported, not refused), ``"high-bandwidth"`` (pendulum: the
         high-bandwidth LQG of the text before eq. (47)) or ``"no-u_dc"`` (bottom disk: the
         design without ``u_dc``, the default before 2026-12-22).
+    observer_scale : float, default 1.0
+        Every error-observer pole times this factor (> 0), the rest of the design as it is
+        (``q_scale`` that of the unscaled design): a point of the sensitivity neighbourhood
+        of :mod:`adaug.paper.sensitivity`.
 
     Returns
     -------
@@ -409,8 +415,17 @@ def design_for_case(name: str, variant: str | None = None) -> AugmentedDesign:
     (3.0, 0.8)
     """
     check_variant(name, variant)
+    if not (isinstance(observer_scale, int | float) and math.isfinite(observer_scale)
+            and observer_scale > 0):
+        raise ParameterError(f"observer_scale must be a finite number > 0, got "
+                             f"{observer_scale!r}")
     t = numbers(name)
     model = get_case(name).model
+    poles = t["observer_poles"].value
+    q_scale = t["q_scale"].value
+    if observer_scale != 1.0:
+        poles = tuple(observer_scale * complex(p) for p in poles)
+        q_scale = design_for_case(name, variant).q_scale
     notes: tuple[str, ...] = ()
     if name == "torsional-bottom":
         ctl, C = bottom_controller(), None
@@ -422,8 +437,8 @@ def design_for_case(name: str, variant: str | None = None) -> AugmentedDesign:
     full = f"{name}" + (f" ({variant})" if variant else "")
     return augmented_design(
         model, ctl, C, nn=nn_settings(name), observer="reduced-order",
-        observer_poles=t["observer_poles"].value, Q=t["Q_shape"].value,
-        Q_coordinates=t["Q_coordinates"].value, q_scale=t["q_scale"].value,
+        observer_poles=poles, Q=t["Q_shape"].value,
+        Q_coordinates=t["Q_coordinates"].value, q_scale=q_scale,
         edge_plants={LINEAR_PHYSICS: get_case(name).physics_linear},
         u_dc=None if variant == "no-u_dc" else t["u_dc"].value,
         T=t["T"].value,

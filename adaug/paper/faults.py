@@ -450,7 +450,8 @@ def simulate_faults_group(case: str, scenario, faults: Sequence[Fault | str] = (
                           variant: str | None = None, design=None,
                           lanes: int | str | None = None,
                           signals: Sequence[str] | None = None,
-                          records: Sequence[np.ndarray] | None = None) -> list[SimResult]:
+                          records: Sequence[np.ndarray] | None = None,
+                          gains: Sequence | None = None) -> list[SimResult]:
     """Several runs of :func:`simulate_faults`, each with its own seed and parameters, in SIMD
     lanes (:meth:`adaug.sim.Simulator.run_group`).
 
@@ -470,6 +471,10 @@ def simulate_faults_group(case: str, scenario, faults: Sequence[Fault | str] = (
         :meth:`adaug.sim.Simulator.run_group`).
     records : sequence of numpy.ndarray, optional
         Memory for the runs' records in lanes (:meth:`adaug.sim.Simulator.run_group`).
+    gains : sequence, optional
+        Per run, its ``(Gamma_M, Gamma_N, k)`` of (22) (inputs of the compiled loop, so runs
+        with other gains share it), or None for the design's own; default the design's for
+        every run.
 
     Returns
     -------
@@ -494,13 +499,22 @@ def simulate_faults_group(case: str, scenario, faults: Sequence[Fault | str] = (
     else:
         t, dist, base, shared = _inputs(sc, truth, case, scn, n, fs)
     prepared, sl = [], sc.slices()
-    for seed, parameters in runs:
+    if gains is not None and len(gains) != len(runs):
+        raise ParameterError(f"gains: one entry per run ({len(runs)}), got {len(gains)}")
+    for i, (seed, parameters) in enumerate(runs):
         seed = _check_seed(seed)
         if shared:
             W, c0 = shared
         else:
             W, c0 = _inject(sc, case, scn, t, fs, seed, base)
             c0 = fault_state(sc, truth, x0, c0)
+        if gains is not None and gains[i] is not None:
+            g = np.asarray(gains[i], dtype=float)
+            if g.shape != (3,) or not np.all(np.isfinite(g)) or np.any(g[:2] <= 0) or g[2] < 0:
+                raise ParameterError(f"gains[{i}]: (Gamma_M, Gamma_N, k), finite, Gamma_M and "
+                                     f"Gamma_N > 0, k >= 0; got {gains[i]!r}")
+            W = W.copy()
+            W[:, -3:] = g  # the gains close the wrapper's input (fault_inputs)
         meta = dict(case=case, scenario=scenario, mode=mode, variant=variant, seed=seed,
                     faults=[f.label for f in fs],
                     initial_weight_norm=float(np.linalg.norm(c0[sl["M"]])

@@ -386,6 +386,27 @@ CHOICES: dict[str, dict[str, Choice]] = {
         "theta_bound": Choice(1.5707963267948966, "rad", "the pendulum has fallen at |theta| > "
                               "pi/2 (divergence)"),
     },
+    # the design neighbourhood over which adaug reproduce reports every claim's range
+    # (adaug.paper.sensitivity)
+    "sensitivity": {
+        "gamma_M": Choice(0.2, "1", "Gamma_M x (1 -+ 0.2), Gamma_N and k kept: the paper's "
+                          "0.5 (bottom disk) is one round number, its neighbours as plausible"),
+        "q_edge_low": Choice(0.4, "1", "q_scale at 0.4 of the stability edge instead of half of "
+                             "it: gain margins 2.5 and (next entry) 1.67 around the chosen 2"),
+        "q_edge_high": Choice(0.6, "1", "q_scale at 0.6 of the edge"),
+        "observer": Choice(0.1, "1", "every error-observer pole x (1 -+ 0.1), q_scale kept: the "
+                           "paper's poles are round numbers of no stated origin"),
+        "truth_draws": Choice(4, "1", "truth models drawn per case, each parameter times its "
+                              "own uniform factor (next two entries)"),
+        "mechanical": Choice(0.05, "1", "inertias, masses, lengths, stiffness, motor and "
+                             "amplifier constants x U(0.95, 1.05): an identification's accuracy "
+                             "(the identified (28) fits the paper's transfer function to "
+                             "< 1 %); g and the rack pitch kept"),
+        "friction": Choice(0.3, "1", "friction and damping (f_c*, f_s*, v_s, v_eps, B, c_M, c_m, "
+                           "f_r) x U(0.7, 1.3): the paper gives no friction values, the chosen "
+                           "ones are assumptions of their order of magnitude"),
+        "seed": Choice(0, "1", "seed of the truth draws (numpy SeedSequence)"),
+    },
 }
 
 

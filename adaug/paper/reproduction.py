@@ -9,6 +9,8 @@ measured against the paper's). What is not reproduced is listed as such, with th
 from __future__ import annotations
 
 import json
+import math
+import re
 import sys
 from pathlib import Path
 
@@ -30,7 +32,7 @@ NOT_YET: tuple[str, ...] = ()
 FAULT_RUNS = (("torsional-bottom", "tracking"), ("cart-pendulum", "regulation"))
 
 
-def reproduce(out: Path, *, progress: bool = True) -> tuple[dict, str]:
+def reproduce(out: Path, *, progress: bool = True, quick: bool = False) -> tuple[dict, str]:
     """Reproduce everything the toolkit can of the paper into one report: ``adaug reproduce``.
 
     Derives the three cases (:func:`~adaug.paper.derive`), audits the paper's stated numbers
@@ -47,6 +49,9 @@ def reproduce(out: Path, *, progress: bool = True) -> tuple[dict, str]:
         ``faults.json`` and the runs and figures under ``out/sim/<case>/``.
     progress : bool, default True
         Print what is being done to stderr.
+    quick : bool, default False
+        Skip the claims' ranges over the design neighbourhood
+        (:mod:`adaug.paper.sensitivity`; about a minute).
 
     Returns
     -------
@@ -75,15 +80,16 @@ def reproduce(out: Path, *, progress: bool = True) -> tuple[dict, str]:
         _say(progress, f"verifying {name} ...")
         verified[name] = verify_case(name)
     ident = identify_torsional()
-    sim_md, sim_summary = simulation_report(out, progress=progress)
+    sim_md, sim_summary = simulation_report(out, progress=progress, sensitivity=not quick)
     fault_md, fault_rows = _fault_section(progress)
-    md = (["# adaug reproduce", ""] + _summary(sim_summary, verified) + _not_yet_section()
+    md = (["# adaug reproduce", ""] + _summary(sim_summary, verified)
+          + _not_reproduced_section(sim_summary)
           + _decisions_section(ident) + _verify_section(verified) + _audit_section(claims)
           + [""] + sim_md + fault_md + _derivation_sections(derivations))
-    write_atomic(out / "report.md", "\n".join(md) + "\n")
+    write_atomic(out / "report.md", plain_markdown("\n".join(md) + "\n"))
     write_atomic(out / "derivations.json", json.dumps(derivations, indent=2))
     write_atomic(out / "paper-check.json", json.dumps([c.to_json() for c in claims], indent=2))
-    write_atomic(out / "simulation.json", json.dumps(sim_summary, indent=2))
+    write_atomic(out / "simulation.json", json.dumps(to_jsonable(sim_summary), indent=2))
     write_atomic(out / "faults.json", json.dumps(to_jsonable(fault_rows), indent=2))
     return _outcome(out, claims, sim_summary, verified, fault_rows)
 
@@ -93,12 +99,51 @@ def _say(progress: bool, text: str) -> None:
         print(text, file=sys.stderr, flush=True)
 
 
-def _not_yet_section() -> list[str]:
-    """What this version does not reproduce (:data:`NOT_YET`)."""
-    return ["## Not yet reproduced", "",
-            ("This version of adaug does not yet contain: " + "; ".join(NOT_YET) + "."
-             if NOT_YET else "Every experiment and claim of the paper is attempted; the claims "
-             "that do not reproduce are marked below with the reason."), ""]
+def plain_markdown(text: str) -> str:
+    """``text`` with the Sphinx roles of docstrings it quotes (``:func:`~a.b```) written as
+    plain Markdown code (```b```): the report is read outside Sphinx."""
+    def code(m: re.Match) -> str:
+        name = m.group(2)
+        return f"`{name.rsplit('.', 1)[-1] if m.group(1) else name}`"
+
+    text = re.sub(r":(?:func|class|meth|mod|data|attr|obj|exc):`(~?)([^`]+)`", code, text)
+    return re.sub(r"``([^`]+)``", r"`\1`", text)
+
+
+def _failed(sim: dict) -> tuple[list[dict], list[dict]]:
+    """The claims that fail at the design, and those that are fragile (pass at the design,
+    fail somewhere in the neighbourhood)."""
+    claims = sim["claims"]
+    failed = [c for c in claims if not c["passed"]]
+    fragile = [c for c in claims if c["passed"] and c.get("range", {}).get("failing")]
+    return failed, fragile
+
+
+def _not_reproduced_section(sim: dict) -> list[str]:
+    """What does not reproduce: the claims that fail (with the reason), those that are
+    fragile (with the points where they fail), and what this version leaves out."""
+    failed, fragile = _failed(sim)
+    md = ["## Not reproduced", ""]
+    if not failed and not fragile:
+        md += ["Every claim reproduces at the design" + (
+            " and at every point of the design neighbourhood." if sim["sensitivity"]["measured"]
+            else " (the neighbourhood was not measured: --quick)."), ""]
+    for c in failed:
+        md.append(f"- **fails**: {c['scenario']}: {c['claim']} (measured {_num(c['measured'])}, "
+                  f"required {c['required']}): {c['reason'] or 'no reason recorded'}")
+    for c in fragile:
+        r = c["range"]
+        md.append(f"- **fragile**: {c['scenario']}: {c['claim']} (at the design "
+                  f"{_num(c['measured'])}, over the neighbourhood {_num(r['low'])} to "
+                  f"{_num(r['high'])}, required {c['required']}): fails at "
+                  + ", ".join(r["failing"]))
+    if NOT_YET:
+        md += ["", "This version of adaug does not contain: " + "; ".join(NOT_YET) + "."]
+    return md + [""]
+
+
+def _num(x) -> str:
+    return "n/a" if x is None or not math.isfinite(x) else f"{x:.3g}"
 
 
 def _decisions_section(ident) -> list[str]:
@@ -147,46 +192,82 @@ def _derivation_sections(derivations: dict) -> list[str]:
     return md
 
 
+def _counts_line(sim: dict) -> str:
+    """The one count of the claims, used by the report and the console."""
+    claims = sim["claims"]
+    paper = [c for c in claims if c.get("kind", "paper") == "paper"]
+    abl = [c for c in claims if c.get("kind") == "ablation"]
+    text = (f"{sum(c['passed'] for c in paper)} of {len(paper)} claims of the paper's "
+            f"experiments and {sum(c['passed'] for c in abl)} of {len(abl)} NN ablations "
+            "reproduce at the design")
+    if sim["sensitivity"]["measured"]:
+        hold = sum(c.get("range", {}).get("verdict") == "holds" for c in claims)
+        text += f"; {hold} of the {len(claims)} hold over the whole design neighbourhood"
+    return text
+
+
 def _outcome(out: Path, claims: list, sim: dict, verified: dict, fault_rows: dict
              ) -> tuple[dict, str]:
     """The JSON summary and the terminal text of :func:`reproduce`."""
     agree = sum(c.agrees for c in claims)
+    failed, fragile = _failed(sim)
+    broken = {n: [c.name for c, req in checks if req and c.status == "violated"]
+              for n, checks in verified.items()}
     summary = {"out": str(out), "report": str(out / "report.md"), "cases": list(CASE_NAMES),
                "paper_check": {"agree": agree, "total": len(claims)},
-               "simulation": {k: v for k, v in sim.items() if k != "scenarios"},
+               "simulation": {k: v for k, v in sim.items() if k not in ("scenarios", "claims")},
+               "claims": sim["claims"],
+               "failed_claims": [f"{c['scenario']}: {c['claim']}" for c in failed],
+               "fragile_claims": [f"{c['scenario']}: {c['claim']}" for c in fragile],
                "verify": {n: c.all_required_hold for n, c in verified.items()},
+               "violated_checks": broken,
                "faults": {k: {"passed": sum(r.passed for r in v[1:]), "total": len(v) - 1}
                           for k, v in fault_rows.items()},
                "not_yet_reproduced": list(NOT_YET)}
-    text = (f"wrote {out / 'report.md'} and {out / 'derivations.json'}\n"
-            f"reproduced: modeling of {', '.join(CASE_NAMES)}; paper audit "
-            f"({agree} of {len(claims)} claims agree); simulation of "
-            f"the experiments ({sim['paper_passed']} of {sim['paper_total']} "
-            f"claims reproduce; the NN beats its frozen self in {sim['ablation_passed']} "
-            f"of {sim['ablation_total']} ablations); assumption checks: " + ", ".join(
-                f"{n} {'hold' if c.all_required_hold else 'do NOT all hold'}"
-                for n, c in verified.items()) + "\n"
-            + (f"not in this version: {'; '.join(NOT_YET)}" if NOT_YET else ""))
-    return summary, text
+    lines = [f"wrote {out / 'report.md'} and {out / 'derivations.json'}",
+             _counts_line(sim) + f"; paper audit: {agree} of {len(claims)} stated numbers "
+             "agree"]
+    lines += [f"FAILED: {c['scenario']}: {c['claim']}: measured {_num(c['measured'])}, "
+              f"required {c['required']}" for c in failed]
+    lines += [f"fragile: {c['scenario']}: {c['claim']}: fails at "
+              + ", ".join(c["range"]["failing"]) for c in fragile]
+    for n, names in broken.items():
+        if names:
+            lines.append(f"assumption checks violated on the paper's data, {n}: "
+                         + "; ".join(names))
+    if NOT_YET:
+        lines.append(f"not in this version: {'; '.join(NOT_YET)}")
+    return summary, "\n".join(lines)
+
+
 def _summary(sim: dict, verified: dict) -> list[str]:
-    """The report's opening: every claim of the experiments (paper, measured, passed), the
-    runs linear / NN frozen / adaptive side by side, and the assumptions the paper's own data
-    violate beside the experiments that work anyway."""
-    claims = [(s, c) for s in sim["scenarios"] for c in s["claims"]]
-    paper = [c for _, c in claims if c.get("kind", "paper") == "paper"]
-    abl = [c for _, c in claims if c.get("kind") == "ablation"]
-    md = ["## Summary", "",
-          f"{sum(c['passed'] for c in paper)} of {len(paper)} claims of the paper's experiments "
-          "reproduce on the truth models; in "
-          f"{sum(c['passed'] for c in abl)} of {len(abl)} torsional experiments the adaptive "
-          "run beats the same design with the NN frozen at its initial weights by the required "
-          "margin (the ablation: what adaptation adds; the NN-linearised column of the table "
-          "below shows how much of that is the network's nonlinearity).", "",
-          "| experiment | claim | paper | measured | passed |", "|---|---|---|---|---|"]
-    for s, c in claims:
-        meas = "n/a" if c["measured"] is None else f"{c['measured']:.4g}"
-        cells = [f"{s['case']} / {s['scenario']}", c["claim"], c["required"], meas,
-                 "yes" if c["passed"] else "**no**"]
+    """The report's opening: every claim of the experiments (paper, at the design, range over
+    the design neighbourhood, verdict), the runs of the five modes side by side, and the
+    assumptions the paper's own data violate beside the experiments that work anyway."""
+    claims = sim["claims"]
+    paper = [c for c in claims if c.get("kind", "paper") == "paper"]
+    abl = [c for c in claims if c.get("kind") == "ablation"]
+    ranged = sim["sensitivity"]["measured"]
+    md = ["## Summary", "", _counts_line(sim) + ".", ""]
+    if ranged:
+        md += ["Each claim is measured at the design and at "
+               f"{len(sim['sensitivity']['points'])} points of a stated neighbourhood of it "
+               "(one choice moved at a time: " + ", ".join(sim["sensitivity"]["points"])
+               + "; CHOICES['sensitivity'], adaug.paper.sensitivity). A claim *holds* when it "
+               "passes at every point, is *fragile* when it passes at the design only, "
+               "*fails* when it fails at the design.", "",
+               "| experiment | claim | paper | at the design | range | verdict |",
+               "|---|---|---|---|---|---|"]
+    else:
+        md += ["| experiment | claim | paper | at the design | verdict |", "|---|---|---|---|---|"]
+    for c in paper + abl:
+        verdict = c["range"]["verdict"] if "range" in c else (
+            "holds" if c["passed"] else "fails")
+        cells = [c["scenario"], c["claim"], c["required"], _num(c["measured"])]
+        if ranged:
+            r = c.get("range")
+            cells.append(f"{_num(r['low'])} to {_num(r['high'])}" if r else "-")
+        cells.append(verdict if verdict == "holds" else f"**{verdict}**")
         md.append("| " + " | ".join(x.replace("|", "\\|") for x in cells) + " |")
     md += ["", "The five modes, each run on the truth model with encoders:", "",
            "| experiment | metric | linear | linear + integral | NN frozen | NN linearised | "

@@ -235,7 +235,8 @@ class ScenarioResult:
         dict of str to Path
             The files written: ``<scenario>-<run>.npz`` per run key,
             ``"metrics"``: ``<stem>-metrics.json`` (:meth:`to_json`) and, with ``figure``,
-            ``"figure"``; ``<stem>`` is ``<scenario>-<run>-<run>...``.
+            ``"figure"`` (PNG) and ``"figure_svg"`` (the same figure as SVG); ``<stem>`` is
+            ``<scenario>-<run>-<run>...``.
 
         Raises
         ------
@@ -257,6 +258,7 @@ class ScenarioResult:
             from adaug.paper.plots import plot_scenario  # matplotlib only when drawing
 
             files["figure"] = plot_scenario(self, out / f"{self.scenario.case}-{stem}.png")
+            files["figure_svg"] = files["figure"].with_suffix(".svg")  # written beside it
         return files
 
 
@@ -781,6 +783,45 @@ CLAIMS: tuple[ClaimSpec, ...] = (
 )
 
 
+#: the paper's comparison of two experiments (the text after Fig. 8): the middle disk's
+#: attenuation of (35) "is not as drastic as Figure 5"; scenarios as (case, name)
+ORDERING_SCENARIOS = (("torsional-bottom", "disturbance"), ("torsional-middle", "disturbance"))
+#: where the ordering claim is shown: ``"<case> / <scenario>"`` of both experiments
+ORDERING_LABEL = "torsional-bottom + torsional-middle / disturbance"
+
+
+def check_ordering(mets: Mapping[tuple[str, str], Mapping[str, dict]]
+                   ) -> ExperimentClaim | None:
+    """The paper's ordering of Figs. 5 and 8, measured: Fig. 8's attenuation is smaller.
+
+    The paper says of the middle disk under the disturbance (35) that "the disturbance
+    attenuation is not as drastic as Figure 5". Measured as the attenuation linear-only /
+    adaptive of RMS(y) in Fig. 8 over that of Fig. 5; the claim holds below 1.
+
+    Parameters
+    ----------
+    mets : mapping of (str, str) to mapping
+        The runs' metrics of each scenario of :data:`ORDERING_SCENARIOS` by run key.
+
+    Returns
+    -------
+    ExperimentClaim or None
+        None when a run it needs (``"linear"``, ``"adaptive"`` of both) is missing.
+    """
+    need = ("linear", "adaptive")
+    if not all(mets.get(k, {}).get(r) for k in ORDERING_SCENARIOS for r in need):
+        return None
+    att = [_ratio(mets[k]["linear"]["rms_y"], mets[k]["adaptive"]["rms_y"])
+           for k in ORDERING_SCENARIOS]
+    value = _ratio(att[1], att[0])
+    passed = math.isfinite(value) and value < 1
+    reason = "" if passed or not math.isfinite(value) else (
+        f"Fig. 8 attenuates {att[1]:.2f}x and Fig. 5 {att[0]:.2f}x: the order is reversed")
+    return ExperimentClaim(
+        "Figs. 5 and 8: Fig. 8's attenuation 'not as drastic as Figure 5': RMS(y) linear-only "
+        "/ adaptive of Fig. 8 over that of Fig. 5", value, "< 1", passed, reason)
+
+
 def check_claims(scn: Scenario, mets: Mapping[str, dict]) -> list[ExperimentClaim]:
     """The paper's claims (:data:`CLAIMS`) that the simulated runs of ``scn`` allow to check.
 
@@ -821,11 +862,13 @@ def scenario_text(sr: ScenarioResult, files: Mapping[str, Path] | None = None) -
     return "\n".join(lines)
 
 
-def simulation_report(out: str | Path, *, progress: bool = True) -> tuple[list[str], dict]:
+def simulation_report(out: str | Path, *, progress: bool = True,
+                      sensitivity: bool = True) -> tuple[list[str], dict]:
     """Run every scenario, save its files under ``out/sim/<case>/`` and describe it in Markdown.
 
-    The simulation section of ``adaug reproduce`` (every scenario at its full horizon: several
-    minutes).
+    The simulation section of ``adaug reproduce``: every scenario at its full horizon, its
+    claims (:data:`CLAIMS` and :func:`check_ordering`) and, with ``sensitivity``, every
+    claim's range over the design neighbourhood of :mod:`adaug.paper.sensitivity`.
 
     Parameters
     ----------
@@ -833,22 +876,35 @@ def simulation_report(out: str | Path, *, progress: bool = True) -> tuple[list[s
         The report's directory; the runs, metrics and figures go to ``out/sim/<case>/``.
     progress : bool, default True
         Print one line per scenario to stderr.
+    sensitivity : bool, default True
+        Measure every claim again at each point of the neighbourhood (about a minute more;
+        ``adaug reproduce --quick`` skips it).
 
     Returns
     -------
     md : list of str
         The Markdown lines: per scenario its figure (relative to ``out``) and a table of its
-        runs, then the claims table with the reason of each failure.
+        runs, then the claims table with the range and the reason of each failure.
     summary : dict
-        JSON-serialisable: ``"passed"``, ``"total"`` (claims), ``"paper_passed"``,
-        ``"paper_total"``, ``"ablation_passed"``, ``"ablation_total"`` and ``"scenarios"``
-        (each :meth:`ScenarioResult.to_json` with its ``"seconds"``).
+        JSON-serialisable: ``"passed"``, ``"total"`` (claims at the design),
+        ``"paper_passed"``, ``"paper_total"``, ``"ablation_passed"``, ``"ablation_total"``,
+        ``"claims"`` (each claim's :meth:`ExperimentClaim.to_json` with ``"scenario"``,
+        ``"kind"`` and, with ``sensitivity``, ``"range"``: :meth:`ClaimRange.to_json`),
+        ``"sensitivity"`` (whether ranges were measured, and the neighbourhood's points) and
+        ``"scenarios"`` (each :meth:`ScenarioResult.to_json` with its ``"seconds"``).
 
     Raises
     ------
     AdaugError
         When ``out`` cannot be written.
     """
+    from adaug.paper.sensitivity import (
+        claim_range,
+        neighbourhood,
+        point_metrics,
+        scenario_ranges,
+    )
+
     out = Path(out)
     scns = all_scenarios()
     md = ["## Simulation of the experiments (Figs. 4-13)", "",
@@ -865,7 +921,7 @@ def simulation_report(out: str | Path, *, progress: bool = True) -> tuple[list[s
           "2 pi/16000 rad); voltage limits and the other faults are in the fault tables below "
           "(adaug.paper.faults).",
           ""]
-    rows, summary = [], []
+    rows, summary, nominal, at = [], [], {}, {}
     for i, scn in enumerate(scns, 1):
         if progress:
             print(f"[sim {i}/{len(scns)}] {scn.case} / {scn.name} ...", file=sys.stderr,
@@ -873,6 +929,15 @@ def simulation_report(out: str | Path, *, progress: bool = True) -> tuple[list[s
         t_start = time.perf_counter()
         sr = run_scenario(scn)
         files = sr.save(out / "sim" / scn.case)
+        key = (scn.case, scn.name)
+        nominal[key] = sr.metrics
+        ranges: dict[str, object] = {}
+        if sensitivity:
+            if progress:
+                print(f"[sim {i}/{len(scns)}] {scn.case} / {scn.name}: the neighbourhood ...",
+                      file=sys.stderr, flush=True)
+            at[key] = point_metrics(scn, sr.metrics)
+            ranges = {r.claim: r for r in scenario_ranges(scn, sr.metrics, at[key])}
         summary.append({**sr.to_json(), "seconds": time.perf_counter() - t_start})
         md += [f"### {scn.case} / {scn.name} ({scn.figure})", "", scn.description + ".", "",
                f"![{scn.case} {scn.name}]({files['figure'].relative_to(out).as_posix()})", ""]
@@ -885,21 +950,72 @@ def simulation_report(out: str | Path, *, progress: bool = True) -> tuple[list[s
             md.append(f"| {k} | {state} | {v * scale:.4g} |" if math.isfinite(v) else
                       f"| {k} | {state} | - |")
         md.append("")
-        rows += [(scn, c) for c in sr.claims]
-    n_pass = sum(c.passed for _, c in rows)
-    md += ["### Claims", "", f"{n_pass} of {len(rows)} claims reproduce (paper's claims and the "
-           "NN ablations).", "",
-           "| scenario | claim | measured | required | result | why not |",
-           "|---|---|---|---|---|---|"]
-    for scn, c in rows:
-        meas = f"{c.measured:.4g}" if math.isfinite(c.measured) else "n/a"
-        cells = [f"{scn.case} / {scn.name}", c.claim, meas, c.required,
-                 "pass" if c.passed else "**fail**", c.reason]
-        md.append("| " + " | ".join(x.replace("|", "\\|") for x in cells) + " |")
-    kinds = {k: [c for _, c in rows if c.kind == k] for k in ("paper", "ablation")}
+        rows += [(f"{scn.case} / {scn.name}", c, ranges.get(c.claim)) for c in sr.claims]
+    order = check_ordering(nominal)
+    if order is not None:
+        rng = None
+        if sensitivity:
+            names = set.intersection(*(set(at[k]) for k in ORDERING_SCENARIOS))
+            rng = claim_range(ORDERING_LABEL, order, {
+                n: check_ordering({k: at[k][n] for k in ORDERING_SCENARIOS})
+                for n in sorted(names)}, "<")
+        rows.append((ORDERING_LABEL, order, rng))
+    md += claims_markdown(rows, sensitivity)
+    kinds = {k: [c for _, c, _ in rows if c.kind == k] for k in ("paper", "ablation")}
     counts = {f"{k}_{w}": (sum(c.passed for c in v) if w == "passed" else len(v))
               for k, v in kinds.items() for w in ("passed", "total")}
-    return md + [""], {"passed": n_pass, "total": len(rows), **counts, "scenarios": summary}
+    claims = [{**c.to_json(), "scenario": label, "kind": c.kind,
+               **({"range": r.to_json()} if r is not None else {})} for label, c, r in rows]
+    points = [p.name for p in neighbourhood(scns[0].case)] if sensitivity else []
+    return md + [""], {"passed": sum(c.passed for _, c, _ in rows), "total": len(rows),
+                       **counts, "claims": claims,
+                       "sensitivity": {"measured": sensitivity, "points": points},
+                       "scenarios": summary}
+
+
+def claims_markdown(rows, sensitivity: bool) -> list[str]:
+    """The claims table of the report: scenario, claim, condition, value at the design, range
+    over the neighbourhood, verdict, reason (Markdown lines).
+
+    Parameters
+    ----------
+    rows : sequence of (str, ExperimentClaim, ClaimRange or None)
+        Each claim with its scenario's label and its range (None without one).
+    sensitivity : bool
+        Whether ranges were measured (the range column is left out otherwise).
+
+    Returns
+    -------
+    list of str
+    """
+    def fmt(x: float) -> str:
+        return f"{x:.3g}" if math.isfinite(x) else "n/a"
+
+    n_pass = sum(c.passed for _, c, _ in rows)
+    md = ["### Claims", ""]
+    if sensitivity:
+        hold = sum(r is not None and r.verdict == "holds" for _, _, r in rows)
+        md += [f"{n_pass} of {len(rows)} claims (the paper's and the NN ablations) reproduce at "
+               f"the design; {hold} of them hold at every point of the design neighbourhood "
+               "(adaug.paper.sensitivity: Gamma_M, q_scale, observer poles, truth parameters).",
+               "", "| scenario | claim | required | at the design | range | verdict | why |",
+               "|---|---|---|---|---|---|---|"]
+    else:
+        md += [f"{n_pass} of {len(rows)} claims (the paper's and the NN ablations) reproduce at "
+               "the design (sensitivity not measured: --quick).", "",
+               "| scenario | claim | required | at the design | verdict | why |",
+               "|---|---|---|---|---|---|"]
+    for label, c, r in rows:
+        verdict = (r.verdict if r is not None else ("holds" if c.passed else "fails"))
+        why = c.reason
+        if r is not None and r.verdict == "fragile":
+            why = "fails at: " + ", ".join(r.failing)
+        cells = [label, c.claim, c.required, fmt(c.measured)]
+        if sensitivity:
+            cells.append(f"{fmt(r.low)} to {fmt(r.high)}" if r is not None else "-")
+        cells += ["**" + verdict + "**" if verdict != "holds" else verdict, why]
+        md.append("| " + " | ".join(x.replace("|", "\\|") for x in cells) + " |")
+    return md
 
 
 def run_summary_metric(scn: Scenario) -> tuple[str, str, float]:
