@@ -33,6 +33,27 @@ simulate (the same expression graph: the same numbers to the last bit; with the 
 no limits it is the loop of :func:`adaug.sim.simulate_design`).
 A vector output of ``p > 1`` entries is ``name[1]`` .. ``name[p]`` (structured naming).
 
+What the FMU checks (``adaug_fmu_core.c``; each refusal is ``fmi2Error`` / ``fmi3Error`` with
+one log message naming the call, the value and what is allowed, and leaves the instance as it
+was):
+
+- **Time** is an integer sample count from the start time and the seconds since the last
+  instant; a step of ``h`` adds ``h`` to those seconds and runs every sample it completes, its
+  end an instant when within 1e-6 T (or four units in the last place of the communication
+  time, at epoch start times) of one. A master that keeps ``tc += h`` over 1e6 samples, or
+  starts at ``t0 = 1.7e9``, gets the samples of ``adaug run`` bit for bit.
+- **currentCommunicationPoint** must be the end of the last step (same tolerance): a jump
+  ahead or back is an error (restore an FMU state to go back).
+- **Calling sequence**: the FMI 2.0 and 3.0 Co-Simulation state machines (Instantiated,
+  Initialization Mode, Step Complete / Step Mode, Terminated): e.g. ``fmi2SetupExperiment``
+  and ``EnterInitializationMode`` only when Instantiated.
+- **Outputs before Step Mode** come from the state the start values just set give (``x0``).
+- **FMU states** carry the FMI version, a fingerprint of the instantiation token (the design)
+  and a checksum; a state of another FMU, version or layout, a modified one, or one out of
+  range (a negative sample count, say) is refused.
+- **Parameters** are checked when set: finite; the quanta, limits and gains ``>= 0`` and the
+  plant's positive parameters ``> 0`` (declared as ``min`` in the model description).
+
 The FMU holds the generated sources (listed in the model description, FMI 3:
 ``sources/buildDescription.xml``) and the FMI headers FMPy ships, so ``python -m fmpy compile``
 rebuilds the binary; the linux64 binary is compiled here with the C compiler of
@@ -62,7 +83,7 @@ from adaug.sim.augmented import controller_function
 from adaug.sim.compile import find_compiler
 from adaug.sim.design_loop import design_closed_loop
 from adaug.sim.integrator import rk4_flow
-from adaug.sim.sensors import NO_LIMIT, fault_closed_loop
+from adaug.sim.sensors import NO_LIMIT, FaultInputLayout, fault_closed_loop
 from adaug.sim.sympy_casadi import output_function, plant_function
 from adaug.synthesis.design import AugmentedDesign
 
@@ -79,7 +100,8 @@ CFLAGS: tuple[str, ...] = ("-O2", "-fPIC", "-shared", "-fvisibility=hidden")
 
 @dataclass(frozen=True)
 class FmuVariable:
-    """One FMU variable: ``kind`` is ``"Real"`` or ``"Boolean"``."""
+    """One FMU variable: ``kind`` is ``"Real"`` or ``"Boolean"``; ``lower`` the least value a
+    set accepts (``lower_open``: strictly above it), None for any finite number."""
 
     name: str
     vr: int
@@ -89,6 +111,8 @@ class FmuVariable:
     description: str = ""
     unit: str = ""
     kind: str = "Real"
+    lower: float | None = None
+    lower_open: bool = False
 
 
 @dataclass(frozen=True)
@@ -343,20 +367,28 @@ def _closed_loop_sample(sc, loop, plant, case: str, g: casadi.SX, gains: casadi.
                in zip(_names("d", n_d), plant.disturbances, plant.disturbance_units)]
     quanta = np.zeros(p) if quanta is None else np.asarray(quanta, dtype=float).reshape(p)
     x0 = np.zeros(n_x) if x0 is None else np.asarray(x0, dtype=float).reshape(n_x)
-    parameters = [(nm, float(v), f"encoder quantum of {o} (0: exact)", u, "tunable")
+    if not (np.all(np.isfinite(quanta)) and np.all(quanta >= 0)):
+        raise ExportError(f"encoder quanta {quanta.tolist()} refused: each must be a finite "
+                          "number >= 0 (0: exact)")
+    if not np.all(np.isfinite(x0)):
+        raise ExportError(f"initial state {x0.tolist()} refused: every entry must be finite")
+    # (name, start, description, unit, variability, lower bound (value, strict) or None):
+    # the FMU refuses a value out of its range when it is set (fmiError and a log message)
+    nonneg = (0.0, False)
+    parameters = [(nm, float(v), f"encoder quantum of {o} (0: exact)", u, "tunable", nonneg)
                   for nm, v, o, u in zip(_names("quantum", p), quanta, out_names, out_units)]
     parameters += [("u_max", NO_LIMIT, f"limit of |{plant.input}|", plant.input_unit,
-                    "tunable"),
+                    "tunable", nonneg),
                    ("rate_limit", NO_LIMIT, f"limit of |d{plant.input}/dt|",
-                    f"{plant.input_unit}/s", "tunable")]
-    parameters += [(f"{st}_0", float(v), f"initial {st}", un, "fixed")
+                    f"{plant.input_unit}/s", "tunable", nonneg)]
+    parameters += [(f"{st}_0", float(v), f"initial {st}", un, "fixed", None)
                    for st, v, un in zip(map(str, plant.states), x0, plant.state_units)]
     parameters += [(str(sym), float(par.value), f"plant parameter {sym} ({par.source})",
-                    par.unit, "tunable")
+                    par.unit, "tunable", _sign_bound(sym, float(par.value)))
                    for sym, par in ((sym, plant.parameters[str(sym)])
                                     for sym in plant.parameters.symbols)]
     s = SX.sym("s", n_x + n_c)
-    w = casadi.vertcat(yc, g, SX.zeros(p), q, 0, 0, u_max, rate, gains)
+    w = FaultInputLayout(p).pack(y_c=yc, g=g, gains=gains, quantum=q, u_max=u_max, rate=rate)
     x_next, c_next, rec = loop.step(s[:n_x], s[n_x:], w, d, pp)
     sig = {name: rec[sl] for name, sl in loop.record_slices().items()}
     out = casadi.vertcat(sig["y"], sig["y_l"], sig["u"], sig["u_ad"], sig["norm_M"],
@@ -405,11 +437,23 @@ def _controller_sample(sc, loop, plant, case: str, g: casadi.SX, gains: casadi.S
 
 def _gain_parameters(nn) -> list:
     """The tunable gains of (22): ``(name, start, description, unit, variability)``."""
+    # 0 is a gain's limit (no adaptation, no leak); a negative one would destabilise (22)
     return [("Gamma_M", float(nn.gamma_M), "adaptation gain Gamma_M = gamma_M I of the output "
-             "weights M (22)", "", "tunable"),
+             "weights M (22)", "", "tunable", (0.0, False)),
             ("Gamma_N", float(nn.gamma_N), "adaptation gain Gamma_N = gamma_N I of the input "
-             "weights N (22)", "", "tunable"),
-            ("k_sigma", float(nn.k), "sigma-modification gain k of (22)", "", "tunable")]
+             "weights N (22)", "", "tunable", (0.0, False)),
+            ("k_sigma", float(nn.k), "sigma-modification gain k of (22)", "", "tunable",
+             (0.0, False))]
+
+
+def _sign_bound(sym, value: float) -> tuple[float, bool] | None:
+    """The range a plant parameter's SymPy assumptions give: ``> 0`` for a positive symbol
+    (``>= 0`` when its own value is 0), ``>= 0`` for a nonnegative one, else any number."""
+    if sym.is_positive:
+        return (0.0, value != 0.0)
+    if sym.is_nonnegative:
+        return (0.0, False)
+    return None
 
 
 def _variables(inputs, outputs, parameters) -> tuple:
@@ -424,8 +468,10 @@ def _variables(inputs, outputs, parameters) -> tuple:
                           "parameter named like an input, output or FMU parameter); rename it")
     in_vars = tuple(FmuVariable(n, 1 + i, "input", "continuous", 0.0, dsc, un)
                     for i, (n, dsc, un) in enumerate(inputs))
-    par_vars = tuple(FmuVariable(n, 1 + n_u + i, "parameter", var, float(v), dsc, un)
-                     for i, (n, v, dsc, un, var) in enumerate(parameters))
+    par_vars = tuple(FmuVariable(n, 1 + n_u + i, "parameter", var, float(v), dsc, un,
+                                 lower=None if lo is None else lo[0],
+                                 lower_open=bool(lo and lo[1]))
+                     for i, (n, v, dsc, un, var, lo) in enumerate(parameters))
     out_vars = tuple(FmuVariable(n, 1 + n_u + n_p + i, "output", "continuous", None, dsc, un)
                      for i, (n, dsc, un) in enumerate(outputs))
     adaptive = FmuVariable("adaptive", 1 + n_u + n_p + len(outputs), "parameter", "tunable",
@@ -472,18 +518,27 @@ def _functions(model: FmuModel) -> list[casadi.Function]:
     return [model.eval, between, init]
 
 
-def _config_header(model: FmuModel, token: str) -> str:
+def _c_string(text: str) -> str:
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", " ") + '"'
+
+
+def _config_header(model: FmuModel, token: str, fmi: int) -> str:
     fn, between, init = _functions(model)
     reals = model.reals
     v0 = [v.start if v.start is not None else 0.0 for v in reals]
     names = ", ".join(f'"{v.name}"' for v in reals)
     fixed = ", ".join("1" if v.variability == "fixed" else "0" for v in reals)
+    lo = c_array([0.0 if v.lower is None else v.lower for v in reals])
+    lo_kind = ", ".join("0" if v.lower is None else ("2" if v.lower_open else "1")
+                        for v in reals)
+    why = ", ".join(_c_string(v.description) for v in reals)
     return f"""/* Generated by adaug for {model.identifier}: sizes, start values, names. */
 #ifndef ADAUG_FMU_CONFIG_H
 #define ADAUG_FMU_CONFIG_H
 
 #define ADAUG_MODEL_IDENTIFIER "{model.identifier}"
 #define ADAUG_TOKEN "{token}"
+#define ADAUG_FMI_VERSION {fmi}
 #define ADAUG_CASADI_HEADER "{model.identifier}_casadi.h"
 #define ADAUG_EVAL {fn.name()}
 #define ADAUG_BETWEEN {between.name()}
@@ -504,6 +559,10 @@ static const double adaug_v0[{len(reals)}] = {c_array(v0)};
 static const char *const adaug_real_names[{len(reals)}] = {{{names}}};
 /* 1: a parameter that is fixed once the initialization mode is left */
 static const unsigned char adaug_fixed[{len(reals)}] = {{{fixed}}};
+/* the range a set accepts: kind 0 any finite number, 1 >= lo, 2 > lo (why: the variable) */
+static const double adaug_lo[{len(reals)}] = {lo};
+static const unsigned char adaug_lo_kind[{len(reals)}] = {{{lo_kind}}};
+static const char *const adaug_range_why[{len(reals)}] = {{{why}}};
 
 #endif
 """
@@ -577,7 +636,7 @@ def fmu_sources(model: FmuModel, fmi: int, token: str) -> tuple[dict[str, str], 
     file ``<identifier>.c`` that includes the others)."""
     stem = f"{model.identifier}_casadi"
     files = _casadi_sources(_functions(model), stem)
-    files["adaug_fmu_config.h"] = _config_header(model, token)
+    files["adaug_fmu_config.h"] = _config_header(model, token, fmi)
     for name in ("adaug_fmu_core.h", "adaug_fmu_core.c", _WRAPPER[fmi]):
         files[name] = (_FMI_DIR / name).read_text()
     files.update(_fmi_headers(fmi))
@@ -595,6 +654,11 @@ def _fmt(v) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
     return repr(float(v))
+
+
+def _min(v: FmuVariable) -> str | None:
+    """The ``min`` attribute of a variable with a lower bound (its set refuses less)."""
+    return None if v.lower is None else _fmt(v.lower)
 
 
 def _units(model: FmuModel) -> str:
@@ -634,7 +698,7 @@ def model_description_fmi2(model: FmuModel, token: str, sources: list[str]) -> s
             body = f'<Boolean start="{_fmt(bool(v.start))}"/>'
         else:
             start = None if v.start is None else _fmt(v.start)
-            body = f"<Real {_attrs(unit=v.unit or None, start=start)}/>"
+            body = f"<Real {_attrs(unit=v.unit or None, start=start, min=_min(v))}/>"
         var_xml.append(f"    <ScalarVariable {head}>\n      {body}\n    </ScalarVariable>")
     index = {0: 1}
     for i, v in enumerate((*model.reals, model.adaptive)):
@@ -690,7 +754,8 @@ def model_description_fmi3(model: FmuModel, token: str) -> str:
         tag = "Boolean" if v.kind == "Boolean" else "Float64"
         attrs = _attrs(name=v.name, valueReference=v.vr, description=v.description or None,
                        causality=v.causality, variability=v.variability, initial=initial,
-                       start=start, unit=(v.unit or None) if tag == "Float64" else None)
+                       start=start, unit=(v.unit or None) if tag == "Float64" else None,
+                       min=_min(v) if tag == "Float64" else None)
         var_xml.append(f"    <{tag} {attrs}/>")
     outs, inits = [], []
     for v in model.outputs:
@@ -867,7 +932,7 @@ def fmu_bytes(model: FmuModel, fmi: int = 2, *, compiler: str | None = None) -> 
     _check_fmi(fmi)
     files, c_files = fmu_sources(model, fmi, token="")
     token = _token(model, fmi, files)
-    files["adaug_fmu_config.h"] = _config_header(model, token)
+    files["adaug_fmu_config.h"] = _config_header(model, token, fmi)
     binary = compile_binary(files, c_files, model.identifier, compiler=compiler)
     entries = {f"sources/{n}": t.encode() for n, t in files.items()}
     if fmi == 2:

@@ -16,11 +16,37 @@ ADAUG_INTERNAL void adaug_core_logf(adaug_core *core, int is_error, const char *
     if (core->log) core->log(core, is_error, buf);
 }
 
+/* 64-bit FNV-1a: the design fingerprint (of the token) and the state checksum. */
+static unsigned long long fnv1a(const unsigned char *p, size_t n, unsigned long long h) {
+    size_t i;
+    for (i = 0; i < n; i++) {
+        h ^= (unsigned long long)p[i];
+        h *= 0x100000001b3ULL;
+    }
+    return h;
+}
+
+#define FNV_OFFSET 0xcbf29ce484222325ULL
+
+static unsigned long long fingerprint(void) {
+    return fnv1a((const unsigned char *)ADAUG_TOKEN, strlen(ADAUG_TOKEN), FNV_OFFSET);
+}
+
+static unsigned long long checksum(const adaug_data *d) {
+    const unsigned char *p = (const unsigned char *)d;
+    size_t skip = offsetof(adaug_data, checksum) + sizeof d->checksum;
+    return fnv1a(p + skip, sizeof *d - skip, FNV_OFFSET);
+}
+
+ADAUG_INTERNAL void adaug_core_stamp(adaug_data *d) { d->checksum = checksum(d); }
+
 ADAUG_INTERNAL void adaug_core_init(adaug_core *core) {
     size_t i;
     memset(&core->d, 0, sizeof core->d);
     core->d.magic = ADAUG_STATE_MAGIC;
     core->d.size = (unsigned long long)sizeof(adaug_data);
+    core->d.fmi = ADAUG_FMI_VERSION;
+    core->d.fingerprint = fingerprint();
     for (i = 0; i < ADAUG_NS; i++) core->d.s[i] = adaug_s0[i];
     for (i = 0; i < ADAUG_NR; i++) core->d.v[i] = adaug_v0[i];
     core->d.adaptive = ADAUG_ADAPTIVE_START;
@@ -31,9 +57,11 @@ ADAUG_INTERNAL void adaug_core_init(adaug_core *core) {
 ADAUG_INTERNAL void adaug_core_start(adaug_core *core, double start_time) {
     core->d.time = start_time;
     core->d.t0 = start_time;
+    core->d.tau = 0.0;
     core->d.k = 0;
     core->d.inside = 0;
     core->out_valid = 0;
+    core->next_valid = 0;
 }
 
 /* The inputs of the model as they are set now: inputs, adaptive, real parameters. */
@@ -44,9 +72,10 @@ static void inputs_now(const adaug_core *core, double *inp) {
     for (i = 0; i < ADAUG_NP; i++) inp[ADAUG_NU + 1 + i] = core->d.v[ADAUG_NU + i];
 }
 
-/* Leave the initialization mode: the state at the start from the parameters set now (a
-   closed loop's initial plant state and the first held measurement). */
-ADAUG_INTERNAL int adaug_core_enter_step(adaug_core *core) {
+/* The state at the start from the parameters set now (a closed loop's initial plant state
+   and the first held measurement): before Step Mode the outputs come from it, so that they
+   follow the start values just set. */
+static int initial_state(adaug_core *core) {
     double inp[ADAUG_NI];
     inputs_now(core, inp);
     core->arg[0] = inp;
@@ -55,6 +84,12 @@ ADAUG_INTERNAL int adaug_core_enter_step(adaug_core *core) {
         adaug_core_logf(core, 1, "computing the initial state failed");
         return 1;
     }
+    return 0;
+}
+
+/* Leave the initialization mode: the state at the start from the parameters set now. */
+ADAUG_INTERNAL int adaug_core_enter_step(adaug_core *core) {
+    if (initial_state(core)) return 1;
     core->d.phase = ADAUG_STEP;
     core->out_valid = 0;
     core->next_valid = 0;
@@ -79,8 +114,11 @@ static int update_outputs(adaug_core *core) {
     int rc;
     double inp[ADAUG_NI], tau;
     if (core->out_valid) return 0;
+    if (core->d.phase == ADAUG_INSTANTIATED || core->d.phase == ADAUG_INITIALIZATION) {
+        if (initial_state(core)) return 1;
+    }
     if (core->d.inside) {
-        tau = core->d.time - instant(core);
+        tau = core->d.tau;
         core->arg[0] = core->d.s;
         core->arg[1] = core->d.inp_k;
         core->arg[2] = &tau;
@@ -89,7 +127,9 @@ static int update_outputs(adaug_core *core) {
     } else {
         inputs_now(core, inp);
         rc = eval(core, core->d.s, inp, core->s_tmp, core->out);
-        core->next_valid = rc == 0;  /* s_tmp is the next sample's state: doStep reuses it */
+        /* s_tmp is the next sample's state: doStep reuses it (in Step Mode only: before, the
+           state is recomputed from the parameters at the exit of the initialization) */
+        core->next_valid = rc == 0 && core->d.phase == ADAUG_STEP;
     }
     if (rc != 0) {
         adaug_core_logf(core, 1, "evaluating the outputs failed");
@@ -103,6 +143,23 @@ static int bad_vr(adaug_core *core, unsigned vr, const char *type) {
     adaug_core_logf(core, 1, "value reference %u is not a %s variable of this FMU (Real: 0.."
                     "%u, Boolean: %u)", vr, type, (unsigned)ADAUG_NR, ADAUG_VR_ADAPTIVE);
     return 1;
+}
+
+/* 0 when value may be stored in the Real variable i (0-based), else 1; logs why not. */
+static int check_value(adaug_core *core, size_t i, double value) {
+    if (!isfinite(value)) {
+        adaug_core_logf(core, 1, "%s = %g rejected: inputs and parameters must be finite "
+                        "numbers", adaug_real_names[i], value);
+        return 1;
+    }
+    if ((adaug_lo_kind[i] == 1 && !(value >= adaug_lo[i]))
+        || (adaug_lo_kind[i] == 2 && !(value > adaug_lo[i]))) {
+        adaug_core_logf(core, 1, "%s = %.17g rejected: it must be %s %g (%s); set a value in "
+                        "that range", adaug_real_names[i], value,
+                        adaug_lo_kind[i] == 1 ? ">=" : ">", adaug_lo[i], adaug_range_why[i]);
+        return 1;
+    }
+    return 0;
 }
 
 ADAUG_INTERNAL int adaug_core_get_real(adaug_core *core, unsigned vr, double *value) {
@@ -133,11 +190,7 @@ ADAUG_INTERNAL int adaug_core_set_real(adaug_core *core, unsigned vr, double val
                         adaug_real_names[vr - 1], vr);
         return 1;
     }
-    if (!isfinite(value)) {
-        adaug_core_logf(core, 1, "%s = %g rejected: inputs and parameters must be finite "
-                        "numbers", adaug_real_names[vr - 1], value);
-        return 1;
-    }
+    if (check_value(core, vr - 1, value)) return 1;
     if (core->d.phase == ADAUG_TERMINATED) {
         adaug_core_logf(core, 1, "%s cannot be set after fmiTerminate", adaug_real_names[vr - 1]);
         return 1;
@@ -154,7 +207,7 @@ ADAUG_INTERNAL int adaug_core_set_real(adaug_core *core, unsigned vr, double val
 
 ADAUG_INTERNAL int adaug_core_get_boolean(adaug_core *core, unsigned vr, int *value) {
     if (vr != ADAUG_VR_ADAPTIVE) return bad_vr(core, vr, "Boolean");
-    *value = core->d.adaptive;
+    *value = core->d.adaptive ? 1 : 0;
     return 0;
 }
 
@@ -169,17 +222,30 @@ ADAUG_INTERNAL int adaug_core_set_boolean(adaug_core *core, unsigned vr, int val
     return 0;
 }
 
+/* One unit in the last place of |x|. */
+static double ulp(double x) {
+    x = fabs(x);
+    return nextafter(x, INFINITY) - x;
+}
+
+/* The tolerance (s) within which two communication times are the same instant: 1e-6 T, or
+   four units in the last place of the larger when that is more (epoch start times). */
+static double time_tolerance(double a, double b) {
+    double u = 4.0 * ulp(fabs(a) > fabs(b) ? a : b);
+    double r = ADAUG_INSTANT_TOL * ADAUG_T;
+    return u > r ? u : r;
+}
+
 ADAUG_INTERNAL int adaug_core_do_step(adaug_core *core, double t, double h) {
     adaug_data saved;
     int cached;
-    /* a communication point within 1e-6 T of an instant is that instant: a master that
-       adds its step sizes drifts from k T by rounding (1e-12 s after 8000 steps of 1 ms) */
-    double target, eps = 1e-6 * ADAUG_T, inp[ADAUG_NI];
+    double q, n_f, frac, tol, tau_end, inp[ADAUG_NI];
     const double *use;
+    long long n, j;
     size_t i;
     if (core->d.phase != ADAUG_STEP) {
-        adaug_core_logf(core, 1, "doStep called before the initialization mode was left "
-                        "(or after terminate)");
+        adaug_core_logf(core, 1, "doStep called outside Step Mode (before the initialization "
+                        "mode was left, or after terminate)");
         return 1;
     }
     if (!(h > 0.0) || !isfinite(h) || !isfinite(t)) {
@@ -187,13 +253,43 @@ ADAUG_INTERNAL int adaug_core_do_step(adaug_core *core, double t, double h) {
                         "positive, finite number of seconds", h, t);
         return 1;
     }
-    target = t + h;
+    /* the master's communication point must be the FMU's own time: a jump would silently
+       skip samples (ahead) or leave the state where it is (back) */
+    if (fabs(t - core->d.time) > time_tolerance(t, core->d.time)) {
+        adaug_core_logf(core, 1, "currentCommunicationPoint = %.17g s, but the FMU is at "
+                        "%.17g s (the end of its last step; a jump of %+.6g s): step on from "
+                        "%.17g s, or restore an FMU state saved at %.17g s to go back",
+                        t, core->d.time, t - core->d.time, core->d.time, t);
+        return 1;
+    }
+    /* the samples this step runs: tau + h in samples, an instant when within the tolerance
+       of a whole number (the larger of 1e-6 and the rounding of the communication time) */
+    q = (core->d.tau + h) / ADAUG_T;
+    tol = time_tolerance(t + h, t + h) / ADAUG_T;
+    n_f = floor(q);
+    frac = q - n_f;
+    if (frac >= 1.0 - tol) {
+        n_f += 1.0;
+        tau_end = 0.0;
+    } else if (frac <= tol) {
+        tau_end = 0.0;
+    } else {
+        tau_end = (core->d.tau + h) - n_f * ADAUG_T;
+        if (tau_end < 0.0) tau_end = 0.0;
+    }
+    if (n_f > ADAUG_MAX_STEP_SAMPLES) {
+        adaug_core_logf(core, 1, "a communication step of %.17g s runs %.0f samples of %g s, "
+                        "more than %.0f in one call: take smaller steps", h, n_f, ADAUG_T,
+                        ADAUG_MAX_STEP_SAMPLES);
+        return 1;
+    }
+    n = (long long)n_f;
     saved = core->d;  /* a failed step leaves the FMU as it was */
     /* s_tmp holds the sample of this instant with the inputs set now when the outputs were
        read here and nothing changed since (any set or step clears out_valid) */
     cached = core->out_valid && core->next_valid && !core->d.inside;
     core->next_valid = 0;
-    while (core->d.t0 + (double)(core->d.k + 1) * ADAUG_T <= target + eps) {
+    for (j = 0; j < n; j++) {
         if (core->d.inside) {
             use = core->d.inp_k;  /* the sample started at its instant, with those inputs */
         } else {
@@ -223,19 +319,91 @@ ADAUG_INTERNAL int adaug_core_do_step(adaug_core *core, double t, double h) {
         core->d.k += 1;
         core->d.inside = 0;
     }
-    if (!core->d.inside && target > instant(core) + eps) {
-        inputs_now(core, core->d.inp_k);  /* the controller sampled them at the instant */
+    if (tau_end > 0.0) {
+        if (!core->d.inside) inputs_now(core, core->d.inp_k);  /* sampled at the instant */
         core->d.inside = 1;
+    } else {
+        core->d.inside = 0;
     }
-    core->d.time = target;
+    core->d.tau = tau_end;
+    core->d.time = t + h;
     core->out_valid = 0;
     return 0;
 }
 
+static int all_finite(const double *x, size_t n) {
+    size_t i;
+    for (i = 0; i < n; i++)
+        if (!isfinite(x[i])) return 0;
+    return 1;
+}
+
+/* 0 when d is a state this FMU wrote and may continue from, else 1 (logged). */
 ADAUG_INTERNAL int adaug_core_check_state(adaug_core *core, const adaug_data *d) {
+    size_t i;
+    const char *bad = NULL;
     if (d->magic != ADAUG_STATE_MAGIC || d->size != (unsigned long long)sizeof(adaug_data)) {
-        adaug_core_logf(core, 1, "the FMU state is not one of this FMU (wrong size or tag)");
+        adaug_core_logf(core, 1, "the FMU state is not one of an adaug FMU of this layout "
+                        "(wrong size or tag); restore a state this FMU saved");
         return 1;
     }
+    if (d->fmi != ADAUG_FMI_VERSION) {
+        adaug_core_logf(core, 1, "the FMU state was saved by the FMI %llu interface of an "
+                        "FMU; this is its FMI %d interface: restore a state saved by this one",
+                        d->fmi, ADAUG_FMI_VERSION);
+        return 1;
+    }
+    if (d->fingerprint != fingerprint()) {
+        adaug_core_logf(core, 1, "the FMU state belongs to another design (its fingerprint "
+                        "%016llx is not this FMU's %016llx, from instantiation token %s)",
+                        d->fingerprint, fingerprint(), ADAUG_TOKEN);
+        return 1;
+    }
+    if (d->checksum != checksum(d)) {
+        adaug_core_logf(core, 1, "the FMU state is corrupted (checksum %016llx, its contents "
+                        "give %016llx); restore an unmodified copy", d->checksum, checksum(d));
+        return 1;
+    }
+    if (d->k < 0 || (double)d->k > 9007199254740992.0) bad = "the sample count k";
+    else if (!(d->tau >= 0.0 && d->tau < ADAUG_T)) bad = "the time since the last instant";
+    else if ((d->inside != 0) != (d->tau > 0.0)) bad = "the between-instants flag";
+    else if (d->adaptive != 0 && d->adaptive != 1) bad = "adaptive";
+    else if (d->phase < ADAUG_INSTANTIATED || d->phase > ADAUG_TERMINATED) bad = "the mode";
+    else if (!isfinite(d->t0) || !isfinite(d->time)) bad = "the start or communication time";
+    else if (!all_finite(d->s, ADAUG_NS) || !all_finite(d->inp_k, ADAUG_NI)) bad = "the state";
+    if (bad) {
+        adaug_core_logf(core, 1, "the FMU state is out of range (%s: k = %lld, tau = %g s); "
+                        "restore a state this FMU saved", bad, d->k, d->tau);
+        return 1;
+    }
+    for (i = 0; i < ADAUG_NU + ADAUG_NP; i++)
+        if (check_value(core, i, d->v[i])) {
+            adaug_core_logf(core, 1, "the FMU state is out of range (%s); restore a state this "
+                            "FMU saved", adaug_real_names[i]);
+            return 1;
+        }
     return 0;
+}
+
+/* 0 when the current mode is one of modes (ADAUG_IN bits), else 1: the call is logged
+   with the mode it came in and the modes that allow it (names of the wrapper's standard). */
+ADAUG_INTERNAL int adaug_core_allowed(adaug_core *core, unsigned modes, const char *function,
+                                      const char *const mode_names[4]) {
+    char list[160];
+    size_t len = 0;
+    int p;
+    if (core->d.phase >= 0 && core->d.phase <= 3 && (modes & ADAUG_IN(core->d.phase))) return 0;
+    list[0] = '\0';
+    for (p = 0; p < 4; p++) {
+        if (!(modes & ADAUG_IN(p))) continue;
+        len += (size_t)snprintf(list + len, sizeof list - len, "%s%s", len ? ", " : "",
+                                mode_names[p]);
+        if (len >= sizeof list) break;
+    }
+    adaug_core_logf(core, 1, "%s is not allowed in %s (the standard's state machine allows it "
+                    "in: %s)", function,
+                    core->d.phase >= 0 && core->d.phase <= 3 ? mode_names[core->d.phase]
+                                                             : "an unknown mode",
+                    len ? list : "no mode of this FMU");
+    return 1;
 }

@@ -1,4 +1,5 @@
 /* FMI 2.0 Co-Simulation interface of an adaug FMU (see adaug_fmu_core.h). */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -31,6 +32,25 @@ static void log_fmi2(adaug_core *core, int is_error, const char *message) {
 
 static fmi2Status status(int rc) { return rc ? fmi2Error : fmi2OK; }
 
+/* The FMI 2.0 Co-Simulation state machine (the standard's table of allowed calls; Step
+ * Complete is the only step state this FMU reaches: doStep never returns fmi2Pending, and a
+ * failed step leaves the instance as it was, in Step Complete). */
+static const char *const MODES[4] = {"Instantiated", "Initialization Mode", "Step Complete",
+                                     "Terminated"};
+#define ANY (ADAUG_IN(ADAUG_INSTANTIATED) | ADAUG_IN(ADAUG_INITIALIZATION) \
+             | ADAUG_IN(ADAUG_STEP) | ADAUG_IN(ADAUG_TERMINATED))
+#define M_INST ADAUG_IN(ADAUG_INSTANTIATED)
+#define M_INIT ADAUG_IN(ADAUG_INITIALIZATION)
+#define M_STEP ADAUG_IN(ADAUG_STEP)
+#define M_TERM ADAUG_IN(ADAUG_TERMINATED)
+#define CORE(c) (&((Instance *)(c))->core)
+/* a call in a mode the state machine does not allow is an error, logged, and changes nothing */
+#define BEGIN(c, modes, name)                                                     \
+    do {                                                                          \
+        if (!(c)) return fmi2Error;                                               \
+        if (adaug_core_allowed(CORE(c), (modes), (name), MODES)) return fmi2Error; \
+    } while (0)
+
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 const char *fmi2GetVersion(void) { return fmi2Version; }
 
@@ -38,7 +58,7 @@ fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nC
                                const fmi2String categories[]) {
     (void)nCategories;
     (void)categories;
-    if (!c) return fmi2Error;
+    BEGIN(c, ANY, "fmi2SetDebugLogging");
     ((Instance *)c)->logging = loggingOn ? 1 : 0;
     return fmi2OK;
 }
@@ -84,30 +104,35 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined,
     (void)tolerance;
     (void)stopTimeDefined;
     (void)stopTime;
-    if (!c) return fmi2Error;
-    adaug_core_start(&((Instance *)c)->core, startTime);
+    BEGIN(c, M_INST, "fmi2SetupExperiment");
+    if (!isfinite(startTime)) {
+        adaug_core_logf(CORE(c), 1, "fmi2SetupExperiment: startTime = %g s is not a finite "
+                        "number", startTime);
+        return fmi2Error;
+    }
+    adaug_core_start(CORE(c), startTime);
     return fmi2OK;
 }
 
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
-    if (!c) return fmi2Error;
+    BEGIN(c, M_INST, "fmi2EnterInitializationMode");
     ((Instance *)c)->core.d.phase = ADAUG_INITIALIZATION;
     return fmi2OK;
 }
 
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
-    if (!c) return fmi2Error;
+    BEGIN(c, M_INIT, "fmi2ExitInitializationMode");
     return status(adaug_core_enter_step(&((Instance *)c)->core));
 }
 
 fmi2Status fmi2Terminate(fmi2Component c) {
-    if (!c) return fmi2Error;
+    BEGIN(c, M_STEP, "fmi2Terminate");
     ((Instance *)c)->core.d.phase = ADAUG_TERMINATED;
     return fmi2OK;
 }
 
 fmi2Status fmi2Reset(fmi2Component c) {
-    if (!c) return fmi2Error;
+    BEGIN(c, ANY, "fmi2Reset");
     adaug_core_init(&((Instance *)c)->core);
     return fmi2OK;
 }
@@ -115,7 +140,7 @@ fmi2Status fmi2Reset(fmi2Component c) {
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                        fmi2Real value[]) {
     size_t i;
-    if (!c) return fmi2Error;
+    BEGIN(c, M_INIT | M_STEP | M_TERM, "fmi2GetReal");
     for (i = 0; i < nvr; i++)
         if (adaug_core_get_real(&((Instance *)c)->core, vr[i], &value[i])) return fmi2Error;
     return fmi2OK;
@@ -124,7 +149,7 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                        const fmi2Real value[]) {
     size_t i;
-    if (!c) return fmi2Error;
+    BEGIN(c, M_INST | M_INIT | M_STEP, "fmi2SetReal");
     for (i = 0; i < nvr; i++)
         if (adaug_core_set_real(&((Instance *)c)->core, vr[i], value[i])) return fmi2Error;
     return fmi2OK;
@@ -134,7 +159,7 @@ fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
                           fmi2Boolean value[]) {
     size_t i;
     int b;
-    if (!c) return fmi2Error;
+    BEGIN(c, M_INIT | M_STEP | M_TERM, "fmi2GetBoolean");
     for (i = 0; i < nvr; i++) {
         if (adaug_core_get_boolean(&((Instance *)c)->core, vr[i], &b)) return fmi2Error;
         value[i] = b ? fmi2True : fmi2False;
@@ -145,16 +170,17 @@ fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           const fmi2Boolean value[]) {
     size_t i;
-    if (!c) return fmi2Error;
+    BEGIN(c, M_INST | M_INIT | M_STEP, "fmi2SetBoolean");
     for (i = 0; i < nvr; i++)
         if (adaug_core_set_boolean(&((Instance *)c)->core, vr[i], value[i])) return fmi2Error;
     return fmi2OK;
 }
 
-static fmi2Status no_such(fmi2Component c, size_t nvr, const char *type) {
-    if (!c) return fmi2Error;
+static fmi2Status no_such(fmi2Component c, size_t nvr, const char *type, unsigned modes,
+                          const char *name) {
+    BEGIN(c, modes, name);
     if (nvr == 0) return fmi2OK;
-    adaug_core_logf(&((Instance *)c)->core, 1, "this FMU has no %s variables", type);
+    adaug_core_logf(CORE(c), 1, "this FMU has no %s variables", type);
     return fmi2Error;
 }
 
@@ -162,52 +188,60 @@ fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
                           fmi2Integer value[]) {
     (void)vr;
     (void)value;
-    return no_such(c, nvr, "Integer");
+    return no_such(c, nvr, "Integer", M_INIT | M_STEP | M_TERM, "fmi2GetInteger");
 }
 
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           const fmi2Integer value[]) {
     (void)vr;
     (void)value;
-    return no_such(c, nvr, "Integer");
+    return no_such(c, nvr, "Integer", M_INST | M_INIT | M_STEP, "fmi2SetInteger");
 }
 
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                          fmi2String value[]) {
     (void)vr;
     (void)value;
-    return no_such(c, nvr, "String");
+    return no_such(c, nvr, "String", M_INIT | M_STEP | M_TERM, "fmi2GetString");
 }
 
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                          const fmi2String value[]) {
     (void)vr;
     (void)value;
-    return no_such(c, nvr, "String");
+    return no_such(c, nvr, "String", M_INST | M_INIT | M_STEP, "fmi2SetString");
 }
 
 /* ---------------------------------------------------------------- FMU state */
+/* A copy of the instance's data stamped with its checksum; restoring or deserializing one
+ * checks its tag, FMI version, design fingerprint, checksum and ranges first. */
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     adaug_data *d;
-    if (!c || !FMUstate) return fmi2Error;
+    BEGIN(c, ANY, "fmi2GetFMUstate");
+    if (!FMUstate) return fmi2Error;
     d = (adaug_data *)(*FMUstate ? *FMUstate : malloc(sizeof(adaug_data)));
     if (!d) return fmi2Error;
-    *d = ((Instance *)c)->core.d;
+    *d = CORE(c)->d;
+    adaug_core_stamp(d);
     *FMUstate = d;
     return fmi2OK;
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
-    Instance *inst = (Instance *)c;
-    if (!c || !FMUstate) return fmi2Error;
-    if (adaug_core_check_state(&inst->core, (const adaug_data *)FMUstate)) return fmi2Error;
-    inst->core.d = *(const adaug_data *)FMUstate;
-    inst->core.out_valid = 0;
+    long long phase;
+    BEGIN(c, ANY, "fmi2SetFMUstate");
+    if (!FMUstate) return fmi2Error;
+    if (adaug_core_check_state(CORE(c), (const adaug_data *)FMUstate)) return fmi2Error;
+    phase = CORE(c)->d.phase;  /* restoring a state does not change the mode */
+    CORE(c)->d = *(const adaug_data *)FMUstate;
+    CORE(c)->d.phase = phase;
+    CORE(c)->out_valid = 0;
+    CORE(c)->next_valid = 0;
     return fmi2OK;
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
-    (void)c;
+    BEGIN(c, ANY, "fmi2FreeFMUstate");
     if (FMUstate) {
         free(*FMUstate);
         *FMUstate = NULL;
@@ -217,19 +251,22 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size) {
     (void)FMUstate;
-    if (!c || !size) return fmi2Error;
+    BEGIN(c, ANY, "fmi2SerializedFMUstateSize");
+    if (!size) return fmi2Error;
     *size = sizeof(adaug_data);
     return fmi2OK;
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serialized[],
                                  size_t size) {
-    if (!c || !FMUstate) return fmi2Error;
+    BEGIN(c, ANY, "fmi2SerializeFMUstate");
+    if (!FMUstate) return fmi2Error;
     if (size < sizeof(adaug_data)) {
-        adaug_core_logf(&((Instance *)c)->core, 1, "serialization buffer of %u bytes is too "
-                        "small (%u needed)", (unsigned)size, (unsigned)sizeof(adaug_data));
+        adaug_core_logf(CORE(c), 1, "serialization buffer of %u bytes is too small (%u "
+                        "needed)", (unsigned)size, (unsigned)sizeof(adaug_data));
         return fmi2Error;
     }
+    if (adaug_core_check_state(CORE(c), (const adaug_data *)FMUstate)) return fmi2Error;
     memcpy(serialized, FMUstate, sizeof(adaug_data));
     return fmi2OK;
 }
@@ -237,14 +274,15 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byt
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serialized[], size_t size,
                                    fmi2FMUstate *FMUstate) {
     adaug_data tmp;
-    if (!c || !FMUstate) return fmi2Error;
+    BEGIN(c, ANY, "fmi2DeSerializeFMUstate");
+    if (!FMUstate || !serialized) return fmi2Error;
     if (size != sizeof(adaug_data)) {
-        adaug_core_logf(&((Instance *)c)->core, 1, "serialized FMU state has %u bytes, "
-                        "expected %u", (unsigned)size, (unsigned)sizeof(adaug_data));
+        adaug_core_logf(CORE(c), 1, "serialized FMU state has %u bytes, expected %u: it is not "
+                        "a state of this FMU", (unsigned)size, (unsigned)sizeof(adaug_data));
         return fmi2Error;
     }
     memcpy(&tmp, serialized, sizeof tmp);
-    if (adaug_core_check_state(&((Instance *)c)->core, &tmp)) return fmi2Error;
+    if (adaug_core_check_state(CORE(c), &tmp)) return fmi2Error;
     if (!*FMUstate) *FMUstate = malloc(sizeof(adaug_data));
     if (!*FMUstate) return fmi2Error;
     memcpy(*FMUstate, &tmp, sizeof tmp);
@@ -261,7 +299,8 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
     (void)nKnown;
     (void)dvKnown;
     (void)dvUnknown;
-    if (c) adaug_core_logf(&((Instance *)c)->core, 1, "directional derivatives are not provided"
+    BEGIN(c, M_INIT | M_STEP | M_TERM, "fmi2GetDirectionalDerivative");
+    adaug_core_logf(&((Instance *)c)->core, 1, "directional derivatives are not provided"
                            " (providesDirectionalDerivative = false)");
     return fmi2Error;
 }
@@ -273,7 +312,7 @@ fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference
     (void)vr;
     (void)order;
     (void)value;
-    if (!c) return fmi2Error;
+    BEGIN(c, M_INST | M_INIT | M_STEP, "fmi2SetRealInputDerivatives");
     if (nvr == 0) return fmi2OK;
     adaug_core_logf(&((Instance *)c)->core, 1, "input derivatives are not used: the inputs are "
                     "held over each sample (canInterpolateInputs = false)");
@@ -286,7 +325,7 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReferenc
     (void)vr;
     (void)order;
     (void)value;
-    if (!c) return fmi2Error;
+    BEGIN(c, M_STEP | M_TERM, "fmi2GetRealOutputDerivatives");
     if (nvr == 0) return fmi2OK;
     adaug_core_logf(&((Instance *)c)->core, 1, "output derivatives are not provided "
                     "(maxOutputDerivativeOrder = 0)");
@@ -297,19 +336,20 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
                       fmi2Real communicationStepSize,
                       fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
     (void)noSetFMUStatePriorToCurrentPoint;
-    if (!c) return fmi2Error;
-    return status(adaug_core_do_step(&((Instance *)c)->core, currentCommunicationPoint,
+    BEGIN(c, M_STEP, "fmi2DoStep");
+    return status(adaug_core_do_step(CORE(c), currentCommunicationPoint,
                                      communicationStepSize));
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c) {
-    if (c) adaug_core_logf(&((Instance *)c)->core, 1, "doStep never runs asynchronously; "
-                           "there is nothing to cancel");
+    /* allowed in Step In Progress only, which this FMU never enters */
+    BEGIN(c, 0u, "fmi2CancelStep");
     return fmi2Error;
 }
 
 static fmi2Status no_status(fmi2Component c) {
-    if (c) adaug_core_logf(&((Instance *)c)->core, 1, "doStep never returns fmi2Pending; no "
+    BEGIN(c, M_STEP | M_TERM, "fmi2GetStatus");
+    adaug_core_logf(&((Instance *)c)->core, 1, "doStep never returns fmi2Pending; no "
                            "status to report");
     return fmi2Discard;
 }
@@ -322,7 +362,8 @@ fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *va
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
     if (c && s == fmi2LastSuccessfulTime && value) {
-        *value = ((Instance *)c)->core.d.time;
+        BEGIN(c, M_STEP | M_TERM, "fmi2GetRealStatus");
+        *value = CORE(c)->d.time;
         return fmi2OK;
     }
     return no_status(c);
@@ -336,6 +377,7 @@ fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Int
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
     if (c && s == fmi2Terminated && value) {
+        BEGIN(c, M_STEP | M_TERM, "fmi2GetBooleanStatus");
         *value = fmi2False;
         return fmi2OK;
     }

@@ -1,4 +1,5 @@
 /* FMI 3.0 Co-Simulation interface of an adaug FMU (see adaug_fmu_core.h). */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -25,6 +26,25 @@ static void log_fmi3(adaug_core *core, int is_error, const char *message) {
 
 static fmi3Status status(int rc) { return rc ? fmi3Error : fmi3OK; }
 
+/* The FMI 3.0 Co-Simulation state machine without Event Mode (the standard's allowed calls
+ * per state; a failed step leaves the instance as it was, in Step Mode). */
+static const char *const MODES[4] = {"Instantiated", "Initialization Mode", "Step Mode",
+                                     "Terminated"};
+#define ANY (ADAUG_IN(ADAUG_INSTANTIATED) | ADAUG_IN(ADAUG_INITIALIZATION) \
+             | ADAUG_IN(ADAUG_STEP) | ADAUG_IN(ADAUG_TERMINATED))
+#define M_INST ADAUG_IN(ADAUG_INSTANTIATED)
+#define M_INIT ADAUG_IN(ADAUG_INITIALIZATION)
+#define M_STEP ADAUG_IN(ADAUG_STEP)
+#define M_TERM ADAUG_IN(ADAUG_TERMINATED)
+#define M_GET (M_INST | M_INIT | M_STEP | M_TERM)
+#define M_SET (M_INST | M_INIT | M_STEP)
+/* a call in a mode the state machine does not allow is an error, logged, and changes nothing */
+#define BEGIN(i, modes, name)                                                     \
+    do {                                                                          \
+        if (!(i)) return fmi3Error;                                               \
+        if (adaug_core_allowed(CORE(i), (modes), (name), MODES)) return fmi3Error; \
+    } while (0)
+
 static fmi3Status unsupported(fmi3Instance instance, const char *what) {
     if (instance) adaug_core_logf(CORE(instance), 1, "%s is not supported by this FMU", what);
     return fmi3Error;
@@ -36,7 +56,7 @@ fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, siz
                                const fmi3String categories[]) {
     (void)nCategories;
     (void)categories;
-    if (!instance) return fmi3Error;
+    BEGIN(instance, ANY, "fmi3SetDebugLogging");
     ((Instance *)instance)->logging = loggingOn ? 1 : 0;
     return fmi3OK;
 }
@@ -123,14 +143,19 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean tolera
     (void)tolerance;
     (void)stopTimeDefined;
     (void)stopTime;
-    if (!instance) return fmi3Error;
+    BEGIN(instance, M_INST, "fmi3EnterInitializationMode");
+    if (!isfinite(startTime)) {
+        adaug_core_logf(CORE(instance), 1, "fmi3EnterInitializationMode: startTime = %g s is "
+                        "not a finite number", startTime);
+        return fmi3Error;
+    }
     adaug_core_start(CORE(instance), startTime);
     CORE(instance)->d.phase = ADAUG_INITIALIZATION;
     return fmi3OK;
 }
 
 fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) {
-    if (!instance) return fmi3Error;
+    BEGIN(instance, M_INIT, "fmi3ExitInitializationMode");
     if (adaug_core_enter_step(CORE(instance))) return fmi3Error;
     return fmi3OK;
 }
@@ -140,13 +165,13 @@ fmi3Status fmi3EnterEventMode(fmi3Instance instance) {
 }
 
 fmi3Status fmi3Terminate(fmi3Instance instance) {
-    if (!instance) return fmi3Error;
+    BEGIN(instance, M_STEP, "fmi3Terminate");
     CORE(instance)->d.phase = ADAUG_TERMINATED;
     return fmi3OK;
 }
 
 fmi3Status fmi3Reset(fmi3Instance instance) {
-    if (!instance) return fmi3Error;
+    BEGIN(instance, ANY, "fmi3Reset");
     adaug_core_init(CORE(instance));
     return fmi3OK;
 }
@@ -154,7 +179,7 @@ fmi3Status fmi3Reset(fmi3Instance instance) {
 fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                           fmi3Float64 values[], size_t nValues) {
     size_t i;
-    if (!instance) return fmi3Error;
+    BEGIN(instance, M_GET, "fmi3GetFloat64");
     if (nValues < nvr) return unsupported(instance, "an array variable");
     for (i = 0; i < nvr; i++)
         if (adaug_core_get_real(CORE(instance), vr[i], &values[i])) return fmi3Error;
@@ -164,7 +189,7 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], 
 fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                           const fmi3Float64 values[], size_t nValues) {
     size_t i;
-    if (!instance) return fmi3Error;
+    BEGIN(instance, M_SET, "fmi3SetFloat64");
     if (nValues < nvr) return unsupported(instance, "an array variable");
     for (i = 0; i < nvr; i++)
         if (adaug_core_set_real(CORE(instance), vr[i], values[i])) return fmi3Error;
@@ -175,7 +200,7 @@ fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], 
                           fmi3Boolean values[], size_t nValues) {
     size_t i;
     int b;
-    if (!instance) return fmi3Error;
+    BEGIN(instance, M_GET, "fmi3GetBoolean");
     if (nValues < nvr) return unsupported(instance, "an array variable");
     for (i = 0; i < nvr; i++) {
         if (adaug_core_get_boolean(CORE(instance), vr[i], &b)) return fmi3Error;
@@ -187,15 +212,16 @@ fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], 
 fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                           const fmi3Boolean values[], size_t nValues) {
     size_t i;
-    if (!instance) return fmi3Error;
+    BEGIN(instance, M_SET, "fmi3SetBoolean");
     if (nValues < nvr) return unsupported(instance, "an array variable");
     for (i = 0; i < nvr; i++)
         if (adaug_core_set_boolean(CORE(instance), vr[i], values[i])) return fmi3Error;
     return fmi3OK;
 }
 
-static fmi3Status no_such(fmi3Instance instance, size_t nvr, const char *type) {
-    if (!instance) return fmi3Error;
+static fmi3Status no_such(fmi3Instance instance, size_t nvr, const char *type,
+                          unsigned modes, const char *name) {
+    BEGIN(instance, modes, name);
     if (nvr == 0) return fmi3OK;
     adaug_core_logf(CORE(instance), 1, "this FMU has no %s variables", type);
     return fmi3Error;
@@ -208,14 +234,14 @@ static fmi3Status no_such(fmi3Instance instance, size_t nvr, const char *type) {
         (void)vr;                                                                             \
         (void)values;                                                                         \
         (void)nValues;                                                                        \
-        return no_such(instance, nvr, label);                                                 \
+        return no_such(instance, nvr, label, M_GET, "fmi3Get" #T);                          \
     }                                                                                         \
     fmi3Status fmi3Set##T(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,   \
                           const fmi3##T values[], size_t nValues) {                           \
         (void)vr;                                                                             \
         (void)values;                                                                         \
         (void)nValues;                                                                        \
-        return no_such(instance, nvr, label);                                                 \
+        return no_such(instance, nvr, label, M_SET, "fmi3Set" #T);                          \
     }
 
 ADAUG_NO_TYPE(Float32, "Float32")
@@ -235,7 +261,7 @@ fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference vr[], s
     (void)valueSizes;
     (void)values;
     (void)nValues;
-    return no_such(instance, nvr, "Binary");
+    return no_such(instance, nvr, "Binary", M_GET, "fmi3GetBinary");
 }
 
 fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
@@ -244,21 +270,21 @@ fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference vr[], s
     (void)valueSizes;
     (void)values;
     (void)nValues;
-    return no_such(instance, nvr, "Binary");
+    return no_such(instance, nvr, "Binary", M_SET, "fmi3SetBinary");
 }
 
 fmi3Status fmi3GetClock(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                         fmi3Clock values[]) {
     (void)vr;
     (void)values;
-    return no_such(instance, nvr, "Clock");
+    return no_such(instance, nvr, "Clock", ANY, "a clock function");
 }
 
 fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                         const fmi3Clock values[]) {
     (void)vr;
     (void)values;
-    return no_such(instance, nvr, "Clock");
+    return no_such(instance, nvr, "Clock", ANY, "a clock function");
 }
 
 fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance, fmi3ValueReference vr,
@@ -286,26 +312,35 @@ fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference
 }
 
 /* ---------------------------------------------------------------- FMU state */
+/* A copy of the instance's data stamped with its checksum; restoring or deserializing one
+ * checks its tag, FMI version, design fingerprint, checksum and ranges first. */
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
     adaug_data *d;
-    if (!instance || !FMUState) return fmi3Error;
+    BEGIN(instance, ANY, "fmi3GetFMUState");
+    if (!FMUState) return fmi3Error;
     d = (adaug_data *)(*FMUState ? *FMUState : malloc(sizeof(adaug_data)));
     if (!d) return fmi3Error;
     *d = CORE(instance)->d;
+    adaug_core_stamp(d);
     *FMUState = d;
     return fmi3OK;
 }
 
 fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState) {
-    if (!instance || !FMUState) return fmi3Error;
+    long long phase;
+    BEGIN(instance, ANY, "fmi3SetFMUState");
+    if (!FMUState) return fmi3Error;
     if (adaug_core_check_state(CORE(instance), (const adaug_data *)FMUState)) return fmi3Error;
+    phase = CORE(instance)->d.phase;  /* restoring a state does not change the mode */
     CORE(instance)->d = *(const adaug_data *)FMUState;
+    CORE(instance)->d.phase = phase;
     CORE(instance)->out_valid = 0;
+    CORE(instance)->next_valid = 0;
     return fmi3OK;
 }
 
 fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
-    (void)instance;
+    BEGIN(instance, ANY, "fmi3FreeFMUState");
     if (FMUState) {
         free(*FMUState);
         *FMUState = NULL;
@@ -316,19 +351,22 @@ fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUState,
                                       size_t *size) {
     (void)FMUState;
-    if (!instance || !size) return fmi3Error;
+    BEGIN(instance, ANY, "fmi3SerializedFMUStateSize");
+    if (!size) return fmi3Error;
     *size = sizeof(adaug_data);
     return fmi3OK;
 }
 
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState,
                                  fmi3Byte serializedState[], size_t size) {
-    if (!instance || !FMUState) return fmi3Error;
+    BEGIN(instance, ANY, "fmi3SerializeFMUState");
+    if (!FMUState) return fmi3Error;
     if (size < sizeof(adaug_data)) {
         adaug_core_logf(CORE(instance), 1, "serialization buffer of %u bytes is too small "
                         "(%u needed)", (unsigned)size, (unsigned)sizeof(adaug_data));
         return fmi3Error;
     }
+    if (adaug_core_check_state(CORE(instance), (const adaug_data *)FMUState)) return fmi3Error;
     memcpy(serializedState, FMUState, sizeof(adaug_data));
     return fmi3OK;
 }
@@ -336,10 +374,12 @@ fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState,
 fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[],
                                    size_t size, fmi3FMUState *FMUState) {
     adaug_data tmp;
-    if (!instance || !FMUState) return fmi3Error;
+    BEGIN(instance, ANY, "fmi3DeserializeFMUState");
+    if (!FMUState || !serializedState) return fmi3Error;
     if (size != sizeof(adaug_data)) {
-        adaug_core_logf(CORE(instance), 1, "serialized FMU state has %u bytes, expected %u",
-                        (unsigned)size, (unsigned)sizeof(adaug_data));
+        adaug_core_logf(CORE(instance), 1, "serialized FMU state has %u bytes, expected %u: it "
+                        "is not a state of this FMU", (unsigned)size,
+                        (unsigned)sizeof(adaug_data));
         return fmi3Error;
     }
     memcpy(&tmp, serializedState, sizeof tmp);
@@ -395,7 +435,7 @@ fmi3Status fmi3GetIntervalDecimal(fmi3Instance instance, const fmi3ValueReferenc
     (void)vr;
     (void)intervals;
     (void)qualifiers;
-    return no_such(instance, nvr, "Clock");
+    return no_such(instance, nvr, "Clock", ANY, "a clock function");
 }
 
 fmi3Status fmi3GetIntervalFraction(fmi3Instance instance, const fmi3ValueReference vr[],
@@ -405,14 +445,14 @@ fmi3Status fmi3GetIntervalFraction(fmi3Instance instance, const fmi3ValueReferen
     (void)counters;
     (void)resolutions;
     (void)qualifiers;
-    return no_such(instance, nvr, "Clock");
+    return no_such(instance, nvr, "Clock", ANY, "a clock function");
 }
 
 fmi3Status fmi3GetShiftDecimal(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                                fmi3Float64 shifts[]) {
     (void)vr;
     (void)shifts;
-    return no_such(instance, nvr, "Clock");
+    return no_such(instance, nvr, "Clock", ANY, "a clock function");
 }
 
 fmi3Status fmi3GetShiftFraction(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
@@ -420,14 +460,14 @@ fmi3Status fmi3GetShiftFraction(fmi3Instance instance, const fmi3ValueReference 
     (void)vr;
     (void)counters;
     (void)resolutions;
-    return no_such(instance, nvr, "Clock");
+    return no_such(instance, nvr, "Clock", ANY, "a clock function");
 }
 
 fmi3Status fmi3SetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference vr[],
                                   size_t nvr, const fmi3Float64 intervals[]) {
     (void)vr;
     (void)intervals;
-    return no_such(instance, nvr, "Clock");
+    return no_such(instance, nvr, "Clock", ANY, "a clock function");
 }
 
 fmi3Status fmi3SetIntervalFraction(fmi3Instance instance, const fmi3ValueReference vr[],
@@ -436,14 +476,14 @@ fmi3Status fmi3SetIntervalFraction(fmi3Instance instance, const fmi3ValueReferen
     (void)vr;
     (void)counters;
     (void)resolutions;
-    return no_such(instance, nvr, "Clock");
+    return no_such(instance, nvr, "Clock", ANY, "a clock function");
 }
 
 fmi3Status fmi3SetShiftDecimal(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                                const fmi3Float64 shifts[]) {
     (void)vr;
     (void)shifts;
-    return no_such(instance, nvr, "Clock");
+    return no_such(instance, nvr, "Clock", ANY, "a clock function");
 }
 
 fmi3Status fmi3SetShiftFraction(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
@@ -451,7 +491,7 @@ fmi3Status fmi3SetShiftFraction(fmi3Instance instance, const fmi3ValueReference 
     (void)vr;
     (void)counters;
     (void)resolutions;
-    return no_such(instance, nvr, "Clock");
+    return no_such(instance, nvr, "Clock", ANY, "a clock function");
 }
 
 fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance) {
@@ -546,7 +586,7 @@ fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueRefere
     (void)orders;
     (void)values;
     (void)nValues;
-    if (!instance) return fmi3Error;
+    BEGIN(instance, M_STEP | M_TERM, "fmi3GetOutputDerivatives");
     if (nvr == 0) return fmi3OK;
     return unsupported(instance, "output derivatives (maxOutputDerivativeOrder = 0)");
 }
@@ -558,7 +598,7 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
                       fmi3Boolean *earlyReturn, fmi3Float64 *lastSuccessfulTime) {
     int rc;
     (void)noSetFMUStatePriorToCurrentPoint;
-    if (!instance) return fmi3Error;
+    BEGIN(instance, M_STEP, "fmi3DoStep");
     rc = adaug_core_do_step(CORE(instance), currentCommunicationPoint, communicationStepSize);
     if (eventHandlingNeeded) *eventHandlingNeeded = fmi3False;
     if (terminateSimulation) *terminateSimulation = fmi3False;
