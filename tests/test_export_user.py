@@ -72,3 +72,50 @@ def test_a_plant_parameter_named_like_an_fmu_variable_is_refused():
     with pytest.raises(ExportError, match=r"FMU variable name\(s\) u_max used twice .*"
                                           r"rename it"):
         fmu_model(design, cart)
+
+
+@pytest.mark.xfail(strict=True, reason="issue 27 F7, not fixed in adaug/export: adaug run on a "
+                   "plant file (simulate_design) substitutes the plant's parameters in SymPy, "
+                   "which folds them into new constants (k_t/J_m -> 50), while the FMU keeps "
+                   "them tunable (the graph of adaug montecarlo and of the built-ins' adaug "
+                   "run); simulate_design must take them as a run input p")
+def test_the_plant_file_fmu_equals_adaug_run_bit_for_bit(tmp_path):
+    """``adaug export-fmu`` and ``adaug run ... square-wave --mode adaptive`` of
+    ``examples/two_mass_drive.py:setup``: the FMU stepped at T with the scenario's command
+    gives the run's y at every one of its 16001 samples, bit for bit."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    from adaug.plant_file import load_setup
+    from adaug.sim import ablation
+
+    setup = load_setup("examples/two_mass_drive.py:setup")
+    sc = setup.scenario("square-wave", None)
+    ab = ablation(setup.design, setup.plant, modes=("adaptive",), name=setup.name,
+                  bounds=setup.run_bounds(sc["x0"], None), **sc)
+    ref = ab.runs["adaptive"]
+    t = np.asarray(ref.t)
+    y_c = sc["y_c"](t) if callable(sc["y_c"]) else np.full(t.size, float(sc["y_c"]))
+    exp = export_fmu(setup.design, tmp_path / "two_mass.fmu", plant=setup.plant,
+                     name=setup.name)
+    md = read_model_description(str(exp.path))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(exp.path)),
+                    modelIdentifier=exp.identifier, instanceName="two-mass")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=float(t[0]))
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    got = np.empty(t.size)
+    T = setup.design.T
+    try:
+        for k in range(t.size):
+            fmu.setReal([vr["y_c"]], [float(y_c[k])])
+            got[k] = fmu.getReal([vr["y"]])[0]
+            fmu.doStep(float(t[0]) + k * T, T)
+    finally:
+        fmu.terminate()
+        fmu.freeInstance()
+    y = np.asarray(ref["y"]).ravel()
+    assert t.size == 16001 and np.ptp(y) > 0.1
+    assert np.array_equal(got, y), f"max |dy| {np.max(np.abs(got - y)):.3g}"
