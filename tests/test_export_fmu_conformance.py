@@ -321,6 +321,13 @@ def _close(fmu):
     shutil.rmtree(fmu.dir, ignore_errors=True)
 
 
+def _fails(call, *args, **kw):
+    """``call`` returns fmiError (status 3), which FMPy raises."""
+    with pytest.raises(FMICallException) as exc:
+        call(*args, **kw)
+    assert exc.value.status == 3
+
+
 def _messages():
     messages = []
 
@@ -414,6 +421,7 @@ def test_a_jump_of_the_communication_point_is_an_error(fmus, capsys, fmi):
             with pytest.raises(FMICallException) as exc:
                 _step(fmu, bad, T)
             assert exc.value.status == 3  # Error
+        _fails(_step, fmu, t, 1e7)  # 1e10 samples in one call: refused, not hung
         assert np.array_equal(_get(fmu, "y[1]", "u"), before)  # nothing ran
         assert _get(fmu, "time")[0] == t
         for _ in range(50):
@@ -429,15 +437,10 @@ def test_a_jump_of_the_communication_point_is_an_error(fmus, capsys, fmi):
     assert "currentCommunicationPoint = 0 s, but the FMU is at" in text
     assert "0.10000000000000007 s" in text  # the FMU's own time, named
     assert "restore an FMU state" in text
+    assert "runs 10000000000 samples of 0.001 s, more than 1000000000 in one call" in text
 
 
 # --------------------------------------------------------------------------- F3: modes
-def _fails(call, *args, **kw):
-    with pytest.raises(FMICallException) as exc:
-        call(*args, **kw)
-    assert exc.value.status == 3
-
-
 @pytest.mark.parametrize("fmi", [2, 3])
 def test_the_state_machine_is_enforced_in_every_mode(fmus, capsys, fmi):
     messages, log = _messages()
