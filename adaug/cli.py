@@ -10,23 +10,28 @@ one is reported, exit 0), a claim failed or the design's run diverged where no p
 says it diverges (``run``); 2 bad input or an environment problem (an :class:`AdaugError`, an
 unwritable path, a full disk, memory), as one line on stderr naming it and the fix; 3 an
 internal error (one line; ``--debug`` shows the traceback, which is a bug to report); 130
-interrupted (Ctrl-C).
-``--debug`` shows the traceback of every error instead of the line. Warnings are one line.
+interrupted (Ctrl-C), 143 terminated (SIGTERM), 129 hung up (SIGHUP): the two signals are
+handled as Ctrl-C is (a campaign writes its finished runs, and ``--resume`` runs the rest).
+``--debug`` shows the traceback of every error instead of the line. Warnings are one line, and
+every message starts on a line of its own (after a progress bar's). With ``--json`` stdout holds
+the JSON object only: what a plant file prints goes to stderr.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
+import signal
 import sys
 import traceback
 from collections.abc import Callable
 from pathlib import Path
 
 from adaug import __version__
-from adaug.errors import AdaugError
+from adaug.errors import AdaugError, Terminated
 from adaug.io import write_atomic  # noqa: F401  (re-exported for scripts)
 
 Handler = Callable[[argparse.Namespace], tuple[object, str]]
@@ -47,11 +52,27 @@ def _cases(args: argparse.Namespace) -> tuple[object, str]:
 
 
 def _check_out(args: argparse.Namespace) -> None:
-    """An empty ``--out`` would write into the current folder: refused."""
+    """Every output path checked before any work: an empty one (it would write into the
+    current folder), a folder where a file is written or a file where a folder is, a
+    folder that cannot be written."""
+    from adaug.io import check_writable_dir
+
     for name in ("out", "output"):
         if getattr(args, name, None) is not None and not str(getattr(args, name)).strip():
             raise AdaugError(f"--{name if name == 'out' else 'output'} is empty; name the "
                              "output (a folder, or a file where the verb writes one)")
+    verb = getattr(args, "verb", None)
+    if verb in ("run", "reproduce"):
+        check_writable_dir(Path(args.out))
+    elif verb == "codegen":
+        check_writable_dir(Path(args.output))
+    elif verb == "export-fmu":
+        out = Path(args.output)
+        if out.is_dir():
+            raise AdaugError(f"-o {out}: is a folder; name the FMU's file (e.g. {out}/x.fmu)")
+        check_writable_dir(out.parent)
+    elif verb == "montecarlo":
+        _campaign_out(args)
 
 
 def _setup(args: argparse.Namespace, *paper_only: str):
@@ -170,6 +191,19 @@ def _cores() -> int:
         return os.cpu_count() or 1
 
 
+class _Line:
+    """Whether a progress bar's line is open on stderr (drawn without its newline)."""
+
+    open = False
+
+
+def _end_line() -> str:
+    """The newline that ends an open progress bar's line ("" when none is open), so that the
+    next message starts on a line of its own."""
+    was, _Line.open = _Line.open, False
+    return "\n" if was else ""
+
+
 def _progress_bar(what: str, width: int = 30) -> Callable[[int, int], None]:
     """``progress(done, total)`` drawing ``[#####.....] done/total what`` on stderr."""
     def progress(done: int, total: int) -> None:
@@ -177,6 +211,7 @@ def _progress_bar(what: str, width: int = 30) -> Callable[[int, int], None]:
         end = "\n" if done >= total else ""
         print(f"\r[{'#' * n}{'.' * (width - n)}] {done}/{total} {what}", end=end,
               file=sys.stderr, flush=True)
+        _Line.open = done < total
     return progress
 
 
@@ -207,7 +242,7 @@ def _user_campaign(args: argparse.Namespace, setup):
                        mode=args.mode, seed=args.seed, workers=args.workers, name=setup.name,
                        progress=None if args.json else _progress_bar("runs"),
                        spec=args.spec or (), out=args.out, scenario=args.scenario,
-                       lanes=args.lanes)
+                       lanes=args.lanes, resume=args.resume)
     return camp, "no sensor model"
 
 
@@ -227,7 +262,7 @@ def _montecarlo(args: argparse.Namespace) -> tuple[object, str]:
                             spreads=args.param or (), faults=args.fault or (), mode=args.mode,
                             workers=args.workers, batch=args.batch, t_final=args.t_final,
                             scheduler=args.scheduler, spec=args.spec or (), out=out,
-                            lanes=args.lanes,
+                            lanes=args.lanes, resume=args.resume,
                             progress=None if args.json else _progress_bar("runs"))
         sensors = "encoders on"
     path = out
@@ -273,7 +308,7 @@ def _run(args: argparse.Namespace) -> tuple[object, str]:
     from adaug.io import check_writable_dir
 
     setup = _setup(args, "--fault", "--seed")
-    check_writable_dir(Path(args.out))
+    check_writable_dir(Path(args.out))  # (checked before any work too: _check_out)
     if setup is not None:
         return _user_run(args, setup)
     from adaug.paper.faults import check_faults
@@ -491,7 +526,15 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the table: .csv, or .parquet (needs pyarrow: adaug[parquet])")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="run the batches on a Dask distributed cluster (tcp://host:port; "
-                        "pip install 'adaug[cluster]')")
+                        "pip install 'adaug[cluster]'); a scheduler that does not answer "
+                        "within 10 s, stops answering for 10 s or has no worker for 30 s "
+                        "ends the campaign in one line, its finished runs kept")
+    p.add_argument("--resume", action="store_true",
+                   help="continue the campaign whose table is at --out (interrupted, or "
+                        "stopped by a lost cluster): only its missing runs run, and the table "
+                        "is the one an uninterrupted campaign writes; refused for the table "
+                        "of another campaign (its metadata: design, spreads, seed, horizon, "
+                        "...); no table there: the campaign starts")
     _add(sub, "paper-check", _paper_check,
          "audit the paper: derive every stated number again and say where it disagrees")
     p = _add(sub, "run", _run,
@@ -567,7 +610,59 @@ def _one_line(exc: BaseException) -> tuple[int, str]:
 
 
 def _warning_line(message, category, filename, lineno, line=None) -> str:
-    return f"adaug: warning: {message}\n"
+    return f"{_end_line()}adaug: warning: {message}\n"
+
+
+class _Signals:
+    """SIGTERM and SIGHUP raise :class:`~adaug.errors.Terminated` (a ``KeyboardInterrupt``)
+    in the main thread, as Ctrl-C raises ``KeyboardInterrupt``: whatever runs stops the way
+    it stops on Ctrl-C (a campaign writes its finished runs). A second signal while the
+    first is handled is ignored, so that the table is written in full."""
+
+    SIGNALS = tuple(getattr(signal, n) for n in ("SIGTERM", "SIGHUP") if hasattr(signal, n))
+
+    def __init__(self):
+        self.saved, self.fired = {}, False
+
+    def _raise(self, signum, frame):
+        if not self.fired:
+            self.fired = True
+            raise Terminated(signum)
+
+    def __enter__(self):
+        for s in self.SIGNALS:
+            try:
+                self.saved[s] = signal.signal(s, self._raise)
+            except ValueError:  # not the main thread (main() called from a thread)
+                break
+        return self
+
+    def __exit__(self, *exc):
+        for s, h in self.saved.items():
+            signal.signal(s, h)
+        return False
+
+
+@contextlib.contextmanager
+def _stdout_to_stderr():
+    """While the verb runs, stdout goes to stderr (Python's ``print`` and file descriptor
+    1, the C libraries' and subprocesses'), so that ``--json`` prints nothing but its
+    object: a plant file's own output cannot corrupt it."""
+    sys.stdout.flush()
+    try:
+        saved = os.dup(1)
+    except OSError:  # no descriptor 1 (a closed stdout): Python's stdout only
+        saved = None
+    if saved is not None:
+        os.dup2(2, 1)
+    try:
+        with contextlib.redirect_stdout(sys.stderr):
+            yield
+    finally:
+        sys.stdout.flush()
+        if saved is not None:
+            os.dup2(saved, 1)
+            os.close(saved)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -592,29 +687,41 @@ def main(argv: list[str] | None = None) -> int:
         return exc.code if isinstance(exc.code, int) else 2
     saved = warnings.formatwarning
     warnings.formatwarning = _warning_line
+    as_json = getattr(args, "json", False)
+    _Line.open = False
     try:
-        _check_out(args)
-        data, text = args.handler(args)
-        if getattr(args, "json", False):
+        with _Signals(), (_stdout_to_stderr() if as_json else contextlib.nullcontext()):
+            _check_out(args)
+            data, text = args.handler(args)
+        if as_json:
             from adaug.io import to_jsonable
 
             out = json.dumps(to_jsonable(data), indent=2, allow_nan=False)
         else:
             out = text
     except KeyboardInterrupt as exc:
-        print(f"adaug {args.verb}: {str(exc) or 'interrupted'}", file=sys.stderr)
-        return 130
+        print(f"{_end_line()}adaug {args.verb}: {_interrupted(exc, args)}", file=sys.stderr)
+        return 128 + int(getattr(exc, "signum", signal.SIGINT))
     except Exception as exc:  # noqa: BLE001  (the one place every error becomes a line)
+        head = _end_line()
         if args.debug:
             traceback.print_exc()
         status, line = _one_line(exc)
         if not args.debug:
-            print(f"adaug {args.verb}: {line}", file=sys.stderr)
+            print(f"{head}adaug {args.verb}: {line}", file=sys.stderr)
         return status
     finally:
         warnings.formatwarning = saved
     print(out)
     return int(getattr(args, "exit_status", 0))
+
+
+def _interrupted(exc: KeyboardInterrupt, args: argparse.Namespace) -> str:
+    """The line of an interruption; a campaign's says how to finish it."""
+    line = str(exc) or "interrupted"
+    if getattr(exc, "path", None) is not None and getattr(exc, "done", 0):
+        line += "; the same command with --resume runs the rest"
+    return line
 
 
 if __name__ == "__main__":

@@ -12,7 +12,7 @@ __all__ = ["AdaugError", "DimensionError", "ParameterError", "ModelError", "Rela
            "NormalFormError", "NotHurwitzError", "UnobservableError", "UnassignableSpectrumError",
            "DesignInfeasible", "CompilationError", "ExportError", "AssumptionViolated",
            "SimulationDiverged", "UnknownNameError", "PlantFileError",
-           "CacheError", "CacheWarning"]
+           "CacheError", "CacheWarning", "ClusterError", "Terminated"]
 
 
 class AdaugError(Exception):
@@ -66,6 +66,28 @@ class CacheError(CompilationError):
 
 class CacheWarning(UserWarning):
     """A cached compiled library failed its checks and is rebuilt."""
+
+
+class ClusterError(AdaugError, RuntimeError):
+    """A Dask cluster failed during a campaign (scheduler or every worker lost); the message
+    says how many runs finished, where they are and how to resume."""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM or SIGHUP, handled by the command line as Ctrl-C is (a ``KeyboardInterrupt``:
+    a campaign writes its finished runs and says where).
+
+    Parameters
+    ----------
+    signum : int
+        The signal (the exit status is 128 + ``signum``).
+    """
+
+    def __init__(self, signum: int):
+        import signal
+
+        super().__init__(f"interrupted by {signal.Signals(signum).name}")
+        self.signum = signum
 
 
 class ExportError(AdaugError, ValueError):

@@ -93,7 +93,7 @@ def test_the_command_line_says_how_many_runs_were_kept(tmp_path, capsys, monkeyp
                  "--out", str(out), "--json"]) == 130
     err = capsys.readouterr().err
     assert err == f"adaug montecarlo: interrupted after 3 of 10 runs; the 3 finished runs " \
-                  f"are in {out}\n"
+                  f"are in {out}; the same command with --resume runs the rest\n"
     assert len(_rows(out)) == 3
 
 

@@ -151,3 +151,59 @@ def test_spread_and_spec_text_is_rejected_in_one_line_or_read(capsys, text):
                                   ["codegen", "torsional-bottom", "-o", " "]])
 def test_an_empty_output_is_refused(capsys, argv):
     assert "is empty; name the output" in _one_line(capsys, argv)
+
+
+# ------------------------------------------------------------------ issue 27, R5 and R10
+def test_reproduce_onto_a_file_is_refused_before_any_work(capsys, tmp_path):
+    """R10: it ran derive, audit, verify and a simulation (16-19 s) first."""
+    import time
+
+    f = tmp_path / "report.txt"
+    f.write_text("mine")
+    t0 = time.monotonic()
+    err = _one_line(capsys, ["reproduce", "--out", str(f)])
+    assert time.monotonic() - t0 < 2.0
+    assert f"cannot write to the output directory {f}: it is a file, not a directory" in err
+    assert f.read_text() == "mine"
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["codegen", "torsional-bottom", "-o", "{file}"], "it is a file, not a directory"),
+    (["export-fmu", "torsional-bottom", "-o", "{dir}"], "is a folder; name the FMU's file"),
+    (["run", "torsional-bottom", "tracking", "--out", "{file}"], "it is a file, not a "
+                                                                  "directory"),
+])
+def test_every_verbs_output_is_checked_before_any_work(capsys, tmp_path, argv, needle):
+    f = tmp_path / "a_file"
+    f.write_text("x")
+    argv = [a.format(file=f, dir=tmp_path) for a in argv]
+    assert needle in _one_line(capsys, argv)
+
+
+_PRINTING = """\
+import os
+import runpy
+
+print("hello from the plant file")
+_example = runpy.run_path({example!r})
+
+
+def setup():
+    print("hello from setup()")
+    os.system("echo hello from a subprocess")
+    return _example["setup"]()
+"""
+
+
+def test_json_output_is_not_corrupted_by_a_plant_files_prints(capfd, tmp_path):
+    """R5: the file's print (and a subprocess's output) go to stderr, stdout is the JSON."""
+    from pathlib import Path
+
+    example = Path(__file__).resolve().parents[1] / "examples" / "two_mass_drive.py"
+    plant = tmp_path / "printing.py"
+    plant.write_text(_PRINTING.format(example=str(example)))
+    assert main(["derive", f"{plant}:setup", "--json"]) == 0
+    out, err = capfd.readouterr()
+    assert json.loads(out)["relative_degree"]["r"] == 2
+    for line in ("hello from the plant file", "hello from setup()", "hello from a subprocess"):
+        assert line in err and line not in out

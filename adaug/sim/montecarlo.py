@@ -20,10 +20,13 @@ instead (``scheduler="tcp://..."``).
 from __future__ import annotations
 
 import csv
+import hashlib
 import importlib.util
 import io
+import json
 import math
 import re
+import signal
 import threading
 import time
 from collections.abc import Callable, Sequence
@@ -34,7 +37,8 @@ from pathlib import Path
 
 import numpy as np
 
-from adaug.errors import DimensionError, ExportError, ParameterError
+from adaug import __version__
+from adaug.errors import AdaugError, DimensionError, ExportError, ParameterError
 from adaug.io import require_memory, to_jsonable, write_atomic
 from adaug.sim.design_loop import divergence_bounds
 from adaug.sim.lanes import lane_width
@@ -192,6 +196,11 @@ class Campaign:
     lanes : int, default 1
         The SIMD lane width the runs went through (:func:`adaug.sim.lanes.lane_width`; 1:
         the scalar path): a row is reproduced bit for bit by the same seed and width.
+    identity : mapping, optional
+        What makes the campaign's rows what they are (:func:`monte_carlo` and
+        :func:`adaug.paper.run_campaign` set it: design, spreads, seed, horizon, lanes, adaug
+        version, ...); saved in the table's metadata with its :attr:`fingerprint`, so that
+        ``resume=True`` continues only a table of the same campaign.
 
     Examples
     --------
@@ -222,6 +231,30 @@ class Campaign:
     faults: tuple[str, ...] = ()
     rows: tuple[dict, ...] = field(default=())
     lanes: int = 1
+    identity: dict | None = None
+
+    @property
+    def fingerprint(self) -> str | None:
+        """16 hex digits of the SHA-256 of :attr:`identity` (None without one)."""
+        return None if self.identity is None else fingerprint(self.identity)
+
+    def metadata(self) -> dict[str, str]:
+        """The table's metadata: the settings, and the campaign's identity and fingerprint.
+
+        Returns
+        -------
+        dict of str to str
+            ``adaug.case``, ``adaug.scenario``, ``adaug.mode``, ``adaug.seed``,
+            ``adaug.spreads``, ``adaug.faults``, ``adaug.lanes``, and with an
+            :attr:`identity` ``adaug.fingerprint`` and ``adaug.campaign`` (its JSON).
+        """
+        meta = {"case": self.case, "scenario": self.scenario, "mode": self.mode,
+                "seed": str(self.seed), "spreads": ";".join(map(str, self.spreads)),
+                "faults": ";".join(self.faults), "lanes": str(self.lanes)}
+        if self.identity is not None:
+            meta |= {"fingerprint": self.fingerprint,
+                     "campaign": json.dumps(self.identity, sort_keys=True)}
+        return {f"adaug.{k}": v for k, v in meta.items()}
 
     @property
     def columns(self) -> list[str]:
@@ -287,9 +320,8 @@ class Campaign:
         Returns
         -------
         bytes
-            The Parquet file; its schema metadata holds ``adaug.case``, ``adaug.scenario``,
-            ``adaug.mode``, ``adaug.seed``, ``adaug.spreads``, ``adaug.faults`` and
-            ``adaug.lanes``. A column without any value is written as float64.
+            The Parquet file; its schema metadata is :meth:`metadata`. A column without any
+            value is written as float64.
 
         Raises
         ------
@@ -310,16 +342,17 @@ class Campaign:
         for i, f in enumerate(table.schema):
             if pa.types.is_null(f.type):
                 table = table.set_column(i, f.name, table.column(i).cast(pa.float64()))
-        meta = {"case": self.case, "scenario": self.scenario, "mode": self.mode,
-                "seed": str(self.seed), "spreads": ";".join(map(str, self.spreads)),
-                "faults": ";".join(self.faults), "lanes": str(self.lanes)}
-        table = table.replace_schema_metadata({f"adaug.{k}": v for k, v in meta.items()})
+        table = table.replace_schema_metadata(self.metadata())
         sink = pa.BufferOutputStream()
         pq.write_table(table, sink)
         return sink.getvalue().to_pybytes()
 
     def save(self, path: str | Path) -> Path:
         """Write the table (atomically): Parquet for a ``.parquet`` path, else CSV.
+
+        A CSV file has no room for metadata: :meth:`metadata` goes to the JSON file beside it,
+        ``<table>-metadata.json`` (:func:`metadata_path`, the W3C convention for tabular
+        data), written before the table.
 
         Parameters
         ----------
@@ -341,6 +374,13 @@ class Campaign:
         if path.suffix.lower() == ".parquet":
             write_atomic(path, self.to_parquet_bytes())
         else:
+            side, meta = metadata_path(path), json.dumps(self.metadata(), indent=1) + "\n"
+            try:
+                same = side.read_text() == meta
+            except (OSError, UnicodeDecodeError):
+                same = False
+            if not same:  # written once per campaign, not at every checkpoint
+                write_atomic(side, meta)
             write_atomic(path, self.to_csv())
         return path
 
@@ -487,7 +527,8 @@ def campaign_row(run: int, names: list[str], factors: np.ndarray, metrics: dict,
 
 
 def map_runs(fn: Callable[[range, Callable[[dict], None]], None], n: int, threads: int,
-             on_row: Callable[[dict], None] | None = None, group: int = 1) -> list[dict]:
+             on_row: Callable[[dict], None] | None = None, group: int = 1,
+             skip=frozenset()) -> list[dict]:
     """The rows of runs ``0 .. n-1``: ``fn(runs, emit)`` for groups of ``group`` consecutive
     runs (a group of SIMD lanes, :meth:`adaug.sim.Simulator.run_group`) on ``threads``
     threads; ``fn`` calls ``emit(row)`` for each run's row as soon as it is made.
@@ -498,22 +539,30 @@ def map_runs(fn: Callable[[range, Callable[[dict], None]], None], n: int, thread
     the middle of a group keeps the rows made before it. On an exception or Ctrl-C the groups
     not started are cancelled (the ones running finish) before it propagates.
 
+    ``skip`` holds runs already done (a resumed campaign): a group of skipped runs only is
+    not run; a group with some is run whole, in the same lanes as the first time, and only
+    the rows of the runs not skipped are emitted.
+
     Returns
     -------
     list of dict
-        The rows in run order.
+        The rows of the runs not skipped, in run order.
     """
     groups = [range(g0, min(g0 + group, n)) for g0 in range(0, n, group)]
+    groups = [g for g in groups if not all(j in skip for j in g)]
     rows: dict[int, dict] = {}
     lock = threading.Lock()
 
     def emit(row: dict) -> None:
         with lock:
-            rows[row["run"] if "run" in row else len(rows)] = row
+            key = row["run"] if "run" in row else len(rows)
+            if key in skip:
+                return
+            rows[key] = row
             if on_row:
                 on_row(row)
 
-    if threads == 1 or len(groups) == 1:
+    if threads == 1 or len(groups) <= 1:
         for g in groups:
             fn(g, emit)
     else:
@@ -560,7 +609,8 @@ class RecordPool:
 
 
 class CampaignInterrupted(KeyboardInterrupt):
-    """Ctrl-C during a campaign: the finished runs are on disk (when it was given ``out``).
+    """Ctrl-C (or a signal the command line handles alike, SIGTERM or SIGHUP) during a
+    campaign: the finished runs are on disk (when it was given ``out``).
 
     Parameters
     ----------
@@ -570,27 +620,257 @@ class CampaignInterrupted(KeyboardInterrupt):
         Runs asked for.
     path : pathlib.Path or None
         The table of the finished runs.
+    signum : int, default ``signal.SIGINT``
+        The signal that interrupted it (the command's exit status is 128 + ``signum``).
     """
 
-    def __init__(self, done: int, total: int, path: Path | None):
+    def __init__(self, done: int, total: int, path: Path | None,
+                 signum: int = signal.SIGINT):
         where = (f"; the {done} finished runs are in {path}" if path is not None and done
                  else "")
-        super().__init__(f"interrupted after {done} of {total} runs{where}")
-        self.done, self.total, self.path = done, total, path
+        how = "" if signum == signal.SIGINT else f" by {signal.Signals(signum).name}"
+        super().__init__(f"interrupted{how} after {done} of {total} runs{where}")
+        self.done, self.total, self.path, self.signum = done, total, path, signum
 
 
 #: the longest time (s) between two writes of a campaign's table while it runs
 CHECKPOINT_INTERVAL = 1.0
 
 
+def metadata_path(path: str | Path) -> Path:
+    """The metadata file of a CSV table: ``<table>-metadata.json`` beside it.
+
+    Parameters
+    ----------
+    path : path
+        The table (``.csv``).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path`` with ``-metadata.json`` appended to its name (the location the W3C's
+        metadata vocabulary for tabular data looks at first).
+    """
+    path = Path(path)
+    return path.with_name(path.name + "-metadata.json")
+
+
+def fingerprint(identity: dict) -> str:
+    """16 hex digits of the SHA-256 of a campaign's identity (canonical JSON).
+
+    Parameters
+    ----------
+    identity : dict
+        JSON-serialisable (:attr:`Campaign.identity`).
+
+    Returns
+    -------
+    str
+        The fingerprint.
+    """
+    text = json.dumps(to_jsonable(identity), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def digest(*parts) -> str:
+    """16 hex digits of the SHA-256 of arrays, numbers, text or mappings (a campaign's inputs,
+    a loop's serialised step): equal for equal values, in any process.
+
+    Parameters
+    ----------
+    *parts : array_like, number, str, mapping or None
+        Arrays and numbers by their float64 bytes and shape, mappings by their sorted
+        items' text, anything else by its text.
+
+    Returns
+    -------
+    str
+        The digest.
+    """
+    h = hashlib.sha256()
+    for part in parts:
+        if isinstance(part, np.ndarray | float | int) and not isinstance(part, bool):
+            a = np.asarray(part, dtype=float)
+            h.update(repr(a.shape).encode() + np.ascontiguousarray(a).tobytes())
+        elif isinstance(part, dict):
+            h.update(repr(sorted((str(k), repr(v)) for k, v in part.items())).encode())
+        else:
+            h.update(str(part).encode())
+        h.update(b"\0")
+    return h.hexdigest()[:16]
+
+
+#: the parts of a campaign's identity, in the order a mismatch is reported, and their names
+IDENTITY_PARTS = {"adaug": "the adaug version", "case": "the case or plant",
+                  "scenario": "the scenario", "mode": "the mode",
+                  "spreads": "the spreads (--param)", "seed": "the seed (--seed)",
+                  "horizon": "the horizon, s (--t-final)", "faults": "the faults (--fault)",
+                  "lanes": "the SIMD lane width (--lanes)",
+                  "design": "the design and plant (the fingerprint of their loop)",
+                  "inputs": "the command, disturbance, initial state, bounds and sensors"}
+
+
+def _cell(text: str):
+    """A CSV field back as the value :meth:`Campaign.to_csv` wrote (``repr`` of a float,
+    ``True``/``False``, empty for None), so that the table is written again byte for byte."""
+    if text == "":
+        return None
+    if text in ("True", "False"):
+        return text == "True"
+    if re.fullmatch(r"-?\d+", text):
+        return int(text)
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def read_table(path: str | Path) -> tuple[list[dict], dict | None]:
+    """The rows and the identity of a campaign's table (``.csv`` or ``.parquet``).
+
+    Parameters
+    ----------
+    path : path
+        A table written by :meth:`Campaign.save`.
+
+    Returns
+    -------
+    tuple of (list of dict, dict or None)
+        The rows as :meth:`Campaign.save` wrote them, and :attr:`Campaign.identity` from the
+        table's metadata (None when it has none).
+
+    Raises
+    ------
+    AdaugError
+        The table or its metadata cannot be read.
+    ExportError
+        A ``.parquet`` table without pyarrow.
+    """
+    path = Path(path)
+    try:
+        if path.suffix.lower() == ".parquet":
+            require_parquet()
+            import pyarrow.parquet as pq  # optional: adaug[parquet]
+
+            table = pq.read_table(path)
+            meta = {k.decode(): v.decode() for k, v in (table.schema.metadata or {}).items()}
+            rows = table.to_pylist()
+        else:
+            side = metadata_path(path)
+            meta = json.loads(side.read_text()) if side.exists() else {}
+            with path.open(newline="") as fh:
+                rows = [{k: _cell(v) for k, v in r.items()} for r in csv.DictReader(fh)]
+        identity = json.loads(meta["adaug.campaign"]) if "adaug.campaign" in meta else None
+    except ExportError:
+        raise
+    except Exception as exc:  # noqa: BLE001  (OSError, bad JSON or CSV, pyarrow's errors)
+        raise AdaugError(f"cannot read the campaign table {path} ({type(exc).__name__}: "
+                         f"{exc}); run without --resume to start the campaign over") from exc
+    return rows, identity
+
+
+def discard_table(path: str | Path | None) -> None:
+    """Remove a table and its metadata file before a campaign starts over in their place.
+
+    The metadata is written before the table (:meth:`Campaign.save`), so a table found
+    beside metadata was then written by that metadata's campaign.
+
+    Parameters
+    ----------
+    path : path or None
+        The table (nothing happens for None or a missing file).
+    """
+    if path is None:
+        return
+    for p in (Path(path), metadata_path(path)):
+        try:
+            if p.is_file() or p.is_symlink():
+                p.unlink()
+        except OSError:  # not removable: the first save says why
+            pass
+
+
+#: what a refused resume says to do
+_AGAIN = ("run without --resume to start it over (the table is replaced), or choose "
+          "another --out")
+
+
+def resumed_rows(path: str | Path | None, identity: dict, samples: int, names: Sequence[str],
+                 factors: np.ndarray) -> dict[int, dict]:
+    """The finished rows of the campaign ``identity`` in the table at ``path`` (to resume it).
+
+    Parameters
+    ----------
+    path : path or None
+        The campaign's table; no file there: no rows (the campaign starts).
+    identity : dict
+        The campaign's :attr:`Campaign.identity`; the table's must be the same.
+    samples : int
+        The runs asked for.
+    names : sequence of str
+        The spread parameters (the table's ``factor_<name>`` columns).
+    factors : numpy.ndarray, shape (samples, len(names))
+        The factors of every run: a row's must be its run's.
+
+    Returns
+    -------
+    dict of int to dict
+        The rows by run.
+
+    Raises
+    ------
+    AdaugError
+        No ``path``; a table of another campaign (naming what differs), without a
+        campaign's metadata, with a run outside ``0 .. samples-1`` or twice, or whose
+        factors are not its run's.
+    """
+    if path is None:
+        raise AdaugError("resume: name the table to continue (out=, --out)")
+    path = Path(path)
+    if not path.exists():
+        return {}
+    rows, theirs = read_table(path)
+    if theirs is None:
+        missing = (f" ({metadata_path(path).name} is missing)"
+                   if path.suffix.lower() != ".parquet" else "")
+        raise AdaugError(f"--resume: {path} has no campaign metadata{missing}; {_AGAIN}")
+    for k, what in IDENTITY_PARTS.items():
+        a, b = theirs.get(k), to_jsonable(identity.get(k))
+        if a != b:
+            def show(v):
+                return (", ".join(map(str, v)) or "none") if isinstance(v, list) else str(v)
+            raise AdaugError(f"--resume: {path} is the table of another campaign: {what} is "
+                             f"{show(a)} there, {show(b)} here; {_AGAIN}")
+    out: dict[int, dict] = {}
+    for r in rows:
+        j = r.get("run")
+        if isinstance(j, bool) or not isinstance(j, int) or not 0 <= j < samples or j in out:
+            raise AdaugError(f"--resume: {path} has a row of run {j!r}, not one of 0 .. "
+                             f"{samples - 1} once each (--samples {samples}); {_AGAIN}")
+        for i, n in enumerate(names):
+            if r.get(f"factor_{n}") != float(factors[j, i]):
+                raise AdaugError(f"--resume: {path}: run {j} has factor_{n} = "
+                                 f"{r.get(f'factor_{n}')!r}, its draw is "
+                                 f"{float(factors[j, i])!r} (an edited table); {_AGAIN}")
+        out[j] = r
+    return out
+
+
 class TableCheckpoint:
     """The rows of a running campaign, written to ``path`` as they finish (at most every
     :data:`CHECKPOINT_INTERVAL` s, in run order, atomically) so that an interruption or a
-    failure keeps every finished run."""
+    failure keeps every finished run.
 
-    def __init__(self, path, make: Callable[[tuple[dict, ...]], Campaign]):
+    ``rows`` are the finished rows of a resumed campaign (:func:`resumed_rows`); without
+    them the table at ``path`` and its metadata are removed first (:func:`discard_table`).
+    """
+
+    def __init__(self, path, make: Callable[[tuple[dict, ...]], Campaign],
+                 rows: dict[int, dict] | None = None):
         self.path = None if path is None else Path(path)
-        self.make, self.rows, self._last = make, {}, 0.0
+        self.make, self.rows, self._last = make, dict(rows or {}), 0.0
+        if rows is None:
+            discard_table(self.path)
 
     def add(self, row: dict) -> None:
         """Record a finished run's row, and write the table when it is due."""
@@ -621,7 +901,8 @@ class TableCheckpoint:
             except Exception:  # noqa: BLE001  (the original error matters more)
                 path = None
             if isinstance(exc, KeyboardInterrupt) and not isinstance(exc, CampaignInterrupted):
-                raise CampaignInterrupted(len(self.rows), total, path) from exc
+                raise CampaignInterrupted(len(self.rows), total, path,
+                                          getattr(exc, "signum", signal.SIGINT)) from exc
             raise
 
 
@@ -735,7 +1016,7 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
                 progress: Callable[[int, int], None] | None = None, spec=(),
                 out: str | Path | None = None, scenario: str = "custom",
                 signals: Sequence[str] | None = None,
-                lanes: int | str | None = None) -> Campaign:
+                lanes: int | str | None = None, resume: bool = False) -> Campaign:
     """A campaign of a user's design: ``plant`` with spread parameters under ``design``.
 
     Every run simulates ``plant`` with its spread parameters (nominal value times the run's
@@ -808,6 +1089,13 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
         exactly as :meth:`adaug.sim.Simulator.run` gives it). A run's row depends on the
         width only through the last-ulp differences of the vector libm, never on
         ``workers``.
+    resume : bool, default False
+        Continue the campaign whose table is at ``out``: its rows are kept and only the
+        missing runs are run, so that the table is the one an uninterrupted campaign
+        writes, byte for byte. The table must be of the same campaign (its metadata's
+        :attr:`Campaign.identity`: the loop of the design and plant, the inputs, spreads,
+        seed, horizon, lanes and adaug version); no table at ``out``: the campaign starts.
+        Without ``resume`` a table at ``out`` is replaced.
 
     Returns
     -------
@@ -827,6 +1115,9 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
         Ctrl-C during the runs (a ``KeyboardInterrupt``; the finished runs are in ``out``).
     UnknownNameError
         ``mode`` is not one of :data:`adaug.sim.MODES`.
+    AdaugError
+        ``resume`` with a table of another campaign at ``out`` (naming what differs), or
+        without ``out``.
 
     Examples
     --------
@@ -907,7 +1198,7 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
 
     def on_row(row: dict) -> None:  # one call at a time (map_runs)
         cp.add(row)
-        done[0] += 1
+        done[0] = len(cp.rows)
         if progress:
             progress(done[0], samples)
 
@@ -922,13 +1213,27 @@ def monte_carlo(design, plant, *, samples: int, t_final: float, spreads=(), y_c=
                    for what, v in (("noise_std", noise_std), ("quanta", q)) if v is not None)
 
     width = lane_count(sim, lanes)
+    identity = {"adaug": __version__, "case": name or plant.name, "scenario": scenario,
+                "mode": mode, "design": digest(sim.loop.step.serialize()),
+                "inputs": digest(gains, cmd, D, x0, c0, dict(bounds), noise_std, q),
+                "spreads": spread_labels(spreads), "seed": int(seed),
+                "horizon": float((N - 1) * T), "faults": list(labels), "lanes": width}
 
     def make(rows: tuple[dict, ...]) -> Campaign:
         return Campaign(name or plant.name, scenario, mode, seed, spreads, labels, rows,
-                        width)
+                        width, identity)
 
-    cp = TableCheckpoint(out, make)
+    kept = resumed_rows(out, identity, samples, names, factors) if resume else None
+    cp = TableCheckpoint(out, make, kept)
+    if progress and cp.rows:
+        progress(len(cp.rows), samples)
     with cp.guard(samples):
-        map_runs(group, samples, workers, on_row=on_row, group=width)
+        map_runs(group, samples, workers, on_row=on_row, group=width, skip=frozenset(cp.rows))
         cp.save()
     return cp.campaign()
+
+
+def spread_labels(spreads) -> list[str]:
+    """The spreads as text with every digit (a campaign's identity: ``str`` of a
+    :class:`Spread` rounds its numbers to six digits)."""
+    return [f"{x.name}={x.kind}({x.a!r},{x.b!r})" for x in spreads]
