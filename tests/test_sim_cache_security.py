@@ -186,3 +186,122 @@ def test_the_command_line_reports_an_unsafe_cache_in_one_line(root, capsys):
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
     assert "writable by group or others" in err and "ADAUG_CACHE" in err
+
+
+# ------------------------------------------------------------------ issue 27, R7 and R8
+def test_a_sparse_giant_file_in_place_of_a_library_is_rebuilt_unread(root, calls):
+    """R7: a 6 GB sparse file gave "out of memory" on every run; it is rebuilt at once."""
+    compile_function(_fn())
+    lib = _lib(root)
+    lib.unlink()
+    with open(lib, "wb") as fh:
+        fh.truncate(6 * 10**9)  # sparse: no disk used
+    os.chmod(lib, 0o700)
+    with pytest.warns(CacheWarning, match=r"6 GB, larger than any library adaug builds"):
+        f = compile_function(_fn())
+    assert float(f(0.5)) == pytest.approx(2 * np.sin(0.5), rel=1e-15)
+    assert lib.stat().st_size < comp.MAX_LIBRARY_BYTES and len(calls) == 2
+
+
+def test_a_checksum_file_that_is_a_folder_is_replaced(root, calls):
+    """R7: a folder in place of ``.so.sha256`` made every run fail (exit 2); it heals."""
+    compile_function(_fn())
+    side = _lib(root).with_name(_lib(root).name + ".sha256")
+    side.unlink()
+    (side / "inside").mkdir(parents=True)
+    with pytest.warns(CacheWarning, match="no valid checksum file"):
+        f = compile_function(_fn())
+    assert float(f(0.5)) == pytest.approx(2 * np.sin(0.5), rel=1e-15)
+    assert side.is_file() and comp.rejection(_lib(root), _lib(root).stem.rsplit("_", 1)[1]) \
+        is None
+
+
+@pytest.fixture
+def fresh(monkeypatch):
+    """A process that has not seen a compiler or cache fail yet."""
+    monkeypatch.setattr(comp, "_FAILED", {})
+
+
+def _one_warning(record) -> str:
+    (w,) = [str(x.message) for x in record]
+    assert "\n" not in w, w
+    return w
+
+
+def test_a_read_only_cache_says_so_and_runs_in_the_vm(root, calls, fresh, monkeypatch):
+    """R7: a miss in a cache that cannot be written said "choose a path you may write
+    (--out / -o)"; now one warning naming the cache, the VM's result, and the next run (the
+    cache writable again) builds the entry."""
+    import errno
+    import tempfile
+
+    compile_function(_fn())  # the folders exist
+    real = tempfile.mkstemp
+
+    def read_only(*a, **k):
+        raise OSError(errno.EROFS, "Read-only file system")
+
+    monkeypatch.setattr(comp.tempfile, "mkstemp", read_only)
+    with pytest.warns(UserWarning) as record:
+        f = compile_function(_fn(7.0))
+    w = _one_warning(record)
+    assert f"the compile cache {root / 'sim'} cannot be written (Read-only file system)" in w
+    assert "ADAUG_CACHE" in w and "virtual machine" in w
+    assert float(f(0.5)) == pytest.approx(7 * np.sin(0.5), rel=1e-15)
+    monkeypatch.setattr(comp.tempfile, "mkstemp", real)
+    monkeypatch.setattr(comp, "_FAILED", {})  # the next process
+    g = compile_function(_fn(7.0))
+    assert isinstance(g, casadi.Function) and len(calls) == 2
+    assert float(g(0.5)) == pytest.approx(7 * np.sin(0.5), rel=1e-15)
+
+
+def _fake_compiler(tmp_path, lines: list[str]) -> str:
+    cc = tmp_path / "fake-cc"
+    cc.write_text("#!/bin/sh\n" + "".join(f"echo '{x}' >&2\n" for x in lines) + "exit 1\n")
+    cc.chmod(0o755)
+    return str(cc)
+
+
+@pytest.mark.parametrize("lines, needle", [
+    (["x.c: In function f:", "x.c:1: internal compiler error: Segmentation fault",
+      "Please submit a full bug report"], "the C compiler {cc} failed on tiny (exit code 1; "
+                                          "it said: Please submit a full bug report)"),
+    (["/usr/bin/ld: final link failed: No space left on device",
+      "collect2: error: ld returned 1 exit status", "x", "y"],
+     "the disk of the compile cache {sim} is full"),
+])
+def test_a_failing_compiler_or_full_disk_is_one_line_and_the_vm_runs(root, fresh, tmp_path,
+                                                                     monkeypatch, lines,
+                                                                     needle):
+    """R8: 3 lines of compiler output, or 4 of the linker's on a full disk, and no fallback;
+    now one warning line and the virtual machine, as the README says."""
+    cc = _fake_compiler(tmp_path, lines)
+    monkeypatch.setenv("CC", cc)
+    with pytest.warns(UserWarning) as record:
+        f = compile_function(_fn(3.0))
+        g = compile_function(_fn(4.0, "other"))  # not tried again, not warned again
+    w = _one_warning(record)
+    assert needle.format(cc=cc, sim=root / "sim") in w, w
+    assert "CasADi virtual machine" in w
+    assert float(f(0.5)) == pytest.approx(3 * np.sin(0.5), rel=1e-15)
+    assert float(g(0.5)) == pytest.approx(4 * np.sin(0.5), rel=1e-15)
+    assert list((root / "sim").glob("*.so")) == []
+
+
+def test_the_command_line_with_a_failing_compiler_warns_in_one_line(root, tmp_path):
+    """In a process of its own, as a user runs it (pytest would catch the warning)."""
+    import subprocess
+    import sys
+
+    example = os.path.join(os.path.dirname(__file__), "..", "examples",
+                           "two_mass_drive.py") + ":setup"
+    env = {**os.environ, "CC": _fake_compiler(tmp_path, ["a", "b", "c"]),
+           "ADAUG_CACHE": str(root)}
+    res = subprocess.run([sys.executable, "-m", "adaug.cli", "run", example, "step",
+                          "--t-final", "0.05", "--mode", "linear", "--out",
+                          str(tmp_path / "out")], capture_output=True, text=True, env=env,
+                         timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert len(res.stderr.strip().splitlines()) == 1, res.stderr
+    assert res.stderr.startswith("adaug: warning: the C compiler ") and \
+        "virtual machine" in res.stderr

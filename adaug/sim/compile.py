@@ -15,13 +15,19 @@ Nothing in the cache is loaded on trust (a shared library runs code as soon as i
 - before a library is returned for loading it must be a regular file owned by the current
   user, not writable by group or others, match its checksum and carry its own key's seal.
   A library that fails is rebuilt once, with a :class:`CacheWarning` naming it and the
-  reason; if the rebuilt one fails too, :class:`CacheError` is raised.
+  reason; if the rebuilt one fails too, :class:`CacheError` is raised. A library larger than
+  :data:`MAX_LIBRARY_BYTES` (a sparse or runaway file) is rebuilt without being read, and a
+  folder or link where a library, its checksum or its source belongs is removed first.
 
 Files are flushed (``fsync``) before they are renamed into place, so a crash leaves either the
 old state or the new one; a stale temporary file of a killed compile is removed after an hour.
 
 Without a C compiler, or with ``ADAUG_NO_COMPILE=1``, the plain function (CasADi's virtual
-machine, same results, slower) is returned with a warning.
+machine, same results, slower) is returned with a warning. So it is, with one warning line
+naming the problem and its fix, when the compiler fails (its output is not shown; the source
+is kept), when the cache's disk is full, or when the cache cannot be written (read-only): the
+entry is built again by the next process that needs it. Within a process a compiler that
+failed, or a cache that could not be written, is not tried again.
 """
 
 from __future__ import annotations
@@ -42,7 +48,7 @@ from pathlib import Path
 import casadi
 
 from adaug import __version__
-from adaug.errors import CacheError, CacheWarning, CompilationError
+from adaug.errors import CacheError, CacheWarning, CompilationError  # noqa: F401  (adaug.sim re-exports it)
 
 log = logging.getLogger(__name__)
 
@@ -51,6 +57,13 @@ SEAL_PREFIX = "adaug-cache-key:"
 
 #: a temporary file of a compile older than this (s) belongs to a killed process
 STALE_TMP_AGE = 3600.0
+
+#: the largest library the cache accepts, bytes: adaug's are below 10 MB (the 50-neuron
+#: lanes build); a larger file (a sparse file, a runaway write) is rebuilt without reading it
+MAX_LIBRARY_BYTES = 256 * 2**20
+
+#: why compiling failed in this process, by compiler or cache folder: not tried again
+_FAILED: dict[str, str] = {}
 
 DEFAULT_FLAGS: tuple[str, ...] = ("-O3", "-fno-semantic-interposition")
 """Optimisation flags; ``-shared -fPIC`` are always added. ``-fno-semantic-interposition``
@@ -182,12 +195,15 @@ def compile_function(f: casadi.Function, *, cache: str | os.PathLike | None = No
     -------
     casadi.Function
         The loaded external function, same name and signature as ``f``; or ``f`` itself, with a
-        warning, when no compiler is found or ``ADAUG_NO_COMPILE=1``.
+        one-line warning, when no compiler is found, ``ADAUG_NO_COMPILE=1``, the compiler
+        fails, or the cache is full or cannot be written (:func:`compile_source`).
 
     Raises
     ------
     CompilationError
-        The compiler was found but failed; the message carries its output.
+        The compiler given as ``compiler`` failed (the environment's falls back, above).
+    CacheError
+        The cache is not safe to load code from (owner, permissions).
     """
     lib = compile_source(f.name(), generate_c(f), cache=cache, flags=flags, compiler=compiler,
                          stacklevel=3)
@@ -205,13 +221,18 @@ def compile_source(name: str, source: str, *, cache: str | os.PathLike | None = 
     Returns
     -------
     Path or None
-        The library; None, with a warning, when no compiler is found or
-        ``ADAUG_NO_COMPILE=1`` (the caller then runs without native code).
+        The library; None, with a one-line warning, when no compiler is found,
+        ``ADAUG_NO_COMPILE=1``, the compiler fails, or the cache is full or cannot be
+        written (the caller then runs without native code).
 
     Raises
     ------
     CompilationError
-        The compiler was found but failed; the message carries its output.
+        The compiler given as ``compiler`` failed (the environment's, ``$CC`` or gcc or cc,
+        falls back to the virtual machine instead).
+    CacheError
+        The cache is not safe to load code from (owner, permissions), or a library just
+        built fails its own check.
     """
     if os.environ.get("ADAUG_NO_COMPILE", "") not in ("", "0"):
         warnings.warn(f"ADAUG_NO_COMPILE is set: {name} runs in the CasADi virtual machine "
@@ -223,6 +244,49 @@ def compile_source(name: str, source: str, *, cache: str | os.PathLike | None = 
                       "runs in the CasADi virtual machine (same results, slower); install gcc "
                       "or set CC to compile it", stacklevel=stacklevel)
         return None
+    root = Path(cache) if cache is not None else cache_dir()
+    if cc in _FAILED or str(root) in _FAILED:  # warned once already
+        return None
+    try:
+        return _cached_library(name, source, cc, flags, libraries, cache, root, stacklevel + 1,
+                               explicit=compiler is not None)
+    except _Fallback as exc:
+        _FAILED[exc.where] = str(exc)
+        warnings.warn(f"{exc}; adaug runs in the CasADi virtual machine meanwhile (same "
+                      "results, slower)", stacklevel=stacklevel)
+        return None
+
+
+class _Fallback(Exception):
+    """A library cannot be built here now (compiler failed, cache full or read-only): the
+    caller runs in the virtual machine. ``where`` is what failed (the compiler or the
+    cache folder)."""
+
+    def __init__(self, message: str, where: str):
+        super().__init__(message)
+        self.where = where
+
+
+def _write_problem(exc: OSError, folder: Path) -> _Fallback:
+    """The fallback of an OSError writing into the cache ``folder``."""
+    import errno
+
+    if exc.errno in (errno.ENOSPC, errno.EDQUOT):
+        return _Fallback(f"the disk of the compile cache {folder} is full ({exc.strerror}); "
+                         "free some space or set ADAUG_CACHE to a folder on another disk",
+                         str(folder))
+    if exc.errno in (errno.EACCES, errno.EPERM, errno.EROFS):
+        return _Fallback(f"the compile cache {folder} cannot be written ({exc.strerror}); "
+                         f"make it writable (chmod u+w {folder}) or set ADAUG_CACHE to a "
+                         "writable folder", str(folder))
+    return _Fallback(f"cannot write into the compile cache {folder} ({exc.strerror or exc}); "
+                     "check it or set ADAUG_CACHE to another folder", str(folder))
+
+
+def _cached_library(name, source, cc, flags, libraries, cache, root, stacklevel, *,
+                    explicit: bool) -> Path:
+    """The library of ``source`` from the cache, built when missing or rejected (a compiler
+    the caller named, ``explicit``, that fails is a :class:`CompilationError`)."""
     all_flags = [*flags, *_REQUIRED_FLAGS]
     h = hashlib.sha256()
     for part in (source, cc, "\0".join([*all_flags, *libraries]), casadi.__version__,
@@ -230,8 +294,12 @@ def compile_source(name: str, source: str, *, cache: str | os.PathLike | None = 
         h.update(part.encode())
         h.update(b"\0")
     key = h.hexdigest()[:24]
-    folder = secure_folder(Path(cache) if cache is not None else cache_dir(),
-                           root=cache is None)
+    try:
+        folder = secure_folder(root, root=cache is None)
+    except CacheError as exc:
+        if isinstance(exc.__cause__, OSError):  # it cannot be created: read-only, full
+            raise _write_problem(exc.__cause__, root) from exc
+        raise
     stem = f"{name}_{key}"
     lib = folder / f"{stem}.so"
     if lib.exists() or lib.is_symlink():
@@ -242,7 +310,11 @@ def compile_source(name: str, source: str, *, cache: str | os.PathLike | None = 
         warnings.warn(f"adaug: the cached library {lib} is not loaded ({why}); rebuilding it",
                       CacheWarning, stacklevel=stacklevel)
     _remove_stale(folder)
-    _build(name, _sealed(source, key), cc, all_flags, list(libraries), folder, stem, key)
+    try:
+        _build(name, _sealed(source, key), cc, all_flags, list(libraries), folder, stem, key,
+               explicit=explicit)
+    except OSError as exc:
+        raise _write_problem(exc, folder) from exc
     why = rejection(lib, key)
     if why is not None:
         raise CacheError(f"the library just built, {lib}, fails its own check ({why}); "
@@ -258,9 +330,24 @@ def _sealed(source: str, key: str) -> str:
             f"const char adaug_cache_seal_{key}[] = \"{SEAL_PREFIX}{key}\";\n")
 
 
+def _clear(path: Path) -> None:
+    """Remove a folder or a link where a cache file is to be written (a file is replaced
+    atomically by the write itself): such an entry would make every write fail."""
+    try:
+        st = os.lstat(path)
+    except FileNotFoundError:
+        return
+    if stat.S_ISDIR(st.st_mode):
+        shutil.rmtree(path)
+    elif not stat.S_ISREG(st.st_mode):
+        path.unlink()
+
+
 def _build(name: str, source: str, cc: str, all_flags: list[str], libraries: list[str],
-           folder: Path, stem: str, key: str) -> None:
+           folder: Path, stem: str, key: str, *, explicit: bool = False) -> None:
     c_file = folder / f"{stem}.c"
+    for p in (c_file, folder / f"{stem}.so", folder / f"{stem}.so.sha256"):
+        _clear(p)
     _atomic_write(c_file, source)
     fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{stem}.", suffix=".so.tmp")
     os.close(fd)
@@ -269,10 +356,21 @@ def _build(name: str, source: str, cc: str, all_flags: list[str], libraries: lis
     try:
         proc = _run_compiler(cmd)
         if proc.returncode != 0:
-            raise CompilationError(
-                f"compiling {name} failed ({' '.join(cmd)}), exit code {proc.returncode}:\n"
-                f"{proc.stderr.strip()}\nThe generated source is kept in {c_file}; set "
-                "ADAUG_NO_COMPILE=1 to run in the CasADi virtual machine meanwhile")
+            out = (proc.stderr or proc.stdout or "").strip()
+            if "No space left on device" in out or "Disk quota exceeded" in out:
+                raise _Fallback(f"the disk of the compile cache {folder} is full (the "
+                                f"compiler's output: No space left on device); free some space "
+                                "or set ADAUG_CACHE to a folder on another disk", str(folder))
+            last = out.splitlines()[-1].strip() if out else "no output"
+            if explicit:
+                raise CompilationError(
+                    f"compiling {name} failed ({cc}, exit code {proc.returncode}: "
+                    f"{last[:160]}); the generated source is kept in {c_file}; set "
+                    "ADAUG_NO_COMPILE=1 to run in the CasADi virtual machine meanwhile")
+            raise _Fallback(f"the C compiler {cc} failed on {name} (exit code "
+                            f"{proc.returncode}; it said: {last[:160]}); the source is kept in "
+                            f"{c_file}: fix the compiler or set CC to another one "
+                            "(ADAUG_NO_COMPILE=1 skips compiling)", cc)
         os.chmod(tmp, 0o700)
         digest = _sha256(Path(tmp))
         _fsync(Path(tmp))
@@ -336,14 +434,22 @@ def rejection(lib: Path, key: str) -> str | None:
         return f"owned by uid {st.st_uid}, not by you (uid {os.getuid()})"
     if st.st_mode & 0o022:
         return f"writable by group or others (mode {stat.S_IMODE(st.st_mode):o})"
+    if st.st_size > MAX_LIBRARY_BYTES:  # not read: a sparse file would fill the memory
+        return (f"{st.st_size / 1e9:.3g} GB, larger than any library adaug builds "
+                f"({MAX_LIBRARY_BYTES // 2**20} MiB at most)")
     side = lib.with_name(lib.name + ".sha256")
     try:
+        if not stat.S_ISREG(os.lstat(side).st_mode):
+            return f"no valid checksum file {side.name} (not a regular file)"
         stored_key, digest = side.read_text().split()
-    except (OSError, ValueError):
+    except (OSError, ValueError, UnicodeDecodeError):
         return f"no valid checksum file {side.name}"
     if stored_key != key:
         return f"its checksum file is of another build (key {stored_key}, expected {key})"
-    data = lib.read_bytes()
+    try:
+        data = lib.read_bytes()
+    except OSError as exc:
+        return f"cannot be read: {exc.strerror}"
     if hashlib.sha256(data).hexdigest() != digest:
         return "its SHA-256 does not match its checksum file (truncated or modified)"
     if f"{SEAL_PREFIX}{key}".encode() not in data:
