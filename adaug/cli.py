@@ -346,7 +346,10 @@ def _run(args: argparse.Namespace) -> tuple[object, str]:
 def _reproduce(args: argparse.Namespace) -> tuple[object, str]:
     from adaug.paper.reproduction import reproduce
 
-    return reproduce(Path(args.out), progress=not args.json)
+    summary, text = reproduce(Path(args.out), progress=not args.json, quick=args.quick)
+    # 1 when a claim fails at the design (a fragile one is named, and passes)
+    args.exit_status = int(bool(summary["failed_claims"]))
+    return summary, text
 
 
 def _export_fmu(args: argparse.Namespace) -> tuple[object, str]:
@@ -481,7 +484,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--variant", default=None,
                    help="'printed-A_c' (torsional-middle: controller (40) with the printed "
                         "A_c[2,3] = 128.7), 'as-printed' (torsional-middle: (40) entirely as "
-                        "printed) or 'high-bandwidth' (cart-pendulum)")
+                        "printed), 'high-bandwidth' (cart-pendulum) or 'no-u_dc' "
+                        "(torsional-bottom: the design without u_dc)")
     p = _add(sub, "verify", _verify,
              "check every assumption and certificate of a case's design (exit 1 when a "
              "required check is violated)")
@@ -580,6 +584,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = _add(sub, "reproduce", _reproduce,
              "the main job: reproduce the paper's cases and write a report")
     p.add_argument("--out", default="results", help="output directory (default: results)")
+    p.add_argument("--quick", action="store_true",
+                   help="skip the claims' ranges over the design neighbourhood "
+                        "(adaug.paper.sensitivity; about a minute less)")
     return parser
 
 

@@ -125,3 +125,18 @@ def test_ordering_of_figs_5_and_8():
                           ("torsional-middle", "disturbance"): mets(10.0, 1.0)})
     assert not rev.passed and "reversed" in rev.reason
     assert check_ordering({("torsional-bottom", "disturbance"): mets(1.0, 1.0)}) is None
+
+
+def test_the_claims_table_without_ranges_and_the_quick_flag():
+    from adaug.cli import build_parser
+    from adaug.paper.scenarios import claims_markdown
+
+    rows = [("c / s", _claim(0.1, True), None), ("c / s", _claim(0.3, False), None)]
+    md = "\n".join(claims_markdown(rows, False))
+    assert "1 of 2 claims" in md and "not measured: --quick" in md and "range" not in md
+    assert "| c / s | Fig. X: a ratio | <= 0.25 | 0.3 | **fails** |" in md
+    r = claim_range("c / s", _claim(0.1, True), {"truth 1": _claim(0.3, False)}, "<=")
+    md = "\n".join(claims_markdown([("c / s", _claim(0.1, True), r)], True))
+    assert "| 0.1 to 0.3 | **fragile** | fails at: truth 1 |" in md
+    assert build_parser().parse_args(["reproduce", "--quick"]).quick
+    assert not build_parser().parse_args(["reproduce"]).quick
