@@ -74,11 +74,6 @@ def test_a_plant_parameter_named_like_an_fmu_variable_is_refused():
         fmu_model(design, cart)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 27 F7, not fixed in adaug/export: adaug run on a "
-                   "plant file (simulate_design) substitutes the plant's parameters in SymPy, "
-                   "which folds them into new constants (k_t/J_m -> 50), while the FMU keeps "
-                   "them tunable (the graph of adaug montecarlo and of the built-ins' adaug "
-                   "run); simulate_design must take them as a run input p")
 def test_the_plant_file_fmu_equals_adaug_run_bit_for_bit(tmp_path):
     """``adaug export-fmu`` and ``adaug run ... square-wave --mode adaptive`` of
     ``examples/two_mass_drive.py:setup``: the FMU stepped at T with the scenario's command

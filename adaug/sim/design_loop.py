@@ -252,7 +252,13 @@ def simulate_design(design, plant: SymbolicPlant, *, t_final: float, y_c: Signal
     >>> round(float(np.abs(res["y_l"]).max()), 3), np.round(res.metadata["bounds"]["y[x]"], 3)
     (0.636, array([-1.272,  1.272]))
     """
-    sc, sim = design_simulator(design, plant, mode, compile=compile)
+    from adaug.sim.sensors import parameter_vector  # sensors builds on this module
+
+    # the plant's parameters as a run input, as adaug montecarlo and the FMU take them: one
+    # expression graph for the three, so they give the same bits (values substituted by
+    # SymPy are folded into other constants and differ in the last place)
+    sc, loop = design_closed_loop(design, plant, mode, parameters_as_input=True)
+    sim = Simulator(loop, compile=compile)
     ycf, gf, dist = _run_signals(plant, y_c, gate, d)
 
     def w(t):
@@ -262,7 +268,7 @@ def simulate_design(design, plant: SymbolicPlant, *, t_final: float, y_c: Signal
     limits = divergence_bounds(design, plant, t_final=t_final, y_c=ycf, d=dist, x0=x0, t0=t0,
                                mode=mode, bounds=bounds, compile=compile)
     res = sim.run(x0, c0=sc.initial_state(), t0=t0, t_final=t_final, y_c=w, d=dist,
-                  bounds=limits, on_divergence="record")
+                  p=parameter_vector(plant), bounds=limits, on_divergence="record")
     res = _explained(res, limits)
     res.metadata["bounds"] = dict(limits)
     if res.diverged and on_divergence == "raise":
