@@ -219,7 +219,10 @@ def test_two_seeds_in_one_folder_keep_both_runs(tmp_path, capsys):
                      str(seed), "--out", str(out), "--json"]) == 0
         files = json.loads(capsys.readouterr().out)["files"]
         assert f"-seed{seed}-" in files["adaptive"] and f"-seed{seed}-" in files["metrics"]
-    assert len(list(out.glob("*.npz"))) == 2
+    # per seed its two adaptive runs (the design, and its variant without u_dc)
+    assert sorted(p.name for p in out.glob("*.npz")) == sorted(
+        f"tracking+noise=1-seed{s}-{k}.npz" for s in (1, 2)
+        for k in ("adaptive", "adaptive-no-u_dc"))
     # a deterministic fault takes no seed and keeps the plain names
     assert main(["run", CASE, SCN, "--mode", "adaptive", "--fault", "saturation=5", "--out",
                  str(out), "--json"]) == 0

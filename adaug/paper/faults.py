@@ -60,6 +60,7 @@ from adaug.sim.augmented import check_mode
 from adaug.sim.loop import sample_count
 from adaug.sim.result import SimResult
 from adaug.sim.sensors import (
+    FaultInputLayout,
     design_gains,
     fault_inputs,
     fault_loop,
@@ -287,11 +288,12 @@ def _horizon(scn, t_final: float | None) -> float:
 
 def _inject(sc, case: str, scn, t: np.ndarray, fs: Sequence[Fault], seed: int,
             base: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """The command input ``W`` (N, 6 + 2 p) of the fault wrapper and the controller's
+    """The command input ``W`` (N, width) of the fault wrapper and the controller's
     initial state, with every measurement, actuator, gate and NN fault of ``fs`` in them
-    (the layout of :func:`adaug.sim.sensors.fault_inputs`); one random stream per fault.
-    ``base``: the fault-free ``W`` of ``t`` (computed when not given; copied)."""
+    (the columns of :class:`adaug.sim.sensors.FaultInputLayout`); one random stream per
+    fault. ``base``: the fault-free ``W`` of ``t`` (computed when not given; copied)."""
     N, p = len(t), sc.design.reference.p
+    lay = FaultInputLayout(p)
     W = (fault_inputs(scn.command(t), scn.gate(t), p, gains=design_gains(sc)) if base is None
          else base.copy())
     c0 = sc.initial_state()
@@ -300,21 +302,21 @@ def _inject(sc, case: str, scn, t: np.ndarray, fs: Sequence[Fault], seed: int,
     for f in fs:
         rng = np.random.default_rng((seed, FAULT_NAMES.index(f.name)))
         if f.name == "noise":
-            W[:, 2:2 + p] = rng.standard_normal((N, p)) * (f.value * quanta)
+            W[:, lay.noise] = rng.standard_normal((N, p)) * (f.value * quanta)
         elif f.name == "quantisation":
-            W[:, 2 + p:2 + 2 * p] = f.value * quanta
+            W[:, lay.quantum] = f.value * quanta
         elif f.name == "dropout":
-            W[_window(t, t_event, f.value), 2 + 2 * p] = 1.0
+            W[_window(t, t_event, f.value), lay.drop] = 1.0
         elif f.name == "delay":
-            W[:, 3 + 2 * p] = 1.0
+            W[:, lay.a] = 1.0
         elif f.name == "jitter":
-            W[:, 3 + 2 * p] = rng.uniform(0.0, f.value, N)
+            W[:, lay.a] = rng.uniform(0.0, f.value, N)
         elif f.name == "saturation":
-            W[:, 4 + 2 * p] = f.value
+            W[:, lay.u_max] = f.value
         elif f.name == "rate-limit":
-            W[:, 5 + 2 * p] = f.value
+            W[:, lay.rate] = f.value
         elif f.name == "gate":
-            W[_window(t, t_event, f.value), 1] = 0.0
+            W[_window(t, t_event, f.value), lay.g] = 0.0
         elif f.name == "nn-init":
             sl = sc.slices()
             c0[sl["M"]] = rng.normal(0.0, f.value, c0[sl["M"]].size)
@@ -514,7 +516,7 @@ def simulate_faults_group(case: str, scenario, faults: Sequence[Fault | str] = (
                 raise ParameterError(f"gains[{i}]: (Gamma_M, Gamma_N, k), finite, Gamma_M and "
                                      f"Gamma_N > 0, k >= 0; got {gains[i]!r}")
             W = W.copy()
-            W[:, -3:] = g  # the gains close the wrapper's input (fault_inputs)
+            W[:, FaultInputLayout(sc.design.reference.p).gains] = g
         meta = dict(case=case, scenario=scenario, mode=mode, variant=variant, seed=seed,
                     faults=[f.label for f in fs],
                     initial_weight_norm=float(np.linalg.norm(c0[sl["M"]])
