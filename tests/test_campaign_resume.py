@@ -379,12 +379,7 @@ def _stop(*procs):
         p.wait()
 
 
-@pytest.mark.parametrize("what", [
-    pytest.param("scheduler", marks=pytest.mark.xfail(
-        reason="open: one try in two the process reported several lines, the other hung "
-               "past 120 s after the scheduler was killed (client close or exit)",
-        strict=False)),
-    "worker"])
+@pytest.mark.parametrize("what", ["scheduler", "worker"])
 def test_a_lost_scheduler_or_worker_is_one_line_and_resumable(tmp_path, paper_reference,
                                                              what):
     """R3, R4: the scheduler killed mid-campaign (it printed 31 lines of tracebacks), or
@@ -394,7 +389,9 @@ def test_a_lost_scheduler_or_worker_is_one_line_and_resumable(tmp_path, paper_re
     _distributed()
     address, sched, workers = _scheduler(tmp_path)
     out = tmp_path / "mc.csv"
-    constants = {"adaug.paper.campaigns.HEARTBEAT_TIMEOUT": 3.0,
+    # a heartbeat long enough that a loaded machine's scheduler still answers in time (at
+    # 3 s, with the tests' other processes on both cores, it missed before the kill)
+    constants = {"adaug.paper.campaigns.HEARTBEAT_TIMEOUT": 15.0,
                  "adaug.paper.campaigns.NO_WORKER_TIMEOUT": 3.0}
     try:
         proc = subprocess.Popen(_command([*PAPER, "--scheduler", address, "--out", out],

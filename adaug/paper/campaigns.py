@@ -234,7 +234,11 @@ _LOGGERS = ("distributed", "tornado", "asyncio")
 @contextmanager
 def quiet_distributed():
     """A context in which distributed (and its event loop) logs nothing."""
-    loggers = [logging.getLogger(n) for n in _LOGGERS]
+    # a disabled logger does not stop its children's records reaching its handlers, so every
+    # logger of these packages that exists now is disabled, not only the top ones
+    names = [n for n in logging.root.manager.loggerDict
+             if any(n == p or n.startswith(p + ".") for p in _LOGGERS)]
+    loggers = [logging.getLogger(n) for n in sorted(set(names) | set(_LOGGERS))]
     saved = [(g.level, g.propagate, g.disabled) for g in loggers]
     for g in loggers:
         g.disabled = True
@@ -320,7 +324,13 @@ def _gather(client, address, jobs, args, task, cp, progress, samples) -> None:
             elif fut.status != "finished":  # cancelled with the scheduler
                 raise _lost(address, f"the Dask scheduler dropped a batch ({fut.status}); "
                             "check that it still runs", cp, samples)
-            for row in fut.result():
+            try:
+                rows = fut.result()
+            except Exception as exc:  # noqa: BLE001  (a finished batch: fetching it failed)
+                raise _lost(address, f"the connection to the Dask cluster broke while "
+                            f"fetching a batch ({type(exc).__name__}); check that the "
+                            "scheduler and its workers still run", cp, samples) from None
+            for row in rows:
                 cp.add(row)
             if progress:
                 progress(len(cp.rows), samples)
