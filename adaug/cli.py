@@ -2,9 +2,9 @@
 
 Each verb is a function ``(args) -> (data, text)``: ``--json`` prints ``data`` as one JSON
 object, otherwise ``text`` is printed. Each verb imports what it needs inside its function, so
-that ``adaug --help`` starts without loading SymPy, CasADi, cvxpy or matplotlib, and
-``adaug cases`` without CasADi or cvxpy (SymPy, which builds the cases, imports matplotlib
-itself for its plotting module).
+that ``adaug --help``, every verb's ``--help`` and ``adaug cases`` start without loading NumPy,
+SymPy, python-control, SciPy, CasADi, cvxpy or matplotlib (``tests/test_cli_startup.py``;
+``python -m benchmarks.startup`` times them).
 Exit status: 0 done; 1 done, but a required check is violated (``verify``; an inconclusive
 one is reported, exit 0), a claim failed or the design's run diverged where no passing claim
 says it diverges (``run``); 2 bad input or an environment problem (an :class:`AdaugError`, an
@@ -32,7 +32,6 @@ from pathlib import Path
 
 from adaug import __version__
 from adaug.errors import AdaugError, Terminated
-from adaug.io import write_atomic  # noqa: F401  (re-exported for scripts)
 
 Handler = Callable[[argparse.Namespace], tuple[object, str]]
 
@@ -40,12 +39,33 @@ Handler = Callable[[argparse.Namespace], tuple[object, str]]
 #: (tests/test_cli.py checks that the two agree)
 RUN_MODES = ("adaptive", "nn-frozen", "nn-linearised", "linear", "linear-integral", "open")
 
+#: each built-in case's ``(title, section)``, as ``adaug.paper.get_case(name)`` has them,
+#: spelled here so that ``adaug cases`` does not build the cases (SymPy, python-control:
+#: seconds); tests/test_cli_startup.py checks that the two agree
+CASE_TITLES = {
+    "torsional-bottom": ("3-disk torsional pendulum, bottom disk (collocated)",
+                         "Bottom Disk Control - a Collocated Control Problem"),
+    "torsional-middle": ("3-disk torsional pendulum, middle disk (non-collocated)",
+                         "Middle Disk Control - a Non-collocated Control Problem"),
+    "cart-pendulum": ("Cart inverted pendulum (non-minimum phase)",
+                      "Experimental Results with an Inverted Pendulum"),
+}
+
+
+def __getattr__(name: str):
+    # ``write_atomic`` is re-exported for scripts, loaded on first use (adaug.io needs NumPy)
+    if name == "write_atomic":
+        from adaug.io import write_atomic
+
+        return write_atomic
+    raise AttributeError(f"module 'adaug.cli' has no attribute {name!r}")
+
 
 # ----------------------------------------------------------------------------- verbs
 def _cases(args: argparse.Namespace) -> tuple[object, str]:
-    from adaug.paper import CASE_NAMES, get_case
+    from adaug.paper import CASE_NAMES
 
-    rows = [{"name": n, "title": get_case(n).title, "section": get_case(n).section}
+    rows = [{"name": n, "title": CASE_TITLES[n][0], "section": CASE_TITLES[n][1]}
             for n in CASE_NAMES]
     text = "\n".join(f"{r['name']:18s} {r['title']}" for r in rows)
     return {"cases": rows}, text
@@ -55,7 +75,10 @@ def _check_out(args: argparse.Namespace) -> None:
     """Every output path checked before any work: an empty one (it would write into the
     current folder), a folder where a file is written or a file where a folder is, a
     folder that cannot be written."""
-    from adaug.io import check_writable_dir
+    def check_writable_dir(path: Path) -> None:  # adaug.io (NumPy) only for a verb that writes
+        from adaug.io import check_writable_dir
+
+        check_writable_dir(path)
 
     for name in ("out", "output"):
         if getattr(args, name, None) is not None and not str(getattr(args, name)).strip():

@@ -20,13 +20,6 @@ Nothing in ``adaug.modeling``, ``adaug.synthesis``, ``adaug.verify``, ``adaug.si
 
 import importlib
 
-from adaug.paper.parameters import (
-    CHOICES,
-    DECISIONS,
-    STATED,
-    identify_torsional,
-)
-
 #: the built-in cases (:func:`get_case`; spelled here so that the CLI's parser needs no SymPy)
 CASE_NAMES: tuple[str, ...] = ("torsional-bottom", "torsional-middle", "cart-pendulum")
 
@@ -51,9 +44,12 @@ DECISIONS: tuple
 #: ``DESIGN_NUMBERS[case][name]`` is a :class:`DesignNumber` (:mod:`adaug.paper.designs`).
 DESIGN_NUMBERS: dict
 
-#: names loaded on first use, so that ``import adaug.paper`` (the CLI's case list) does not
-#: import SymPy, python-control, CasADi, cvxpy and matplotlib
+#: names loaded on first use, so that ``import adaug.paper`` (the CLI's case list and every
+#: verb's ``--help``) imports neither NumPy nor SymPy, python-control, CasADi, cvxpy and
+#: matplotlib
 _LAZY = {
+    "CHOICES": "parameters", "DECISIONS": "parameters", "STATED": "parameters",
+    "identify_torsional": "parameters",
     "ModelingCase": "cases", "case_substeps": "cases", "get_case": "cases",
     "DESIGN_NUMBERS": "designs", "DesignNumber": "designs", "LINEAR_PHYSICS": "designs",
     "design_for_case": "designs", "design_report": "designs",
@@ -83,4 +79,4 @@ def __getattr__(name: str):
     raise AttributeError(f"module 'adaug.paper' has no attribute {name!r}")
 
 
-__all__ = ["CASE_NAMES", "CHOICES", "DECISIONS", "STATED", "identify_torsional", *_LAZY]
+__all__ = ["CASE_NAMES", *_LAZY]
