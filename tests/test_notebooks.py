@@ -139,14 +139,23 @@ KEY_OUTPUTS: dict[str, list[tuple]] = {
          r"(?m)^linear-integral\s.*\s([\d.]+) deg$", "40"),
         ("the predicted growth (about 0.1 1/s)", r"(?m)^\s+1\.5\s+\S+\s+\+([\d.]+) 1/s", "0.1"),
         ("(RMS about 0.17 deg)", r"(?m)^\s+1\.5\s.*RMS ([\d.]+) deg", "0.17"),
-        # past the edge the outcome is rounding's (the notebook's ensemble of 32 plants):
-        # ranges and counts of the ensemble, with the spread seen between CPUs and ensembles
+        # past the edge the outcome is rounding's (the notebook's ensemble of 32 plants): the
+        # text states the ranges over nine ensembles (three CPUs; six more offsets of k), and
+        # each tolerance is that range (the stated value its middle), one unit of "about" wider:
+        # lower end 0.19-0.29 deg, upper end 11.1-14.9 deg, 9-19 runs above 2 deg, the nominal
+        # run 0.27-10.4 deg
         ("on every one of the 32 plants", r"(?m)^\s+1\.5 x edge: (\d+) of 32 diverge", "0"),
-        ("the steady-state error spans about 0.2 to about 11 deg",
-         r"(?m)^\s+3 x edge: .*steady-state error ([\d.]+) to", "0.2", 0.2),
-        ("the steady-state error spans about 0.2 to about 11 deg",
-         r"(?m)^\s+3 x edge: .*steady-state error [\d.]+ to ([\d.]+)", "11", 2.5),
-        ("In about 14 of the 32", r"(?m)^\s+3 x edge: .*\((\d+) above 2 deg\)", "14", 7),
+        ("the steady-state error spans from about 0.2 deg to between 11 and 15 deg",
+         r"(?m)^\s+3 x edge: .*steady-state error ([\d.]+) to", "0.2", 0.1),
+        ("the steady-state error spans from about 0.2 deg to between 11 and 15 deg",
+         r"(?m)^\s+3 x edge: .*steady-state error [\d.]+ to ([\d.]+)", "13", 2.5),
+        ("In about 9 to 19 of the 32", r"(?m)^\s+3 x edge: .*\((\d+) above 2 deg\)", "14", 6),
+        ("gave 9 to 19 drifting runs and upper ends from 11.1 to 14.9 deg",
+         r"(?m)^\s+3 x edge: .*\((\d+) above 2 deg\)", "14", 6),
+        ("gave 9 to 19 drifting runs and upper ends from 11.1 to 14.9 deg",
+         r"(?m)^\s+3 x edge: .*steady-state error [\d.]+ to ([\d.]+)", "13", 2.5),
+        ("measured from 0.27 to 10.4 deg on different CPUs; it lies within the ensemble's range",
+         r"(?m)^\s+3\s+[\d.]+\s+[+-].*steady-state error ([\d.]+) deg", "7.6", 7.5),
         ("all 32 runs diverge", r"(?m)^\s+10 x edge: (\d+) of 32 diverge", "32", 1),
         ("at 0.6 to 0.7 s", r"(?m)^\s+10 x edge: .*diverge, at ([\d.]+) to", "0.6", 0.2),
         ("at 0.6 to 0.7 s", r"(?m)^\s+10 x edge: .*diverge, at [\d.]+ to ([\d.]+) s", "0.7", 0.2),
@@ -173,19 +182,29 @@ KEY_OUTPUTS: dict[str, list[tuple]] = {
          "0.61", 0.05),
         ("leaves its bounds at about 54.7 s",
          r"switching the NN off makes the loop unstable.*measured ([\d.]+)", "54.7", 1.0),
-        ("spans about 0.0138 to 0.0162 m", r"(?m)^regulation\s+peak \|x\| ([\d.]+) to",
-         "0.0138", 0.0005),
-        ("spans about 0.0138 to 0.0162 m", r"(?m)^regulation\s+peak \|x\| [\d.]+ to ([\d.]+)",
-         "0.0162", 0.002),
-        ("about 0.61 to 0.65 deg", r"(?m)^regulation\s.*peak \|theta\| ([\d.]+) to", "0.61", 0.02),
-        ("about 0.61 to 0.65 deg", r"(?m)^regulation\s.*peak \|theta\| [\d.]+ to ([\d.]+)",
-         "0.65", 0.04),
-        ("between about 53.9 and 55.0 s", r"bounds at ([\d.]+) to [\d.]+ s", "53.9", 1.0),
-        ("between about 53.9 and 55.0 s", r"bounds at [\d.]+ to ([\d.]+) s", "55.0", 1.0),
-        ("spans about 0.61 to 0.69 deg", r"(?m)^square-wave\s.*peak \|theta\| ([\d.]+) to",
-         "0.61", 0.02),
-        ("spans about 0.61 to 0.69 deg",
-         r"(?m)^square-wave\s.*peak \|theta\| [\d.]+ to ([\d.]+)", "0.69", 0.05),
+        # the 16-plant ensemble: the lower ends are stable, the upper ends move between CPUs
+        # and ensembles; the text states their range over nine ensembles (three machines; six
+        # more offsets of k), each tolerance that range (stated value its middle) plus one unit
+        # of "about": |x| 0.0145-0.0170 m, |theta| 0.626-0.697 deg, leaving the bounds from
+        # 53.9-54.6 s to 54.8-55.2 s, the square wave's |theta| 0.674-0.703 deg
+        ("spans from 0.0138 m to an upper end between about 0.0145 and 0.017 m",
+         r"(?m)^regulation\s+peak \|x\| ([\d.]+) to", "0.0138"),
+        ("spans from 0.0138 m to an upper end between about 0.0145 and 0.017 m",
+         r"(?m)^regulation\s+peak \|x\| [\d.]+ to ([\d.]+)", "0.01575", 0.0015),
+        ("from 0.61 deg to between about 0.63 and 0.70 deg",
+         r"(?m)^regulation\s.*peak \|theta\| ([\d.]+) to", "0.61"),
+        ("from 0.61 deg to between about 0.63 and 0.70 deg",
+         r"(?m)^regulation\s.*peak \|theta\| [\d.]+ to ([\d.]+)", "0.665", 0.045),
+        ("the loop leaves its bounds between about 54 and 55 s", r"bounds at ([\d.]+) to [\d.]+ s",
+         "54", 0.7),
+        ("the loop leaves its bounds between about 54 and 55 s", r"bounds at [\d.]+ to ([\d.]+) s",
+         "55", 0.5),
+        ("spans from 0.61 deg to between about 0.67 and 0.70 deg",
+         r"(?m)^square-wave\s.*peak \|theta\| ([\d.]+) to", "0.61"),
+        ("spans from 0.61 deg to between about 0.67 and 0.70 deg",
+         r"(?m)^square-wave\s.*peak \|theta\| [\d.]+ to ([\d.]+)", "0.685", 0.025),
+        ("while the lower ends and the medians (0.0139 m) do not",
+         r"(?m)^regulation\s+peak \|x\| .*\(median ([\d.]+)\)", "0.0139"),
         ("diverges at 17.6 s", r"low-bandwidth LQG alone .*measured ([\d.]+)", "17.6"),
         ("within 0.24 deg", r"high-bandwidth LQG alone .*measured ([\d.]+)", "0.24"),
         ("the pendulum stays within about 0.61 deg.", r"Figs\. 12-13: .*measured ([\d.]+)", "0.61",
@@ -218,7 +237,10 @@ KEY_OUTPUTS: dict[str, list[tuple]] = {
         ("to 0.0216 rad", r"adaptive RMS\(y - y_l\) = ([\d.]+) rad", "0.0216"),
         ("gives the same 0.0216 rad", r"nn-linearised RMS\(y - y_l\) = ([\d.]+) rad", "0.0216"),
         ("gives 0.0864 rad", r"linear-integral RMS\(y - y_l\) = ([\d.]+) rad", "0.0864"),
-        ("the largest difference in $y$ is 0.0", r"max \|y_fmu - y_native\| = (\S+)", "0.0"),
+        # the FMU and the native run share one expression graph: equal bit for bit, so the
+        # tolerance is none (0.0 stated is exactly 0.0 printed, not anything below 0.1)
+        ("reproduces the native simulation exactly: the largest difference in $y$ is 0.0",
+         r"max \|y_fmu - y_native\| = (\S+)", "0.0", 0.0),
     ],
     "05_fmu_cosimulation": [
         ("with no problem reported", r"validation problems: (\[\])", "[]"),
