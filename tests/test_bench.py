@@ -69,6 +69,7 @@ def test_the_bench_has_the_five_kinds_and_the_table_lists_them():
     assert set(_table().PLANTS) == set(FILES)
 
 
+@pytest.mark.slow  # designs, verifies and runs each bench plant: seconds each
 @pytest.mark.parametrize("name", FILES)
 def test_bench_plant(name):
     setup = load_setup(f"{BENCH / name}.py:setup")

@@ -21,6 +21,7 @@ def test_cases_json(capsys):
     assert [c["name"] for c in data["cases"]] == list(CASE_NAMES)
 
 
+@pytest.mark.slow  # derives a paper case
 @pytest.mark.parametrize("case", CASE_NAMES)
 def test_derive_json(case, capsys):
     assert main(["derive", case, "--json"]) == 0
@@ -124,6 +125,7 @@ def test_unwritable_output_dir_is_one_line(tmp_path):
     assert "Traceback" not in res.stderr
 
 
+@pytest.mark.slow  # adaug processes that design paper cases
 def test_unknown_variant_names_the_known_ones():
     res = run("design", "torsional-bottom", "--variant", "fast")
     assert res.returncode == 2 and "known: none (only the default design)" in res.stderr

@@ -50,6 +50,7 @@ def test_montecarlo_bad_input_is_one_line_before_any_run(capsys, tmp_path, extra
     assert not (tmp_path / "mc.csv").exists()
 
 
+@pytest.mark.slow  # waits out the 10 s connect timeout
 def test_an_unreachable_scheduler_gives_up_after_the_stated_timeout(tmp_path):
     """In a process of its own, as the command runs (distributed keeps per-process state
     that earlier tests of this session may have touched)."""

@@ -347,6 +347,7 @@ def test_bad_calls_give_an_error_status_not_a_crash(fmus, capsys, what, fmi):
     assert "is an output and cannot be set" in text
 
 
+@pytest.mark.slow  # compiles each FMU again
 @pytest.mark.skipif(shutil.which("cmake") is None, reason="fmpy compile needs cmake")
 @pytest.mark.parametrize("fmi", [2, 3])
 def test_fmpy_compile_rebuilds_the_binary_from_the_listed_sources(fmus, tmp_path, sc_loop,
@@ -486,6 +487,7 @@ def test_only_the_fmi_functions_are_exported(fmus):
         assert names and all(n.startswith(f"fmi{fmi}") for n in names), (what, fmi, names)
 
 
+@pytest.mark.slow  # exports and compiles two FMUs
 def test_two_fmus_loaded_globally_in_one_process_each_run_their_own_code(tmp_path):
     """With RTLD_GLOBAL, a second FMU's calls used to resolve to the first one's code."""
     script = f"""
@@ -510,6 +512,7 @@ print(len(ra), len(rb), float(rb["y"][-1]))
     assert int(n_a) == int(n_b) == 201 and float(y_b) > 0
 
 
+@pytest.mark.slow  # compiles and links two FMUs
 def test_two_source_fmus_link_into_one_program_with_the_function_prefix(fmus, tmp_path):
     """The sources of two FMUs compiled with FMI2_FUNCTION_PREFIX link into one program:
     no symbol but the prefixed FMI functions is shared."""

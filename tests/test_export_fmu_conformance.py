@@ -376,6 +376,7 @@ def test_fmpy_at_an_epoch_start_time_equals_adaug_run(fmus, reference, fmi):
     assert np.array_equal(got, ref), f"{np.sum(np.any(got != ref, axis=1))} of {n} differ"
 
 
+@pytest.mark.slow  # a million samples per case
 @pytest.mark.parametrize("t0, m", [(0.0, 1), (0.0, 3), (EPOCH, 1)])
 def test_a_million_samples_with_tc_plus_h_equal_adaug_run(fmus, master, reference, tmp_path,
                                                           t0, m):
@@ -574,6 +575,7 @@ def _blob(export, steps=30):
         _close(fmu)
 
 
+@pytest.mark.slow  # exports two more FMUs
 @pytest.mark.parametrize("fmi", [2, 3])
 def test_a_foreign_malformed_or_out_of_range_state_is_refused(fmus, other, capsys, fmi):
     messages, log = _messages()

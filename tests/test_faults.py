@@ -181,6 +181,7 @@ def test_reproduce_fault_section():
     assert sum(line.startswith("#### ") for line in md) == len(FAULT_RUNS)
 
 
+@pytest.mark.slow  # adaug run with faults, twice
 def test_cli_seed_of_the_fault_sequences(tmp_path, capsys):
     def metrics(seed):
         args = ["run", CASE, SCN, "--mode", "adaptive", "--fault", "noise", "--out",
@@ -212,6 +213,7 @@ def test_a_scenario_with_another_design():
                         design=design_for_case("cart-pendulum"))
 
 
+@pytest.mark.slow  # adaug run with faults, twice
 def test_two_seeds_in_one_folder_keep_both_runs(tmp_path, capsys):
     out = tmp_path / "sim"
     for seed in (1, 2):

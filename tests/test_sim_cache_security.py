@@ -288,6 +288,7 @@ def test_a_failing_compiler_or_full_disk_is_one_line_and_the_vm_runs(root, fresh
     assert list((root / "sim").glob("*.so")) == []
 
 
+@pytest.mark.slow  # an adaug run in CasADi's virtual machine
 def test_the_command_line_with_a_failing_compiler_warns_in_one_line(root, tmp_path):
     """In a process of its own, as a user runs it (pytest would catch the warning)."""
     import subprocess

@@ -51,6 +51,7 @@ def test_compiled_step_equals_numpy_reference(hardening, mode):
                                atol=1e-12 * max(1.0, np.abs(c2).max()))
 
 
+@pytest.mark.slow  # a NumPy loop of the whole run
 def test_compiled_loop_equals_the_independent_numpy_prototype(hardening):
     """The same law written out in examples/learning/regression_prototype.py (plain NumPy, its
     own RK4): the RMS of y - y_l over the "wide" staircase agree to 1e-6."""
@@ -66,6 +67,7 @@ def test_compiled_loop_equals_the_independent_numpy_prototype(hardening):
     assert ab.metrics["adaptive"]["rms_error"] == pytest.approx(ref["rms"], rel=1e-6)
 
 
+@pytest.mark.slow  # long runs of three designs
 def test_learning_pays_where_delta1_is_a_function_of_position(hardening):
     """The network frozen and its first-order model are both the disturbance observer alone
     (the same runs to rounding: u_nn - M^T phi_f cancels); the fitted network is at least 2x

@@ -322,6 +322,7 @@ def test_run_json(tmp_path, capsys):
     assert (out / "torsional-bottom-tracking-linear.png").stat().st_size > 1000
 
 
+@pytest.mark.slow  # adaug run of every mode
 def test_run_every_mode_and_claims_json(tmp_path, capsys):
     status = main(["run", "torsional-bottom", "disturbance", "--out", str(tmp_path),
                    "--json"])
@@ -338,6 +339,7 @@ def test_run_every_mode_and_claims_json(tmp_path, capsys):
     assert 0.25 < m["adaptive-no-u_dc"]["rms_y"] / m["linear"]["rms_y"] < 0.75
 
 
+@pytest.mark.slow  # adaug run of a scenario
 def test_run_exits_1_on_a_failed_claim(tmp_path, capsys, monkeypatch):
     # like verify, a failed claim exits 1: Fig. 5's claim held to a bound it cannot meet
     import adaug.paper.scenarios as scenarios

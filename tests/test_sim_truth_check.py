@@ -65,6 +65,7 @@ def test_default_design_holds_and_reports_where_it_diverges(setup):
     assert "0.015 of the regulated output's range (-0.025, 0.025)" in chk.detail
 
 
+@pytest.mark.slow  # runs the scenarios at three gains
 def test_a_design_whose_scenarios_diverge_does_not_verify(setup):
     """Gamma_M = Gamma_N = 7: below the linearised loop's Gamma_M edge (8.2) on the model,
     so every linearised check holds; on the hardening plant the runs diverge within 1 s."""

@@ -116,6 +116,7 @@ def _check_edge(d, plant):
             assert rho > 1 and diverged, (f, rho, tail)
 
 
+@pytest.mark.slow  # designs and runs each paper case past its edge
 @pytest.mark.parametrize("name", CASES)
 def test_edge_predicts_divergence_on_the_papers_models(name):
     d = design_for_case(name)
@@ -143,6 +144,7 @@ def _random_design(seed: int):
                             q_scale=1.0)
 
 
+@pytest.mark.slow  # designs and runs random plants past their edge
 @pytest.mark.parametrize("seed", [1, 2, 3, 4])
 def test_edge_predicts_divergence_on_random_plants(seed):
     d = _random_design(seed)

@@ -28,6 +28,7 @@ def _loop_dc_gain(controller):
     return float(L / (1 + L))
 
 
+@pytest.mark.slow  # verifies a design and runs it
 def test_without_integral_action_the_reference_model_keeps_an_error_and_the_check_says_so():
     ctl = LinearController.pole_placement(MODEL, MODEL.C, [-3 + 2j, -3 - 2j], [-10, -11])
     d = augmented_design(MODEL, ctl, nn=NN, observer_poles=[-30, -31])

@@ -249,6 +249,7 @@ def test_torsional_bottom_assumption1_is_local_and_minimum_phase(bottom):
     assert assumption3(bottom.uncertainties, bottom.region).numbers["gamma2"] == 0.0
 
 
+@pytest.mark.slow  # interval branch-and-bound of the cart
 def test_cart_pendulum_is_non_minimum_phase_and_assumption3_certified(cart):
     assert minimum_phase(cart.truth_nf).status == "violated"
     assert assumption1(cart.uncertainties).status == "holds"  # no z2

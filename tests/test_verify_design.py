@@ -57,6 +57,7 @@ def test_gamma1_tolerance_against_a_frequency_sweep():
     assert g.numbers["gamma1_lmi"] == pytest.approx(1 / peak, rel=2e-3)
 
 
+@pytest.mark.slow  # verify_design of the cart, scenarios included
 def test_cart_design_passes_every_required_check():
     """Every required check, the cart's own experiments on its truth model at 1, 1.5 and 2
     times the adaptation gain among them (up to the NN's switch-off in regulation)."""
@@ -77,6 +78,7 @@ def test_cart_design_passes_every_required_check():
     assert ub.status == "inconclusive" and "too large" in ub.detail
 
 
+@pytest.mark.slow  # adaug verify processes
 def test_verify_command_exit_status_and_json(capsys):
     assert main(["verify", "cart-pendulum", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
@@ -89,6 +91,7 @@ def test_verify_command_exit_status_and_json(capsys):
 
 
 # ------------------------------------------------------------- sampled adaptive loop
+@pytest.mark.slow  # verifies each paper case
 @pytest.mark.parametrize("case", ["torsional-bottom", "torsional-middle", "cart-pendulum"])
 def test_sampled_adaptive_loop_check_holds_with_the_edge_it_reports(case):
     from adaug.paper.designs import LINEAR_PHYSICS

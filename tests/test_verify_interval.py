@@ -35,6 +35,7 @@ def grid_values(expr, box, n=121):
     return np.broadcast_to(np.asarray(f(gx, gy), dtype=float), gx.shape)
 
 
+@pytest.mark.slow  # many branch-and-bound runs
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(function_and_box())
 def test_upper_bound_encloses_sampled_maximum(fb):
