@@ -99,6 +99,7 @@ def test_cli_bad_input_is_one_line_exit_2(label, args, pattern, capsys):
     assert out == ""
 
 
+@pytest.mark.slow  # several adaug processes
 def test_cli_bad_input_as_a_process_is_one_line_exit_2():
     res = cli("run", CASE, "tracking", "--fault", "wind")
     assert res.returncode == 2 and res.stdout == ""
@@ -114,8 +115,10 @@ def test_cli_unwritable_output_directory_fails_before_simulating(a_file):
                         res.stderr), res.stderr
     res = cli("codegen", CASE, "-o", str(a_file / "c"))
     assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1
-    assert re.search(r"cannot write .*a-file/c/.*choose a writable output directory",
-                     res.stderr)
+    # the output path is checked before any work, as run's is (issue 27 R10)
+    assert re.fullmatch(r"adaug codegen: error: cannot write to the output directory "
+                        r".*a-file/c: Not a directory; choose a writable directory "
+                        r"\(--out / -o\)\n", res.stderr), res.stderr
 
 
 def test_cli_unknown_case_is_a_usage_error():
@@ -124,6 +127,7 @@ def test_cli_unknown_case_is_a_usage_error():
     assert "invalid choice: 'crane'" in res.stderr
 
 
+@pytest.mark.slow  # an adaug process that designs a case
 def test_cli_debug_shows_the_traceback():
     res = cli("--debug", "run", CASE, "tracking", "--fault", "wind")
     assert res.returncode == 2
@@ -260,6 +264,7 @@ def plants_and_controllers(draw):
     return n, r, poles, zeros, gain, kc, zc, pc
 
 
+@pytest.mark.slow  # designs and runs many random plants
 @settings(max_examples=6, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow])
 @given(plants_and_controllers())

@@ -6,6 +6,7 @@ refused in one line naming what differs, and Dask failures (a server that is not
 lost scheduler, no worker left) reported in one line within their stated timeouts.
 """
 
+import os
 import random
 import signal
 import socket
@@ -106,6 +107,7 @@ def _same_table(out: Path, ref: Path) -> None:
     assert side.read_bytes() == Path(f"{ref}-metadata.json").read_bytes()
 
 
+@pytest.mark.slow  # three campaigns and a reference one
 def test_sigterm_then_sighup_then_resume_gives_the_uninterrupted_table(tmp_path,
                                                                       user_reference):
     out = tmp_path / "mc.csv"
@@ -324,6 +326,7 @@ def _serve(mode: str):
     return f"tcp://127.0.0.1:{srv.getsockname()[1]}", close
 
 
+@pytest.mark.slow  # waits out a Dask timeout
 @pytest.mark.parametrize("mode, needle", [
     ("silent", "did not answer as a Dask scheduler within 1.5 s"),
     ("http", "does not speak Dask's protocol"),
@@ -379,6 +382,7 @@ def _stop(*procs):
         p.wait()
 
 
+@pytest.mark.slow  # a Dask cluster started and lost
 @pytest.mark.parametrize("what", ["scheduler", "worker"])
 def test_a_lost_scheduler_or_worker_is_one_line_and_resumable(tmp_path, paper_reference,
                                                              what):
@@ -421,6 +425,32 @@ def test_a_lost_scheduler_or_worker_is_one_line_and_resumable(tmp_path, paper_re
     _same_table(out, paper_reference)
 
 
+#: random interrupts of the Dask campaign below (ADAUG_DASK_INTERRUPTS=10 on demand: the
+#: issue's ten; each costs a cluster campaign, so the test run takes three)
+DASK_INTERRUPTS = int(os.environ.get("ADAUG_DASK_INTERRUPTS", "3"))
+
+
+@pytest.mark.slow  # a Dask cluster and DASK_INTERRUPTS interrupted campaigns
+def test_random_interrupts_of_a_dask_campaign_then_resume_give_the_uninterrupted_table(
+        tmp_path, paper_reference):
+    cluster = _distributed().LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                          protocol="tcp", host="127.0.0.1",
+                                          dashboard_address=None)
+    rng = random.Random(127)
+    try:
+        argv = [*PAPER, "--scheduler", cluster.scheduler_address]
+        for k in range(DASK_INTERRUPTS):
+            out = tmp_path / f"mc{k}.csv"
+            sig = rng.choice([signal.SIGTERM, signal.SIGHUP, signal.SIGKILL])
+            rc, err = _interrupt(argv, out, sig, rng.uniform(0.0, 2.0))
+            _check_interrupted(rc, err, sig, out)
+            _finish(argv, out)
+            _same_table(out, paper_reference)
+    finally:
+        cluster.close()
+
+
+@pytest.mark.slow  # a Dask cluster and three campaigns
 def test_sigterm_of_a_dask_campaign_then_resume_on_the_cluster(tmp_path, paper_reference):
     cluster = _distributed().LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
                                           protocol="tcp", host="127.0.0.1",
