@@ -111,6 +111,19 @@ def _setup(args: argparse.Namespace, *paper_only: str):
     return load_setup(args.case)
 
 
+def _cached(compute: Handler) -> Handler:
+    """``compute`` answered from the results cache when it holds the result
+    (:mod:`adaug.results_cache`; ``--no-cache`` bypasses it)."""
+    def handler(args: argparse.Namespace) -> tuple[object, str]:
+        from adaug.results_cache import cached_verb
+
+        return cached_verb(args, compute)
+
+    handler.__name__ = handler.__qualname__ = compute.__name__
+    handler.__doc__ = compute.__doc__
+    return handler
+
+
 def _derive(args: argparse.Namespace) -> tuple[object, str]:
     setup = _setup(args)
     if setup is not None:
@@ -464,6 +477,14 @@ def _bounds_option(p: argparse.ArgumentParser) -> None:
                         "PlantSetup(bounds=...); repeatable")
 
 
+def _no_cache_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--no-cache", action="store_true", dest="no_cache",
+                   help="compute the result again instead of answering from the results "
+                        "cache (a result is cached by the plant or plant file and the modules "
+                        "it imports from its folder, the options and adaug's version; "
+                        "ADAUG_RESULTS_CACHE=0 turns the cache off)")
+
+
 def _case_or_plant_file(text: str) -> str:
     from adaug.paper import CASE_NAMES
     from adaug.plant_file import is_plant_file
@@ -497,11 +518,12 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="verb", metavar="VERB")
     sub.required = True
     _add(sub, "cases", _cases, "list the built-in cases")
-    p = _add(sub, "derive", _derive,
+    p = _add(sub, "derive", _cached(_derive),
              "derive a case: relative degree, normal form, zero dynamics, Delta1, Delta2, "
              "transfer functions")
     _case_argument(p)
-    p = _add(sub, "design", _design,
+    _no_cache_option(p)
+    p = _add(sub, "design", _cached(_design),
              "the augmented design of a case: controller, Abar, P, observer, NN, u_dc")
     _case_argument(p)
     p.add_argument("--variant", default=None,
@@ -509,7 +531,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "A_c[2,3] = 128.7), 'as-printed' (torsional-middle: (40) entirely as "
                         "printed), 'high-bandwidth' (cart-pendulum) or 'no-u_dc' "
                         "(torsional-bottom: the design without u_dc)")
-    p = _add(sub, "verify", _verify,
+    _no_cache_option(p)
+    p = _add(sub, "verify", _cached(_verify),
              "check every assumption and certificate of a case's design (exit 1 when a "
              "required check is violated)")
     p.epilog = ("exit status: 0 no required check is violated: all hold, or some are "
@@ -518,6 +541,7 @@ def build_parser() -> argparse.ArgumentParser:
                 "problem (one line on stderr); 3 an internal error")
     _case_argument(p)
     p.add_argument("--variant", default=None, help="design variant (see adaug design)")
+    _no_cache_option(p)
     p = _add(sub, "montecarlo", _montecarlo,
              "run a scenario over random spreads of truth-model parameters (fixed design)")
     _case_argument(p)

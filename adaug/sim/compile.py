@@ -37,7 +37,6 @@ import hashlib
 import logging
 import os
 import shutil
-import stat
 import subprocess
 import tempfile
 import time
@@ -48,19 +47,23 @@ from pathlib import Path
 import casadi
 
 from adaug import __version__
+from adaug.cache_files import (  # noqa: F401  (the cache's files, shared with the results cache)
+    MAX_LIBRARY_BYTES,
+    SEAL_PREFIX,
+    STALE_TMP_AGE,
+    cache_dir,
+    rejection,
+    secure_folder,
+)
+from adaug.cache_files import atomic_write as _atomic_write
+from adaug.cache_files import clear_path as _clear
+from adaug.cache_files import fsync_dir as _fsync_dir
+from adaug.cache_files import fsync_file as _fsync
+from adaug.cache_files import remove_stale as _remove_stale
+from adaug.cache_files import sha256_file as _sha256
 from adaug.errors import CacheError, CacheWarning, CompilationError  # noqa: F401  (adaug.sim re-exports it)
 
 log = logging.getLogger(__name__)
-
-#: prefix of the string compiled into every cached library: the seal of its key
-SEAL_PREFIX = "adaug-cache-key:"
-
-#: a temporary file of a compile older than this (s) belongs to a killed process
-STALE_TMP_AGE = 3600.0
-
-#: the largest library the cache accepts, bytes: adaug's are below 10 MB (the 50-neuron
-#: lanes build); a larger file (a sparse file, a runaway write) is rebuilt without reading it
-MAX_LIBRARY_BYTES = 256 * 2**20
 
 #: why compiling failed in this process, by compiler or cache folder: not tried again
 _FAILED: dict[str, str] = {}
@@ -113,20 +116,6 @@ def native_flags() -> tuple[str, ...]:
         Compiler flags (``-shared -fPIC`` are added by :func:`compile_source`).
     """
     return (*DEFAULT_FLAGS, *AVX2_FLAGS) if "avx2" in cpu_flags() else DEFAULT_FLAGS
-
-
-def cache_dir() -> Path:
-    """The compiled-function cache: ``$ADAUG_CACHE`` or ``~/.cache/adaug`` (sub-folder ``sim``).
-
-    Returns
-    -------
-    pathlib.Path
-        ``<root>/sim``, with ``root`` the environment variable ``ADAUG_CACHE`` when it is set
-        and not empty, else ``~/.cache/adaug``. The folder is not created here.
-    """
-    root = os.environ.get("ADAUG_CACHE") or os.path.join(os.path.expanduser("~"), ".cache",
-                                                         "adaug")
-    return Path(root) / "sim"
 
 
 def find_compiler(compiler: str | None = None) -> str | None:
@@ -269,7 +258,7 @@ class _Fallback(Exception):
 
 def _write_problem(exc: OSError, folder: Path) -> _Fallback:
     """The fallback of an OSError writing into the cache ``folder``."""
-    import errno
+    import errno  # (only when a write into the cache failed)
 
     if exc.errno in (errno.ENOSPC, errno.EDQUOT):
         return _Fallback(f"the disk of the compile cache {folder} is full ({exc.strerror}); "
@@ -330,19 +319,6 @@ def _sealed(source: str, key: str) -> str:
             f"const char adaug_cache_seal_{key}[] = \"{SEAL_PREFIX}{key}\";\n")
 
 
-def _clear(path: Path) -> None:
-    """Remove a folder or a link where a cache file is to be written (a file is replaced
-    atomically by the write itself): such an entry would make every write fail."""
-    try:
-        st = os.lstat(path)
-    except FileNotFoundError:
-        return
-    if stat.S_ISDIR(st.st_mode):
-        shutil.rmtree(path)
-    elif not stat.S_ISREG(st.st_mode):
-        path.unlink()
-
-
 def _build(name: str, source: str, cc: str, all_flags: list[str], libraries: list[str],
            folder: Path, stem: str, key: str, *, explicit: bool = False) -> None:
     c_file = folder / f"{stem}.c"
@@ -384,149 +360,3 @@ def _build(name: str, source: str, cc: str, all_flags: list[str], libraries: lis
     log.info("compiled %s in %.2f s -> %s", name, time.perf_counter() - t0, folder / stem)
 
 
-def _sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
-
-
-def _fsync(path: Path) -> None:
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
-def _fsync_dir(path: Path) -> None:
-    try:
-        _fsync(path)
-    except OSError:  # a folder cannot be opened for fsync on some systems
-        pass
-
-
-def rejection(lib: Path, key: str) -> str | None:
-    """Why the cached library ``lib`` (of cache key ``key``) must not be loaded, or None.
-
-    Parameters
-    ----------
-    lib : pathlib.Path
-        ``<cache>/<name>_<key>.so``.
-    key : str
-        The cache key it must have been built for.
-
-    Returns
-    -------
-    str or None
-        The first failed check, in words; None when the library is a regular file of the
-        current user, not writable by group or others, whose SHA-256 and key match its
-        checksum file and whose bytes carry the seal of ``key``.
-    """
-    try:
-        st = os.lstat(lib)
-    except OSError as exc:
-        return f"cannot be read: {exc.strerror}"
-    if not stat.S_ISREG(st.st_mode):
-        return "not a regular file"
-    if hasattr(os, "getuid") and st.st_uid != os.getuid():
-        return f"owned by uid {st.st_uid}, not by you (uid {os.getuid()})"
-    if st.st_mode & 0o022:
-        return f"writable by group or others (mode {stat.S_IMODE(st.st_mode):o})"
-    if st.st_size > MAX_LIBRARY_BYTES:  # not read: a sparse file would fill the memory
-        return (f"{st.st_size / 1e9:.3g} GB, larger than any library adaug builds "
-                f"({MAX_LIBRARY_BYTES // 2**20} MiB at most)")
-    side = lib.with_name(lib.name + ".sha256")
-    try:
-        if not stat.S_ISREG(os.lstat(side).st_mode):
-            return f"no valid checksum file {side.name} (not a regular file)"
-        stored_key, digest = side.read_text().split()
-    except (OSError, ValueError, UnicodeDecodeError):
-        return f"no valid checksum file {side.name}"
-    if stored_key != key:
-        return f"its checksum file is of another build (key {stored_key}, expected {key})"
-    try:
-        data = lib.read_bytes()
-    except OSError as exc:
-        return f"cannot be read: {exc.strerror}"
-    if hashlib.sha256(data).hexdigest() != digest:
-        return "its SHA-256 does not match its checksum file (truncated or modified)"
-    if f"{SEAL_PREFIX}{key}".encode() not in data:
-        return "it does not carry the seal of its key (a library of another build)"
-    return None
-
-
-def _check_folder(path: Path) -> None:
-    st = os.stat(path)
-    if not stat.S_ISDIR(st.st_mode):
-        raise CacheError(f"the compile cache {path} is not a folder; remove it or set "
-                         "ADAUG_CACHE to a folder of your own")
-    if hasattr(os, "getuid") and st.st_uid != os.getuid():
-        raise CacheError(f"the compile cache {path} is owned by uid {st.st_uid}, not by you "
-                         f"(uid {os.getuid()}): adaug does not load code from it; remove it "
-                         "or set ADAUG_CACHE to a folder of your own")
-    if st.st_mode & 0o022:
-        raise CacheError(f"the compile cache {path} is writable by group or others (mode "
-                         f"{stat.S_IMODE(st.st_mode):o}): adaug does not load code from it; "
-                         f"run chmod 700 {path}, or set ADAUG_CACHE to a folder of your own")
-
-
-def secure_folder(folder: Path, *, root: bool = False) -> Path:
-    """Create ``folder`` (``0700``, whatever the umask) or check an existing one.
-
-    Parameters
-    ----------
-    folder : pathlib.Path
-        The cache folder.
-    root : bool, default False
-        Also create or check its parent (the cache root of :func:`cache_dir`).
-
-    Returns
-    -------
-    pathlib.Path
-        ``folder``.
-
-    Raises
-    ------
-    CacheError
-        A folder (or with ``root`` its parent) that is not a folder, is owned by another
-        user, or is writable by group or others; or that cannot be created.
-    """
-    for path in ([folder.parent] if root else []) + [folder]:
-        if not path.exists():
-            try:
-                path.parent.mkdir(parents=True, exist_ok=True)
-                os.mkdir(path, 0o700)
-            except FileExistsError:  # another process made it meanwhile: checked below
-                pass
-            except OSError as exc:
-                raise CacheError(f"cannot create the compile cache {path}: {exc.strerror}; "
-                                 "set ADAUG_CACHE to a writable folder") from exc
-            else:
-                os.chmod(path, 0o700)  # the umask may have removed more, never less
-        _check_folder(path)
-    return folder
-
-
-def _remove_stale(folder: Path) -> None:
-    now = time.time()
-    for tmp in folder.glob(".*.tmp"):
-        try:
-            if now - tmp.stat().st_mtime > STALE_TMP_AGE:
-                tmp.unlink()
-        except OSError:  # removed by another process meanwhile
-            pass
-
-
-def _atomic_write(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise

@@ -252,31 +252,121 @@ def simulate_design(design, plant: SymbolicPlant, *, t_final: float, y_c: Signal
     >>> round(float(np.abs(res["y_l"]).max()), 3), np.round(res.metadata["bounds"]["y[x]"], 3)
     (0.636, array([-1.272,  1.272]))
     """
+    run = dict(t_final=t_final, y_c=y_c, d=d, gate=gate, x0=x0, t0=t0, bounds=bounds,
+               on_divergence=on_divergence)
+    return design_runs(design, plant, [run], mode=mode, compile=compile)[0]()
+
+
+class PreparedRun:
+    """One run of :func:`design_runs`, ready to go: call it to simulate.
+
+    Attributes
+    ----------
+    limits : DivergenceBounds
+        The run's divergence bounds (:func:`divergence_bounds`), to pass on to runs of
+        another design that has the same bounds (``design_runs(..., limits=...)``).
+    """
+
+    def __init__(self, sim: Simulator, sc: SampledController, design, kwargs: dict,
+                 limits: DivergenceBounds, on_divergence: str):
+        self._sim, self._sc, self._design = sim, sc, design
+        self._kwargs, self.limits, self._on_divergence = kwargs, limits, on_divergence
+
+    def __call__(self) -> SimResult:
+        """The run: what :func:`simulate_design` returns (and raises) for it. The compiled
+        loop releases the GIL, so runs called from several threads run in parallel."""
+        limits = self.limits
+        res = self._sim.run(**self._kwargs, bounds=limits, on_divergence="record")
+        res = _explained(res, limits)
+        res.metadata["bounds"] = dict(limits)
+        if res.diverged and self._on_divergence == "raise":
+            raise SimulationDiverged(res.metadata["divergence_message"],
+                                     time=res.metadata["divergence_time"],
+                                     signal=res.metadata["divergence_signal"])
+        check_fixed_point(self._design, res)
+        return res
+
+
+#: the keyword arguments of :func:`simulate_design` a run of :func:`design_runs` may give
+RUN_KEYS = ("t_final", "y_c", "d", "gate", "x0", "t0", "bounds", "on_divergence")
+
+
+def design_runs(design, plant: SymbolicPlant, runs, *, mode: str = "adaptive",
+                compile: bool = True, limits=None) -> list[PreparedRun]:
+    """Runs of :func:`simulate_design` on one compiled loop, prepared to be called (from
+    threads, to run them in parallel).
+
+    The loop is built and compiled once, here; so are each run's inputs and divergence
+    bounds. Each :class:`PreparedRun` then only runs the compiled loop, which releases the
+    GIL, and checks its result: calling it returns what :func:`simulate_design` with the
+    same arguments returns, bit for bit (:func:`simulate_design` is this with one run).
+
+    Parameters
+    ----------
+    design : AugmentedDesign
+        The design.
+    plant : SymbolicPlant
+        The plant.
+    runs : sequence of mapping
+        Each run's keyword arguments of :func:`simulate_design` (:data:`RUN_KEYS`;
+        ``t_final`` required).
+    mode : str, default "adaptive"
+        The controller mode of every run.
+    compile : bool, default True
+        As in :func:`simulate_design`.
+    limits : sequence of DivergenceBounds or None, optional
+        Per run, its divergence bounds when they are known already (the
+        :attr:`PreparedRun.limits` of the same run of a design whose bounds are the same:
+        :func:`divergence_bounds` depends on the reference model, the linear controller and
+        the run's inputs only); None: computed.
+
+    Returns
+    -------
+    list of PreparedRun
+        In the order of ``runs``.
+
+    Raises
+    ------
+    TypeError
+        A run with a key that is not one of :data:`RUN_KEYS`, or without ``t_final``.
+    DimensionError, UnknownNameError, ParameterError
+        As :func:`simulate_design`, before any run.
+    """
     from adaug.sim.sensors import parameter_vector  # sensors builds on this module
 
+    runs = [dict(r) for r in runs]
+    for r in runs:
+        bad = sorted(set(r) - set(RUN_KEYS))
+        if bad or "t_final" not in r:
+            raise TypeError(f"design_runs: a run takes t_final and optionally "
+                            f"{', '.join(RUN_KEYS[1:])}; got {sorted(r)}")
+    if limits is not None and len(limits) != len(runs):
+        raise ValueError(f"design_runs: limits has {len(limits)} entries for {len(runs)} runs")
     # the plant's parameters as a run input, as adaug montecarlo and the FMU take them: one
     # expression graph for the three, so they give the same bits (values substituted by
     # SymPy are folded into other constants and differ in the last place)
     sc, loop = design_closed_loop(design, plant, mode, parameters_as_input=True)
     sim = Simulator(loop, compile=compile)
-    ycf, gf, dist = _run_signals(plant, y_c, gate, d)
+    out = []
+    for i, r in enumerate(runs):
+        t_final, t0 = r["t_final"], r.get("t0", 0.0)
+        ycf, gf, dist = _run_signals(plant, r.get("y_c", 0.0), r.get("gate", 1.0),
+                                     r.get("d", 0.0))
 
-    def w(t):
-        return np.stack([ycf(t), gf(t)], axis=1)
+        def w(t, ycf=ycf, gf=gf):
+            return np.stack([ycf(t), gf(t)], axis=1)
 
-    x0 = _initial_state(plant, x0)
-    limits = divergence_bounds(design, plant, t_final=t_final, y_c=ycf, d=dist, x0=x0, t0=t0,
-                               mode=mode, bounds=bounds, compile=compile)
-    res = sim.run(x0, c0=sc.initial_state(), t0=t0, t_final=t_final, y_c=w, d=dist,
-                  p=parameter_vector(plant), bounds=limits, on_divergence="record")
-    res = _explained(res, limits)
-    res.metadata["bounds"] = dict(limits)
-    if res.diverged and on_divergence == "raise":
-        raise SimulationDiverged(res.metadata["divergence_message"],
-                                 time=res.metadata["divergence_time"],
-                                 signal=res.metadata["divergence_signal"])
-    check_fixed_point(design, res)
-    return res
+        x0 = _initial_state(plant, r.get("x0"))
+        lim = None if limits is None else limits[i]
+        if lim is None:
+            lim = divergence_bounds(design, plant, t_final=t_final, y_c=ycf, d=dist, x0=x0,
+                                    t0=t0, mode=mode, bounds=r.get("bounds"),
+                                    compile=compile)
+        kwargs = dict(x0=x0, c0=sc.initial_state(), t0=t0, t_final=t_final, y_c=w, d=dist,
+                      p=parameter_vector(plant))
+        out.append(PreparedRun(sim, sc, design, kwargs, lim, r.get("on_divergence",
+                                                                   "record")))
+    return out
 
 
 def _run_signals(plant: SymbolicPlant, y_c: Signal, gate: Signal, d: Signal):

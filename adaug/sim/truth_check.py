@@ -20,16 +20,26 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 from collections.abc import Mapping
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from adaug.sim.design_loop import simulate_design
+from adaug.sim.design_loop import design_runs, simulate_design
 
 #: the multiples of the design's adaptation gain the scenarios run at (the first, 1, decides
 #: whether the check holds; a divergence at 1.5 leaves it inconclusive: a gain margin below
 #: 1.5 on the truth, against the design's 2 on the linearised loop)
 GAIN_FACTORS = (1.0, 1.5, 2.0)
+
+
+def available_cores() -> int:
+    """The CPU cores this process may run on (its affinity; ``os.cpu_count()`` elsewhere)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
 
 
 def scaled_gain(design, factor: float):
@@ -51,8 +61,37 @@ def scaled_gain(design, factor: float):
         nn, gamma_M=nn.gamma_M * factor, gamma_N=nn.gamma_N * factor, k=nn.k / factor))
 
 
+def _edge_runs(design, plant, scenarios: Mapping[str, Mapping], factors, workers):
+    """The results of every scenario at every factor, ``[factor][scenario]``.
+
+    Each factor's loop is built and compiled once (in this thread) for all its scenarios;
+    the divergence bounds of a scenario, which depend on the reference model, the linear
+    controller and the scenario only (not on the adaptation gains), are computed once, at
+    the first factor. Then the runs go through ``workers`` threads (the compiled loop
+    releases the GIL), the design's own gain first; each result is the one
+    :func:`simulate_design` returns, bit for bit (tests/test_sim_truth_check.py).
+    """
+    names = list(scenarios)
+    prepared, limits = [], None
+    for f in factors:
+        d = scaled_gain(design, f) if f != 1.0 else design
+        row = design_runs(d, plant, [scenarios[n] for n in names], limits=limits)
+        limits = [r.limits for r in row]
+        prepared.append(row)
+    flat = [r for row in prepared for r in row]
+    workers = max(1, min(int(workers or 1), len(flat)))
+    if workers == 1:
+        done = [r() for r in flat]
+    else:
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            done = list(pool.map(lambda r: r(), flat))
+    it = iter(done)
+    return [[next(it) for _ in names] for _ in factors]
+
+
 def truth_edge_check(design, plant, scenarios: Mapping[str, Mapping], *,
-                     factors=GAIN_FACTORS, region=None, regulated: str | None = None):
+                     factors=GAIN_FACTORS, region=None, regulated: str | None = None,
+                     workers: int | None = None):
     """Simulate ``scenarios`` on ``plant`` (adaptive mode) at each gain factor.
 
     Parameters
@@ -72,6 +111,11 @@ def truth_edge_check(design, plant, scenarios: Mapping[str, Mapping], *,
         amplitude against the regulated output's range in it.
     regulated : str, optional
         Name of the regulated output's state in ``region`` (default the plant's).
+    workers : int, optional
+        Threads running the compiled loops in parallel (default: every core this process
+        may use); the result does not depend on it. Every factor's runs are made (the
+        sequential check stopped at the first factor at which a run diverged); those past
+        that factor are not reported.
 
     Returns
     -------
@@ -86,16 +130,17 @@ def truth_edge_check(design, plant, scenarios: Mapping[str, Mapping], *,
     """
     from adaug.verify.result import CheckResult  # adaug.verify loads cvxpy: only when run
 
+    if workers is None:
+        workers = available_cores()
     if design.nn.law == "regression":  # no adaptation gain to scale: the design's runs only
         factors = (1.0,)
+    results = _edge_runs(design, plant, scenarios, factors, workers)
     runs: dict[str, dict[str, float | None]] = {}
     first = math.inf
     amp = 0.0
-    for f in factors:
-        d = scaled_gain(design, f) if f != 1.0 else design
+    for f, row_results in zip(factors, results, strict=True):
         row = {}
-        for name, kw in scenarios.items():
-            res = simulate_design(d, plant, **kw)
+        for name, res in zip(scenarios, row_results, strict=True):
             row[name] = (float(res.metadata.get("divergence_time", res.t[-1]))
                          if res.diverged else None)
             if f == factors[0]:
@@ -103,7 +148,7 @@ def truth_edge_check(design, plant, scenarios: Mapping[str, Mapping], *,
         runs[f"x{f:g}"] = row
         if any(v is not None for v in row.values()):
             first = f
-            break  # a higher gain tells nothing more
+            break  # a higher gain tells nothing more (its runs, if run, are not reported)
     label = ", ".join(f"x{f:g}" for f in factors)
     name = f"design's scenarios on the plant (adaptive, gain {label})"
     out = {"runs": runs, "smallest_diverging_factor": first, "command_amplitude": amp}
