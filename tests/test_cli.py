@@ -34,6 +34,7 @@ def test_derive_json(case, capsys):
     assert d["zero_dynamics"]["minimum_phase"] is (case != "cart-pendulum")
 
 
+@pytest.mark.slow  # derives every paper case
 def test_derive_text(capsys):
     assert main(["derive", "torsional-bottom"]) == 0
     out = capsys.readouterr().out

@@ -120,6 +120,7 @@ def _invalid(parse, text: str) -> bool:
     return False
 
 
+@pytest.mark.slow  # many generated command lines
 @settings(max_examples=60, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(option=st.sampled_from(["--samples", "--seed", "--workers", "--batch", "--t-final"]),

@@ -40,6 +40,7 @@ def _one_line(capsys, argv) -> str:
 
 
 # ------------------------------------------------------------------------ (a) the advice
+@pytest.mark.slow  # verifies a design
 def test_the_ultimate_bound_advice_says_what_can_help():
     d = design_for_case("cart-pendulum")  # its model has internal dynamics: ||P B|| = 75.7
     ub0 = ultimate_bound(d, M_bar=1.0, eps_star=0.0, y_c_max=1.0)
@@ -59,6 +60,7 @@ def test_the_ultimate_bound_advice_says_what_can_help():
     assert "(info) ultimate bound (Lyapunov, sigma-modification): no finite bound" in text
 
 
+@pytest.mark.slow  # verifies a design at several scales
 def test_the_scale_of_q_does_not_change_whether_a_bound_exists():
     """What the advice says: P scales with Q, so lambda_min(Q) / ||P B|| does not change."""
     from adaug.synthesis import augmented_design

@@ -11,6 +11,7 @@ from adaug.sim import find_compiler
 pytestmark = pytest.mark.skipif(find_compiler() is None, reason="needs a C compiler")
 
 
+@pytest.mark.slow  # exports and compiles an FMU
 def test_export_fmu_writes_a_valid_fmu_and_reports_it(tmp_path, capsys):
     out = tmp_path / "sub" / "ctl.fmu"
     rc = main(["export-fmu", "cart-pendulum", "--what", "controller", "--fmi", "3", "-o",

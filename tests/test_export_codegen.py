@@ -120,6 +120,7 @@ def test_the_object_allocates_nothing_on_the_heap(built):
     assert not {"malloc", "calloc", "realloc", "free"} & set(undefined)
 
 
+@pytest.mark.slow  # compiles the controller
 def test_c_step_reproduces_u_of_the_python_simulation(built, tmp_path):
     *_, exe = built
     sc, loop = case_loop(CASE)

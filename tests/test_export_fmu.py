@@ -41,7 +41,9 @@ def plain(md) -> dict:
             and (v.name.startswith("quantum") or v.variability == "fixed")}
 KINDS = [(w, f) for w in ("closed-loop", "controller") for f in (2, 3)]
 
-pytestmark = pytest.mark.skipif(find_compiler() is None, reason="needs a C compiler")
+#: every test exports and compiles FMUs (module fixtures of 10-20 s on a loaded 2-core machine)
+pytestmark = [pytest.mark.skipif(find_compiler() is None, reason="needs a C compiler"),
+              pytest.mark.slow]
 
 
 @pytest.fixture(scope="module")

@@ -38,7 +38,9 @@ from adaug.sim.sensors import (
 CASE = "cart-pendulum"
 EPOCH = 1.7e9  # an epoch start time: one unit in the last place is 2.4e-7 s there
 
-pytestmark = pytest.mark.skipif(find_compiler() is None, reason="needs a C compiler")
+#: every test exports and compiles FMUs (module fixtures of 10-20 s on a loaded 2-core machine)
+pytestmark = [pytest.mark.skipif(find_compiler() is None, reason="needs a C compiler"),
+              pytest.mark.slow]
 
 MASTER_C = r"""
 /* A minimal FMI co-simulation master for adaug's FMU tests, after the calling sequence of

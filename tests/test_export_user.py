@@ -26,6 +26,7 @@ def user():
     return design, case.truth
 
 
+@pytest.mark.slow  # exports and compiles an FMU
 def test_user_design_exports_a_valid_fmu(user, tmp_path):
     design, plant = user
     exp = export_fmu(design, tmp_path / "loop.fmu", what="closed-loop", plant=plant)
@@ -74,6 +75,7 @@ def test_a_plant_parameter_named_like_an_fmu_variable_is_refused():
         fmu_model(design, cart)
 
 
+@pytest.mark.slow  # exports and compiles an FMU
 def test_the_plant_file_fmu_equals_adaug_run_bit_for_bit(tmp_path):
     """``adaug export-fmu`` and ``adaug run ... square-wave --mode adaptive`` of
     ``examples/two_mass_drive.py:setup``: the FMU stepped at T with the scenario's command

@@ -160,6 +160,7 @@ def test_fault_table_rows():
     assert md[0].startswith("#### cart-pendulum / regulation") and len(md) == 4 + len(rows) + 1
 
 
+@pytest.mark.slow  # adaug run with faults
 def test_cli_run_with_faults(tmp_path, capsys):
     out = tmp_path / "sim"
     assert main(["run", CASE, SCN, "--mode", "adaptive", "--fault", "saturation=5",

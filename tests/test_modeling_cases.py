@@ -132,6 +132,7 @@ def test_middle_model_matches_eq39(middle):
     assert f.pole_reals[0] == pytest.approx(s["c"].value, rel=0.01)
 
 
+@pytest.mark.slow  # normal forms of the paper's cases
 def test_torsional_relative_degrees_and_coordinates(bottom, middle):
     assert bottom.truth_nf.r == 2 and bottom.truth_nf.rd.is_global
     assert middle.truth_nf.r == 4 and middle.truth_nf.rd.is_global
@@ -158,6 +159,7 @@ def test_torsional_zero_dynamics_are_the_zeros(bottom, middle):
     assert np.abs(w[0]) == pytest.approx(np.sqrt(p["K"].value / p["J1"].value), rel=1e-9)
 
 
+@pytest.mark.slow  # finite differences of the paper's truth models
 def test_truth_dynamics_in_normal_coordinates_by_finite_differences(bottom, middle, cart):
     rng = np.random.default_rng(3)
     for case in (bottom, middle, cart):

@@ -92,6 +92,7 @@ def test_a_hand_inverse_is_checked_on_the_region_only():
                     region=REGION)
 
 
+@pytest.mark.slow  # SymPy's solve on a map it cannot invert
 def test_a_map_sympy_cannot_invert_says_how_to_pass_the_inverse():
     x, v, a, u = sp.symbols("x v a u")
     k = sp.Symbol("k", positive=True)
@@ -124,6 +125,7 @@ def _design():
     return augmented_design(model, ctl, nn=NNSettings(n_hidden=3), observer_poles=[-60, -61])
 
 
+@pytest.mark.slow  # derives a plant file
 def test_plant_setup_takes_the_inverse_and_derive_runs(tmp_path, capsys):
     from adaug import PlantSetup
 

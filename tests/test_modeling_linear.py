@@ -74,6 +74,7 @@ def test_relative_degree_equals_transfer_function_degree_difference(sys_):
         c @ np.linalg.matrix_power(A, rd.r - 1) @ b, rel=1e-12)
 
 
+@pytest.mark.slow  # normal forms of the paper's cases
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(random_system())
 def test_zero_dynamics_are_the_transmission_zeros(sys_):
@@ -96,6 +97,7 @@ def test_zero_dynamics_are_the_transmission_zeros(sys_):
     np.testing.assert_allclose(charpoly, num / num[0], rtol=1e-8, atol=1e-8)
 
 
+@pytest.mark.slow  # symbolic inverses of the paper's cases
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(random_system(), st.integers(0, 2**31 - 1))
 def test_normal_form_inverse_composes_to_identity(sys_, seed):
@@ -127,6 +129,7 @@ def test_linear_normal_form_preserves_transfer_function(sys_):
             assert abs(g1 - g2) <= 1e-8 * max(1.0, abs(g1))
 
 
+@pytest.mark.slow  # uncertainties of the paper's cases
 @settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(random_system())
 def test_uncertainties_vanish_when_plant_equals_model(sys_):

@@ -73,6 +73,7 @@ def _model_size(model, args):
             + abs(model.b * u)) / abs(model.b)
 
 
+@pytest.mark.slow  # symbolic uncertainties of a 4th-order plant
 def test_frictionless_plant_against_its_own_linearisation_has_no_uncertainty(tf_model):
     U = uncertainties(normal_form(FRICTIONLESS), tf_model)
     assert U.pairing.startswith("derived: the model is the linearisation")
@@ -105,6 +106,7 @@ def test_derived_internal_coordinates_are_the_transfer_functions_hand_values(tf_
     assert [str(s) for s in U.z1] == ["zl1", "zl2"] and U.z2 == ()
 
 
+@pytest.mark.slow  # symbolic uncertainties of a 4th-order plant
 def test_load_friction_is_unmatched_in_the_models_coordinates(tf_model):
     """Friction at the load enters the load equation only: Delta_1 = 0, and Delta_2 is the
     friction torque mapped into (zl1, zl2) by the inverse of d(theta_l, omega_l)/d(zl)."""

@@ -59,6 +59,7 @@ def plants(draw):
     return num, den, r
 
 
+@pytest.mark.slow  # a relative degree 4 design
 @settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(plants())
 def test_normal_form_of_a_badly_scaled_transfer_function(case):
@@ -134,6 +135,7 @@ def test_balanced_keeps_the_transfer_function_and_shrinks_a_companion_form():
         assert gb == pytest.approx(g, rel=1e-12)
 
 
+@pytest.mark.slow  # designs and verifies
 def test_the_relative_degree_4_plant_of_the_issue_designs_and_verifies():
     """``1.43e4 / ((s^2 + 3.88 s + 1296.2) (s^2 + 0.3 s))``: relative degree 4, b = 1.43e4,
     a companion ``||A||`` of 1.4e3 (1.4e6 for the error dynamics). Every design check but one
@@ -166,6 +168,7 @@ def test_the_relative_degree_4_plant_of_the_issue_designs_and_verifies():
     assert lmi.status == "holds" or "condition number" in lmi.detail
 
 
+@pytest.mark.slow  # a relative degree 4 design per route
 @pytest.mark.parametrize("observer", ["reduced-order", "full-order"])
 def test_every_observer_route_designs_for_a_relative_degree_4_plant(observer):
     """Poles placed, and an LMI pole region (solved in balanced coordinates): the pair is

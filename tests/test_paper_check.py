@@ -17,6 +17,7 @@ def claims():
     return {c.id: c for c in paper_check()}
 
 
+@pytest.mark.slow  # adaug paper-check
 def test_json_output_has_every_id(capsys):
     assert main(["paper-check", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)

@@ -19,6 +19,9 @@ from adaug.paper import get_scenario, run_scenario
 from adaug.paper.plots import _STYLE, plot_scenario, scenario_figure
 from adaug.sim.metrics import column
 
+#: every test draws runs of the paper's scenarios (module fixtures of seconds)
+pytestmark = pytest.mark.slow
+
 
 def _short(case: str, name: str, t_final: float):
     scn = get_scenario(case, name)

@@ -93,6 +93,7 @@ def test_claim_range_verdicts_and_worst_end():
     assert ClaimRange(**{**fails.__dict__}).to_json()["verdict"] == "fails"
 
 
+@pytest.mark.slow  # a scenario at every point of the neighbourhood
 def test_ranges_of_a_short_scenario():
     # the first level of Fig. 4 (10 s): every claim measured at all 11 points
     scn = dataclasses.replace(get_scenario(CASE, "tracking"), t_final=10.0)

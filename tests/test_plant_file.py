@@ -56,6 +56,7 @@ def test_design_of_the_example_reports_the_loop_on_the_plant_too(capsys):
         assert v["stable"] and v["spectral_radius"] < 1
 
 
+@pytest.mark.slow  # adaug verify of the example
 def test_verify_of_the_example_reports_the_inconclusive_assumption_and_exits_0(capsys):
     d = _json(capsys, ["verify", EXAMPLE], status=0)  # inconclusive is not violated
     checks = {c["name"]: c for c in d["checks"]}

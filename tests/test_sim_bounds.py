@@ -199,6 +199,7 @@ def test_the_names_a_bound_takes(setup):
                  "x": (-9.0, 9.0)}
 
 
+@pytest.mark.slow  # runs a paper case
 def test_the_floor_of_a_disturbance_run_is_the_linear_controllers_response():
     """y_c = 0 under (35): y_l = 0, so the floor is the linear controller's own peak on the
     truth (39.8 deg bottom, 87.3 deg middle); the open loop (about 300 deg) keeps the

@@ -94,6 +94,7 @@ def test_a_damaged_library_is_rebuilt_with_a_warning_not_loaded(root, calls, dam
     assert comp.rejection(lib, lib.stem.rsplit("_", 1)[1]) is None
 
 
+@pytest.mark.slow  # compiles a library twice
 def test_another_builds_library_under_this_name_is_not_loaded(root, calls):
     """The linear loop's library copied over the adaptive one's: with or without its
     checksum file, and with a checksum file forged for this name."""

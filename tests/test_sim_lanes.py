@@ -83,6 +83,7 @@ def test_every_supported_operation_is_exercised(ops):
         SUPPORTED_OPS - used - {"OP_ASSIGN", "OP_CONSTPOW", "OP_POW"}
 
 
+@pytest.mark.slow  # compiles and runs the lanes per width
 @needs_lanes
 @pytest.mark.parametrize("width", sorted({4, WIDTH}))
 def test_lanes_give_the_scalar_bits_and_libm_within_4_ulp(ops, width):
@@ -152,6 +153,7 @@ def test_each_lane_stops_at_its_own_divergence_with_its_own_final_state(tmp_path
     assert len(stopped) >= 3  # the lanes did stop at different samples
 
 
+@pytest.mark.slow  # compiles and runs the lanes
 @needs_lanes
 def test_a_run_does_not_depend_on_its_lane_or_its_neighbours(ops):
     step, _, cache = ops

@@ -186,6 +186,7 @@ def test_runs_equal_python_loop_of_step(chunk, native):
     assert_allclose(res.t, np.arange(N) * T, rtol=1e-15)
 
 
+@pytest.mark.slow  # the loop compiled and in CasADi's virtual machine
 def test_native_run_equals_vm_chunks():
     """The compiled driver loop against the VM's chunks (two chunks, the second partial)."""
     T, N = 1e-3, 2500

@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -16,6 +17,7 @@ def _result(n: int, seed: int = 0) -> SimResult:
     return SimResult(t, {"y": rng.normal(size=n), "y_l": rng.normal(size=n)}, {"T": 1e-3})
 
 
+@pytest.mark.slow  # 200 generated runs
 @settings(max_examples=200, deadline=None)
 @given(st.lists(st.booleans(), min_size=1, max_size=40), st.integers(1, 45))
 def test_a_window_is_complete_when_the_run_reaches_its_last_sample(mask, n):

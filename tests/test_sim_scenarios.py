@@ -94,6 +94,7 @@ def test_level_windows_are_the_last_half_of_each_level():
 
 
 # ------------------------------------------------------------------ claims
+@pytest.mark.slow  # runs the paper's scenarios (the module's results fixture)
 def test_bottom_tracking(results):
     sr = results[("torsional-bottom", "tracking")]
     a, frz, lin = (sr.metrics[k] for k in ("adaptive", "nn-frozen", "linear"))
@@ -113,6 +114,7 @@ def test_bottom_tracking(results):
     assert a["peak_u_dc"] > 0 and a["peak_u_nn"] > 0
 
 
+@pytest.mark.slow  # runs the paper's scenarios (the module's results fixture)
 def test_bottom_disturbance(results):
     sr = results[("torsional-bottom", "disturbance")]
     m = sr.metrics
@@ -130,6 +132,7 @@ def test_bottom_disturbance(results):
     assert _find(sr, "ablation").passed
 
 
+@pytest.mark.slow  # runs the paper's scenarios (the module's results fixture)
 def test_middle_disk(results):
     sr = results[("torsional-middle", "tracking")]
     stuck = _find(sr, "stuck by stiction")
@@ -145,6 +148,7 @@ def test_middle_disk(results):
     assert sd.metrics["linear"]["rms_y"] < sd.metrics["open"]["rms_y"]
 
 
+@pytest.mark.slow  # runs the paper's scenarios (the module's results fixture)
 def test_pendulum(results):
     sr = results[("cart-pendulum", "regulation")]
     m = sr.metrics
@@ -176,6 +180,7 @@ def scn_end(sr):
     return sr.scenario.t_final
 
 
+@pytest.mark.slow  # runs the paper's scenarios (the module's results fixture)
 def test_every_claim_is_a_number_with_a_reason_when_it_fails(results):
     for sr in results.values():
         for c in sr.claims:
@@ -188,6 +193,7 @@ def test_every_claim_is_a_number_with_a_reason_when_it_fails(results):
 
 
 # ------------------------------------------------------------------ divergence
+@pytest.mark.slow  # runs the paper's scenarios (the module's results fixture)
 def test_divergence_is_recorded_at_the_first_sample_out_of_bounds(results):
     res = results[("cart-pendulum", "regulation")].results["linear"]
     x = res["y"][:, 0]
@@ -307,6 +313,7 @@ def test_case_substeps_keep_the_rk4_error_below_a_tenth_of_a_quantum(case):
 
 
 # ------------------------------------------------------------------ CLI and report
+@pytest.mark.slow  # adaug run of a scenario
 def test_run_json(tmp_path, capsys):
     out = tmp_path / "sim"
     assert main(["run", "torsional-bottom", "tracking", "--mode", "linear", "--out", str(out),
@@ -374,6 +381,7 @@ def test_simulation_report_lists_every_claim(tmp_path):
     assert len(list((tmp_path / "sim").rglob("*.png"))) == len(all_scenarios())
 
 
+@pytest.mark.slow  # runs the paper's scenarios (the module's results fixture)
 def test_figure_draws_the_command_over_the_whole_horizon(results):
     """A run that diverges early (the cart's linear loop at 17.6 s) does not cut the command
     and y_l short: they come from the longest run."""

@@ -84,6 +84,7 @@ def test_a_design_whose_scenarios_diverge_does_not_verify(setup):
     assert "diverge at its gain" in chk.detail
 
 
+@pytest.mark.slow  # runs the scenarios
 def test_amplitude_check_scales_the_command_to_the_region_edge(setup):
     """The stairs reach 15 mm; the region's edge is 25 mm, where the flexure's tangent
     stiffness k1 + 3 k3 x^2 is 19.75 times its value at rest: the design loses the loop there

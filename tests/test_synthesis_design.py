@@ -30,6 +30,7 @@ PAPER_OBSERVER = {
 }
 
 
+@pytest.mark.slow  # designs each paper case
 @pytest.mark.parametrize("name,variant", [
     ("torsional-bottom", None), ("torsional-middle", None), ("cart-pendulum", None),
     ("cart-pendulum", "high-bandwidth")])

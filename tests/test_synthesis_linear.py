@@ -234,6 +234,7 @@ def _step_overshoot(ref: ReferenceModel) -> float:
     return float(y.max() - 1.0)
 
 
+@pytest.mark.slow  # designs a paper case twice
 def test_middle_misprint_decides_the_reference_models_ringing():
     """With the printed 128.7 the reference model (39)+(40) has a pole pair -0.22 +- 0.99i and
     overshoots 59 %; with 127.5 the pair is -0.86 +- 0.89i (and -0.11) and it does not."""

@@ -41,6 +41,7 @@ def test_without_integral_action_the_reference_model_keeps_an_error_and_the_chec
     assert verify_design(d, tracking=False).all_required_hold
 
 
+@pytest.mark.slow  # designs and runs per controller kind
 @pytest.mark.parametrize("kind", ["pole_placement", "lqg"])
 def test_integral_action_gives_dc_gain_one(kind):
     if kind == "pole_placement":

@@ -56,6 +56,7 @@ def test_two_dof_removes_the_overshoot_the_one_dof_form_has(integral):
     assert two.numbers["undershoot"] < 1e-3
 
 
+@pytest.mark.slow  # verifies a design
 def test_two_dof_design_verifies():
     ver = verify_design(_design(True)[2])
     assert ver.all_required_hold, ver.text()

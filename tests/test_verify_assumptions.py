@@ -230,6 +230,7 @@ def test_torsional_bottom_violates_condition17(bottom):
     assert r.margin == pytest.approx(b - g / 2, rel=1e-6)
 
 
+@pytest.mark.slow  # interval branch-and-bound of a paper case
 def test_torsional_bottom_assumption1_is_local_and_minimum_phase(bottom):
     unc = bottom.uncertainties
     r = assumption1(unc, bottom.region)
@@ -274,6 +275,7 @@ def test_region_must_cover_the_states_used(cart):
         assumption2(cart.uncertainties, cart.model.b, region)
 
 
+@pytest.mark.slow  # verifies a paper case
 def test_verification_serialises_to_json(bottom):
     from adaug.paper import verify_case
 

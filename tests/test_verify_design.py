@@ -26,6 +26,7 @@ def test_as_printed_middle_controller_fails_the_hurwitz_check():
     assert c.numbers["max_real_part"] == pytest.approx(0.894, abs=2e-3)
 
 
+@pytest.mark.slow  # designs a paper case
 def test_corrected_middle_controller_passes_the_hurwitz_check():
     d = design_for_case("torsional-middle")
     checks = _by_name(design_checks(d))
@@ -46,6 +47,7 @@ def test_relative_degree_region_matches_closed_form():
     assert r.holds and r.margin == pytest.approx(expect, rel=1e-5)
 
 
+@pytest.mark.slow  # a frequency sweep of a paper case
 def test_gamma1_tolerance_against_a_frequency_sweep():
     d = design_for_case("cart-pendulum")
     A, B = d.reference.Abar, d.reference.B_unmatched

@@ -27,6 +27,7 @@ def _independent(design):
     return max(0.0, y.max() - 1), max(0.0, -y.min())
 
 
+@pytest.mark.slow  # designs and verifies
 def test_one_degree_of_freedom_integral_design_that_rings_is_refused():
     """A third-order plant under pole placement with integral action, its observer three
     times faster than the regulator: the controller's zeros make y_l overshoot by 41 %."""
@@ -49,6 +50,7 @@ def test_well_damped_design_holds():
     assert chk.status == "holds" and chk.numbers["overshoot"] == pytest.approx(over, abs=1e-3)
 
 
+@pytest.mark.slow  # designs the paper's cases
 def test_paper_cases_and_their_right_half_plane_zero():
     """The cart's undershoot comes from the plant model's zero at sqrt(g (M + m) / (M l_p))
     (the pendulum's), which the check reports as the model's; the printed A_c of (40) rings
