@@ -412,6 +412,30 @@ class _Watch:
             warnings.showwarning = saved_show
 
 
+def _options(args) -> dict:
+    return {k: v for k, v in sorted(vars(args).items()) if k not in _NOT_OPTIONS}
+
+
+def forget(args) -> bool:
+    """Remove the entry of a command (its parsed arguments), so that it computes next time.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        As :func:`adaug.cli.build_parser` parses ``VERB CASE [options]``.
+
+    Returns
+    -------
+    bool
+        Whether there was an entry.
+    """
+    entry, side = _paths(args.verb, verb_key(args.verb, args.case, _options(args)))
+    found = entry.exists()
+    for p in (entry, side):
+        p.unlink(missing_ok=True)
+    return found
+
+
 def cached_verb(args, compute: Callable[[object], tuple[object, str]]
                 ) -> tuple[object, str]:
     """``compute(args)`` of a CLI verb, answered from the cache when it holds the result.
@@ -431,9 +455,8 @@ def cached_verb(args, compute: Callable[[object], tuple[object, str]]
     """
     if getattr(args, "no_cache", False) or not enabled():
         return compute(args)
-    options = {k: v for k, v in sorted(vars(args).items()) if k not in _NOT_OPTIONS}
     try:
-        key = verb_key(args.verb, args.case, options)
+        key = verb_key(args.verb, args.case, _options(args))
     except OSError:  # a plant file that cannot be read: loading it says so, in one line
         return compute(args)
     hit = load(args.verb, key)

@@ -33,16 +33,18 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from adaug.paper.cases import get_case
 from adaug.paper.designs import design_for_case
-from adaug.paper.faults import simulate_faults_group
+from adaug.paper.faults import case_fault_simulator, simulate_faults_group
 from adaug.paper.parameters import CHOICES
 from adaug.paper.scenarios import CLAIMS, ExperimentClaim, Scenario, run_metrics
 from adaug.sim.montecarlo import Spread, draw_factors
+from adaug.sim.truth_check import available_cores
 
 #: the truth parameters a draw keeps (constants of nature and of the mechanism's geometry)
 FIXED = ("g", "pitch")
@@ -218,11 +220,16 @@ def claim_range(label: str, nominal: ExperimentClaim, at: Mapping[str, Experimen
 
 
 def point_metrics(scn: Scenario, nominal: Mapping[str, dict],
-                  points: Sequence[Point] | None = None) -> dict[str, dict[str, dict]]:
+                  points: Sequence[Point] | None = None, *,
+                  workers: int | None = None) -> dict[str, dict[str, dict]]:
     """The metrics of a scenario's runs at each point of the neighbourhood.
 
     Only the runs that a claim of the scenario reads are simulated, and only at the points
-    that change them; every other run of a point keeps its nominal metrics.
+    that change them; every other run of a point keeps its nominal metrics. The simulations
+    are independent: a run's gain points and truth draws (one group through the SIMD lanes
+    of the case's compiled loop) and each observer point go to ``workers`` threads (the
+    compiled loops release the GIL), each reduced to its metrics there; the metrics are
+    those of the runs made one after the other, bit for bit.
 
     Parameters
     ----------
@@ -232,6 +239,9 @@ def point_metrics(scn: Scenario, nominal: Mapping[str, dict],
         The metrics of its runs at the design, by run key (:func:`run_metrics`).
     points : sequence of Point, optional
         Default :func:`neighbourhood` of the scenario's case.
+    workers : int, optional
+        Threads (default: every core this process may use); the result does not depend on
+        it.
 
     Returns
     -------
@@ -241,23 +251,45 @@ def point_metrics(scn: Scenario, nominal: Mapping[str, dict],
     points = neighbourhood(scn.case) if points is None else tuple(points)
     needed = {k for c in CLAIMS if c.applies(scn, nominal) for k in c.runs}
     out = {p.name: dict(nominal) for p in points}
+    tasks = []  # (run key, point names, a function returning their results)
     for run in (r for r in scn.runs if r.key in needed):
         shared = [p for p in points if p.observer_scale == 1.0 and p.changes(run.mode)]
         if shared:
             nn = design_for_case(scn.case, run.variant).nn
             own = np.array([nn.gamma_M, nn.gamma_N, nn.k])
-            res = simulate_faults_group(
-                scn.case, scn, ("quantisation",), [(None, p.truth) for p in shared],
-                mode=run.mode, variant=run.variant,
-                gains=[None if p.gains is None else own * np.array(p.gains) for p in shared])
-            for p, r in zip(shared, res, strict=True):
-                out[p.name][run.key] = run_metrics(scn, r)
+            case_fault_simulator(scn.case, run.variant, run.mode)  # built here, shared
+
+            def group(run=run, shared=shared, own=own):
+                return simulate_faults_group(
+                    scn.case, scn, ("quantisation",), [(None, p.truth) for p in shared],
+                    mode=run.mode, variant=run.variant,
+                    gains=[None if p.gains is None else own * np.array(p.gains)
+                           for p in shared])
+
+            tasks.append((run.key, [p.name for p in shared], group))
         for p in points:
             if p.observer_scale != 1.0 and p.changes(run.mode):
                 d = design_for_case(scn.case, run.variant, observer_scale=p.observer_scale)
-                r = simulate_faults_group(scn.case, scn, ("quantisation",), [(None, None)],
-                                          mode=run.mode, design=d)[0]
-                out[p.name][run.key] = run_metrics(scn, r)
+
+                def observer(run=run, d=d):
+                    return simulate_faults_group(scn.case, scn, ("quantisation",),
+                                                 [(None, None)], mode=run.mode, design=d)
+
+                tasks.append((run.key, [p.name], observer))
+
+    def metrics(task):
+        key, names, simulate = task
+        return [(key, n, run_metrics(scn, r))
+                for n, r in zip(names, simulate(), strict=True)]
+
+    workers = max(1, min(available_cores() if workers is None else int(workers), len(tasks)))
+    if workers == 1:
+        done = [metrics(t) for t in tasks]
+    else:
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            done = list(pool.map(metrics, tasks))
+    for key, name, m in (x for rows in done for x in rows):
+        out[name][key] = m
     return out
 
 
