@@ -10,7 +10,7 @@ from adaug.paper.designs import LINEAR_PHYSICS, design_for_case
 from adaug.paper.experiments import scenario_names
 from adaug.paper.parameters import CHOICES, STATED
 from adaug.paper.scenarios import get_scenario
-from adaug.sim.truth_check import truth_edge_check
+from adaug.sim.truth_check import start_truth_edge_check
 from adaug.verify.design_checks import Verification, verify_design
 
 
@@ -89,6 +89,10 @@ def verify_case(name: str, design=None, *, simulate: bool = True) -> Verificatio
     """
     case = get_case(name)
     design = design_for_case(name) if design is None else design
+    # the simulated runs go on in other threads (the compiled loops release the GIL) while
+    # this one derives the uncertainties and runs the symbolic checks
+    pending = start_truth_edge_check(design, case.truth, scenario_runs(name)) if simulate \
+        else None
     ver, exp = CHOICES["verification"], STATED["experiments"]
     y_c_max = (exp["cart_square_amplitude"].value if name == "cart-pendulum"
                else np.deg2rad(exp["torsional_square_amplitude"].value))
@@ -97,7 +101,6 @@ def verify_case(name: str, design=None, *, simulate: bool = True) -> Verificatio
                         ultimate={"M_bar": ver["M_bar"].value, "eps_star": ver["eps_star"].value,
                                   "y_c_max": float(y_c_max)},
                         name=design.name)
-    if not simulate:
+    if pending is None:
         return res
-    check = truth_edge_check(design, case.truth, scenario_runs(name))
-    return Verification(res.name, res.checks + (check,), res.required + (True,))
+    return Verification(res.name, res.checks + (pending.result(),), res.required + (True,))

@@ -61,32 +61,65 @@ def scaled_gain(design, factor: float):
         nn, gamma_M=nn.gamma_M * factor, gamma_N=nn.gamma_N * factor, k=nn.k / factor))
 
 
-def _edge_runs(design, plant, scenarios: Mapping[str, Mapping], factors, workers):
-    """The results of every scenario at every factor, ``[factor][scenario]``.
+class _EdgeRuns:
+    """The runs of the check, prepared in the calling thread and running in others.
 
-    Each factor's loop is built and compiled once (in this thread) for all its scenarios;
-    the divergence bounds of a scenario, which depend on the reference model, the linear
-    controller and the scenario only (not on the adaptation gains), are computed once, at
-    the first factor. Then the runs go through ``workers`` threads (the compiled loop
-    releases the GIL), the design's own gain first; each result is the one
-    :func:`simulate_design` returns, bit for bit (tests/test_sim_truth_check.py).
+    Each factor's loop is built and compiled once (in the calling thread) for all its
+    scenarios; the divergence bounds of a scenario, which depend on the reference model, the
+    linear controller and the scenario only (not on the adaptation gains), are computed once,
+    at the first factor. Then the runs go to ``workers`` threads (the compiled loop releases
+    the GIL), the design's own gain first, while the caller goes on; each result is the one
+    :func:`simulate_design` returns, bit for bit (tests/test_sim_edge_runs.py).
     """
-    names = list(scenarios)
-    prepared, limits = [], None
-    for f in factors:
-        d = scaled_gain(design, f) if f != 1.0 else design
-        row = design_runs(d, plant, [scenarios[n] for n in names], limits=limits)
-        limits = [r.limits for r in row]
-        prepared.append(row)
-    flat = [r for row in prepared for r in row]
-    workers = max(1, min(int(workers or 1), len(flat)))
-    if workers == 1:
-        done = [r() for r in flat]
-    else:
-        with ThreadPoolExecutor(max_workers=workers) as pool:
-            done = list(pool.map(lambda r: r(), flat))
-    it = iter(done)
-    return [[next(it) for _ in names] for _ in factors]
+
+    def __init__(self, design, plant, scenarios: Mapping[str, Mapping], factors, workers: int,
+                 background: bool):
+        self.names, self.factors = list(scenarios), tuple(factors)
+        prepared, limits = [], None
+        for f in self.factors:
+            d = scaled_gain(design, f) if f != 1.0 else design
+            row = design_runs(d, plant, [scenarios[n] for n in self.names], limits=limits)
+            limits = [r.limits for r in row]
+            prepared.append(row)
+        flat = [r for row in prepared for r in row]
+        workers = max(1, min(int(workers or 1), len(flat)))
+        self._pool = self._futures = self._done = None
+        if workers == 1 and not background:
+            self._done = [r() for r in flat]
+        else:
+            self._pool = ThreadPoolExecutor(max_workers=workers,
+                                            thread_name_prefix="adaug-edge-check")
+            self._futures = [self._pool.submit(r) for r in flat]
+
+    def results(self) -> list[list]:
+        """``[factor][scenario]`` results (waits for the runs)."""
+        if self._done is None:
+            try:
+                self._done = [f.result() for f in self._futures]
+            finally:
+                self._pool.shutdown(wait=True, cancel_futures=True)
+        it = iter(self._done)
+        return [[next(it) for _ in self.names] for _ in self.factors]
+
+
+def _edge_runs(design, plant, scenarios: Mapping[str, Mapping], factors, workers):
+    """The results of every scenario at every factor, ``[factor][scenario]``
+    (:class:`_EdgeRuns`)."""
+    return _EdgeRuns(design, plant, scenarios, factors, workers, False).results()
+
+
+class PendingCheck:
+    """A :func:`truth_edge_check` whose runs are going on in other threads
+    (:func:`start_truth_edge_check`); :meth:`result` waits for them."""
+
+    def __init__(self, finish):
+        self._finish, self._result = finish, None
+
+    def result(self):
+        """The :class:`~adaug.verify.result.CheckResult` of the check (waits for its runs)."""
+        if self._result is None:
+            self._result = self._finish()
+        return self._result
 
 
 def truth_edge_check(design, plant, scenarios: Mapping[str, Mapping], *,
@@ -128,13 +161,46 @@ def truth_edge_check(design, plant, scenarios: Mapping[str, Mapping], *,
         and scenario the divergence time (s) or None, the smallest diverging factor, the
         command's largest amplitude and the regulated output's range in ``region``.
     """
+    return start_truth_edge_check(design, plant, scenarios, factors=factors, region=region,
+                                  regulated=regulated, workers=workers,
+                                  background=False).result()
+
+
+def start_truth_edge_check(design, plant, scenarios: Mapping[str, Mapping], *,
+                           factors=GAIN_FACTORS, region=None, regulated: str | None = None,
+                           workers: int | None = None, background: bool = True
+                           ) -> PendingCheck:
+    """:func:`truth_edge_check`, its runs started in other threads while the caller goes on.
+
+    The loops are built here; the compiled runs (which release the GIL) go on in
+    ``workers`` threads, so that the caller can do other work meanwhile (``adaug verify``:
+    the symbolic checks) and take the check with :meth:`PendingCheck.result`, the same
+    :class:`~adaug.verify.result.CheckResult` :func:`truth_edge_check` returns.
+
+    Parameters
+    ----------
+    design, plant, scenarios, factors, region, regulated, workers
+        As :func:`truth_edge_check`.
+    background : bool, default True
+        Run in other threads even with one worker (False: with one worker, here).
+
+    Returns
+    -------
+    PendingCheck
+    """
     from adaug.verify.result import CheckResult  # adaug.verify loads cvxpy: only when run
 
     if workers is None:
         workers = available_cores()
     if design.nn.law == "regression":  # no adaptation gain to scale: the design's runs only
         factors = (1.0,)
-    results = _edge_runs(design, plant, scenarios, factors, workers)
+    pending = _EdgeRuns(design, plant, scenarios, factors, workers, background)
+    return PendingCheck(lambda: _edge_check(pending.results(), scenarios, factors, plant,
+                                            region, regulated, CheckResult))
+
+
+def _edge_check(results, scenarios, factors, plant, region, regulated, CheckResult):
+    """The check's result from its runs' (module docstring; :func:`truth_edge_check`)."""
     runs: dict[str, dict[str, float | None]] = {}
     first = math.inf
     amp = 0.0
