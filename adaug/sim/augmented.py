@@ -52,6 +52,11 @@ from adaug.synthesis.nn import linearised_network, nn_output, solve_control, wei
 from adaug.synthesis.regression import DisturbanceObserver, disturbance_observer
 from adaug.synthesis.sampled import sample_compensator
 
+#: the controller modes of :func:`controller_function` (and of ``simulate_design(mode=...)``):
+#: the design adapting (law (22)), the network frozen at its initial weights, the network
+#: replaced by its first-order model, the linear controller alone (``u = u_lc``), the linear
+#: controller with integral action in series, and the open loop (``u = 0``); the reference
+#: model and the observer run in every mode
 MODES = ("adaptive", "nn-frozen", "nn-linearised", "linear", "linear-integral", "open")
 
 #: the modes in which the adaptive element (gated by ``g``) acts on ``u``
