@@ -84,7 +84,7 @@ class Terminated(KeyboardInterrupt):
     """
 
     def __init__(self, signum: int):
-        import signal
+        import signal  # only when a campaign is interrupted: errors.py stays import-light
 
         super().__init__(f"interrupted by {signal.Signals(signum).name}")
         self.signum = signum

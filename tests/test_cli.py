@@ -129,7 +129,7 @@ def test_unwritable_output_dir_is_one_line(tmp_path):
 @pytest.mark.slow  # adaug processes that design paper cases
 def test_unknown_variant_names_the_known_ones():
     res = run("design", "torsional-bottom", "--variant", "fast")
-    assert res.returncode == 2 and "known: none (only the default design)" in res.stderr
+    assert res.returncode == 2 and "the default (no --variant) and 'no-u_dc'" in res.stderr
     res = run("design", "cart-pendulum", "--variant", "fast")
     assert "the default (no --variant) and 'high-bandwidth'" in res.stderr
 

@@ -107,7 +107,8 @@ def plain_markdown(text: str) -> str:
         return f"`{name.rsplit('.', 1)[-1] if m.group(1) else name}`"
 
     text = re.sub(r":(?:func|class|meth|mod|data|attr|obj|exc):`(~?)([^`]+)`", code, text)
-    return re.sub(r"``([^`]+)``", r"`\1`", text)
+    # inline reST literals only: a Markdown code fence (three backticks) stays as it is
+    return re.sub(r"(?<!`)``([^`\n]+)``(?!`)", r"`\1`", text)
 
 
 def _failed(sim: dict) -> tuple[list[dict], list[dict]]:

@@ -898,6 +898,7 @@ def simulation_report(out: str | Path, *, progress: bool = True,
     AdaugError
         When ``out`` cannot be written.
     """
+    # sensitivity builds on this module's claims: imported here, not at the top (a cycle)
     from adaug.paper.sensitivity import (
         claim_range,
         neighbourhood,

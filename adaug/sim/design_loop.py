@@ -363,7 +363,7 @@ def design_runs(design, plant: SymbolicPlant, runs, *, mode: str = "adaptive",
                                     t0=t0, mode=mode, bounds=r.get("bounds"),
                                     compile=compile)
         kwargs = dict(x0=x0, c0=sc.initial_state(), t0=t0, t_final=t_final, y_c=w, d=dist,
-                      p=parameter_vector(plant))
+                      p=parameter_vector(plant) if loop.n_p else None)  # a plant may have none
         out.append(PreparedRun(sim, sc, design, kwargs, lim, r.get("on_divergence",
                                                                    "record")))
     return out
