@@ -236,6 +236,10 @@ def _outcome(out: Path, claims: list, sim: dict, verified: dict, fault_rows: dic
         if names:
             lines.append(f"assumption checks violated on the paper's data, {n}: "
                          + "; ".join(names))
+    for k, v in fault_rows.items():
+        failed_faults = [r.fault for r in v[1:] if not r.passed]
+        lines.append(f"faults, {k}: {len(v) - 1 - len(failed_faults)} of {len(v) - 1} pass"
+                     + (f" (failing: {', '.join(failed_faults)})" if failed_faults else ""))
     if NOT_YET:
         lines.append(f"not in this version: {'; '.join(NOT_YET)}")
     return summary, "\n".join(lines)
