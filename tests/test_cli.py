@@ -1,6 +1,7 @@
 """The adaug command: verbs, --json, errors as one line with exit status 2."""
 
 import json
+import re
 import subprocess
 import sys
 
@@ -94,7 +95,8 @@ def test_reproduce_writes_report(tmp_path, capsys):
     n_pass = sum(c["passed"] for c in claims)
     assert f"{n_pass} of {len(claims)} claims (the paper's and the NN ablations)" in report
     # Markdown for a reader outside Sphinx: no roles, no reST literals
-    assert ":func:" not in report and "``" not in report
+    assert not re.search(r":(?:func|class|meth|mod|data|attr):`", report)
+    assert not re.search(r"(?<!`)``(?!`)", report)  # a code fence's three are Markdown
     assert ("| experiment | metric | linear | linear + integral | NN frozen | NN linearised | "
             "adaptive |") in summ
     assert "condition (17)" in summ  # named beside the experiments that work anyway
@@ -121,9 +123,10 @@ def test_unwritable_output_dir_is_one_line(tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("x")
     res = run("reproduce", "--out", str(blocker / "sub"))
-    assert res.returncode == 2
-    assert "cannot write" in res.stderr and "writable output directory" in res.stderr
-    assert "Traceback" not in res.stderr
+    # refused before any work, in one line (issue 27 R10)
+    assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1
+    assert "cannot write to the output directory" in res.stderr
+    assert "choose a writable directory" in res.stderr and "Traceback" not in res.stderr
 
 
 @pytest.mark.slow  # adaug processes that design paper cases
