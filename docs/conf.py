@@ -56,6 +56,7 @@ html_static_path = ["_static"]
 html_css_files = ["adaug.css"]
 templates_path = [str(HERE / "_templates")]  # absolute: autosummary looks from srcdir
 nitpicky = False
+smartquotes_action = "qe"  # quotes and ellipses; "--resume" stays two hyphens, not a dash
 
 autosummary_generate = True
 autodoc_typehints = "none"  # numpydoc sections carry the types, with shapes and units
@@ -68,7 +69,10 @@ numpydoc_validation_exclude = {r"\.__init__$", r"\.__call__$", r"^builtins\.", r
 
 myst_enable_extensions = ["dollarmath", "amsmath"]
 myst_heading_anchors = 3
-# notebooks run at build time; an error in one fails the build
+# notebooks run at build time; an error in one fails the build. Their kernels inherit this
+# environment: figures inline (plt.show() included) whatever MPLBACKEND the caller set (Agg in
+# the test suite, which left the figures of plt.show() out)
+os.environ["MPLBACKEND"] = "module://matplotlib_inline.backend_inline"
 nb_execution_mode = os.environ.get("ADAUG_DOCS_EXECUTE", "force")
 nb_execution_timeout = 900
 nb_execution_raise_on_error = True
@@ -368,8 +372,12 @@ def _api_page(sub: str, missing: list[str]) -> str:
         if what:
             lines += [what, ""]
         data = [n for n in names if _kind(getattr(module, n)) == "data"]
-        other = [n for n in names if n not in data]
-        for chunk, template in ((other, "object.rst"), (data, "data.rst")):
+        # a table's value would fill its page's signature line: data_table.rst leaves it out
+        table = [n for n in data if len(repr(getattr(module, n))) > 300]
+        data = [n for n in data if n not in table]
+        other = [n for n in names if n not in data and n not in table]
+        for chunk, template in ((other, "object.rst"), (data, "data.rst"),
+                                (table, "data_table.rst")):
             if chunk:
                 lines += [".. autosummary::", "   :toctree: generated",
                           f"   :template: {template}", "", *[f"   {n}" for n in chunk], ""]
@@ -670,8 +678,8 @@ def _constant_doc(app, what, name, obj, options, lines) -> None:
     elif " ".join(lines).split() == inspect.cleandoc(type(obj).__doc__ or "").split():
         lines[:] = []  # the type's help says nothing about the constant
     if len(repr(obj)) > 300:  # the signature line would carry the whole table
-        lines += ["", f"A ``{type(obj).__name__}`` of {len(obj)} entries; its source shows them "
-                  "with their reasons.", "", ":meta hide-value:", ""]
+        lines += ["", f"A ``{type(obj).__name__}`` of {len(obj)} entries (its value is left out "
+                  "here; the source shows it).", ""]
 
 
 def _ordered_streams(outputs):

@@ -171,6 +171,8 @@ def test_constants_show_their_own_doc_and_the_build_writes_nothing_into_docs(bui
                       ("sim", "COMPARED_MODES"), ("paper", "LINEAR_PHYSICS"), ("paper", "CHOICES")]:
         text = (html / f"adaug.{sub}.{name}.html").read_text()
         assert not any(h in text for h in BUILTIN_HELP), f"adaug.{sub}.{name} shows a type's help"
-    assert "= 4" in (html / "adaug.sim.DEFAULT_SUBSTEPS.html").read_text()
+    signature = re.search(r'<dt class="sig[^>]*id="adaug.sim.DEFAULT_SUBSTEPS">(.*?)</dt>',
+                          (html / "adaug.sim.DEFAULT_SUBSTEPS.html").read_text(), re.S)
+    assert re.sub(r"<[^>]+>|\s|¶", "", signature.group(1)) == "adaug.sim.DEFAULT_SUBSTEPS=4"
     for generated in ("cli.rst", "api", "jupyter_execute", "_build", "changelog.rst"):
         assert not (DOCS / generated).exists(), f"the docs build wrote docs/{generated}"
