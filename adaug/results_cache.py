@@ -7,15 +7,16 @@ cache instead of deriving, designing and simulating again:
 - the verb and the CASE argument as given, and the verb's options (``--variant``);
 - a built-in case: its name; a plant file ``path/to/file.py:NAME``: its resolved path,
   ``NAME``, its bytes and those of the modules it imports from its own folder (found in its
-  ``import`` statements, recursively; a package there is taken whole);
+  ``import`` statements, recursively; of a package there, every Python source and extension
+  module);
 - adaug's version, the bytes of adaug's own files, the Python version and the versions of
   the libraries the results come from (NumPy, SciPy, SymPy, CasADi, cvxpy, Clarabel,
   python-control, python-flint).
 
 Not in the key: data files a plant file reads (a CSV of measurements), modules it imports
 by computed names (``importlib.import_module(name)``) and environment variables it reads;
-after changing one of those, run the verb with ``--no-cache`` once (that result is stored)
-or set ``ADAUG_RESULTS_CACHE=0``.
+after changing one of those, run the verb with ``--no-cache`` (it neither reads nor writes
+the cache), set ``ADAUG_RESULTS_CACHE=0``, or remove the folder ``<root>/results``.
 
 The entries live in ``<root>/results`` beside the compile cache's ``<root>/sim``
 (:func:`adaug.sim.cache_dir`, ``$ADAUG_CACHE``) and have its guarantees, through its
@@ -148,8 +149,8 @@ def environment() -> dict[str, object]:
 
 def _local_files(folder: Path, dotted: str) -> list[Path]:
     """The files of ``folder`` that ``import <dotted>`` loads from there: ``<top>.py``, an
-    extension module ``<top>.*.so``, or the whole package ``<top>/`` (every file but
-    ``__pycache__``)."""
+    extension module ``<top>.*.so``, or the whole package ``<top>/`` (its Python sources and
+    extension modules, ``__pycache__`` left out; not its data files, which may be large)."""
     top = dotted.split(".")[0]
     out = []
     single = folder / f"{top}.py"
@@ -158,7 +159,8 @@ def _local_files(folder: Path, dotted: str) -> list[Path]:
     out += sorted(p for p in folder.glob(f"{top}.*.so") if p.is_file())
     pkg = folder / top
     if pkg.is_dir():
-        out += sorted(p for p in pkg.rglob("*") if p.is_file() and "__pycache__" not in p.parts)
+        out += sorted(p for p in pkg.rglob("*") if p.is_file() and "__pycache__" not in p.parts
+                      and p.suffix in (".py", ".so", ".pyd"))
     return out
 
 

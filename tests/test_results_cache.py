@@ -201,6 +201,7 @@ def _plant_files(folder: Path) -> Path:
     (folder / "pkg").mkdir()
     (folder / "pkg" / "__init__.py").write_text("")
     (folder / "pkg" / "data.py").write_text("import deep\n")
+    (folder / "pkg" / "table.csv").write_text("1,2\n")  # data: not a module
     (folder / "deep.py").write_text("X = 2\n")
     (folder / "unrelated.py").write_text("Y = 3\n")
     plant = folder / "myplant.py"
