@@ -373,8 +373,11 @@ def test_run_bad_scenario_is_one_line(capsys):
 def test_simulation_report_lists_every_claim(tmp_path):
     md, summary = simulation_report(tmp_path, progress=False)
     text = "\n".join(md)
-    assert summary["total"] == text.count("| pass |") + text.count("| **fail** |")
-    assert summary["total"] >= 12
+    # every claim a row of the claims table with its verdict (the ordering of Figs. 5 and 8
+    # included), and the count line says the same
+    verdicts = [text.count(f"| {v} |") for v in ("holds", "**fragile**", "**fails**")]
+    assert summary["total"] == sum(verdicts) == len(summary["claims"]) >= 14
+    assert f"{summary['passed']} of {summary['total']} claims" in text
     for s in all_scenarios():
         assert f"### {s.case} / {s.name}" in text
     assert (tmp_path / "sim" / "cart-pendulum").is_dir()

@@ -383,7 +383,7 @@ def run_scenario(scn: Scenario, mode: str | None = None, *, faults: Sequence[Fau
     >>> from adaug.paper import get_scenario, run_scenario
     >>> sr = run_scenario(get_scenario("torsional-bottom", "tracking"), t_final=10.0)
     >>> list(sr.results)  # the runs compared
-    ['adaptive', 'nn-frozen', 'nn-linearised', 'linear', 'linear-integral']
+    ['adaptive', 'nn-frozen', 'nn-linearised', 'linear', 'linear-integral', 'adaptive-no-u_dc']
     >>> len(sr.results["linear"].t)  # 10 s at T = 1 ms, both ends included
     10001
     >>> for c in sr.claims:  # what the paper says of Fig. 4, and the NN ablation
