@@ -376,8 +376,11 @@ def _api_page(sub: str, missing: list[str]) -> str:
         table = [n for n in data if len(repr(getattr(module, n))) > 300]
         data = [n for n in data if n not in table]
         other = [n for n in names if n not in data and n not in table]
-        for chunk, template in ((other, "object.rst"), (data, "data.rst"),
-                                (table, "data_table.rst")):
+        # a template is named without ".rst" (autosummary then finds autosummary/NAME.rst in
+        # templates_path; with ".rst" it misses it and uses its base.rst). Classes and functions
+        # keep autosummary's base.rst, as before: with object.rst's :members:, or the default
+        # class.rst's __init__, numpydoc fails on a dataclass method that has no source
+        for chunk, template in ((other, "base"), (data, "data"), (table, "data_table")):
             if chunk:
                 lines += [".. autosummary::", "   :toctree: generated",
                           f"   :template: {template}", "", *[f"   {n}" for n in chunk], ""]
