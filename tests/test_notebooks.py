@@ -244,8 +244,9 @@ KEY_OUTPUTS: dict[str, list[tuple]] = {
     ],
     "05_fmu_cosimulation": [
         ("with no problem reported", r"validation problems: (\[\])", "[]"),
-        ("0.0 in $x$", r"max \|x_fmu - x_native\|\s+= (\S+)", "0.0"),
-        ("0.0 in $u$", r"max \|u_fmu - u_native\|\s+= (\S+)", "0.0"),
+        # bit for bit: no tolerance on a stated 0.0
+        ("0.0 in $x$", r"max \|x_fmu - x_native\|\s+= (\S+)", "0.0", 0.0),
+        ("0.0 in $u$", r"max \|u_fmu - u_native\|\s+= (\S+)", "0.0", 0.0),
     ],
     "06_robustness": [
         ("the encoder quantum is 0.393 mrad", r"encoder quantum of the bottom disk: ([\d.]+)",
