@@ -416,8 +416,11 @@ def test_a_lost_scheduler_or_worker_is_one_line_and_resumable(tmp_path, paper_re
     (line,) = _message(err)
     assert "Traceback" not in err
     if what == "scheduler":
+        # which one depends on what the client was doing at the kill: asking for the
+        # workers, waiting for a batch, or fetching a finished one
         assert ("the Dask scheduler stopped answering" in line
-                or "the Dask scheduler dropped a batch" in line), line
+                or "the Dask scheduler dropped a batch" in line
+                or "the connection to the Dask cluster broke while fetching a batch" in line), line
     else:
         assert "no Dask worker has been connected for 3 s" in line, line
     assert took < 30, took
