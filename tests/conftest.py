@@ -50,3 +50,30 @@ def hardening_stage():
     return PlantSetup(plant, design, region={"x": (-0.025, 0.025), "v": (-1, 1), "u": (-5, 5)},
                       scenarios={"wide": {"y_c": stairs, "t_final": 8.0}}, command=0.015,
                       t_final=4.0)
+
+
+@pytest.fixture(scope="module")
+def force_cart():
+    """``(plant, design)``: a 2 kg cart pushed by a force, ``m x'' = F``, its model its own
+    linearisation, a pole-placement design with 3 neurons (the campaign tests' plant)."""
+    import sympy as sp
+
+    from adaug.modeling import (
+        LinearNormalForm,
+        Parameter,
+        ParameterSet,
+        from_mechanical,
+        linearize,
+    )
+    from adaug.synthesis import LinearController, NNSettings, augmented_design
+
+    x, v, a, F, m = sp.symbols("x v a F m")
+    plant = from_mechanical("cart", q=(x,), qd=(v,), qdd=(a,), equations=[m * a - F],
+                            input=F, input_unit="N", q_units=("m",), outputs=[("x", x)],
+                            regulated="x",
+                            parameters=ParameterSet.of([Parameter(m, 2.0, "kg", "test")]))
+    model = LinearNormalForm.from_transfer_function(linearize(plant).transfer_function())
+    ctl = LinearController.pole_placement(model, model.C, [-2 + 1j, -2 - 1j], [-10, -11])
+    design = augmented_design(model, ctl, nn=NNSettings(n_hidden=3, n_y=2),
+                              observer_poles=[-30, -31])
+    return plant, design

@@ -8,28 +8,11 @@ import os
 import stat
 
 import pytest
-import sympy as sp
 
 import adaug.sim.montecarlo as mc
 from adaug.errors import AdaugError
 from adaug.io import write_atomic
-from adaug.modeling import LinearNormalForm, Parameter, ParameterSet, from_mechanical, linearize
 from adaug.sim import monte_carlo
-from adaug.synthesis import LinearController, NNSettings, augmented_design
-
-
-@pytest.fixture(scope="module")
-def cart():
-    x, v, a, F, m = sp.symbols("x v a F m")
-    plant = from_mechanical("cart", q=(x,), qd=(v,), qdd=(a,), equations=[m * a - F],
-                            input=F, input_unit="N", q_units=("m",), outputs=[("x", x)],
-                            regulated="x",
-                            parameters=ParameterSet.of([Parameter(m, 2.0, "kg", "test")]))
-    model = LinearNormalForm.from_transfer_function(linearize(plant).transfer_function())
-    ctl = LinearController.pole_placement(model, model.C, [-2 + 1j, -2 - 1j], [-10, -11])
-    design = augmented_design(model, ctl, nn=NNSettings(n_hidden=3, n_y=2),
-                              observer_poles=[-30, -31])
-    return plant, design
 
 
 def _failing_at(k: int, exc: BaseException):
@@ -48,8 +31,8 @@ def _rows(path):
 
 
 @pytest.mark.parametrize("workers", [1, 2])
-def test_ctrl_c_keeps_the_finished_runs(cart, tmp_path, workers):
-    plant, design = cart
+def test_ctrl_c_keeps_the_finished_runs(force_cart, tmp_path, workers):
+    plant, design = force_cart
     out = tmp_path / "mc.csv"
     with pytest.raises(mc.CampaignInterrupted) as info:
         monte_carlo(design, plant, samples=40, t_final=0.5, y_c=0.5, workers=workers,
@@ -65,8 +48,8 @@ def test_ctrl_c_keeps_the_finished_runs(cart, tmp_path, workers):
            f"{out}" == str(e)
 
 
-def test_a_crash_keeps_the_finished_runs_and_propagates(cart, tmp_path):
-    plant, design = cart
+def test_a_crash_keeps_the_finished_runs_and_propagates(force_cart, tmp_path):
+    plant, design = force_cart
     out = tmp_path / "mc.csv"
     with pytest.raises(RuntimeError, match="boom"):
         monte_carlo(design, plant, samples=10, t_final=0.5, y_c=0.5, out=out,
@@ -74,8 +57,8 @@ def test_a_crash_keeps_the_finished_runs_and_propagates(cart, tmp_path):
     assert [r["run"] for r in _rows(out)] == ["0", "1", "2"]
 
 
-def test_the_finished_table_is_the_returned_one(cart, tmp_path):
-    plant, design = cart
+def test_the_finished_table_is_the_returned_one(force_cart, tmp_path):
+    plant, design = force_cart
     out = tmp_path / "mc.csv"
     camp = monte_carlo(design, plant, samples=6, t_final=0.5, y_c=0.5, workers=2,
                        spreads=["m=uniform(0.8,1.25)"], out=out)

@@ -17,12 +17,10 @@ import time
 from pathlib import Path
 
 import pytest
-import sympy as sp
 
 from adaug.errors import AdaugError
-from adaug.modeling import LinearNormalForm, Parameter, ParameterSet, from_mechanical, linearize
 from adaug.sim import monte_carlo
-from adaug.synthesis import LinearController, NNSettings, augmented_design
+from adaug.synthesis import NNSettings, augmented_design
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = f"{ROOT / 'examples' / 'two_mass_drive.py'}:setup"
@@ -140,32 +138,18 @@ def test_ten_random_interrupts_then_resume_give_the_uninterrupted_table(tmp_path
 
 
 # ------------------------------------------------------------------ in-process resume
-@pytest.fixture(scope="module")
-def cart():
-    x, v, a, F, m = sp.symbols("x v a F m")
-    plant = from_mechanical("cart", q=(x,), qd=(v,), qdd=(a,), equations=[m * a - F],
-                            input=F, input_unit="N", q_units=("m",), outputs=[("x", x)],
-                            regulated="x",
-                            parameters=ParameterSet.of([Parameter(m, 2.0, "kg", "test")]))
-    model = LinearNormalForm.from_transfer_function(linearize(plant).transfer_function())
-    ctl = LinearController.pole_placement(model, model.C, [-2 + 1j, -2 - 1j], [-10, -11])
-    design = augmented_design(model, ctl, nn=NNSettings(n_hidden=3, n_y=2),
-                              observer_poles=[-30, -31])
-    return plant, design
-
-
 KW = dict(samples=30, t_final=0.5, y_c=0.5, spreads=["m=uniform(0.8,1.25)"], seed=4)
 
 
 @pytest.mark.parametrize("suffix", [".csv", ".parquet"])
-def test_resume_runs_only_the_missing_runs(cart, tmp_path, suffix, monkeypatch):
+def test_resume_runs_only_the_missing_runs(force_cart, tmp_path, suffix, monkeypatch):
     """A table cut as SIGKILL leaves it (rows of a lane group missing, a group half
     written): resumed, only the missing runs run and the bytes are the whole campaign's."""
     if suffix == ".parquet":
         pytest.importorskip("pyarrow")
     import adaug.sim.montecarlo as mc
 
-    plant, design = cart
+    plant, design = force_cart
     whole = tmp_path / f"whole{suffix}"
     monte_carlo(design, plant, out=whole, **KW)
     part = tmp_path / f"part{suffix}"
@@ -193,8 +177,8 @@ def test_resume_runs_only_the_missing_runs(cart, tmp_path, suffix, monkeypatch):
     (dict(lanes=1), "the SIMD lane width (--lanes) is"),
     (dict(mode="nn-frozen"), "the mode is adaptive there, nn-frozen here"),
 ])
-def test_resume_refuses_the_table_of_another_campaign(cart, tmp_path, change, needle):
-    plant, design = cart
+def test_resume_refuses_the_table_of_another_campaign(force_cart, tmp_path, change, needle):
+    plant, design = force_cart
     out = tmp_path / "mc.csv"
     monte_carlo(design, plant, out=out, **KW)
     before = out.read_bytes()
@@ -205,8 +189,8 @@ def test_resume_refuses_the_table_of_another_campaign(cart, tmp_path, change, ne
     assert "\n" not in msg and out.read_bytes() == before  # refused before any run
 
 
-def test_resume_refuses_another_design_and_a_table_without_metadata(cart, tmp_path):
-    plant, design = cart
+def test_resume_refuses_another_design_and_a_table_without_metadata(force_cart, tmp_path):
+    plant, design = force_cart
     out = tmp_path / "mc.csv"
     monte_carlo(design, plant, out=out, **KW)
     other = augmented_design(design.model, design.controller,
@@ -220,8 +204,8 @@ def test_resume_refuses_another_design_and_a_table_without_metadata(cart, tmp_pa
         monte_carlo(design, plant, out=out, resume=True, **KW)
 
 
-def test_resume_without_a_table_starts_the_campaign(cart, tmp_path):
-    plant, design = cart
+def test_resume_without_a_table_starts_the_campaign(force_cart, tmp_path):
+    plant, design = force_cart
     out = tmp_path / "new.csv"
     camp = monte_carlo(design, plant, out=out, resume=True, **KW)
     assert len(camp.rows) == 30 and out.read_bytes().decode() == camp.to_csv()
