@@ -141,3 +141,9 @@ def test_the_claims_table_without_ranges_and_the_quick_flag():
     assert "| 0.1 to 0.3 | **fragile** | fails at: truth 1 |" in md
     assert build_parser().parse_args(["reproduce", "--quick"]).quick
     assert not build_parser().parse_args(["reproduce"]).quick
+
+
+def test_an_observer_scale_that_is_no_positive_number_is_refused():
+    for bad in (0.0, -1.1, float("nan"), "1.1"):
+        with pytest.raises(ParameterError, match=r"observer_scale must be a finite number > 0"):
+            design_for_case(CASE, observer_scale=bad)
